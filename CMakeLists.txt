@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(scrim VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Distributed direct volume renderer and image-compositing library")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+option(SCRIM_NATIVE "Compile for the SIMD extensions of the build machine (-march=native)" ON)
+option(SCRIM_WERROR "Treat warnings as errors" OFF)
+option(SCRIM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SCRIM_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 QUIET CONFIG)
+if(NOT CLI11_FOUND)
+  find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+  add_library(CLI11::CLI11 INTERFACE IMPORTED)
+  target_include_directories(CLI11::CLI11 INTERFACE ${CLI11_INCLUDE_DIR})
+endif()
+
+# Flags shared by every scrim target.
+add_library(scrim_flags INTERFACE)
+target_compile_options(scrim_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                       $<$<BOOL:${SCRIM_WERROR}>:-Werror>
+                       $<$<BOOL:${SCRIM_NATIVE}>:-march=native>)
+target_include_directories(scrim_flags INTERFACE ${PROJECT_SOURCE_DIR}/include)
+
+# One library per part; target_link_libraries spells out the dependency direction of DESIGN.md:
+# app -> render -> scene/volume/image -> base.
+function(scrim_part name)
+  cmake_parse_arguments(P "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(scrim_${name} STATIC ${P_SOURCES})
+  target_link_libraries(scrim_${name} PUBLIC scrim_flags ${P_DEPS})
+endfunction()
+
+add_subdirectory(src)
+if(SCRIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SCRIM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,27 @@
+// Blend kernels on premultiplied RGBA float32 pixels. Front-to-back *over*:
+//   out = front + (1 − α_front) · back      (each of r, g, b, a)
+// It is associative, not commutative: only images adjacent in visibility order may be combined.
+// Every kernel takes a pixel count and runs on `threads` OpenMP threads (0: the OpenMP default).
+#pragma once
+
+#include <cstdint>
+
+#include "scrim/image/image.hpp"
+
+namespace scrim::image {
+
+// out[i] = front[i] over back[i], n pixels. out may alias front or back.
+void blend_over(const float* front, const float* back, float* out, int64_t n, int threads = 0);
+// acc[i] = acc[i] over back[i]: accumulate an image that lies behind (front-to-back order).
+void blend_under(float* acc, const float* back, int64_t n, int threads = 0);
+// acc[i] = front[i] over acc[i]: accumulate an image that lies in front (back-to-front order).
+void blend_in_front(float* acc, const float* front, int64_t n, int threads = 0);
+// px[i] = px[i] over the opaque colour (r, g, b): the background, blended once at the end.
+void blend_background(float* px, int64_t n, Rgba background, int threads = 0);
+
+// front over back for images of one screen; the result's rect bounds both rects.
+Image over(const Image& front, const Image& back, int threads = 0);
+// acc = acc over back in place; acc's rect must contain back's rect.
+void accumulate_under(Image& acc, const Image& back, int threads = 0);
+
+}  // namespace scrim::image

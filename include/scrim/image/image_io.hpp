@@ -1,0 +1,27 @@
+// Writing and reading images. Output format follows the extension:
+//   .png  8-bit, composited over the background, or RGBA with straight alpha when transparent;
+//   .npy  float32 H×W×4 premultiplied RGBA, row 0 = top (the exact format for comparisons).
+#pragma once
+
+#include <filesystem>
+
+#include "scrim/image/image.hpp"
+
+namespace scrim::image {
+
+struct PngOptions {
+  Rgba background{0, 0, 0, 1};
+  bool transparent = false;  // write alpha instead of compositing over the background
+};
+
+void write_png(const std::filesystem::path& path, const Image& image, const PngOptions& options);
+void write_npy(const std::filesystem::path& path, const Image& image);
+// Reads a float32 H×W×4 .npy (C order) as a full-screen image.
+Image read_npy(const std::filesystem::path& path);
+
+// Picks the writer by extension; throws Error for extensions it does not know.
+void write_image(const std::filesystem::path& path, const Image& image, const PngOptions& options);
+// True when write_image knows the extension of `path`.
+bool is_image_extension(const std::filesystem::path& path);
+
+}  // namespace scrim::image

@@ -1,0 +1,18 @@
+// The scrim subcommands. Each registers its options on the CLI11 app and returns the action
+// to run after parsing (so that main can catch every error in one place).
+#pragma once
+
+#include <functional>
+
+namespace CLI {
+class App;
+}
+
+namespace scrim::app {
+
+using Action = std::function<void()>;
+
+Action add_render_command(CLI::App& app);
+Action add_info_command(CLI::App& app);
+
+}  // namespace scrim::app

@@ -1,0 +1,43 @@
+// scrim: distributed direct volume rendering and image compositing.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <new>
+
+#include "commands.hpp"
+#include "scrim/base/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"scrim: distributed direct volume renderer and image compositing library", "scrim"};
+  app.set_version_flag("--version", "scrim " SCRIM_VERSION);
+  app.require_subcommand(1);
+  scrim::app::Action render = scrim::app::add_render_command(app);
+  scrim::app::Action info = scrim::app::add_info_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "scrim: error: %s\nRun 'scrim --help' or 'scrim SUBCOMMAND --help' for the options.\n",
+                 e.what());
+    return 2;
+  }
+  try {
+    if (app.got_subcommand("render")) render();
+    else if (app.got_subcommand("info")) info();
+    return 0;
+  } catch (const scrim::Error& e) {
+    std::fprintf(stderr, "scrim: error: %s\n", e.what());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "scrim: error: out of memory; use a smaller image or volume, or render distributed\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "scrim: internal error: %s\n(please report this with the command line)\n", e.what());
+  }
+  return 1;
+}

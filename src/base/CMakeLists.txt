@@ -1,0 +1,1 @@
+scrim_part(base SOURCES files.cpp memory.cpp strings.cpp)

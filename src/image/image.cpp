@@ -1,0 +1,51 @@
+#include "scrim/image/image.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "scrim/base/error.hpp"
+
+namespace scrim::image {
+
+Image::Image(int width, int height, Rect active, Uninitialised)
+    : width_(width), height_(height), rect_(intersect(active, Rect{0, 0, width, height})) {
+  if (width < 0 || height < 0)
+    throw Error(cat("image size ", width, "x", height, " is negative; give a positive size"));
+  pixels_ = AlignedBuffer<float>(static_cast<std::size_t>(4 * rect_.area()));
+}
+
+Image::Image(int width, int height, Rect active)
+    : Image(width, height, active, Uninitialised{}) {
+  pixels_.fill(0.0f);
+}
+
+Rgba Image::at(int x, int y) const {
+  if (!rect_.contains(x, y)) return {};
+  const float* p = row(y) + 4 * (x - rect_.x0);
+  return {p[0], p[1], p[2], p[3]};
+}
+
+Image Image::expanded() const {
+  Image full(width_, height_);
+  for (int y = rect_.y0; y < rect_.y1; ++y)
+    std::memcpy(full.row(y) + 4 * rect_.x0, row(y), sizeof(float) * 4 * rect_.width());
+  return full;
+}
+
+float max_abs_difference(const Image& a, const Image& b) {
+  SCRIM_CHECK_EQ(a.width(), b.width());
+  SCRIM_CHECK_EQ(a.height(), b.height());
+  Rect r = bounding(a.rect(), b.rect());
+  float worst = 0;
+  for (int y = r.y0; y < r.y1; ++y)
+    for (int x = r.x0; x < r.x1; ++x) {
+      Rgba p = a.at(x, y), q = b.at(x, y);
+      float d = std::max({std::fabs(p.r - q.r), std::fabs(p.g - q.g), std::fabs(p.b - q.b),
+                          std::fabs(p.a - q.a)});
+      if (!(d <= worst)) worst = d;  // NaN counts as the worst difference
+    }
+  return worst;
+}
+
+}  // namespace scrim::image

@@ -1,0 +1,2 @@
+scrim_part(render SOURCES classification.cpp macro_cells.cpp ray_caster.cpp
+           DEPS scrim_scene scrim_volume scrim_image OpenMP::OpenMP_CXX)

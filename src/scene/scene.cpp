@@ -1,0 +1,328 @@
+#include "scrim/scene/scene.hpp"
+
+#include <cmath>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "scrim/base/error.hpp"
+#include "scrim/base/files.hpp"
+#include "scrim/base/strings.hpp"
+#include "scrim/scene/presets.hpp"
+
+namespace scrim::scene {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Reads typed fields of one JSON object and rejects keys it was not asked about.
+class Fields {
+ public:
+  Fields(const json& j, std::string where) : j_(j), where_(std::move(where)) {
+    if (!j.is_object()) throw Error(cat(where_, " must be a JSON object"));
+  }
+  ~Fields() noexcept(false) {
+    if (std::uncaught_exceptions()) return;
+    for (const auto& [key, value] : j_.items())
+      if (!seen_.count(key)) {
+        std::string known;
+        for (const std::string& k : seen_) known += (known.empty() ? "" : ", ") + k;
+        throw Error(cat(where_, ": unknown key \"", key, "\"; known keys are ", known));
+      }
+  }
+  bool has(const std::string& key) {
+    seen_.insert(key);
+    return j_.contains(key) && !j_[key].is_null();
+  }
+  template <typename T>
+  void get(const std::string& key, T& out) {
+    if (!has(key)) return;
+    try {
+      out = j_[key].get<T>();
+    } catch (const json::exception&) {
+      throw Error(cat(where_, ": \"", key, "\" has the wrong type (", j_[key].dump(), ")"));
+    }
+  }
+  template <typename T>
+  void get(const std::string& key, std::optional<T>& out) {
+    if (!has(key)) return;
+    T v{};
+    get(key, v);
+    out = v;
+  }
+  void get(const std::string& key, Vec3d& out) {
+    if (!has(key)) return;
+    std::array<double, 3> a{};
+    get(key, a);
+    out = {a[0], a[1], a[2]};
+  }
+  void get(const std::string& key, std::optional<Vec3d>& out) {
+    if (!has(key)) return;
+    Vec3d v;
+    get(key, v);
+    out = v;
+  }
+  const json& operator[](const std::string& key) {
+    seen_.insert(key);
+    return j_[key];
+  }
+
+ private:
+  const json& j_;
+  std::string where_;
+  std::set<std::string> seen_;
+};
+
+json vec(const Vec3d& v) { return json::array({v.x, v.y, v.z}); }
+
+std::string resolve(const std::string& name, const fs::path& base) {
+  if (name.empty() || name.rfind("synthetic:", 0) == 0) return name;
+  fs::path p(name);
+  return p.is_absolute() || base.empty() ? name : (base / p).string();
+}
+
+bool looks_like_file(const std::string& preset) {
+  std::string lower = to_lower(preset);
+  return lower.find(".json") != std::string::npos;
+}
+
+}  // namespace
+
+Scene scene_from_json(const json& j, const fs::path& base, const std::string& source) {
+  Scene s;
+  Fields top(j, cat("scene ", source));
+  if (top.has("volume")) {
+    const json& v = top["volume"];
+    if (v.is_string()) {
+      s.volume.path = resolve(v.get<std::string>(), base);
+    } else {
+      Fields f(v, cat("scene ", source, " \"volume\""));
+      f.get("path", s.volume.path);
+      s.volume.path = resolve(s.volume.path, base);
+      f.get("dims", s.volume.dims);
+      f.get("type", s.volume.type);
+      f.get("endian", s.volume.endian);
+      f.get("spacing", s.volume.spacing);
+      f.get("header_skip", s.volume.header_skip);
+      f.get("nan_value", s.volume.nan_value);
+    }
+  }
+  if (top.has("image")) {
+    Fields f(top["image"], cat("scene ", source, " \"image\""));
+    f.get("width", s.width);
+    f.get("height", s.height);
+  }
+  if (top.has("camera")) {
+    Fields f(top["camera"], cat("scene ", source, " \"camera\""));
+    CameraSpec& c = s.camera;
+    std::string projection = c.orthographic ? "orthographic" : "perspective";
+    f.get("projection", projection);
+    if (projection != "perspective" && projection != "orthographic")
+      throw Error(cat("scene ", source, ": camera \"projection\" must be perspective or orthographic"));
+    c.orthographic = projection == "orthographic";
+    f.get("fov", c.fov);
+    f.get("ortho_height", c.ortho_height);
+    f.get("azimuth", c.azimuth);
+    f.get("elevation", c.elevation);
+    f.get("zoom", c.zoom);
+    f.get("eye", c.eye);
+    f.get("at", c.at);
+    f.get("up", c.up);
+  }
+  if (top.has("transfer_function")) {
+    Fields f(top["transfer_function"], cat("scene ", source, " \"transfer_function\""));
+    TransferFunctionSpec& t = s.transfer_function;
+    f.get("preset", t.preset);
+    if (looks_like_file(t.preset)) t.preset = resolve(t.preset, base);
+    f.get("opacity", t.opacity);
+    std::optional<std::array<double, 2>> range;
+    f.get("range", range);
+    if (range) t.range = std::make_pair((*range)[0], (*range)[1]);
+    f.get("preset_range", t.preset_range);
+    if (f.has("colormap")) t.inline_function = paraview_preset(f["colormap"], cat(source, " colormap"));
+  }
+  if (top.has("render")) {
+    Fields f(top["render"], cat("scene ", source, " \"render\""));
+    RenderSettings& r = s.render;
+    f.get("step", r.step);
+    f.get("ert_threshold", r.ert_threshold);
+    f.get("empty_space_skipping", r.empty_space_skipping);
+    f.get("shade", r.shade);
+    f.get("threads", r.threads);
+    f.get("opacity_unit_distance", r.opacity_unit_distance);
+    if (f.has("lighting")) {
+      Fields l(f["lighting"], cat("scene ", source, " \"render\".\"lighting\""));
+      l.get("ambient", r.lighting.ambient);
+      l.get("diffuse", r.lighting.diffuse);
+      l.get("specular", r.lighting.specular);
+      l.get("specular_power", r.lighting.specular_power);
+    }
+  }
+  if (top.has("background")) {
+    Vec3d bg;
+    top.get("background", bg);
+    s.background = {bg.x, bg.y, bg.z};
+  }
+  top.get("transparent", s.transparent);
+  return s;
+}
+
+Scene load_scene(const fs::path& path) {
+  std::string text = read_text_file(path, "scene file");
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw Error(cat("scene file '", path.string(), "' is not valid JSON: ", e.what()));
+  }
+  return scene_from_json(j, path.parent_path(), cat("'", path.string(), "'"));
+}
+
+json to_json(const Scene& s) {
+  json j;
+  json v = {{"path", s.volume.path}};
+  if (s.volume.dims) v["dims"] = *s.volume.dims;
+  if (!s.volume.type.empty()) v["type"] = s.volume.type;
+  if (s.volume.dims) v["endian"] = s.volume.endian;
+  if (s.volume.spacing) v["spacing"] = vec(*s.volume.spacing);
+  if (s.volume.header_skip) v["header_skip"] = s.volume.header_skip;
+  v["nan_value"] = s.volume.nan_value;
+  j["volume"] = v;
+  j["image"] = {{"width", s.width}, {"height", s.height}};
+  const CameraSpec& c = s.camera;
+  json cam = {{"projection", c.orthographic ? "orthographic" : "perspective"}, {"up", vec(c.up)}};
+  if (c.orthographic) {
+    if (c.ortho_height) cam["ortho_height"] = *c.ortho_height;
+  } else {
+    cam["fov"] = c.fov;
+  }
+  if (c.eye) {
+    cam["eye"] = vec(*c.eye);
+    if (c.at) cam["at"] = vec(*c.at);
+  } else {
+    cam["azimuth"] = c.azimuth;
+    cam["elevation"] = c.elevation;
+    cam["zoom"] = c.zoom;
+  }
+  j["camera"] = cam;
+  const TransferFunctionSpec& t = s.transfer_function;
+  json tf = {{"preset", t.preset}, {"preset_range", t.preset_range}};
+  if (t.opacity) tf["opacity"] = *t.opacity;
+  if (t.range) tf["range"] = {t.range->first, t.range->second};
+  if (t.inline_function) {
+    const TransferFunction& f = *t.inline_function;
+    json rgb = json::array(), pts = json::array();
+    for (const ColorNode& n : f.colors) rgb.insert(rgb.end(), {n.x, n.color.r, n.color.g, n.color.b});
+    for (const OpacityNode& n : f.opacities) pts.insert(pts.end(), {n.x, n.opacity, n.midpoint, n.sharpness});
+    const char* spaces[] = {"RGB", "Lab", "HSV", "Diverging"};
+    tf["colormap"] = {{"Name", f.name}, {"ColorSpace", spaces[static_cast<int>(f.color_space)]}, {"RGBPoints", rgb}};
+    if (!pts.empty()) tf["colormap"]["Points"] = pts;
+  }
+  j["transfer_function"] = tf;
+  const RenderSettings& r = s.render;
+  json render = {{"step", r.step},
+                 {"ert_threshold", r.ert_threshold},
+                 {"empty_space_skipping", r.empty_space_skipping},
+                 {"shade", r.shade},
+                 {"threads", r.threads},
+                 {"lighting",
+                  {{"ambient", r.lighting.ambient},
+                   {"diffuse", r.lighting.diffuse},
+                   {"specular", r.lighting.specular},
+                   {"specular_power", r.lighting.specular_power}}}};
+  if (r.opacity_unit_distance) render["opacity_unit_distance"] = *r.opacity_unit_distance;
+  j["render"] = render;
+  j["background"] = {s.background.r, s.background.g, s.background.b};
+  j["transparent"] = s.transparent;
+  return j;
+}
+
+void validate(const Scene& s) {
+  if (s.width <= 0 || s.height <= 0 || s.width > 65536 || s.height > 65536)
+    throw Error(cat("image size ", s.width, "x", s.height, " must be between 1x1 and 65536x65536"));
+  const RenderSettings& r = s.render;
+  if (!(r.step > 0) || !std::isfinite(r.step))
+    throw Error(cat("--step ", r.step, " must be a positive sample distance (in voxels, e.g. 0.5)"));
+  if (r.step < 1e-3)
+    throw Error(cat("--step ", r.step, " is too small (more than 1000 samples per voxel); use 0.001 or more"));
+  if (!(r.ert_threshold > 0 && r.ert_threshold <= 1))
+    throw Error(cat("--ert-threshold ", r.ert_threshold, " must lie in (0, 1]; 1 switches early ray termination off"));
+  if (r.threads < 0) throw Error(cat("--threads ", r.threads, " must be 0 (all) or more"));
+  if (r.opacity_unit_distance && !(*r.opacity_unit_distance > 0))
+    throw Error(cat("--opacity-unit ", *r.opacity_unit_distance, " must be positive"));
+  const Lighting& l = r.lighting;
+  for (double v : {l.ambient, l.diffuse, l.specular})
+    if (!(v >= 0) || !std::isfinite(v)) throw Error("lighting coefficients must be non-negative");
+  if (!(l.specular_power >= 0)) throw Error("lighting specular_power must be non-negative");
+  for (double c : {s.background.r, s.background.g, s.background.b})
+    if (!(c >= 0 && c <= 1)) throw Error("--background r,g,b values must lie in [0, 1]");
+  if (s.transfer_function.range) {
+    auto [lo, hi] = *s.transfer_function.range;
+    if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi))
+      throw Error(cat("--range ", lo, ",", hi, " must be two finite values with lo < hi"));
+  }
+}
+
+Camera make_camera(const CameraSpec& c, const Box3d& bounds, int width, int height) {
+  if (c.eye) {
+    Vec3d at = c.at ? *c.at : (bounds.lo + bounds.hi) * 0.5;
+    double h = c.ortho_height ? *c.ortho_height : length(bounds.hi - bounds.lo);
+    return Camera(*c.eye, at, c.up, width, height, c.fov, c.orthographic, h);
+  }
+  Camera cam = Camera::orbit(bounds, c.azimuth, c.elevation, c.zoom, c.up, width, height, c.fov,
+                             c.orthographic);
+  if (c.orthographic && c.ortho_height)
+    cam = Camera(cam.eye(), cam.at(), c.up, width, height, c.fov, true, *c.ortho_height);
+  if (c.at) cam = Camera(cam.eye() + (*c.at - cam.at()), *c.at, c.up, width, height, c.fov,
+                         c.orthographic, cam.ortho_height());
+  return cam;
+}
+
+TransferFunction make_transfer_function(const TransferFunctionSpec& spec, double data_lo, double data_hi) {
+  TransferFunction tf;
+  std::string source;
+  if (spec.inline_function) {
+    tf = *spec.inline_function;
+    source = cat("'", tf.name, "'");
+  } else if (auto builtin = builtin_preset(spec.preset)) {
+    tf = *builtin;
+    source = cat("'", tf.name, "'");
+  } else if (looks_like_file(spec.preset)) {
+    // FILE.json or FILE.json:NAME
+    std::string file = spec.preset;
+    std::optional<std::string> name;
+    auto pos = to_lower(file).rfind(".json:");
+    if (pos != std::string::npos) {
+      name = file.substr(pos + 6);
+      file = file.substr(0, pos + 5);
+    }
+    tf = load_paraview_preset(file, name);
+    source = cat("'", file, "'");
+  } else {
+    std::string names;
+    for (const std::string& n : builtin_preset_names()) names += (names.empty() ? "" : ", ") + n;
+    throw Error(cat("unknown transfer function '", spec.preset, "'; use a built-in preset (", names,
+                    ") or a ParaView preset file FILE.json"));
+  }
+  const double lo0 = tf.lo(), hi0 = tf.hi();
+  if (spec.opacity) {
+    tf.opacities = parse_opacity_spec(*spec.opacity);
+    for (OpacityNode& n : tf.opacities) n.x = lo0 + n.x * (hi0 - lo0);
+  } else if (tf.opacities.empty()) {
+    tf.opacities = {{lo0, 0}, {hi0, 1}};
+  }
+  tf.validate(source);
+  if (spec.range) return tf.rescaled(spec.range->first, spec.range->second);
+  if (spec.preset_range) return tf;
+  if (!(data_hi > data_lo)) data_hi = data_lo + 1;  // a constant volume still gets a usable range
+  return tf.rescaled(data_lo, data_hi);
+}
+
+double corrected_opacity(double a, double step, double unit) {
+  if (a >= 1) return 1;
+  return 1 - std::pow(1 - a, step / unit);
+}
+
+}  // namespace scrim::scene

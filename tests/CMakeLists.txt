@@ -1,0 +1,31 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per part; every TEST becomes its own CTest entry.
+function(scrim_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_DEPS} GTest::gmock GTest::gtest GTest::gtest_main scrim_test_support)
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 120)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${T_TIMEOUT})
+endfunction()
+
+add_library(scrim_test_support STATIC support/test_support.cpp)
+target_link_libraries(scrim_test_support PUBLIC scrim_flags GTest::gtest)
+target_compile_definitions(scrim_test_support PUBLIC
+  SCRIM_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  SCRIM_BINARY="$<TARGET_FILE:scrim>")
+target_include_directories(scrim_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
+scrim_test(base_test SOURCES base/strings_test.cpp base/files_test.cpp DEPS scrim_base)
+scrim_test(image_test SOURCES image/blend_test.cpp image/image_io_test.cpp DEPS scrim_image)
+scrim_test(volume_test SOURCES volume/readers_test.cpp volume/bad_input_test.cpp volume/region_test.cpp
+           volume/synthetic_test.cpp DEPS scrim_volume)
+scrim_test(scene_test SOURCES scene/camera_test.cpp scene/transfer_function_test.cpp scene/scene_test.cpp
+           DEPS scrim_scene)
+scrim_test(render_test SOURCES render/slab_test.cpp render/brick_test.cpp render/skipping_test.cpp
+           render/classification_test.cpp DEPS scrim_render TIMEOUT 300)
+scrim_test(cli_test SOURCES app/cli_test.cpp DEPS scrim_base TIMEOUT 300)
+add_dependencies(cli_test scrim)

@@ -1,0 +1,105 @@
+// Blend kernels compute premultiplied front-to-back *over* exactly as defined, are associative
+// within float rounding, agree with each other and with any thread count, and image-level
+// compositing respects active rects (transparent outside).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "scrim/image/blend.hpp"
+
+namespace scrim {
+namespace {
+
+using image::Image;
+using image::Rgba;
+
+std::vector<float> random_pixels(std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0, 1);
+  std::vector<float> px(4 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    float a = u(rng);
+    for (int c = 0; c < 3; ++c) px[4 * i + c] = a * u(rng);  // premultiplied: colour ≤ alpha
+    px[4 * i + 3] = a;
+  }
+  return px;
+}
+
+TEST(Blend, OverFollowsTheDefinition) {
+  float front[4] = {0.5f, 0.0f, 0.1f, 0.5f}, back[4] = {0.0f, 0.4f, 0.2f, 0.4f}, out[4];
+  image::blend_over(front, back, out, 1);
+  EXPECT_FLOAT_EQ(out[0], 0.5f);
+  EXPECT_FLOAT_EQ(out[1], 0.2f);
+  EXPECT_FLOAT_EQ(out[2], 0.2f);
+  EXPECT_FLOAT_EQ(out[3], 0.7f);
+}
+
+TEST(Blend, OverIsAssociativeWithinRounding) {
+  const std::size_t n = 10000;
+  auto a = random_pixels(n, 1), b = random_pixels(n, 2), c = random_pixels(n, 3);
+  std::vector<float> ab(4 * n), ab_c(4 * n), bc(4 * n), a_bc(4 * n);
+  image::blend_over(a.data(), b.data(), ab.data(), n);
+  image::blend_over(ab.data(), c.data(), ab_c.data(), n);
+  image::blend_over(b.data(), c.data(), bc.data(), n);
+  image::blend_over(a.data(), bc.data(), a_bc.data(), n);
+  for (std::size_t i = 0; i < 4 * n; ++i) ASSERT_NEAR(ab_c[i], a_bc[i], 1e-6f) << i;
+}
+
+TEST(Blend, AccumulatingKernelsAgreeWithOver) {
+  const std::size_t n = 5000;
+  auto f = random_pixels(n, 4), b = random_pixels(n, 5);
+  std::vector<float> out(4 * n);
+  image::blend_over(f.data(), b.data(), out.data(), n);
+  std::vector<float> under = f;
+  image::blend_under(under.data(), b.data(), n);
+  std::vector<float> in_front = b;
+  image::blend_in_front(in_front.data(), f.data(), n);
+  std::vector<float> aliased = f;
+  image::blend_over(aliased.data(), b.data(), aliased.data(), n);
+  EXPECT_EQ(under, out);
+  EXPECT_EQ(in_front, out);
+  EXPECT_EQ(aliased, out);
+}
+
+TEST(Blend, ThreadCountDoesNotChangeResults) {
+  const std::size_t n = 300000;  // large enough to run on several threads
+  auto f = random_pixels(n, 6), b = random_pixels(n, 7);
+  std::vector<float> one(4 * n), two(4 * n);
+  image::blend_over(f.data(), b.data(), one.data(), n, 1);
+  image::blend_over(f.data(), b.data(), two.data(), n, 2);
+  EXPECT_EQ(one, two);
+}
+
+TEST(Blend, BackgroundMakesPixelsOpaque) {
+  float px[8] = {0.2f, 0.1f, 0.0f, 0.25f, 0, 0, 0, 0};
+  image::blend_background(px, 2, Rgba{1.0f, 0.5f, 0.0f, 1.0f});
+  EXPECT_FLOAT_EQ(px[0], 0.2f + 0.75f);
+  EXPECT_FLOAT_EQ(px[1], 0.1f + 0.375f);
+  EXPECT_FLOAT_EQ(px[3], 1.0f);
+  EXPECT_FLOAT_EQ(px[4], 1.0f);
+  EXPECT_FLOAT_EQ(px[5], 0.5f);
+}
+
+TEST(ImageOver, RespectsActiveRects) {
+  Image front(10, 8, Rect{1, 1, 4, 3}), back(10, 8, Rect{3, 2, 9, 7});
+  for (float& v : front.floats()) v = 0.5f;
+  for (float& v : back.floats()) v = 0.25f;
+  Image out = image::over(front, back);
+  EXPECT_EQ(out.rect(), (Rect{1, 1, 9, 7}));
+  EXPECT_EQ(out.at(0, 0), Rgba{});                          // outside both
+  EXPECT_EQ(out.at(1, 1), (Rgba{0.5f, 0.5f, 0.5f, 0.5f}));  // front only
+  EXPECT_EQ(out.at(8, 6), (Rgba{0.25f, 0.25f, 0.25f, 0.25f}));
+  EXPECT_FLOAT_EQ(out.at(3, 2).a, 0.5f + 0.5f * 0.25f);     // both
+  EXPECT_EQ(out.at(1, 5), Rgba{});                          // inside the bounding rect only
+}
+
+TEST(ImageOver, EmptyImagesAreTransparent) {
+  Image empty(6, 6, Rect{}), full(6, 6);
+  for (float& v : full.floats()) v = 0.3f;
+  EXPECT_EQ(image::max_abs_difference(image::over(empty, full), full), 0.0f);
+  EXPECT_EQ(image::max_abs_difference(image::over(full, empty), full), 0.0f);
+  EXPECT_TRUE(image::over(empty, empty).rect().empty());
+}
+
+}  // namespace
+}  // namespace scrim
