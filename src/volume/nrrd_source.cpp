@@ -226,6 +226,7 @@ Header HeaderParser::parse() {
   L.source = name_;
   L.type = *type_;
   L.dims = *sizes_;
+  validate(Grid{L.dims, {1, 1, 1}, {0, 0, 0}}, name_);  // before the sizes are multiplied
   if (encoding_ == "raw") L.encoding = Encoding::Raw;
   else if (encoding_ == "gzip" || encoding_ == "gz") L.encoding = Encoding::Gzip;
   else if (encoding_ == "ascii" || encoding_ == "text" || encoding_ == "txt") L.encoding = Encoding::Ascii;

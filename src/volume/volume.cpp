@@ -17,6 +17,12 @@ void validate(const Grid& grid, const std::string& source) {
     if (grid.dims[a] <= 0)
       throw Error(cat(source, ": size ", grid.dims, " has a zero or negative axis; every size must be ",
                       "at least 1 (give X,Y,Z voxel counts)"));
+  // Byte offsets are int64: the voxel count times the widest type (8 bytes) must fit.
+  int64_t bytes = 8;
+  for (int a = 0; a < 3; ++a)
+    if (__builtin_mul_overflow(bytes, grid.dims[a], &bytes))
+      throw Error(cat(source, ": size ", grid.dims, " has too many voxels to address with 64-bit ",
+                      "offsets; check the sizes"));
   for (int a = 0; a < 3; ++a)
     if (!(grid.spacing[a] > 0) || !std::isfinite(grid.spacing[a]))
       throw Error(cat(source, ": spacing ", grid.spacing, " must be positive and finite on every axis"));

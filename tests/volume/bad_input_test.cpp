@@ -421,6 +421,19 @@ TEST(TooLarge, SparseRawFileLargerThanMemorySuggestsMpirun) {
   EXPECT_PRED_FORMAT2(HasText, m, "mpirun");
 }
 
+TEST(TooLarge, SizesWhoseVoxelCountOverflows64BitsAreRejected) {
+  TempDir dir;
+  write_file(dir / "d.raw", std::string(8, '\0'));
+  std::string nrrd = open_and_read_error(nhdr(dir, "type: uchar\ndimension: 3\n"
+                                                   "sizes: 4294967296 4294967296 4294967296\nencoding: raw\n"
+                                                   "data file: d.raw\n"));
+  EXPECT_PRED_FORMAT2(HasText, nrrd, "too many voxels");
+  std::string raw = open_and_read_error((dir / "d.raw").string(),
+                                        raw_options({1 << 22, 1 << 22, 1 << 22}, ScalarType::UInt8));
+  EXPECT_PRED_FORMAT2(HasText, raw, "too many voxels");
+  EXPECT_PRED_FORMAT2(HasText, open_and_read_error("synthetic:box:3000000"), "too many voxels");
+}
+
 // ---------------------------------------------------------------------------------------------
 // Non-finite voxels.
 

@@ -394,6 +394,42 @@ TEST(NrrdReader, PrintfDataFileWithZeroPaddingAndNegativeStep) {
   expect_values(src->read(), values);
 }
 
+TEST(NrrdReader, GzipByteSkipSkipsDecodedBytesAndLineSkipSkipsStoredLines) {
+  TempDir dir;
+  auto values = ramp<int16_t>(3 * 2 * 2, -9, 40);
+  // byte skip counts decompressed bytes.
+  write_gzip(dir / "b.gz", std::string(6, '\x7f') + le_bytes(values));
+  write_file(dir / "b.nhdr", "NRRD0004\ntype: short\ndimension: 3\nsizes: 3 2 2\nendian: little\n"
+                             "encoding: gzip\nbyte skip: 6\ndata file: b.gz\n");
+  expect_values(open_volume((dir / "b.nhdr").string())->read(), values);
+  // line skip counts lines of the file as stored, before the compressed data.
+  write_file(dir / "l.gz", "a text line\nanother\n" + gzip_bytes(le_bytes(values)));
+  write_file(dir / "l.nhdr", "NRRD0004\ntype: short\ndimension: 3\nsizes: 3 2 2\nendian: little\n"
+                             "encoding: gz\nline skip: 2\ndata file: l.gz\n");
+  expect_values(open_volume((dir / "l.nhdr").string())->read(), values);
+}
+
+TEST(NrrdReader, ConcatenatedGzipMembersAreOneStream) {
+  TempDir dir;
+  auto values = ramp<uint16_t>(4 * 4 * 4, 97, 3);
+  std::string all = le_bytes(values);
+  write_file(dir / "c.raw.gz", gzip_bytes(all.substr(0, 50)) + gzip_bytes(all.substr(50, 51)) +
+                                   gzip_bytes(all.substr(101)));
+  RawOptions o;
+  o.dims = Vec3i{4, 4, 4};
+  o.type = ScalarType::UInt16;
+  expect_values(open_volume((dir / "c.raw.gz").string(), o)->read(), values);
+}
+
+TEST(NrrdReader, AsciiDataFileListReadsEveryFile) {
+  TempDir dir;
+  write_file(dir / "a0.txt", "1 2\n3 4\n");
+  write_file(dir / "a1.txt", "5, 6, 7, 8\n");
+  write_file(dir / "a.nhdr", "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nencoding: ascii\n"
+                             "data file: LIST\na0.txt\na1.txt\n");
+  expect_values(open_volume((dir / "a.nhdr").string())->read(), ramp<float>(8, 1, 1));
+}
+
 TEST(NrrdReader, EndianBigIsSwapped) {
   TempDir dir;
   std::vector<int32_t> values = {1, -1, 0x01020304, -123456789, 0, 65536, 7, 8};
