@@ -1,1 +1,4 @@
-# benchmarks
+# Benchmarks are not tests: they print medians and ratios measured in one run; BENCHMARKS.md
+# records them with the command line and the machine.
+add_executable(raycast_bench raycast_bench.cpp)
+target_link_libraries(raycast_bench PRIVATE scrim_render CLI11::CLI11)

@@ -10,10 +10,10 @@ namespace scrim::render {
 ClassificationTable::ClassificationTable(const scene::TransferFunction& tf, double step, double unit) {
   double lo = tf.lo(), hi = tf.hi();
   if (!(hi > lo)) hi = lo + 1;
-  lo_ = static_cast<float>(lo);
   scale_ = static_cast<float>((kEntries - 1) / (hi - lo));
-  entries_.resize(kEntries + 1);
-  visible_prefix_.assign(kEntries + 2, 0);
+  offset_ = static_cast<float>(0.5 - lo * (kEntries - 1) / (hi - lo));
+  entries_.resize(kEntries);
+  visible_prefix_.assign(kEntries + 1, 0);
   for (int i = 0; i < kEntries; ++i) {
     double s = lo + (hi - lo) * i / (kEntries - 1);
     double a = scene::corrected_opacity(std::clamp(tf.opacity(s), 0.0, 1.0), step, unit);
@@ -21,24 +21,16 @@ ClassificationTable::ClassificationTable(const scene::TransferFunction& tf, doub
     entries_[static_cast<std::size_t>(i)] = {static_cast<float>(c.r * a), static_cast<float>(c.g * a),
                                              static_cast<float>(c.b * a), static_cast<float>(a)};
   }
-  entries_[kEntries] = entries_[kEntries - 1];
-  for (int i = 0; i <= kEntries; ++i)
+  for (int i = 0; i < kEntries; ++i)
     visible_prefix_[static_cast<std::size_t>(i) + 1] =
         visible_prefix_[static_cast<std::size_t>(i)] + (entries_[static_cast<std::size_t>(i)].a > 0 ? 1 : 0);
 }
 
-int ClassificationTable::index_of(float s) const {
-  float u = (s - lo_) * scale_;
-  if (!(u > 0)) return 0;  // also NaN
-  if (u >= kEntries - 1) return kEntries - 1;
-  return static_cast<int>(u);
-}
-
 bool ClassificationTable::visible(float lo, float hi) const {
-  // A value in [lo, hi] reads entries index_of(lo) .. index_of(hi) + 1; two entries of margin
+  // A value in [lo, hi] reads one of the entries index(lo) .. index(hi); two entries of margin
   // on each side cover rounding in the interpolation that produced the value.
-  int a = std::max(0, index_of(lo) - 2);
-  int b = std::min(kEntries, index_of(hi) + 3);
+  int a = std::max(0, index(lo) - 2);
+  int b = std::min(kEntries - 1, index(hi) + 2);
   return visible_prefix_[static_cast<std::size_t>(b) + 1] - visible_prefix_[static_cast<std::size_t>(a)] > 0;
 }
 

@@ -54,9 +54,13 @@ MacroCellGrid::MacroCellGrid(const volume::Volume& data, const Box3d& owned) {
   });
 }
 
-void MacroCellGrid::classify(const ClassificationTable& table) {
-  for (std::size_t i = 0; i < visible_.size(); ++i)
+int64_t MacroCellGrid::classify(const ClassificationTable& table) {
+  int64_t visible = 0;
+  for (std::size_t i = 0; i < visible_.size(); ++i) {
     visible_[i] = lo_[i] <= hi_[i] ? table.visible(lo_[i], hi_[i]) : 0;
+    visible += visible_[i];
+  }
+  return visible;
 }
 
 }  // namespace scrim::render

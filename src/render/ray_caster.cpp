@@ -5,11 +5,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <vector>
 
+#include "lattice.hpp"
+#include "march_avx2.hpp"
+#include "march_scalar.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/timer.hpp"
-#include "scrim/render/classification.hpp"
-#include "scrim/render/macro_cells.hpp"
 
 namespace scrim::render {
 
@@ -17,60 +20,15 @@ namespace {
 
 constexpr int kTile = 16;
 
-// Trilinear interpolation in a brick, at global voxel coordinates, clamped to the whole grid
-// (never to the brick), so that a brick and the whole volume compute identical values.
-template <typename T>
-struct Trilinear {
-  const T* voxels;
-  int64_t nx, nxy;   // brick strides
-  Vec3i lo;          // global index of the brick's first voxel
-  Vec3i last_cell;   // dims − 2: the largest lower corner of an interpolation cell
-
-  float operator()(float gx, float gy, float gz) const {
-    int64_t ix = std::clamp<int64_t>(static_cast<int64_t>(std::floor(gx)), 0, last_cell.x);
-    int64_t iy = std::clamp<int64_t>(static_cast<int64_t>(std::floor(gy)), 0, last_cell.y);
-    int64_t iz = std::clamp<int64_t>(static_cast<int64_t>(std::floor(gz)), 0, last_cell.z);
-    float fx = gx - static_cast<float>(ix), fy = gy - static_cast<float>(iy), fz = gz - static_cast<float>(iz);
-    const T* p = voxels + (iz - lo.z) * nxy + (iy - lo.y) * nx + (ix - lo.x);
-    float c00 = lerp(p[0], p[1], fx), c10 = lerp(p[nx], p[nx + 1], fx);
-    float c01 = lerp(p[nxy], p[nxy + 1], fx), c11 = lerp(p[nxy + nx], p[nxy + nx + 1], fx);
-    return lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz);
-  }
-  static float lerp(float a, float b, float t) { return a + t * (b - a); }
-};
-
-// Sample k of a ray sits at g0 + k·dg (global voxel coordinates). One fused multiply-add per
-// axis, the same wherever it is evaluated, so that every brick agrees on every sample position.
-struct Lattice {
-  float g0[3], dg[3];
-  void at(int64_t k, float g[3]) const {
-    float kf = static_cast<float>(k);
-    for (int a = 0; a < 3; ++a) g[a] = std::fma(kf, dg[a], g0[a]);
-  }
-};
-
-struct Context {
-  const scene::Camera* camera;
-  const volume::Grid* grid;
-  float lo[3], hi[3];  // owned box
-  double step;         // world
-  const ClassificationTable* table;
-  const MacroCellGrid* cells;  // null: no skipping
-  float ert;                   // > 1: off
-  bool shade;
-  scene::Lighting light;
-  float inv_two_spacing[3];
-  float grid_max[3];
-};
-
-bool inside(const Context& c, const float g[3]) {
+bool inside(const MarchContext& c, const float g[3]) {
   return c.lo[0] <= g[0] && g[0] < c.hi[0] && c.lo[1] <= g[1] && g[1] < c.hi[1] && c.lo[2] <= g[2] &&
          g[2] < c.hi[2];
 }
 
-// The lattice samples of the ray inside the owned box: [first, last], empty when first > last.
-bool sample_range(const Context& c, const Lattice& L, double k_min, int64_t& first, int64_t& last) {
-  double klo = k_min, khi = std::numeric_limits<double>::infinity();
+// The lattice samples of the ray inside the owned box: [first, last]; false when there are none.
+bool sample_range(const MarchContext& c, const Lattice& L, bool from_origin, int64_t& first, int64_t& last) {
+  double klo = from_origin ? 0.0 : -std::numeric_limits<double>::infinity();
+  double khi = std::numeric_limits<double>::infinity();
   for (int a = 0; a < 3; ++a) {
     if (L.dg[a] == 0) {
       if (!(c.lo[a] <= L.g0[a] && L.g0[a] < c.hi[a])) return false;
@@ -86,130 +44,160 @@ bool sample_range(const Context& c, const Lattice& L, double k_min, int64_t& fir
   // The double-precision slab test brackets the range; the float positions decide it exactly.
   first = static_cast<int64_t>(std::ceil(klo)) - 1;
   last = static_cast<int64_t>(std::floor(khi)) + 1;
-  if (k_min == 0) first = std::max<int64_t>(first, 0);
+  if (from_origin) first = std::max<int64_t>(first, 0);
   float g[3];
   while (first <= last && (L.at(first, g), !inside(c, g))) ++first;
   while (last >= first && (L.at(last, g), !inside(c, g))) --last;
   return first <= last;
 }
 
-void cell_of(const float g[3], int64_t cell[3]) {
-  for (int a = 0; a < 3; ++a)
-    cell[a] = static_cast<int64_t>(std::floor(g[a] * (1.0f / MacroCellGrid::kCell)));
+// Cell of a sample inside the owned box (g ≥ 0, so truncation is floor).
+inline void cell_of(const float g[3], int64_t cell[3]) {
+  for (int a = 0; a < 3; ++a) cell[a] = static_cast<int64_t>(g[a] * (1.0f / MacroCellGrid::kCell));
 }
 
-// Last sample index, from k on, whose position stays in `cell`.
-int64_t cell_exit(const Lattice& L, const int64_t cell[3], int64_t k, int64_t last) {
-  double end = std::numeric_limits<double>::infinity();
+inline bool in_cell(const Lattice& L, int64_t k, const int64_t cell[3]) {
+  float g[3];
+  int64_t c[3];
+  L.at(k, g);
+  cell_of(g, c);
+  return c[0] == cell[0] && c[1] == cell[1] && c[2] == cell[2];
+}
+
+// Walks the macro cells a ray crosses (a 3-D DDA, Amanatides & Woo, in units of the lattice
+// index k) and marches the samples of the visible ones. A sample is skipped only when its
+// float position is verified to lie in an invisible cell: positions are monotone in k on every
+// axis and a cell is a box, so checking the two ends of a cell's run proves every sample between
+// them. The ends are found exactly, so consecutive invisible cells skip without a gap.
+template <typename March>
+bool march_through_cells(const MacroCellGrid& cells, const Lattice& L, int64_t first, int64_t last,
+                         RenderStats& stats, March march) {
+  constexpr double M = MacroCellGrid::kCell;
+  float g[3];
+  int64_t cell[3];
+  L.at(first, g);
+  cell_of(g, cell);
+  double next[3], delta[3];
+  int step[3];
   for (int a = 0; a < 3; ++a) {
-    if (L.dg[a] == 0) continue;
-    double boundary = static_cast<double>(L.dg[a] > 0 ? cell[a] + 1 : cell[a]) * MacroCellGrid::kCell;
-    double t = (boundary - L.g0[a]) / L.dg[a];
-    end = std::min(end, L.dg[a] > 0 ? std::ceil(t) - 1 : std::floor(t));
+    if (L.dg[a] == 0) {
+      next[a] = delta[a] = std::numeric_limits<double>::infinity();
+      step[a] = 0;
+      continue;
+    }
+    step[a] = L.dg[a] > 0 ? 1 : -1;
+    double boundary = static_cast<double>(cell[a] + (step[a] > 0 ? 1 : 0)) * M;
+    next[a] = (boundary - L.g0[a]) / L.dg[a];
+    delta[a] = M / std::fabs(static_cast<double>(L.dg[a]));
   }
-  int64_t e = static_cast<int64_t>(std::clamp(end, static_cast<double>(k), static_cast<double>(last)));
-  auto in_cell = [&](int64_t i) {
-    float g[3];
-    int64_t c[3];
-    L.at(i, g);
-    cell_of(g, c);
-    return c[0] == cell[0] && c[1] == cell[1] && c[2] == cell[2];
-  };
-  while (e > k && !in_cell(e)) --e;
-  while (e < last && in_cell(e + 1)) ++e;
-  return e;
-}
-
-template <typename T>
-void render_tile(const Context& c, const Trilinear<T>& sample, image::Image& out, const Rect& tile,
-                 RenderStats& stats) {
-  const volume::Grid& grid = *c.grid;
-  for (int y = tile.y0; y < tile.y1; ++y) {
-    float* row = out.row(y) + 4 * (tile.x0 - out.rect().x0);
-    for (int x = tile.x0; x < tile.x1; ++x, row += 4) {
-      scene::Ray ray = c.camera->pixel_ray(x, y);
-      Vec3d g0 = grid.index(ray.origin);
-      Vec3d dg = ray.direction * c.step / grid.spacing;
-      Lattice L{{static_cast<float>(g0.x), static_cast<float>(g0.y), static_cast<float>(g0.z)},
-                {static_cast<float>(dg.x), static_cast<float>(dg.y), static_cast<float>(dg.z)}};
-      float R = 0, G = 0, B = 0, A = 0;
-      int64_t first, last;
-      if (sample_range(c, L, ray.t_min == 0 ? 0.0 : -std::numeric_limits<double>::infinity(), first, last)) {
-        ++stats.rays;
-        const float lx = static_cast<float>(-ray.direction.x), ly = static_cast<float>(-ray.direction.y),
-                    lz = static_cast<float>(-ray.direction.z);
-        int64_t k = first;
-        bool done = false;
-        while (k <= last && !done) {
-          int64_t end = last;
-          if (c.cells) {
-            float g[3];
-            int64_t cell[3];
-            L.at(k, g);
-            cell_of(g, cell);
-            end = cell_exit(L, cell, k, last);
-            if (!c.cells->visible(cell[0], cell[1], cell[2])) {
-              stats.samples_skipped += end - k + 1;
-              k = end + 1;
-              continue;
-            }
-          }
-          for (; k <= end; ++k) {
-            float g[3];
-            L.at(k, g);
-            ++stats.samples;
-            image::Rgba s = c.table->classify(sample(g[0], g[1], g[2]));
-            if (!(s.a > 0)) continue;
-            if (c.shade) {
-              auto clampf = [](float v, float hi) { return v < 0 ? 0 : (v > hi ? hi : v); };
-              float gx = sample(clampf(g[0] + 1, c.grid_max[0]), g[1], g[2]) -
-                         sample(clampf(g[0] - 1, c.grid_max[0]), g[1], g[2]);
-              float gy = sample(g[0], clampf(g[1] + 1, c.grid_max[1]), g[2]) -
-                         sample(g[0], clampf(g[1] - 1, c.grid_max[1]), g[2]);
-              float gz = sample(g[0], g[1], clampf(g[2] + 1, c.grid_max[2])) -
-                         sample(g[0], g[1], clampf(g[2] - 1, c.grid_max[2]));
-              gx *= c.inv_two_spacing[0];
-              gy *= c.inv_two_spacing[1];
-              gz *= c.inv_two_spacing[2];
-              float len = std::sqrt(gx * gx + gy * gy + gz * gz);
-              float lit = static_cast<float>(c.light.ambient), spec = 0;
-              if (len > 0) {
-                // Two-sided headlight: light and viewer both at the eye.
-                float ndl = std::fabs(gx * lx + gy * ly + gz * lz) / len;
-                lit += static_cast<float>(c.light.diffuse) * ndl;
-                spec = static_cast<float>(c.light.specular) *
-                       std::pow(ndl, static_cast<float>(c.light.specular_power));
-              }
-              s.r = s.r * lit + s.a * spec;
-              s.g = s.g * lit + s.a * spec;
-              s.b = s.b * lit + s.a * spec;
-            }
-            float t = 1 - A;
-            R += t * s.r;
-            G += t * s.g;
-            B += t * s.b;
-            A += t * s.a;
-            if (A >= c.ert) {
-              ++stats.rays_terminated;
-              done = true;
-              break;
-            }
-          }
+  const Vec3i& lo = cells.first();
+  const Vec3i hi = cells.first() + cells.count();
+  int64_t k = first;      // first sample not yet marched or skipped
+  int64_t entry = first;  // estimated first sample of the current cell
+  while (k <= last) {
+    const int axis = next[0] <= next[1] ? (next[0] <= next[2] ? 0 : 2) : (next[1] <= next[2] ? 1 : 2);
+    const double exit = next[axis];
+    // Estimated last sample of the cell; clamp before converting (exit may be infinite).
+    const int64_t last_in = static_cast<int64_t>(std::min(std::ceil(exit) - 1, static_cast<double>(last)));
+    const bool inside_grid = lo.x <= cell[0] && cell[0] < hi.x && lo.y <= cell[1] && cell[1] < hi.y &&
+                             lo.z <= cell[2] && cell[2] < hi.z;
+    if (inside_grid && !cells.visible(cell[0], cell[1], cell[2])) {
+      // The cell's exact first and last samples, found from the estimates by checking float
+      // positions (the estimates are off by at most a sample or two).
+      int64_t s0 = std::max(k, entry), s1 = last_in;
+      bool found0 = s0 <= s1 && in_cell(L, s0, cell), found1 = false;
+      if (found0) {
+        for (int i = 0; i < 2 && s0 > k && in_cell(L, s0 - 1, cell); ++i) --s0;
+      } else {
+        for (int i = 0; i < 2 && !found0 && s0 < s1; ++i) found0 = in_cell(L, ++s0, cell);
+      }
+      if (found0) {
+        found1 = in_cell(L, s1, cell);
+        if (found1) {
+          for (int i = 0; i < 2 && s1 < last && in_cell(L, s1 + 1, cell); ++i) ++s1;
+        } else {
+          for (int i = 0; i < 2 && !found1 && s1 > s0; ++i) found1 = in_cell(L, --s1, cell);
         }
       }
-      row[0] = R;
-      row[1] = G;
-      row[2] = B;
-      row[3] = A;
+      if (found0 && found1) {
+        if (s0 > k && march(k, s0 - 1)) return true;
+        stats.samples_skipped += s1 - s0 + 1;
+        k = s1 + 1;
+      }
+    }
+    if (!(exit <= static_cast<double>(last))) break;  // the ray leaves the brick in this cell
+    entry = static_cast<int64_t>(std::ceil(exit));
+    cell[axis] += step[axis];
+    next[axis] += delta[axis];
+  }
+  return k <= last && march(k, last);
+}
+
+// A marcher walks runs of samples; its State accumulates one ray.
+template <typename T>
+struct ScalarMarcher {
+  using State = RayState;
+  ScalarSampler<T> sampler;
+  bool march(const MarchContext& c, const Lattice& L, const float light[3], int64_t k, int64_t end, State& s,
+             int64_t& samples) const {
+    return march_scalar(c, sampler, L, light, k, end, s, samples);
+  }
+  static RayState finish(const State& s) { return s; }
+};
+
+#ifdef SCRIM_HAVE_AVX2_MARCHER
+template <typename T>
+struct Avx2Marcher {
+  using State = SimdRay;
+  SimdSampler<T> sampler;
+  bool march(const MarchContext& c, const Lattice& L, const float light[3], int64_t k, int64_t end, State& s,
+             int64_t& samples) const {
+    return march_avx2(c, sampler, L, light, k, end, s, samples);
+  }
+  static RayState finish(const State& s) {
+    RayState out;
+    s.finish(out);
+    return out;
+  }
+};
+#endif
+
+template <typename Marcher>
+void render_tile(const MarchContext& c, const Marcher& marcher, const scene::Camera& camera, const volume::Grid& grid,
+                 double step, image::Image& out, const Rect& tile, RenderStats& stats) {
+  for (int y = tile.y0; y < tile.y1; ++y) {
+    float* px = out.row(y) + 4 * (tile.x0 - out.rect().x0);
+    for (int x = tile.x0; x < tile.x1; ++x, px += 4) {
+      scene::Ray ray = camera.pixel_ray(x, y);
+      Vec3d g0 = grid.index(ray.origin);
+      Vec3d dg = ray.direction * step / grid.spacing;
+      Lattice L{{static_cast<float>(g0.x), static_cast<float>(g0.y), static_cast<float>(g0.z)},
+                {static_cast<float>(dg.x), static_cast<float>(dg.y), static_cast<float>(dg.z)}};
+      RayState result;
+      int64_t first, last;
+      if (sample_range(c, L, ray.t_min == 0, first, last)) {
+        ++stats.rays;
+        const float light[3] = {static_cast<float>(-ray.direction.x), static_cast<float>(-ray.direction.y),
+                                static_cast<float>(-ray.direction.z)};
+        typename Marcher::State state;
+        auto march = [&](int64_t from, int64_t to) {
+          return marcher.march(c, L, light, from, to, state, stats.samples);
+        };
+        const bool done = c.cells ? march_through_cells(*c.cells, L, first, last, stats, march) : march(first, last);
+        stats.rays_terminated += done;
+        result = Marcher::finish(state);
+      }
+      px[0] = result.r;
+      px[1] = result.g;
+      px[2] = result.b;
+      px[3] = 1 - result.t;
     }
   }
 }
 
 }  // namespace
 
-Box3d whole_volume_box(const volume::Grid& grid) {
-  return {{0, 0, 0}, Vec3d(grid.dims - Vec3i{1, 1, 1})};
-}
+Box3d whole_volume_box(const volume::Grid& grid) { return {{0, 0, 0}, Vec3d(grid.dims - Vec3i{1, 1, 1})}; }
 
 Box3i required_region(const Box3d& owned, const volume::Grid& grid, bool shade) {
   int64_t ghost = shade ? 2 : 1;
@@ -237,9 +225,8 @@ PartialImage RayCaster::render(const scene::Camera& camera) const {
   const volume::Grid& grid = data_.grid();
   PartialImage out;
   Box3d world{grid.world(owned_.lo), grid.world(owned_.hi)};
-  Rect rect = owned_.empty() || grid.dims.x < 2 || grid.dims.y < 2 || grid.dims.z < 2
-                  ? Rect{}
-                  : camera.screen_rect(world);
+  Rect rect = owned_.empty() || grid.dims.x < 2 || grid.dims.y < 2 || grid.dims.z < 2 ? Rect{}
+                                                                                      : camera.screen_rect(world);
   out.image = image::Image(camera.width(), camera.height(), rect, image::Image::Uninitialised{});
   out.depth = camera.depth_range(world).first;
   if (rect.empty()) return out;
@@ -249,45 +236,68 @@ PartialImage RayCaster::render(const scene::Camera& camera) const {
   std::optional<MacroCellGrid> cells;
   if (settings_.empty_space_skipping) {
     cells.emplace(data_, owned_);
-    cells->classify(table);
+    // Where the transfer function leaves no cell invisible, walking cells would only cost.
+    if (cells->classify(table) == cells->cell_count()) cells.reset();
   }
-  Context c{};
-  c.camera = &camera;
-  c.grid = &grid;
+  std::vector<float> specular(kSpecularEntries);
+  for (int i = 0; i < kSpecularEntries; ++i)
+    specular[static_cast<std::size_t>(i)] = static_cast<float>(
+        std::pow(static_cast<double>(i) / (kSpecularEntries - 1), settings_.lighting.specular_power));
+
+  MarchContext c{};
   for (int a = 0; a < 3; ++a) {
     c.lo[a] = static_cast<float>(owned_.lo[a]);
     c.hi[a] = static_cast<float>(owned_.hi[a]);
     c.inv_two_spacing[a] = static_cast<float>(0.5 / grid.spacing[a]);
     c.grid_max[a] = static_cast<float>(grid.dims[a] - 1);
   }
-  c.step = step_world_;
   c.table = &table;
   c.cells = cells ? &*cells : nullptr;
-  c.ert = settings_.ert_threshold >= 1 ? 2.0f : static_cast<float>(settings_.ert_threshold);
+  c.min_transmittance = settings_.ert_threshold >= 1 ? -1.0f : static_cast<float>(1 - settings_.ert_threshold);
   c.shade = settings_.shade;
-  c.light = settings_.lighting;
+  c.ambient = static_cast<float>(settings_.lighting.ambient);
+  c.diffuse = static_cast<float>(settings_.lighting.diffuse);
+  c.specular = static_cast<float>(settings_.lighting.specular);
+  c.specular_table = specular.data();
 
   const int tiles_x = (rect.width() + kTile - 1) / kTile, tiles_y = (rect.height() + kTile - 1) / kTile;
   const int tiles = tiles_x * tiles_y;
   const int threads = settings_.threads > 0 ? settings_.threads : omp_get_max_threads();
   int64_t rays = 0, samples = 0, skipped = 0, terminated = 0;
-  volume::dispatch(data_.type(), [&](auto t) {
-    using T = decltype(t);
-    const Vec3i n = data_.extent();
-    Trilinear<T> sample{data_.data<T>(), n.x, n.x * n.y, data_.region().lo,
-                        max(grid.dims - Vec3i{2, 2, 2}, Vec3i{0, 0, 0})};
+  auto run = [&](const auto& marcher) {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : rays, samples, skipped, terminated)
     for (int i = 0; i < tiles; ++i) {
       int tx = i % tiles_x, ty = i / tiles_x;
       Rect tile{rect.x0 + tx * kTile, rect.y0 + ty * kTile, std::min(rect.x1, rect.x0 + (tx + 1) * kTile),
                 std::min(rect.y1, rect.y0 + (ty + 1) * kTile)};
       RenderStats s;
-      render_tile(c, sample, out.image, tile, s);
+      render_tile(c, marcher, camera, grid, step_world_, out.image, tile, s);
       rays += s.rays;
       samples += s.samples;
       skipped += s.samples_skipped;
       terminated += s.rays_terminated;
     }
+  };
+  const Vec3i n = data_.extent();
+  const Box3i& region = data_.region();
+  volume::dispatch(data_.type(), [&](auto t) {
+    using T = decltype(t);
+#ifdef SCRIM_HAVE_AVX2_MARCHER
+    // 32-bit gather offsets: the SIMD marcher takes bricks of fewer than 2³¹ voxels.
+    if constexpr (sizeof(T) <= 4) {
+      if (data_.voxel_count() < (int64_t{1} << 31) - 2 * (n.x * n.y + n.x)) {
+        SimdSampler<T> s{reinterpret_cast<const unsigned char*>(data_.data<T>()),
+                         static_cast<int>(n.x),
+                         static_cast<int>(n.x * n.y),
+                         _mm256_set1_epi32(static_cast<int>(region.lo.x)),
+                         _mm256_set1_epi32(static_cast<int>(region.lo.y)),
+                         _mm256_set1_epi32(static_cast<int>(region.lo.z))};
+        run(Avx2Marcher<T>{s});
+        return;
+      }
+    }
+#endif
+    run(ScalarMarcher<T>{{data_.data<T>(), n.x, n.x * n.y, {region.lo.x, region.lo.y, region.lo.z}}});
   });
   out.stats = {rays, samples, skipped, terminated, clock.seconds()};
   return out;

@@ -286,6 +286,7 @@ Header HeaderParser::parse() {
       if (std::isfinite(lo) && std::isfinite(hi) && hi != lo && g.dims[a] > 1) {
         g.spacing[a] = std::fabs(hi - lo) / static_cast<double>(g.dims[a] - 1);
         g.origin[a] = std::min(lo, hi);
+        h_.flip[static_cast<std::size_t>(a)] = hi < lo;  // sample 0 at `lo`, the larger end
       }
     }
   }

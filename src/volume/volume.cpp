@@ -47,7 +47,10 @@ Volume::Volume(const Grid& grid, ScalarType type, const Box3i& region)
   Vec3i n = region.size();
   require_memory(bytes, cat("a ", n.x, "×", n.y, "×", n.z, " ", scalar_name(type), " volume"),
                  "render it distributed (mpirun -np N scrim render ...: each rank loads only its brick)");
-  bytes_ = AlignedBuffer<std::byte>(bytes);
+  // 16 bytes of padding: the SIMD marcher gathers 8-bit voxels 4 bytes at a time, reading up to
+  // 3 bytes past the last voxel.
+  bytes_ = AlignedBuffer<std::byte>(bytes + 16);
+  byte_count_ = bytes;
 }
 
 double Volume::value(int64_t i, int64_t j, int64_t k) const {

@@ -74,9 +74,9 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"headsq/quarter.nhdr", 7, 0.11, false, true, 160, 30, 1.0},
         Case{"synthetic:marschner-lobb:41", 8, 0.0, false, false, 45, 45, 1.0},
         Case{"synthetic:combustion:40", 7, -0.15, true, true, 0, 0, 1.0}),
-    [](const ::testing::TestParamInfo<Case>& info) {
-      return "case" + std::to_string(info.index) + (info.param.ortho ? "_ortho" : "_persp") +
-             (info.param.shade ? "_shaded_" : "_") + std::to_string(info.param.bricks) + "bricks";
+    [](const ::testing::TestParamInfo<Case>& p) {
+      return "case" + std::to_string(p.index) + (p.param.ortho ? "_ortho" : "_persp") +
+             (p.param.shade ? "_shaded_" : "_") + std::to_string(p.param.bricks) + "bricks";
     });
 
 }  // namespace

@@ -311,6 +311,9 @@ struct Missing {
   const char* header;
 };
 
+// gtest names the parameter by this (not by its bytes, which hold pointers).
+[[maybe_unused]] void PrintTo(const Missing& m, std::ostream* os) { *os << m.field; }
+
 class BadNrrdMissingField : public ::testing::TestWithParam<Missing> {};
 
 TEST_P(BadNrrdMissingField, SaysWhichFieldIsMissing) {
@@ -394,6 +397,30 @@ TEST(BadNrrd, LineSkipPastTheEndAndTooFewAsciiValues) {
                                  "type: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: ascii\nline skip: 5\n"
                                  "data file: t.txt\n");
   EXPECT_PRED_FORMAT2(HasText, open_and_read_error((dir / "s.nhdr").string()), "skips past the end");
+}
+
+TEST(BadNrrd, ZeroSpacingZeroDirectionAndBadEndianAreNamed) {
+  TempDir dir;
+  std::string spacing = open_and_read_error(nhdr(dir, "type: uchar\ndimension: 3\nsizes: 2 2 2\n"
+                                                      "spacings: 1 0 1\nencoding: raw\ndata file: d.raw\n"));
+  EXPECT_PRED_FORMAT2(HasText, spacing, "spacing");
+  EXPECT_PRED_FORMAT2(HasText, spacing, "must be positive");
+  std::string zero = open_and_read_error(nhdr(dir, "type: uchar\ndimension: 3\nsizes: 2 2 2\n"
+                                                   "space directions: (1,0,0) (0,0,0) (0,0,1)\n"
+                                                   "encoding: raw\ndata file: d.raw\n"));
+  EXPECT_PRED_FORMAT2(HasText, zero, "space direction of axis 1 is zero");
+  std::string endian = open_and_read_error(nhdr(dir, "type: uchar\ndimension: 3\nsizes: 2 2 2\n"
+                                                     "endian: middle\nencoding: raw\ndata file: d.raw\n"));
+  EXPECT_PRED_FORMAT2(HasText, endian, "file.nhdr:5:");
+  EXPECT_PRED_FORMAT2(HasText, endian, "must be little or big");
+}
+
+TEST(BadRaw, ZeroOrNegativeSpacingIsRejected) {
+  TempDir dir;
+  write_file(dir / "v.raw", std::string(8, '\0'));
+  RawOptions o = raw_options({2, 2, 2}, ScalarType::UInt8);
+  o.spacing = {1, -2, 1};
+  EXPECT_PRED_FORMAT2(HasText, open_and_read_error((dir / "v.raw").string(), o), "must be positive");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -460,6 +460,9 @@ struct Spelling {
   ScalarType type;
 };
 
+// gtest names the parameter by this (not by its bytes, which hold pointers).
+[[maybe_unused]] void PrintTo(const Spelling& s, std::ostream* os) { *os << s.name; }
+
 class NrrdTypeSpelling : public ::testing::TestWithParam<Spelling> {};
 
 TEST_P(NrrdTypeSpelling, ReadsAsItsScalarType) {
@@ -570,6 +573,29 @@ TEST(NrrdReader, AxisMinsAndMaxsGiveSpacingAndOrigin) {
   EXPECT_DOUBLE_EQ(src->info().grid.spacing.z, 4.0);
   EXPECT_EQ(src->info().grid.origin, (Vec3d{-1, 10, 0}));
   expect_values(src->read(), ramp<uint8_t>(30));
+}
+
+TEST(NrrdReader, AxisMinAboveAxisMaxFlipsTheAxisAndKeepsWorldPositions) {
+  TempDir dir;
+  // On x, sample 0 is at 4 and sample 4 at 0: positions 4, 3, 2, 1, 0.
+  write_file(dir / "r.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 5 1 1\n"
+                             "axis mins: 4 0 0\naxis maxs: 0 1 1\nencoding: raw\n\n" +
+                                 le_bytes(std::vector<uint8_t>{40, 30, 20, 10, 0}));
+  auto src = open_volume((dir / "r.nrrd").string());
+  const auto& g = src->info().grid;
+  EXPECT_DOUBLE_EQ(g.spacing.x, 1.0);
+  EXPECT_DOUBLE_EQ(g.origin.x, 0.0);
+  Volume v = src->read();
+  // The value of each sample is ten times its world x: check it at every voxel's position.
+  for (int64_t i = 0; i < 5; ++i) EXPECT_EQ(v.value(i, 0, 0), 10 * (g.origin.x + static_cast<double>(i) * g.spacing.x)) << i;
+}
+
+TEST(NrrdReader, AbsoluteDataFilePathIsUsedAsIs) {
+  TempDir dir, other;
+  write_file(other / "abs.raw", std::string("\x01\x02\x03\x04", 4));
+  write_file(dir / "a.nhdr", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1 2 2\nencoding: raw\n"
+                             "data file: " + (other / "abs.raw").string() + "\n");
+  expect_values(open_volume((dir / "a.nhdr").string())->read(), std::vector<uint8_t>{1, 2, 3, 4});
 }
 
 TEST(NrrdReader, HeaderWithCrlfLineEndsAndKeyValuePairsIsRead) {

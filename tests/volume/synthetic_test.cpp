@@ -184,15 +184,22 @@ TEST(SyntheticField, SphereIsOneAtTheCentreAndZeroAtTheFaces) {
   EXPECT_LE(r.hi, 1);
 }
 
-TEST(SyntheticField, SyntheticValueMatchesTheVolume) {
-  Volume v = open_volume("synthetic:combustion:9x11x7")->read();
-  for (Vec3i p : {Vec3i{0, 0, 0}, Vec3i{4, 5, 3}, Vec3i{8, 10, 6}, Vec3i{2, 9, 1}}) {
-    Vec3d u{unit(p.x, 9), unit(p.y, 11), unit(p.z, 7)};
-    EXPECT_EQ(v.value(p.x, p.y, p.z), scrim::volume::synthetic_value(SyntheticKind::Combustion, u)) << p;
-  }
-  EXPECT_FLOAT_EQ(scrim::volume::synthetic_value(SyntheticKind::Sphere, {0.5, 0.5, 0.5}), 1.0f);
-  EXPECT_EQ(scrim::volume::synthetic_value(SyntheticKind::Box, {0.5, 0.5, 0.5}), 1.0f);
-  EXPECT_EQ(scrim::volume::synthetic_value(SyntheticKind::Box, {0.05, 0.5, 0.5}), 0.0f);
+TEST(SyntheticField, SyntheticValueGivesEachFieldAtANormalisedPosition) {
+  using scrim::volume::synthetic_value;
+  EXPECT_FLOAT_EQ(synthetic_value(SyntheticKind::Sphere, {0.5, 0.5, 0.5}), 1.0f);
+  EXPECT_NEAR(synthetic_value(SyntheticKind::Sphere, {0.5, 0.75, 0.5}), 0.5, 1e-6);
+  EXPECT_NEAR(synthetic_value(SyntheticKind::Sphere, {1.0, 0.5, 0.5}), 0.0, 1e-6);
+  EXPECT_EQ(synthetic_value(SyntheticKind::Box, {0.5, 0.5, 0.5}), 1.0f);
+  EXPECT_EQ(synthetic_value(SyntheticKind::Box, {0.2, 0.8, 0.3}), 1.0f);
+  EXPECT_EQ(synthetic_value(SyntheticKind::Box, {0.05, 0.5, 0.5}), 0.0f);
+  EXPECT_EQ(synthetic_value(SyntheticKind::Box, {0.5, 0.5, 0.9}), 0.0f);
+  for (Vec3d u : {Vec3d{0.5, 0.5, 0.5}, Vec3d{0.1, 0.7, 0.3}, Vec3d{1, 0, 1}, Vec3d{0.25, 0.9, 0.6}})
+    EXPECT_NEAR(synthetic_value(SyntheticKind::MarschnerLobb, u),
+                marschner_lobb_formula(2 * u.x - 1, 2 * u.y - 1, 2 * u.z - 1), 1e-6)
+        << u;
+  // Combustion: empty at a bottom corner, bright-ish on the axis under the ceiling.
+  EXPECT_EQ(synthetic_value(SyntheticKind::Combustion, {0.02, 0.02, 0.02}), 0.0f);
+  EXPECT_GT(synthetic_value(SyntheticKind::Combustion, {0.5, 0.85, 0.5}), 0.1f);
 }
 
 TEST(SyntheticField, CombustionHasEmptyLowerCornersAndItsMassHighUp) {

@@ -21,8 +21,9 @@ class MacroCellGrid {
   // Cells covering the sample box `owned` (global voxel coordinates) of `data`.
   MacroCellGrid(const volume::Volume& data, const Box3d& owned);
 
-  // Marks each cell visible or not under `table`.
-  void classify(const ClassificationTable& table);
+  // Marks each cell visible or not under `table`; returns how many are visible.
+  int64_t classify(const ClassificationTable& table);
+  int64_t cell_count() const { return count_.x * count_.y * count_.z; }
 
   const Vec3i& first() const { return first_; }  // global cell index of cell (0, 0, 0)
   const Vec3i& count() const { return count_; }

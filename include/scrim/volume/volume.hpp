@@ -47,10 +47,10 @@ class Volume {
   const Box3i& region() const { return region_; }
   Vec3i extent() const { return region_.size(); }
   int64_t voxel_count() const { return voxel_count_of(region_); }
-  std::size_t byte_count() const { return bytes_.size(); }
+  std::size_t byte_count() const { return byte_count_; }
 
-  std::span<std::byte> bytes() { return bytes_.span(); }
-  std::span<const std::byte> bytes() const { return bytes_.span(); }
+  std::span<std::byte> bytes() { return {bytes_.data(), byte_count_}; }
+  std::span<const std::byte> bytes() const { return {bytes_.data(), byte_count_}; }
   template <typename T>
   T* data() { return reinterpret_cast<T*>(bytes_.data()); }
   template <typename T>
@@ -70,6 +70,7 @@ class Volume {
   ScalarType type_ = ScalarType::UInt8;
   Box3i region_;
   AlignedBuffer<std::byte> bytes_;
+  std::size_t byte_count_ = 0;
 };
 
 // Bytes a region of `type` takes, throwing Error when the count overflows 64 bits.
