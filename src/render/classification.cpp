@@ -27,10 +27,13 @@ ClassificationTable::ClassificationTable(const scene::TransferFunction& tf, doub
 }
 
 bool ClassificationTable::visible(float lo, float hi) const {
-  // A value in [lo, hi] reads one of the entries index(lo) .. index(hi); two entries of margin
-  // on each side cover rounding in the interpolation that produced the value.
-  int a = std::max(0, index(lo) - 2);
-  int b = std::min(kEntries - 1, index(hi) + 2);
+  // All voxels equal: every interpolated sample is exactly that value (a lerp of equal values
+  // is exact), so only its own entry counts.
+  if (lo == hi) return entries_[static_cast<std::size_t>(index(lo))].a > 0;
+  // Otherwise a sample value lies in [lo, hi] up to a few ulps of interpolation rounding,
+  // which moves its index by far less than one entry: one entry of margin on each side.
+  int a = std::max(0, index(lo) - 1);
+  int b = std::min(kEntries - 1, index(hi) + 1);
   return visible_prefix_[static_cast<std::size_t>(b) + 1] - visible_prefix_[static_cast<std::size_t>(a)] > 0;
 }
 

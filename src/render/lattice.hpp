@@ -25,6 +25,8 @@ struct MarchContext {
   float lo[3], hi[3];          // the owned box
   const ClassificationTable* table;
   const MacroCellGrid* cells;  // null: no empty-space skipping
+  float cell_first[3];         // global cell index of the grid's first cell
+  float cell_stride_y, cell_stride_z;
   float min_transmittance;     // early ray termination when transmittance ≤ this (−1: off)
   bool shade;
   float ambient, diffuse, specular;
@@ -34,6 +36,16 @@ struct MarchContext {
 };
 
 constexpr int kSpecularEntries = 1024;
+
+// Whether the sample at g (inside the owned box) lies in a visible macro cell. The linear cell
+// index is computed in float, as the SIMD marcher does (exact: the grid has < 2²⁴ cells).
+inline bool sample_visible(const MarchContext& c, const float g[3]) {
+  constexpr float inv = 1.0f / MacroCellGrid::kCell;
+  float x = std::floor(g[0] * inv) - c.cell_first[0], y = std::floor(g[1] * inv) - c.cell_first[1],
+        z = std::floor(g[2] * inv) - c.cell_first[2];
+  float linear = std::fma(z, c.cell_stride_z, std::fma(y, c.cell_stride_y, x));
+  return c.cells->visibility()[static_cast<int64_t>(linear)] != 0;
+}
 
 // Front-to-back accumulation state of one ray: premultiplied colour and transmittance
 // T = Π (1 − α); the pixel's alpha is 1 − T.

@@ -17,6 +17,7 @@
 #include <type_traits>
 
 #include "lattice.hpp"
+#include "scrim/render/ray_caster.hpp"
 
 namespace scrim::render {
 
@@ -137,7 +138,7 @@ struct SimdRay {
 // Marches samples k .. end (all inside the owned box). Returns true when the ray terminated.
 template <typename T>
 bool march_avx2(const MarchContext& c, const SimdSampler<T>& sample, const Lattice& L, const float light[3],
-                int64_t k, int64_t end, SimdRay& ray, int64_t& samples) {
+                int64_t k, int64_t end, SimdRay& ray, RenderStats& stats) {
   const __m256 lanes = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256 g0x = _mm256_set1_ps(L.g0[0]), g0y = _mm256_set1_ps(L.g0[1]), g0z = _mm256_set1_ps(L.g0[2]);
   const __m256 dgx = _mm256_set1_ps(L.dg[0]), dgy = _mm256_set1_ps(L.dg[1]), dgz = _mm256_set1_ps(L.dg[2]);
@@ -146,14 +147,31 @@ bool march_avx2(const MarchContext& c, const SimdSampler<T>& sample, const Latti
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
   const __m256 min_t = _mm256_set1_ps(c.min_transmittance);
   const float* table = c.table->entry_floats();
+  const __m256 inv_cell = _mm256_set1_ps(1.0f / MacroCellGrid::kCell);
+  const __m256 cell_x = _mm256_set1_ps(c.cell_first[0]), cell_y = _mm256_set1_ps(c.cell_first[1]),
+               cell_z = _mm256_set1_ps(c.cell_first[2]);
+  const __m256 cell_sy = _mm256_set1_ps(c.cell_stride_y), cell_sz = _mm256_set1_ps(c.cell_stride_z);
+  const int* visibility = c.cells ? c.cells->visibility() : nullptr;
   for (; k <= end; k += 8) {
     const int64_t n = std::min<int64_t>(8, end - k + 1);
-    samples += n;
     // Lanes past the run repeat its first sample (in-bounds reads) and are made transparent.
     const __m256 valid = _mm256_cmp_ps(lanes, _mm256_set1_ps(static_cast<float>(n)), _CMP_LT_OQ);
     __m256 kf = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(k)), _mm256_and_ps(lanes, valid));
     // k + lane is exact in float for |k| < 2²⁴, so this is the same fma as Lattice::at.
     __m256 gx = _mm256_fmadd_ps(kf, dgx, g0x), gy = _mm256_fmadd_ps(kf, dgy, g0y), gz = _mm256_fmadd_ps(kf, dgz, g0z);
+    if (visibility) {
+      // Empty-space skipping, per sample: a batch whose samples all lie in macro cells the
+      // transfer function leaves invisible adds nothing, so it is not sampled at all.
+      __m256 x = _mm256_sub_ps(_mm256_floor_ps(_mm256_mul_ps(gx, inv_cell)), cell_x);
+      __m256 y = _mm256_sub_ps(_mm256_floor_ps(_mm256_mul_ps(gy, inv_cell)), cell_y);
+      __m256 z = _mm256_sub_ps(_mm256_floor_ps(_mm256_mul_ps(gz, inv_cell)), cell_z);
+      __m256i cell = _mm256_cvttps_epi32(_mm256_fmadd_ps(z, cell_sz, _mm256_fmadd_ps(y, cell_sy, x)));
+      if (_mm256_testz_si256(_mm256_i32gather_epi32(visibility, cell, 4), _mm256_castps_si256(valid))) {
+        stats.samples_skipped += n;
+        continue;
+      }
+    }
+    stats.samples += n;
     __m256 s = sample(gx, gy, gz);
     __m256 u = _mm256_min_ps(_mm256_max_ps(_mm256_fmadd_ps(s, scale, offset), zero), last_entry);
     __m256i entry = _mm256_slli_epi32(_mm256_cvttps_epi32(u), 2);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "lattice.hpp"
+#include "scrim/render/ray_caster.hpp"
 
 namespace scrim::render {
 
@@ -31,11 +32,15 @@ struct ScalarSampler {
 // Marches samples k .. end (all inside the owned box). Returns true when the ray terminated.
 template <typename Sampler>
 bool march_scalar(const MarchContext& c, const Sampler& sample, const Lattice& L, const float light[3],
-                  int64_t k, int64_t end, RayState& ray, int64_t& samples) {
+                  int64_t k, int64_t end, RayState& ray, RenderStats& stats) {
   for (; k <= end; ++k) {
     float g[3];
     L.at(k, g);
-    ++samples;
+    if (c.cells && !sample_visible(c, g)) {
+      ++stats.samples_skipped;  // its cell holds nothing the transfer function shows
+      continue;
+    }
+    ++stats.samples;
     image::Rgba s = c.table->classify(sample(g[0], g[1], g[2]));
     if (!(s.a > 0)) continue;
     if (c.shade) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "lattice.hpp"
+#include "scrim/render/macro_cells.hpp"
 #include "march_avx2.hpp"
 #include "march_scalar.hpp"
 #include "scrim/base/error.hpp"
@@ -51,96 +52,14 @@ bool sample_range(const MarchContext& c, const Lattice& L, bool from_origin, int
   return first <= last;
 }
 
-// Cell of a sample inside the owned box (g ≥ 0, so truncation is floor).
-inline void cell_of(const float g[3], int64_t cell[3]) {
-  for (int a = 0; a < 3; ++a) cell[a] = static_cast<int64_t>(g[a] * (1.0f / MacroCellGrid::kCell));
-}
-
-inline bool in_cell(const Lattice& L, int64_t k, const int64_t cell[3]) {
-  float g[3];
-  int64_t c[3];
-  L.at(k, g);
-  cell_of(g, c);
-  return c[0] == cell[0] && c[1] == cell[1] && c[2] == cell[2];
-}
-
-// Walks the macro cells a ray crosses (a 3-D DDA, Amanatides & Woo, in units of the lattice
-// index k) and marches the samples of the visible ones. A sample is skipped only when its
-// float position is verified to lie in an invisible cell: positions are monotone in k on every
-// axis and a cell is a box, so checking the two ends of a cell's run proves every sample between
-// them. The ends are found exactly, so consecutive invisible cells skip without a gap.
-template <typename March>
-bool march_through_cells(const MacroCellGrid& cells, const Lattice& L, int64_t first, int64_t last,
-                         RenderStats& stats, March march) {
-  constexpr double M = MacroCellGrid::kCell;
-  float g[3];
-  int64_t cell[3];
-  L.at(first, g);
-  cell_of(g, cell);
-  double next[3], delta[3];
-  int step[3];
-  for (int a = 0; a < 3; ++a) {
-    if (L.dg[a] == 0) {
-      next[a] = delta[a] = std::numeric_limits<double>::infinity();
-      step[a] = 0;
-      continue;
-    }
-    step[a] = L.dg[a] > 0 ? 1 : -1;
-    double boundary = static_cast<double>(cell[a] + (step[a] > 0 ? 1 : 0)) * M;
-    next[a] = (boundary - L.g0[a]) / L.dg[a];
-    delta[a] = M / std::fabs(static_cast<double>(L.dg[a]));
-  }
-  const Vec3i& lo = cells.first();
-  const Vec3i hi = cells.first() + cells.count();
-  int64_t k = first;      // first sample not yet marched or skipped
-  int64_t entry = first;  // estimated first sample of the current cell
-  while (k <= last) {
-    const int axis = next[0] <= next[1] ? (next[0] <= next[2] ? 0 : 2) : (next[1] <= next[2] ? 1 : 2);
-    const double exit = next[axis];
-    // Estimated last sample of the cell; clamp before converting (exit may be infinite).
-    const int64_t last_in = static_cast<int64_t>(std::min(std::ceil(exit) - 1, static_cast<double>(last)));
-    const bool inside_grid = lo.x <= cell[0] && cell[0] < hi.x && lo.y <= cell[1] && cell[1] < hi.y &&
-                             lo.z <= cell[2] && cell[2] < hi.z;
-    if (inside_grid && !cells.visible(cell[0], cell[1], cell[2])) {
-      // The cell's exact first and last samples, found from the estimates by checking float
-      // positions (the estimates are off by at most a sample or two).
-      int64_t s0 = std::max(k, entry), s1 = last_in;
-      bool found0 = s0 <= s1 && in_cell(L, s0, cell), found1 = false;
-      if (found0) {
-        for (int i = 0; i < 2 && s0 > k && in_cell(L, s0 - 1, cell); ++i) --s0;
-      } else {
-        for (int i = 0; i < 2 && !found0 && s0 < s1; ++i) found0 = in_cell(L, ++s0, cell);
-      }
-      if (found0) {
-        found1 = in_cell(L, s1, cell);
-        if (found1) {
-          for (int i = 0; i < 2 && s1 < last && in_cell(L, s1 + 1, cell); ++i) ++s1;
-        } else {
-          for (int i = 0; i < 2 && !found1 && s1 > s0; ++i) found1 = in_cell(L, --s1, cell);
-        }
-      }
-      if (found0 && found1) {
-        if (s0 > k && march(k, s0 - 1)) return true;
-        stats.samples_skipped += s1 - s0 + 1;
-        k = s1 + 1;
-      }
-    }
-    if (!(exit <= static_cast<double>(last))) break;  // the ray leaves the brick in this cell
-    entry = static_cast<int64_t>(std::ceil(exit));
-    cell[axis] += step[axis];
-    next[axis] += delta[axis];
-  }
-  return k <= last && march(k, last);
-}
-
 // A marcher walks runs of samples; its State accumulates one ray.
 template <typename T>
 struct ScalarMarcher {
   using State = RayState;
   ScalarSampler<T> sampler;
   bool march(const MarchContext& c, const Lattice& L, const float light[3], int64_t k, int64_t end, State& s,
-             int64_t& samples) const {
-    return march_scalar(c, sampler, L, light, k, end, s, samples);
+             RenderStats& stats) const {
+    return march_scalar(c, sampler, L, light, k, end, s, stats);
   }
   static RayState finish(const State& s) { return s; }
 };
@@ -151,8 +70,8 @@ struct Avx2Marcher {
   using State = SimdRay;
   SimdSampler<T> sampler;
   bool march(const MarchContext& c, const Lattice& L, const float light[3], int64_t k, int64_t end, State& s,
-             int64_t& samples) const {
-    return march_avx2(c, sampler, L, light, k, end, s, samples);
+             RenderStats& stats) const {
+    return march_avx2(c, sampler, L, light, k, end, s, stats);
   }
   static RayState finish(const State& s) {
     RayState out;
@@ -180,10 +99,7 @@ void render_tile(const MarchContext& c, const Marcher& marcher, const scene::Cam
         const float light[3] = {static_cast<float>(-ray.direction.x), static_cast<float>(-ray.direction.y),
                                 static_cast<float>(-ray.direction.z)};
         typename Marcher::State state;
-        auto march = [&](int64_t from, int64_t to) {
-          return marcher.march(c, L, light, from, to, state, stats.samples);
-        };
-        const bool done = c.cells ? march_through_cells(*c.cells, L, first, last, stats, march) : march(first, last);
+        const bool done = marcher.march(c, L, light, first, last, state, stats);
         stats.rays_terminated += done;
         result = Marcher::finish(state);
       }
@@ -253,6 +169,11 @@ PartialImage RayCaster::render(const scene::Camera& camera) const {
   }
   c.table = &table;
   c.cells = cells ? &*cells : nullptr;
+  if (cells) {
+    for (int a = 0; a < 3; ++a) c.cell_first[a] = static_cast<float>(cells->first()[a]);
+    c.cell_stride_y = static_cast<float>(cells->count().x);
+    c.cell_stride_z = static_cast<float>(cells->count().x * cells->count().y);
+  }
   c.min_transmittance = settings_.ert_threshold >= 1 ? -1.0f : static_cast<float>(1 - settings_.ert_threshold);
   c.shade = settings_.shade;
   c.ambient = static_cast<float>(settings_.lighting.ambient);

@@ -25,6 +25,8 @@ class MacroCellGrid {
   int64_t classify(const ClassificationTable& table);
   int64_t cell_count() const { return count_.x * count_.y * count_.z; }
 
+  // One int per cell, x fastest: nonzero = visible (ints, so that the SIMD marcher can gather them).
+  const int* visibility() const { return visible_.data(); }
   const Vec3i& first() const { return first_; }  // global cell index of cell (0, 0, 0)
   const Vec3i& count() const { return count_; }
   bool visible(int64_t cx, int64_t cy, int64_t cz) const {
@@ -35,7 +37,7 @@ class MacroCellGrid {
  private:
   Vec3i first_, count_;
   std::vector<float> lo_, hi_;
-  std::vector<uint8_t> visible_;
+  std::vector<int> visible_;
 };
 
 }  // namespace scrim::render
