@@ -19,7 +19,7 @@
 #include "scrim/volume/volume_source.hpp"
 
 int main(int argc, char** argv) {
-  std::string volume_spec, size = "512x512", tf_name = "Grayscale", opacity = "ramp", json_path;
+  std::string volume_spec, size = "512x512", tf_name = "Grayscale", opacity = "ramp", json_path, dump_raw;
   int threads = 1, frames = 9;
   double step = 0.5, azimuth = 0, elevation = 0, zoom = 1;
   bool no_skip = false, shade = false;
@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-skip", no_skip);
   app.add_flag("--shade", shade);
   app.add_option("--json", json_path);
+  app.add_option("--dump-raw", dump_raw, "Also write the volume as raw voxels (for other renderers)");
   CLI11_PARSE(app, argc, argv);
   try {
     auto dims = scrim::split(size, "x");
@@ -56,6 +57,9 @@ int main(int argc, char** argv) {
     settings.shade = shade;
     scrim::scene::Camera camera =
         scrim::scene::Camera::orbit(grid.world_bounds(), azimuth, elevation, zoom, {0, 1, 0}, w, h, 30, false);
+    if (!dump_raw.empty())
+      std::ofstream(dump_raw, std::ios::binary)
+          .write(reinterpret_cast<const char*>(data.bytes().data()), static_cast<std::streamsize>(data.byte_count()));
     scrim::render::RayCaster caster(data, scrim::render::whole_volume_box(grid), tf, settings);
     caster.render(camera);  // warm-up
     std::vector<double> times;
@@ -72,7 +76,14 @@ int main(int argc, char** argv) {
                         {"step", step},            {"frames", frames},   {"median_s", median},
                         {"min_s", best},           {"max_s", times.back()},
                         {"samples", stats.samples}, {"samples_skipped", stats.samples_skipped},
-                        {"samples_per_s", static_cast<double>(stats.samples) / median}};
+                        {"samples_per_s", static_cast<double>(stats.samples) / median},
+                        {"dims", {grid.dims.x, grid.dims.y, grid.dims.z}},
+                        {"type", std::string(scrim::volume::scalar_name(data.type()))},
+                        {"camera",
+                         {{"eye", {camera.eye().x, camera.eye().y, camera.eye().z}},
+                          {"at", {camera.at().x, camera.at().y, camera.at().z}},
+                          {"up", {camera.up().x, camera.up().y, camera.up().z}},
+                          {"fov", camera.fov_deg()}}}};
     std::printf("%s\n", j.dump().c_str());
     if (!json_path.empty()) std::ofstream(json_path) << j.dump(2) << "\n";
   } catch (const std::exception& e) {

@@ -26,6 +26,6 @@ scrim_test(volume_test SOURCES volume/readers_test.cpp volume/bad_input_test.cpp
 scrim_test(scene_test SOURCES scene/camera_test.cpp scene/transfer_function_test.cpp scene/scene_test.cpp
            DEPS scrim_scene)
 scrim_test(render_test SOURCES render/slab_test.cpp render/brick_test.cpp render/skipping_test.cpp
-           render/classification_test.cpp DEPS scrim_render TIMEOUT 300)
+           render/classification_test.cpp render/marcher_test.cpp DEPS scrim_render TIMEOUT 300)
 scrim_test(cli_test SOURCES app/cli_test.cpp DEPS scrim_base TIMEOUT 300)
 add_dependencies(cli_test scrim)

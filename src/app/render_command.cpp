@@ -44,6 +44,7 @@ struct RenderFlags {
   bool no_skip = false, skip = false, shade = false, no_shade = false;
   double ambient = 0, diffuse = 0, specular = 0, specular_power = 0;
   int threads = 0;
+  std::string simd;
   std::string background;
   bool transparent = false;
 
@@ -109,6 +110,7 @@ void apply_flags(const RenderFlags& f, scene::Scene& s) {
   if (f.given("--specular")) r.lighting.specular = f.specular;
   if (f.given("--specular-power")) r.lighting.specular_power = f.specular_power;
   if (f.given("--threads")) r.threads = f.threads;
+  if (f.given("--simd")) r.simd = f.simd;
   if (f.given("--opacity-unit")) r.opacity_unit_distance = f.opacity_unit;
   if (f.given("--background")) {
     Vec3d b = parse_vec3(f.background, "--background");
@@ -253,6 +255,7 @@ Action add_render_command(CLI::App& app) {
   add("--specular-power", f->specular_power, "Shading: specular exponent (default 10)");
   add("--opacity-unit", f->opacity_unit, "Opacity unit distance in world units (default: the smallest spacing)");
   add("--threads", f->threads, "OpenMP threads (default: all)");
+  add("--simd", f->simd, "Ray marcher: auto (default: the widest this build has), avx512, avx2 or scalar");
   add("--background", f->background, "Background colour r,g,b in [0,1] for PNG (default 0,0,0)");
   cmd->add_flag("--transparent", f->transparent, "PNG with alpha instead of a background");
   return [f] { run_render(*f); };

@@ -51,16 +51,18 @@ bool march_scalar(const MarchContext& c, const Sampler& sample, const Lattice& L
       gx *= c.inv_two_spacing[0];
       gy *= c.inv_two_spacing[1];
       gz *= c.inv_two_spacing[2];
-      float len2 = gx * gx + gy * gy + gz * gz;
+      // The same fused operations, in the same order, as the SIMD marcher.
+      float len2 = std::fma(gx, gx, std::fma(gy, gy, gz * gz));
       float lit = c.ambient, spec = 0;
       if (len2 > 0) {
         // Two-sided headlight: the light and the viewer both sit at the eye.
-        float ndl = std::fabs(gx * light[0] + gy * light[1] + gz * light[2]) / std::sqrt(len2);
-        ndl = std::min(ndl, 1.0f);
-        lit = c.ambient + c.diffuse * ndl;
-        spec = c.specular * c.specular_table[static_cast<int>(ndl * (kSpecularEntries - 1) + 0.5f)];
+        float dot = std::fma(gx, light[0], std::fma(gy, light[1], gz * light[2]));
+        float ndl = std::min(std::fabs(dot) / std::sqrt(len2), 1.0f);
+        lit = std::fma(c.diffuse, ndl, c.ambient);
+        spec = c.specular * c.specular_table[static_cast<int>(std::fma(ndl, float(kSpecularEntries - 1), 0.5f))];
       }
-      s = {s.r * lit + s.a * spec, s.g * lit + s.a * spec, s.b * lit + s.a * spec, s.a};
+      const float as = s.a * spec;
+      s = {std::fma(s.r, lit, as), std::fma(s.g, lit, as), std::fma(s.b, lit, as), s.a};
     }
     ray.r = std::fma(ray.t, s.r, ray.r);
     ray.g = std::fma(ray.t, s.g, ray.g);

@@ -10,7 +10,7 @@
 
 #include "lattice.hpp"
 #include "scrim/render/macro_cells.hpp"
-#include "march_avx2.hpp"
+#include "march_simd.hpp"
 #include "march_scalar.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/timer.hpp"
@@ -64,14 +64,14 @@ struct ScalarMarcher {
   static RayState finish(const State& s) { return s; }
 };
 
-#ifdef SCRIM_HAVE_AVX2_MARCHER
-template <typename T>
-struct Avx2Marcher {
-  using State = SimdRay;
-  SimdSampler<T> sampler;
+#ifdef SCRIM_HAVE_SIMD_MARCHER
+template <typename T, typename S>
+struct SimdMarcher {
+  using State = SimdRay<S>;
+  SimdSampler<T, S> sampler;
   bool march(const MarchContext& c, const Lattice& L, const float light[3], int64_t k, int64_t end, State& s,
              RenderStats& stats) const {
-    return march_avx2(c, sampler, L, light, k, end, s, stats);
+    return march_simd(c, sampler, L, light, k, end, s, stats);
   }
   static RayState finish(const State& s) {
     RayState out;
@@ -113,6 +113,28 @@ void render_tile(const MarchContext& c, const Marcher& marcher, const scene::Cam
 
 }  // namespace
 
+std::vector<std::string> available_marchers() {
+  std::vector<std::string> paths;
+#ifdef SCRIM_HAVE_AVX512
+  paths.push_back("avx512");
+#endif
+#ifdef SCRIM_HAVE_AVX2
+  paths.push_back("avx2");
+#endif
+  paths.push_back("scalar");
+  return paths;
+}
+
+std::string marcher_path(const std::string& requested) {
+  std::vector<std::string> paths = available_marchers();
+  if (requested == "auto") return paths.front();
+  if (std::find(paths.begin(), paths.end(), requested) != paths.end()) return requested;
+  std::string list;
+  for (const std::string& p : paths) list += (list.empty() ? "" : ", ") + p;
+  throw Error(cat("--simd ", requested, " is not in this build (compiled for this CPU with -march=native); it has ",
+                  list, " — use --simd auto"));
+}
+
 Box3d whole_volume_box(const volume::Grid& grid) { return {{0, 0, 0}, Vec3d(grid.dims - Vec3i{1, 1, 1})}; }
 
 Box3i required_region(const Box3d& owned, const volume::Grid& grid, bool shade) {
@@ -152,8 +174,9 @@ PartialImage RayCaster::render(const scene::Camera& camera) const {
   std::optional<MacroCellGrid> cells;
   if (settings_.empty_space_skipping) {
     cells.emplace(data_, owned_);
-    // Where the transfer function leaves no cell invisible, walking cells would only cost.
-    if (cells->classify(table) == cells->cell_count()) cells.reset();
+    // Testing a batch's cells costs about an eighth of sampling it: below a fifth of the cells
+    // invisible, skipping cannot pay for itself.
+    if (5 * (cells->cell_count() - cells->classify(table)) < cells->cell_count()) cells.reset();
   }
   std::vector<float> specular(kSpecularEntries);
   for (int i = 0; i < kSpecularEntries; ++i)
@@ -201,22 +224,26 @@ PartialImage RayCaster::render(const scene::Camera& camera) const {
   };
   const Vec3i n = data_.extent();
   const Box3i& region = data_.region();
+  const std::string path = marcher_path(settings_.simd);
   volume::dispatch(data_.type(), [&](auto t) {
     using T = decltype(t);
-#ifdef SCRIM_HAVE_AVX2_MARCHER
-    // 32-bit gather offsets: the SIMD marcher takes bricks of fewer than 2³¹ voxels.
-    if constexpr (sizeof(T) <= 4) {
-      if (data_.voxel_count() < (int64_t{1} << 31) - 2 * (n.x * n.y + n.x)) {
-        SimdSampler<T> s{reinterpret_cast<const unsigned char*>(data_.data<T>()),
-                         static_cast<int>(n.x),
-                         static_cast<int>(n.x * n.y),
-                         _mm256_set1_epi32(static_cast<int>(region.lo.x)),
-                         _mm256_set1_epi32(static_cast<int>(region.lo.y)),
-                         _mm256_set1_epi32(static_cast<int>(region.lo.z))};
-        run(Avx2Marcher<T>{s});
-        return;
+    // 32-bit gather offsets: the SIMD marchers take bricks of fewer than 2³¹ voxels, and no
+    // float64 voxels.
+    [[maybe_unused]] const bool simd_fits = sizeof(T) <= 4 && data_.voxel_count() < (int64_t{1} << 31) - 2 * (n.x * n.y + n.x);
+    [[maybe_unused]] auto simd_run = [&](auto traits) {
+      using S = decltype(traits);
+      if constexpr (sizeof(T) <= 4) {
+        SimdSampler<T, S> s{reinterpret_cast<const unsigned char*>(data_.data<T>()), static_cast<int>(n.x),
+                            static_cast<int>(n.x * n.y), S::set1i(static_cast<int>(region.lo.x)),
+                            S::set1i(static_cast<int>(region.lo.y)), S::set1i(static_cast<int>(region.lo.z))};
+        run(SimdMarcher<T, S>{s});
       }
-    }
+    };
+#ifdef SCRIM_HAVE_AVX512
+    if (path == "avx512" && simd_fits) return simd_run(simd::Avx512{});
+#endif
+#ifdef SCRIM_HAVE_AVX2
+    if ((path == "avx2" || path == "avx512") && simd_fits) return simd_run(simd::Avx2{});
 #endif
     run(ScalarMarcher<T>{{data_.data<T>(), n.x, n.x * n.y, {region.lo.x, region.lo.y, region.lo.z}}});
   });

@@ -151,6 +151,7 @@ Scene scene_from_json(const json& j, const fs::path& base, const std::string& so
     f.get("empty_space_skipping", r.empty_space_skipping);
     f.get("shade", r.shade);
     f.get("threads", r.threads);
+    f.get("simd", r.simd);
     f.get("opacity_unit_distance", r.opacity_unit_distance);
     if (f.has("lighting")) {
       Fields l(f["lighting"], cat("scene ", source, " \"render\".\"lighting\""));
@@ -227,6 +228,7 @@ json to_json(const Scene& s) {
                  {"empty_space_skipping", r.empty_space_skipping},
                  {"shade", r.shade},
                  {"threads", r.threads},
+                 {"simd", r.simd},
                  {"lighting",
                   {{"ambient", r.lighting.ambient},
                    {"diffuse", r.lighting.diffuse},
@@ -250,6 +252,8 @@ void validate(const Scene& s) {
   if (!(r.ert_threshold > 0 && r.ert_threshold <= 1))
     throw Error(cat("--ert-threshold ", r.ert_threshold, " must lie in (0, 1]; 1 switches early ray termination off"));
   if (r.threads < 0) throw Error(cat("--threads ", r.threads, " must be 0 (all) or more"));
+  if (r.simd != "auto" && r.simd != "avx512" && r.simd != "avx2" && r.simd != "scalar")
+    throw Error(cat("--simd '", r.simd, "' must be auto, avx512, avx2 or scalar"));
   if (r.opacity_unit_distance && !(*r.opacity_unit_distance > 0))
     throw Error(cat("--opacity-unit ", *r.opacity_unit_distance, " must be positive"));
   const Lighting& l = r.lighting;

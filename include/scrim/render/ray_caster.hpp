@@ -15,6 +15,8 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "scrim/base/box.hpp"
 #include "scrim/image/image.hpp"
@@ -41,6 +43,11 @@ struct PartialImage {
   double depth = 0;
   RenderStats stats;
 };
+
+// The ray marchers this build has, widest first: some of avx512, avx2, and always scalar.
+std::vector<std::string> available_marchers();
+// The marcher `requested` (auto, avx512, avx2, scalar) resolves to; throws Error if absent.
+std::string marcher_path(const std::string& requested);
 
 // Index box a whole volume owns: [0, dims − 1) on each axis.
 Box3d whole_volume_box(const volume::Grid& grid);

@@ -62,6 +62,8 @@ struct RenderSettings {
   bool shade = false;
   Lighting lighting;
   int threads = 0;  // 0: all the OpenMP threads
+  // Which ray marcher: auto (the widest this build and CPU have), avx512, avx2 or scalar.
+  std::string simd = "auto";
   std::optional<double> opacity_unit_distance;  // default: the smallest voxel spacing
 };
 

@@ -1,0 +1,97 @@
+#!/usr/bin/python3
+"""scrim's CPU ray caster against VTK's vtkFixedPointVolumeRayCastMapper, side by side.
+
+For each case (volume, image size, threads) both renderers get the same volume, transfer
+function (grey ramp colour, linear 0→1 opacity over the data range), camera, image size and
+sample distance (0.5 × the smallest voxel spacing, in world units). The two are run in turn,
+round after round, so that drift in the machine's speed hits both; the script prints each
+renderer's median frame time and the median of the per-round ratios VTK/scrim.
+
+  /usr/bin/python3 bench/compare_vtk.py [--rounds 5] [--frames 7] [--sizes 512,1024]
+      [--threads 1,2] [--volumes neghip,stent,combustion] [--json out.json]
+
+Needs build/bin/raycast_bench (the release build) and python3-vtk9 + xvfb (scripts/setup).
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BENCH = os.path.join(ROOT, "build", "bin", "raycast_bench")
+VOLUMES = {
+    "neghip": os.path.join(ROOT, "data", "neghip", "neghip.nhdr"),
+    "stent": os.path.join(ROOT, "data", "stent", "stent.nhdr"),
+    "headsq": os.path.join(ROOT, "data", "headsq", "quarter.nhdr"),
+    "combustion": "synthetic:combustion",
+}
+SMALLEST_SPACING = {"headsq": 1.5}
+
+
+def scrim_run(volume, size, threads, frames, skip, extra=()):
+    cmd = [BENCH, volume, "--size", f"{size}x{size}", "--threads", str(threads), "--frames", str(frames)] + (["--no-skip"] if not skip else []) + list(extra)
+    return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+
+
+def vtk_run(volume_args, size, threads, frames, camera, sample_distance):
+    c = camera
+    cmd = ["xvfb-run", "-a", "/usr/bin/python3", os.path.join(ROOT, "bench", "vtk_raycast.py")] + volume_args + [
+        "--size", f"{size}x{size}", "--sample-distance", str(sample_distance), "--threads", str(threads),
+        "--frames", str(frames), "--eye", ",".join(map(str, c["eye"])), "--at", ",".join(map(str, c["at"])),
+        "--up", ",".join(map(str, c["up"])), "--fov", str(c["fov"])]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return json.loads(out[out.index("{"):])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--frames", type=int, default=7)
+    ap.add_argument("--sizes", default="512,1024")
+    ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--volumes", default="neghip,stent,combustion")
+    ap.add_argument("--json")
+    args = ap.parse_args()
+    tmp = tempfile.mkdtemp(prefix="scrim-vtk-")
+    rows = []
+    for name in args.volumes.split(","):
+        volume = VOLUMES[name]
+        step_world = 0.5 * SMALLEST_SPACING.get(name, 1.0)
+        # scrim's steps are in units of the smallest spacing; VTK's in world units.
+        scrim_extra = ["--step", str(step_world / SMALLEST_SPACING.get(name, 1.0))]
+        probe = scrim_run(volume, 64, 1, 1, True, scrim_extra)
+        if volume.startswith("synthetic:"):
+            raw = os.path.join(tmp, name + ".raw")
+            scrim_run(volume, 64, 1, 1, True, scrim_extra + ["--dump-raw", raw])
+            vtk_volume = [raw, "--raw-dims", ",".join(map(str, probe["dims"])), "--raw-type", probe["type"]]
+        else:
+            vtk_volume = [volume]
+        for size in map(int, args.sizes.split(",")):
+            for threads in map(int, args.threads.split(",")):
+                ours, ours_noskip, theirs, ratios = [], [], [], []
+                for _ in range(args.rounds):
+                    a = scrim_run(volume, size, threads, args.frames, True, scrim_extra)
+                    b = vtk_run(vtk_volume, size, threads, args.frames, a["camera"], step_world)
+                    c = scrim_run(volume, size, threads, args.frames, False, scrim_extra)
+                    ours.append(a["median_s"])
+                    ours_noskip.append(c["median_s"])
+                    theirs.append(b["median_s"])
+                    ratios.append(b["median_s"] / a["median_s"])
+                row = {"volume": name, "size": size, "threads": threads, "rounds": args.rounds,
+                       "scrim_median_s": statistics.median(ours), "scrim_noskip_median_s": statistics.median(ours_noskip),
+                       "vtk_median_s": statistics.median(theirs), "vtk_over_scrim": statistics.median(ratios),
+                       "scrim_samples_per_s": a["samples_per_s"]}
+                rows.append(row)
+                print(f"{name:10s} {size:5d}² {threads} thr  scrim {1e3 * row['scrim_median_s']:7.1f} ms "
+                      f"(no skip {1e3 * row['scrim_noskip_median_s']:7.1f})  VTK {1e3 * row['vtk_median_s']:7.1f} ms  "
+                      f"VTK/scrim {row['vtk_over_scrim']:.2f}", flush=True)
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(rows, f, indent=2)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

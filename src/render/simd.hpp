@@ -1,0 +1,179 @@
+// The few SIMD operations the marcher needs, for two widths: Avx2 (8 float lanes) and Avx512
+// (16 lanes). Written once in march_simd.hpp against these traits; masks are vectors on AVX2
+// and mask registers on AVX-512, hidden behind select/mask_and/bits.
+#pragma once
+
+#include <immintrin.h>
+
+#include <cstdint>
+
+namespace scrim::render::simd {
+
+#if defined(__AVX2__) && defined(__FMA__)
+#define SCRIM_HAVE_AVX2 1
+struct Avx2 {
+  static constexpr int W = 8;
+  using F = __m256;
+  using I = __m256i;
+  using M = __m256;  // all-ones lanes are true
+
+  static F set1(float v) { return _mm256_set1_ps(v); }
+  static I set1i(int v) { return _mm256_set1_epi32(v); }
+  static F iota() { return _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7); }
+  static F zero() { return _mm256_setzero_ps(); }
+  static F add(F a, F b) { return _mm256_add_ps(a, b); }
+  static F sub(F a, F b) { return _mm256_sub_ps(a, b); }
+  static F mul(F a, F b) { return _mm256_mul_ps(a, b); }
+  static F div(F a, F b) { return _mm256_div_ps(a, b); }
+  static F fmadd(F a, F b, F c) { return _mm256_fmadd_ps(a, b, c); }
+  static F min(F a, F b) { return _mm256_min_ps(a, b); }
+  static F max(F a, F b) { return _mm256_max_ps(a, b); }
+  static F floor(F a) { return _mm256_floor_ps(a); }
+  static F sqrt(F a) { return _mm256_sqrt_ps(a); }
+  static F abs(F a) { return _mm256_andnot_ps(_mm256_set1_ps(-0.0f), a); }
+  static I to_int(F a) { return _mm256_cvttps_epi32(a); }
+  static F to_float(I a) { return _mm256_cvtepi32_ps(a); }
+  static F bits_as_float(I a) { return _mm256_castsi256_ps(a); }
+  static I addi(I a, I b) { return _mm256_add_epi32(a, b); }
+  static I subi(I a, I b) { return _mm256_sub_epi32(a, b); }
+  static I mulli(I a, I b) { return _mm256_mullo_epi32(a, b); }
+  static I andi(I a, I b) { return _mm256_and_si256(a, b); }
+  template <int n> static I shl(I a) { return _mm256_slli_epi32(a, n); }
+  template <int n> static I shr(I a) { return _mm256_srli_epi32(a, n); }
+  template <int n> static I sar(I a) { return _mm256_srai_epi32(a, n); }
+  template <int scale> static I gather(const void* base, I idx) {
+    return _mm256_i32gather_epi32(static_cast<const int*>(base), idx, scale);
+  }
+  static F gatherf(const float* base, I idx) { return _mm256_i32gather_ps(base, idx, 4); }
+  // The 32-bit elements at idx and idx + 1, one 64-bit gather per pair (half the loads of two
+  // 32-bit gathers), returned as raw bits in `first` and `second`.
+  static void gather_pairs(const void* base, I idx, I& first, I& second) {
+    const auto* q = static_cast<const long long*>(base);
+    __m256 p0 = _mm256_castsi256_ps(_mm256_i32gather_epi64(q, _mm256_castsi256_si128(idx), 4));
+    __m256 p1 = _mm256_castsi256_ps(_mm256_i32gather_epi64(q, _mm256_extracti128_si256(idx, 1), 4));
+    // p0 = a0 b0 a1 b1 | a2 b2 a3 b3, p1 = a4 b4 a5 b5 | a6 b6 a7 b7
+    __m256 a = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(2, 0, 2, 0));  // a0 a1 a4 a5 | a2 a3 a6 a7
+    __m256 b = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(3, 1, 3, 1));
+    first = _mm256_permute4x64_epi64(_mm256_castps_si256(a), _MM_SHUFFLE(3, 1, 2, 0));
+    second = _mm256_permute4x64_epi64(_mm256_castps_si256(b), _MM_SHUFFLE(3, 1, 2, 0));
+  }
+
+  static M lt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
+  static M le(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
+  static M gt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
+  static M nonzero(I a) {  // bitwise: any bit set, whatever the sign
+    return _mm256_castsi256_ps(_mm256_xor_si256(_mm256_cmpeq_epi32(a, _mm256_setzero_si256()), _mm256_set1_epi32(-1)));
+  }
+  // uint32 → float with one rounding, as static_cast does: the exact high half times 2¹⁶ plus
+  // the exact low half, rounded once by the fma.
+  static F from_uint(I a) {
+    F hi = _mm256_cvtepi32_ps(_mm256_srli_epi32(a, 16));
+    F lo = _mm256_cvtepi32_ps(_mm256_and_si256(a, _mm256_set1_epi32(0xffff)));
+    return _mm256_fmadd_ps(hi, _mm256_set1_ps(65536.0f), lo);
+  }
+  static M mask_and(M a, M b) { return _mm256_and_ps(a, b); }
+  static F keep(F a, M m) { return _mm256_and_ps(a, m); }  // a where m, else 0
+  static unsigned bits(M m) { return static_cast<unsigned>(_mm256_movemask_ps(m)); }
+
+  static float lane(F v, int i) {
+    alignas(32) float f[8];
+    _mm256_store_ps(f, v);
+    return f[i];
+  }
+  static F broadcast_last(F v) { return _mm256_permutevar8x32_ps(v, _mm256_set1_epi32(7)); }
+  static float sum(F v) {
+    __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+    s = _mm_add_ps(s, _mm_movehl_ps(s, s));
+    s = _mm_add_ss(s, _mm_movehdup_ps(s));
+    return _mm_cvtss_f32(s);
+  }
+  // Lanes moved up by `shift`, the vacated low lanes filled with 1.
+  template <int shift>
+  static F shift_in_ones(F v) {
+    const __m256i idx = _mm256_setr_epi32(0, 1 - shift < 0 ? 0 : 1 - shift, 2 - shift < 0 ? 0 : 2 - shift,
+                                          3 - shift < 0 ? 0 : 3 - shift, 4 - shift, 5 - shift, 6 - shift, 7 - shift);
+    return _mm256_blend_ps(_mm256_permutevar8x32_ps(v, idx), _mm256_set1_ps(1.0f), (1 << shift) - 1);
+  }
+  static F prefix_product(F v) {
+    v = mul(v, shift_in_ones<1>(v));
+    v = mul(v, shift_in_ones<2>(v));
+    return mul(v, shift_in_ones<4>(v));
+  }
+};
+#endif
+
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#define SCRIM_HAVE_AVX512 1
+struct Avx512 {
+  static constexpr int W = 16;
+  using F = __m512;
+  using I = __m512i;
+  using M = __mmask16;
+
+  static F set1(float v) { return _mm512_set1_ps(v); }
+  static I set1i(int v) { return _mm512_set1_epi32(v); }
+  static F iota() { return _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15); }
+  static F zero() { return _mm512_setzero_ps(); }
+  static F add(F a, F b) { return _mm512_add_ps(a, b); }
+  static F sub(F a, F b) { return _mm512_sub_ps(a, b); }
+  static F mul(F a, F b) { return _mm512_mul_ps(a, b); }
+  static F div(F a, F b) { return _mm512_div_ps(a, b); }
+  static F fmadd(F a, F b, F c) { return _mm512_fmadd_ps(a, b, c); }
+  static F min(F a, F b) { return _mm512_min_ps(a, b); }
+  static F max(F a, F b) { return _mm512_max_ps(a, b); }
+  static F floor(F a) { return _mm512_floor_ps(a); }
+  static F sqrt(F a) { return _mm512_sqrt_ps(a); }
+  static F abs(F a) { return _mm512_abs_ps(a); }
+  static I to_int(F a) { return _mm512_cvttps_epi32(a); }
+  static F to_float(I a) { return _mm512_cvtepi32_ps(a); }
+  static F bits_as_float(I a) { return _mm512_castsi512_ps(a); }
+  static I addi(I a, I b) { return _mm512_add_epi32(a, b); }
+  static I subi(I a, I b) { return _mm512_sub_epi32(a, b); }
+  static I mulli(I a, I b) { return _mm512_mullo_epi32(a, b); }
+  static I andi(I a, I b) { return _mm512_and_si512(a, b); }
+  template <int n> static I shl(I a) { return _mm512_slli_epi32(a, n); }
+  template <int n> static I shr(I a) { return _mm512_srli_epi32(a, n); }
+  template <int n> static I sar(I a) { return _mm512_srai_epi32(a, n); }
+  template <int scale> static I gather(const void* base, I idx) { return _mm512_i32gather_epi32(idx, base, scale); }
+  static F gatherf(const float* base, I idx) { return _mm512_i32gather_ps(idx, base, 4); }
+  static void gather_pairs(const void* base, I idx, I& first, I& second) {
+    I p0 = _mm512_i32gather_epi64(_mm512_castsi512_si256(idx), base, 4);        // a0 b0 ... a7 b7
+    I p1 = _mm512_i32gather_epi64(_mm512_extracti64x4_epi64(idx, 1), base, 4);  // a8 b8 ... a15 b15
+    const I even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+    first = _mm512_permutex2var_epi32(p0, even, p1);
+    second = _mm512_permutex2var_epi32(p0, _mm512_add_epi32(even, _mm512_set1_epi32(1)), p1);
+  }
+
+  static M lt(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
+  static M le(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
+  static M gt(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
+  static M nonzero(I a) { return _mm512_test_epi32_mask(a, a); }
+  static F from_uint(I a) { return _mm512_cvtepu32_ps(a); }
+  static M mask_and(M a, M b) { return static_cast<M>(a & b); }
+  static F keep(F a, M m) { return _mm512_maskz_mov_ps(m, a); }
+  static unsigned bits(M m) { return static_cast<unsigned>(m); }
+
+  static float lane(F v, int i) {
+    alignas(64) float f[16];
+    _mm512_store_ps(f, v);
+    return f[i];
+  }
+  static F broadcast_last(F v) { return _mm512_permutexvar_ps(_mm512_set1_epi32(15), v); }
+  static float sum(F v) { return _mm512_reduce_add_ps(v); }
+  template <int shift>
+  static F shift_in_ones(F v) {
+    const __m512i idx = _mm512_sub_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+                                         _mm512_set1_epi32(shift));
+    const M keep_moved = static_cast<M>(0xffffu << shift);
+    return _mm512_mask_permutexvar_ps(_mm512_set1_ps(1.0f), keep_moved, idx, v);
+  }
+  static F prefix_product(F v) {
+    v = mul(v, shift_in_ones<1>(v));
+    v = mul(v, shift_in_ones<2>(v));
+    v = mul(v, shift_in_ones<4>(v));
+    return mul(v, shift_in_ones<8>(v));
+  }
+};
+#endif
+
+}  // namespace scrim::render::simd
