@@ -2,3 +2,5 @@
 # records them with the command line and the machine.
 add_executable(raycast_bench raycast_bench.cpp)
 target_link_libraries(raycast_bench PRIVATE scrim_render CLI11::CLI11)
+add_executable(blend_bench blend_bench.cpp)
+target_link_libraries(blend_bench PRIVATE scrim_image CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -17,9 +17,17 @@ struct ScalarSampler {
   const T* voxels;
   int64_t nx, nxy;  // brick strides
   int64_t lo[3];    // global index of the brick's first voxel
+  int64_t last[3];  // dims − 2: the last interpolation cell of the whole grid
 
   float operator()(float gx, float gy, float gz) const {
-    auto ix = static_cast<int64_t>(gx), iy = static_cast<int64_t>(gy), iz = static_cast<int64_t>(gz);
+    return interpolate(gx, gy, gz, static_cast<int64_t>(gx), static_cast<int64_t>(gy), static_cast<int64_t>(gz));
+  }
+  // Positions anywhere in [0, dims − 1] (gradient samples): the cell index is held at dims − 2.
+  float clamped(float gx, float gy, float gz) const {
+    return interpolate(gx, gy, gz, std::min(static_cast<int64_t>(gx), last[0]), std::min(static_cast<int64_t>(gy), last[1]),
+                       std::min(static_cast<int64_t>(gz), last[2]));
+  }
+  float interpolate(float gx, float gy, float gz, int64_t ix, int64_t iy, int64_t iz) const {
     float fx = gx - static_cast<float>(ix), fy = gy - static_cast<float>(iy), fz = gz - static_cast<float>(iz);
     const T* p = voxels + (iz - lo[2]) * nxy + (iy - lo[1]) * nx + (ix - lo[0]);
     float c00 = lerp(p[0], p[1], fx), c10 = lerp(p[nx], p[nx + 1], fx);
@@ -45,9 +53,12 @@ bool march_scalar(const MarchContext& c, const Sampler& sample, const Lattice& L
     if (!(s.a > 0)) continue;
     if (c.shade) {
       auto clampf = [](float v, float hi) { return std::clamp(v, 0.0f, hi); };
-      float gx = sample(clampf(g[0] + 1, c.grid_max[0]), g[1], g[2]) - sample(clampf(g[0] - 1, c.grid_max[0]), g[1], g[2]);
-      float gy = sample(g[0], clampf(g[1] + 1, c.grid_max[1]), g[2]) - sample(g[0], clampf(g[1] - 1, c.grid_max[1]), g[2]);
-      float gz = sample(g[0], g[1], clampf(g[2] + 1, c.grid_max[2])) - sample(g[0], g[1], clampf(g[2] - 1, c.grid_max[2]));
+      float gx = sample.clamped(clampf(g[0] + 1, c.grid_max[0]), g[1], g[2]) -
+                 sample.clamped(clampf(g[0] - 1, c.grid_max[0]), g[1], g[2]);
+      float gy = sample.clamped(g[0], clampf(g[1] + 1, c.grid_max[1]), g[2]) -
+                 sample.clamped(g[0], clampf(g[1] - 1, c.grid_max[1]), g[2]);
+      float gz = sample.clamped(g[0], g[1], clampf(g[2] + 1, c.grid_max[2])) -
+                 sample.clamped(g[0], g[1], clampf(g[2] - 1, c.grid_max[2]));
       gx *= c.inv_two_spacing[0];
       gy *= c.inv_two_spacing[1];
       gz *= c.inv_two_spacing[2];

@@ -33,6 +33,7 @@ struct SimdSampler {
   const unsigned char* bytes;  // the brick's voxels
   int nx, nxy;                 // strides in voxels (the brick has < 2³¹ voxels)
   I lo_x, lo_y, lo_z;          // global index of the brick's first voxel
+  I last_x, last_y, last_z;    // dims − 2: the last interpolation cell of the whole grid
 
   static F from_int(I v) {
     if constexpr (std::is_same_v<T, float>) {
@@ -72,9 +73,18 @@ struct SimdSampler {
     }
   }
 
-  // Positions inside the owned box: g ≥ 0, so truncation is floor.
+  // Positions inside the owned box: g ≥ 0, so truncation is floor, and floor(g) + 1 lies in
+  // the brick (the box is half-open and ends at most at dims − 1).
   F operator()(F gx, F gy, F gz) const {
-    I ix = S::to_int(gx), iy = S::to_int(gy), iz = S::to_int(gz);
+    return interpolate(gx, gy, gz, S::to_int(gx), S::to_int(gy), S::to_int(gz));
+  }
+  // Positions anywhere in [0, dims − 1] (gradient samples, clamped to the grid): at the last
+  // plane the cell index is held at dims − 2, so nothing past the data is read.
+  F clamped(F gx, F gy, F gz) const {
+    return interpolate(gx, gy, gz, S::mini(S::to_int(gx), last_x), S::mini(S::to_int(gy), last_y),
+                       S::mini(S::to_int(gz), last_z));
+  }
+  F interpolate(F gx, F gy, F gz, I ix, I iy, I iz) const {
     F fx = S::sub(gx, S::to_float(ix)), fy = S::sub(gy, S::to_float(iy)), fz = S::sub(gz, S::to_float(iz));
     I idx = S::addi(S::addi(S::mulli(S::subi(iz, lo_z), S::set1i(nxy)), S::mulli(S::subi(iy, lo_y), S::set1i(nx))),
                     S::subi(ix, lo_x));
@@ -150,12 +160,12 @@ bool march_simd(const MarchContext& c, const SimdSampler<T, S>& sample, const La
     F cr = S::gatherf(table + 0, entry), cg = S::gatherf(table + 1, entry), cb = S::gatherf(table + 2, entry);
     if (c.shade) {
       auto clamp = [&](F v, float hi) { return S::min(S::max(v, zero), S::set1(hi)); };
-      F nx = S::sub(sample(clamp(S::add(gx, one), c.grid_max[0]), gy, gz),
-                    sample(clamp(S::sub(gx, one), c.grid_max[0]), gy, gz));
-      F ny = S::sub(sample(gx, clamp(S::add(gy, one), c.grid_max[1]), gz),
-                    sample(gx, clamp(S::sub(gy, one), c.grid_max[1]), gz));
-      F nz = S::sub(sample(gx, gy, clamp(S::add(gz, one), c.grid_max[2])),
-                    sample(gx, gy, clamp(S::sub(gz, one), c.grid_max[2])));
+      F nx = S::sub(sample.clamped(clamp(S::add(gx, one), c.grid_max[0]), gy, gz),
+                    sample.clamped(clamp(S::sub(gx, one), c.grid_max[0]), gy, gz));
+      F ny = S::sub(sample.clamped(gx, clamp(S::add(gy, one), c.grid_max[1]), gz),
+                    sample.clamped(gx, clamp(S::sub(gy, one), c.grid_max[1]), gz));
+      F nz = S::sub(sample.clamped(gx, gy, clamp(S::add(gz, one), c.grid_max[2])),
+                    sample.clamped(gx, gy, clamp(S::sub(gz, one), c.grid_max[2])));
       nx = S::mul(nx, S::set1(c.inv_two_spacing[0]));
       ny = S::mul(ny, S::set1(c.inv_two_spacing[1]));
       nz = S::mul(nz, S::set1(c.inv_two_spacing[2]));

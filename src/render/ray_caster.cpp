@@ -230,22 +230,34 @@ PartialImage RayCaster::render(const scene::Camera& camera) const {
     // 32-bit gather offsets: the SIMD marchers take bricks of fewer than 2³¹ voxels, and no
     // float64 voxels.
     [[maybe_unused]] const bool simd_fits = sizeof(T) <= 4 && data_.voxel_count() < (int64_t{1} << 31) - 2 * (n.x * n.y + n.x);
+#ifdef SCRIM_HAVE_SIMD_MARCHER
     [[maybe_unused]] auto simd_run = [&](auto traits) {
       using S = decltype(traits);
       if constexpr (sizeof(T) <= 4) {
-        SimdSampler<T, S> s{reinterpret_cast<const unsigned char*>(data_.data<T>()), static_cast<int>(n.x),
-                            static_cast<int>(n.x * n.y), S::set1i(static_cast<int>(region.lo.x)),
-                            S::set1i(static_cast<int>(region.lo.y)), S::set1i(static_cast<int>(region.lo.z))};
+        SimdSampler<T, S> s{reinterpret_cast<const unsigned char*>(data_.data<T>()),
+                            static_cast<int>(n.x),
+                            static_cast<int>(n.x * n.y),
+                            S::set1i(static_cast<int>(region.lo.x)),
+                            S::set1i(static_cast<int>(region.lo.y)),
+                            S::set1i(static_cast<int>(region.lo.z)),
+                            S::set1i(static_cast<int>(grid.dims.x - 2)),
+                            S::set1i(static_cast<int>(grid.dims.y - 2)),
+                            S::set1i(static_cast<int>(grid.dims.z - 2))};
         run(SimdMarcher<T, S>{s});
       }
     };
+#endif
 #ifdef SCRIM_HAVE_AVX512
     if (path == "avx512" && simd_fits) return simd_run(simd::Avx512{});
 #endif
 #ifdef SCRIM_HAVE_AVX2
     if ((path == "avx2" || path == "avx512") && simd_fits) return simd_run(simd::Avx2{});
 #endif
-    run(ScalarMarcher<T>{{data_.data<T>(), n.x, n.x * n.y, {region.lo.x, region.lo.y, region.lo.z}}});
+    run(ScalarMarcher<T>{{data_.data<T>(),
+                          n.x,
+                          n.x * n.y,
+                          {region.lo.x, region.lo.y, region.lo.z},
+                          {grid.dims.x - 2, grid.dims.y - 2, grid.dims.z - 2}}});
   });
   out.stats = {rays, samples, skipped, terminated, clock.seconds()};
   return out;

@@ -37,6 +37,7 @@ struct Avx2 {
   static I addi(I a, I b) { return _mm256_add_epi32(a, b); }
   static I subi(I a, I b) { return _mm256_sub_epi32(a, b); }
   static I mulli(I a, I b) { return _mm256_mullo_epi32(a, b); }
+  static I mini(I a, I b) { return _mm256_min_epi32(a, b); }
   static I andi(I a, I b) { return _mm256_and_si256(a, b); }
   template <int n> static I shl(I a) { return _mm256_slli_epi32(a, n); }
   template <int n> static I shr(I a) { return _mm256_srli_epi32(a, n); }
@@ -130,6 +131,7 @@ struct Avx512 {
   static I addi(I a, I b) { return _mm512_add_epi32(a, b); }
   static I subi(I a, I b) { return _mm512_sub_epi32(a, b); }
   static I mulli(I a, I b) { return _mm512_mullo_epi32(a, b); }
+  static I mini(I a, I b) { return _mm512_min_epi32(a, b); }
   static I andi(I a, I b) { return _mm512_and_si512(a, b); }
   template <int n> static I shl(I a) { return _mm512_slli_epi32(a, n); }
   template <int n> static I shr(I a) { return _mm512_srli_epi32(a, n); }

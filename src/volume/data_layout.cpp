@@ -8,6 +8,8 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <limits>
+#include <type_traits>
 #include <sstream>
 
 #include "gzip_stream.hpp"
@@ -206,6 +208,13 @@ void read_ascii(const DataLayout& layout, const std::vector<Run>& runs, std::byt
           throw Error(cat("'", layout.files[f].string(), "' holds ", i, " ascii values, ",
                           dims_text(layout.dims), " needs ", per_file,
                           layout.files.size() > 1 ? " per file" : ""));
+        if constexpr (std::is_integral_v<T>) {
+          if (!(v >= static_cast<double>(std::numeric_limits<T>::lowest()) &&
+                v <= static_cast<double>(std::numeric_limits<T>::max())))
+            throw Error(cat("'", layout.files[f].string(), "': ascii value ", v, " (number ", i + 1,
+                            ") does not fit the header's type ", scalar_name(layout.type),
+                            "; fix the value or declare a wider type"));
+        }
         values[i] = static_cast<T>(v);
         if (in.peek() == ',') in.get();
       }

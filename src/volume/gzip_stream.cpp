@@ -43,8 +43,9 @@ std::size_t GzipStream::read(void* dst, std::size_t bytes) {
   std::size_t done = 0;
   while (done < bytes) {
     if (stream_end_) {
-      // Another gzip member may follow the one that ended.
-      if (!refill()) break;
+      // Another gzip member may follow the one that ended (zero bytes after the last one are
+      // padding, as gzip itself accepts).
+      if (!skip_padding()) break;
       inflateReset(&z_);
       stream_end_ = false;
     }
@@ -77,20 +78,19 @@ std::size_t GzipStream::skip(std::size_t bytes) {
   return done;
 }
 
+bool GzipStream::skip_padding() {
+  while (refill()) {
+    while (z_.avail_in > 0 && *z_.next_in == 0) {
+      ++z_.next_in;
+      --z_.avail_in;
+    }
+    if (z_.avail_in > 0) return true;
+  }
+  return false;
+}
+
 bool GzipStream::at_end() {
   unsigned char byte;
-  if (stream_end_ && !refill()) return true;
-  // A trailing run of zero bytes after the last member is padding, not data.
-  if (stream_end_) {
-    while (refill()) {
-      while (z_.avail_in > 0 && *z_.next_in == 0) {
-        ++z_.next_in;
-        --z_.avail_in;
-      }
-      if (z_.avail_in > 0) break;
-    }
-    if (!refill()) return true;
-  }
   return read(&byte, 1) == 0;
 }
 

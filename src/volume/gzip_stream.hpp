@@ -27,6 +27,8 @@ class GzipStream {
 
  private:
   bool refill();
+  // Skips zero bytes after a member; true when another member follows.
+  bool skip_padding();
   std::filesystem::path path_;
   std::FILE* file_ = nullptr;
   z_stream z_{};

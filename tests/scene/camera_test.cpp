@@ -91,7 +91,9 @@ TEST(Camera, OrbitFramingKeepsTheBoxInView) {
       EXPECT_LE(p.x, w);
       EXPECT_GE(p.y, 0);
       EXPECT_LE(p.y, h);
-      if (!ortho) EXPECT_GT(p.z, 0);
+      if (!ortho) {
+        EXPECT_GT(p.z, 0);
+      }
     }
     Vec3d centre = cam.project((box.lo + box.hi) * 0.5);
     EXPECT_NEAR(centre.x, w / 2.0, 1e-6);
@@ -109,7 +111,9 @@ TEST(Camera, ScreenRectHoldsEveryPixelWhoseRayMeetsTheBox) {
       Rect r = cam.screen_rect(box);
       for (int y = 0; y < cam.height(); ++y)
         for (int x = 0; x < cam.width(); ++x)
-          if (!r.contains(x, y)) ASSERT_FALSE(ray_meets_box(cam.pixel_ray(x, y), box)) << x << "," << y;
+          if (!r.contains(x, y)) {
+            ASSERT_FALSE(ray_meets_box(cam.pixel_ray(x, y), box)) << x << "," << y;
+          }
     }
 }
 

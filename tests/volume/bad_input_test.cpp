@@ -15,39 +15,21 @@
 #include "scrim/volume/scalar_type.hpp"
 #include "scrim/volume/volume_source.hpp"
 #include "test_support.hpp"
+#include "volume_test_helpers.hpp"
 
 namespace {
 
 using scrim::Vec3i;
 using scrim::testing::TempDir;
+using scrim::testing::error_of;
+using scrim::testing::HasText;
+using scrim::testing::gzip_bytes;
 using scrim::testing::write_file;
 using scrim::volume::open_volume;
 using scrim::volume::RawOptions;
 using scrim::volume::ScalarType;
 using scrim::volume::Volume;
 namespace fs = std::filesystem;
-
-// The message of the scrim::Error that f() throws; a failure if it throws nothing or another type.
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const scrim::Error& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "threw a non-scrim::Error: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "threw nothing";
-  return "";
-}
-
-::testing::AssertionResult HasText(const char* message_expr, const char* text_expr,
-                                   const std::string& message, const std::string& text) {
-  if (message.find(text) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << message_expr << " (\"" << message << "\") does not contain "
-                                       << text_expr;
-}
 
 // Opening and reading the whole volume at `spec`.
 std::string open_and_read_error(const std::string& spec, const RawOptions& o = {}) {
@@ -59,20 +41,6 @@ RawOptions raw_options(Vec3i dims, ScalarType type) {
   o.dims = dims;
   o.type = type;
   return o;
-}
-
-std::string gzip_of(const std::string& bytes) {
-  z_stream z{};
-  EXPECT_EQ(deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY), Z_OK);
-  std::string out(deflateBound(&z, bytes.size()) + 64, '\0');
-  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
-  z.avail_in = static_cast<uInt>(bytes.size());
-  z.next_out = reinterpret_cast<Bytef*>(out.data());
-  z.avail_out = static_cast<uInt>(out.size());
-  EXPECT_EQ(deflate(&z, Z_FINISH), Z_STREAM_END);
-  out.resize(z.total_out);
-  deflateEnd(&z);
-  return out;
 }
 
 // Bytes that do not compress well, so that a cut gzip really loses data.
@@ -99,6 +67,16 @@ TEST(BadRaw, TruncatedFileSaysWhatItHoldsAndWhatIsNeeded) {
   EXPECT_PRED_FORMAT2(HasText, m, "needs 287496");
   EXPECT_PRED_FORMAT2(HasText, m, "truncated");
   EXPECT_PRED_FORMAT2(HasText, m, "short.raw");
+}
+
+TEST(BadNrrd, AsciiValueOutsideTheTypeIsRefused) {
+  TempDir dir;
+  write_file(dir / "o.nrrd", std::string(kNrrdHead) + "type: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: ascii\n\n"
+                                                     "1 2 3 300 5 6 7 8\n");
+  std::string m = open_and_read_error((dir / "o.nrrd").string(), {});
+  EXPECT_PRED_FORMAT2(HasText, m, "ascii value 300");
+  EXPECT_PRED_FORMAT2(HasText, m, "does not fit");
+  EXPECT_PRED_FORMAT2(HasText, m, "uint8");
 }
 
 TEST(BadRaw, OversizedFileSaysItIsLargerThanTheSizesSay) {
@@ -173,7 +151,7 @@ TEST(BadRaw, NonexistentPathAndDirectoryAndUnknownExtension) {
 
 TEST(BadGzip, TruncatedGzipSaysTruncated) {
   TempDir dir;
-  std::string z = gzip_of(noise(4096));
+  std::string z = gzip_bytes(noise(4096));
   write_file(dir / "cut.raw.gz", z.substr(0, z.size() / 2));
   std::string m = open_and_read_error((dir / "cut.raw.gz").string(), raw_options({16, 16, 16}, ScalarType::UInt8));
   EXPECT_PRED_FORMAT2(HasText, m, "truncated");
@@ -188,11 +166,11 @@ TEST(BadGzip, TruncatedGzipSaysTruncated) {
 
 TEST(BadGzip, CompleteStreamWithTooFewOrTooManyBytesGivesSizes) {
   TempDir dir;
-  write_file(dir / "few.raw.gz", gzip_of(noise(1000)));
+  write_file(dir / "few.raw.gz", gzip_bytes(noise(1000)));
   std::string m = open_and_read_error((dir / "few.raw.gz").string(), raw_options({66, 66, 66}, ScalarType::UInt8));
   EXPECT_PRED_FORMAT2(HasText, m, "holds 1000 bytes");
   EXPECT_PRED_FORMAT2(HasText, m, "needs 287496");
-  write_file(dir / "many.raw.gz", gzip_of(noise(5000)));
+  write_file(dir / "many.raw.gz", gzip_bytes(noise(5000)));
   std::string m2 = open_and_read_error((dir / "many.raw.gz").string(), raw_options({16, 16, 16}, ScalarType::UInt8));
   EXPECT_PRED_FORMAT2(HasText, m2, "decompresses to more than the 4096 bytes");
 }
@@ -206,7 +184,7 @@ TEST(BadGzip, GarbageIsCorruptGzip) {
 
 TEST(BadGzip, TruncatedGzipInNrrd) {
   TempDir dir;
-  std::string z = gzip_of(noise(4096));
+  std::string z = gzip_bytes(noise(4096));
   write_file(dir / "g.nrrd", std::string(kNrrdHead) +
                                  "type: uchar\ndimension: 3\nsizes: 16 16 16\nencoding: gzip\n\n" +
                                  z.substr(0, z.size() / 3));

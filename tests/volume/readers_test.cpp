@@ -13,6 +13,7 @@
 #include "scrim/base/error.hpp"
 #include "scrim/volume/volume_source.hpp"
 #include "test_support.hpp"
+#include "volume_test_helpers.hpp"
 
 namespace {
 
@@ -21,6 +22,9 @@ using scrim::Vec3d;
 using scrim::Vec3i;
 using scrim::testing::data_path;
 using scrim::testing::TempDir;
+using scrim::testing::error_of;
+using scrim::testing::HasText;
+using scrim::testing::gzip_bytes;
 using scrim::testing::write_file;
 using scrim::volume::open_volume;
 using scrim::volume::RawOptions;
@@ -75,21 +79,6 @@ void write_gzip(const fs::path& path, const std::string& bytes) {
   ASSERT_NE(gz, nullptr);
   ASSERT_EQ(gzwrite(gz, bytes.data(), static_cast<unsigned>(bytes.size())), static_cast<int>(bytes.size()));
   ASSERT_EQ(gzclose(gz), Z_OK);
-}
-
-// gzip-compressed bytes in memory (for attached .nrrd files).
-std::string gzip_bytes(const std::string& bytes) {
-  z_stream z{};
-  EXPECT_EQ(deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY), Z_OK);
-  std::string out(deflateBound(&z, bytes.size()) + 64, '\0');
-  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
-  z.avail_in = static_cast<uInt>(bytes.size());
-  z.next_out = reinterpret_cast<Bytef*>(out.data());
-  z.avail_out = static_cast<uInt>(out.size());
-  EXPECT_EQ(deflate(&z, Z_FINISH), Z_STREAM_END);
-  out.resize(z.total_out);
-  deflateEnd(&z);
-  return out;
 }
 
 // Values 0..n-1 scaled, as type T.
@@ -419,6 +408,18 @@ TEST(NrrdReader, ConcatenatedGzipMembersAreOneStream) {
   o.dims = Vec3i{4, 4, 4};
   o.type = ScalarType::UInt16;
   expect_values(open_volume((dir / "c.raw.gz").string(), o)->read(), values);
+}
+
+TEST(NrrdReader, ZeroPaddingAfterTheLastGzipMemberIsIgnored) {
+  // gzip itself accepts trailing zero bytes (tape-block padding); so do we.
+  TempDir dir;
+  auto values = ramp<uint16_t>(4 * 4 * 4, 31, 1);
+  std::string all = le_bytes(values);
+  write_file(dir / "p.raw.gz", gzip_bytes(all.substr(0, 60)) + gzip_bytes(all.substr(60)) + std::string(512, '\0'));
+  RawOptions o;
+  o.dims = Vec3i{4, 4, 4};
+  o.type = ScalarType::UInt16;
+  expect_values(open_volume((dir / "p.raw.gz").string(), o)->read(), values);
 }
 
 TEST(NrrdReader, AsciiDataFileListReadsEveryFile) {

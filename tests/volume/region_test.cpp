@@ -14,6 +14,7 @@
 #include "scrim/base/error.hpp"
 #include "scrim/volume/volume_source.hpp"
 #include "test_support.hpp"
+#include "volume_test_helpers.hpp"
 
 namespace {
 
@@ -21,6 +22,9 @@ using scrim::Box3i;
 using scrim::Vec3i;
 using scrim::testing::data_path;
 using scrim::testing::TempDir;
+using scrim::testing::error_of;
+using scrim::testing::HasText;
+using scrim::testing::gzip_bytes;
 using scrim::testing::write_file;
 using scrim::volume::open_volume;
 using scrim::volume::RawOptions;
@@ -105,20 +109,6 @@ std::vector<T> distinct(int64_t n) {
   return v;
 }
 
-std::string gzip_of(const std::string& bytes) {
-  z_stream z{};
-  EXPECT_EQ(deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY), Z_OK);
-  std::string out(deflateBound(&z, bytes.size()) + 64, '\0');
-  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
-  z.avail_in = static_cast<uInt>(bytes.size());
-  z.next_out = reinterpret_cast<Bytef*>(out.data());
-  z.avail_out = static_cast<uInt>(out.size());
-  EXPECT_EQ(deflate(&z, Z_FINISH), Z_STREAM_END);
-  out.resize(z.total_out);
-  deflateEnd(&z);
-  return out;
-}
-
 TEST(Region, RawNeghipSubBoxesEqualTheWholeRead) {
   RawOptions o;
   o.dims = Vec3i{66, 66, 66};
@@ -144,7 +134,7 @@ TEST(Region, RawBigEndianFloatSubBoxesAreSwappedLikeTheWholeRead) {
 
 TEST(Region, RawGzipSubBoxesEqualTheWholeRead) {
   TempDir dir;
-  write_file(dir / "v.raw.gz", gzip_of(le_bytes(distinct<int16_t>(9 * 8 * 7))));
+  write_file(dir / "v.raw.gz", gzip_bytes(le_bytes(distinct<int16_t>(9 * 8 * 7))));
   RawOptions o;
   o.dims = Vec3i{9, 8, 7};
   o.type = ScalarType::Int16;
@@ -183,7 +173,7 @@ TEST(Region, MultiFileGzipSubBoxesEqualTheWholeRead) {
   std::string header = "NRRD0004\ntype: int32\ndimension: 3\nsizes: 5 4 6\nendian: little\nencoding: gzip\n"
                        "data file: LIST 3\n";
   for (int f = 0; f < 3; ++f) {
-    write_file(dir / ("c" + std::to_string(f) + ".gz"), gzip_of(all.substr(f * chunk, chunk)));
+    write_file(dir / ("c" + std::to_string(f) + ".gz"), gzip_bytes(all.substr(f * chunk, chunk)));
     header += "c" + std::to_string(f) + ".gz\n";
   }
   write_file(dir / "c.nhdr", header);
@@ -213,7 +203,7 @@ TEST(Region, FlippedAxesSubBoxesEqualTheWholeRead) {
   check_regions(*open_volume((dir / "f.nrrd").string()), "flipped x and z");
   write_file(dir / "g.nrrd", "NRRD0004\ntype: short\ndimension: 3\nsizes: 7 6 5\nspacings: 1 -1 1\n"
                              "endian: little\nencoding: gzip\n\n" +
-                                 gzip_of(le_bytes(distinct<int16_t>(7 * 6 * 5))));
+                                 gzip_bytes(le_bytes(distinct<int16_t>(7 * 6 * 5))));
   check_regions(*open_volume((dir / "g.nrrd").string()), "flipped y, gzip");
 }
 

@@ -11,36 +11,18 @@
 #include "scrim/base/error.hpp"
 #include "scrim/volume/synthetic.hpp"
 #include "scrim/volume/volume_source.hpp"
+#include "volume_test_helpers.hpp"
 
 namespace {
 
 using scrim::Vec3d;
 using scrim::Vec3i;
+using scrim::testing::error_of;
+using scrim::testing::HasText;
 using scrim::volume::open_volume;
 using scrim::volume::ScalarType;
 using scrim::volume::SyntheticKind;
 using scrim::volume::Volume;
-
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const scrim::Error& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "threw a non-scrim::Error: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "threw nothing";
-  return "";
-}
-
-::testing::AssertionResult HasText(const char* message_expr, const char* text_expr,
-                                   const std::string& message, const std::string& text) {
-  if (message.find(text) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << message_expr << " (\"" << message << "\") does not contain "
-                                       << text_expr;
-}
 
 // Normalised position of voxel index i on an axis of n samples.
 double unit(int64_t i, int64_t n) { return n > 1 ? static_cast<double>(i) / static_cast<double>(n - 1) : 0.0; }
