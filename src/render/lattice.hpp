@@ -24,7 +24,7 @@ struct Lattice {
 struct MarchContext {
   float lo[3], hi[3];          // the owned box
   const ClassificationTable* table;
-  const MacroCellGrid* cells;  // null: no empty-space skipping
+  const int* visibility;       // per macro cell (MacroCellGrid::classify); null: no skipping
   float cell_first[3];         // global cell index of the grid's first cell
   float cell_stride_y, cell_stride_z;
   float min_transmittance;     // early ray termination when transmittance ≤ this (−1: off)
@@ -44,7 +44,7 @@ inline bool sample_visible(const MarchContext& c, const float g[3]) {
   float x = std::floor(g[0] * inv) - c.cell_first[0], y = std::floor(g[1] * inv) - c.cell_first[1],
         z = std::floor(g[2] * inv) - c.cell_first[2];
   float linear = std::fma(z, c.cell_stride_z, std::fma(y, c.cell_stride_y, x));
-  return c.cells->visibility()[static_cast<int64_t>(linear)] != 0;
+  return c.visibility[static_cast<int64_t>(linear)] != 0;
 }
 
 // Front-to-back accumulation state of one ray: premultiplied colour and transmittance

@@ -24,7 +24,6 @@ MacroCellGrid::MacroCellGrid(const volume::Volume& data, const Box3d& owned) {
   const std::size_t cells = static_cast<std::size_t>(count_.x * count_.y * count_.z);
   lo_.assign(cells, std::numeric_limits<float>::infinity());
   hi_.assign(cells, -std::numeric_limits<float>::infinity());
-  visible_.assign(cells, 1);
   if (cells == 0 || region.empty()) return;
   volume::dispatch(data.type(), [&](auto t) {
     using T = decltype(t);
@@ -54,12 +53,9 @@ MacroCellGrid::MacroCellGrid(const volume::Volume& data, const Box3d& owned) {
   });
 }
 
-int64_t MacroCellGrid::classify(const ClassificationTable& table) {
-  int64_t visible = 0;
-  for (std::size_t i = 0; i < visible_.size(); ++i) {
-    visible_[i] = lo_[i] <= hi_[i] ? table.visible(lo_[i], hi_[i]) : 0;
-    visible += visible_[i];
-  }
+std::vector<int> MacroCellGrid::classify(const ClassificationTable& table) const {
+  std::vector<int> visible(lo_.size());
+  for (std::size_t i = 0; i < visible.size(); ++i) visible[i] = lo_[i] <= hi_[i] && table.visible(lo_[i], hi_[i]);
   return visible;
 }
 

@@ -44,7 +44,7 @@ bool march_scalar(const MarchContext& c, const Sampler& sample, const Lattice& L
   for (; k <= end; ++k) {
     float g[3];
     L.at(k, g);
-    if (c.cells && !sample_visible(c, g)) {
+    if (c.visibility && !sample_visible(c, g)) {
       ++stats.samples_skipped;  // its cell holds nothing the transfer function shows
       continue;
     }

@@ -131,7 +131,7 @@ bool march_simd(const MarchContext& c, const SimdSampler<T, S>& sample, const La
   const F inv_cell = S::set1(1.0f / MacroCellGrid::kCell);
   const F cell_x = S::set1(c.cell_first[0]), cell_y = S::set1(c.cell_first[1]), cell_z = S::set1(c.cell_first[2]);
   const F cell_sy = S::set1(c.cell_stride_y), cell_sz = S::set1(c.cell_stride_z);
-  const int* visibility = c.cells ? c.cells->visibility() : nullptr;
+  const int* visibility = c.visibility;
   for (; k <= end; k += W) {
     const int64_t n = std::min<int64_t>(W, end - k + 1);
     // Lanes past the run repeat its first sample (in-bounds reads) and are made transparent.
@@ -154,10 +154,15 @@ bool march_simd(const MarchContext& c, const SimdSampler<T, S>& sample, const La
     stats.samples += n;
     const F s = sample(gx, gy, gz);
     const F u = S::min(S::max(S::fmadd(s, scale, offset), zero), last_entry);
+    // Entries are r, g, b, a floats: (b, a) and (r, g) come as two 64-bit pair gathers.
     const I entry = S::template shl<2>(S::to_int(u));
-    const F a = S::keep(S::gatherf(table + 3, entry), valid);
+    I bits_b, bits_a;
+    S::gather_pairs(table, S::addi(entry, S::set1i(2)), bits_b, bits_a);
+    const F a = S::keep(S::bits_as_float(bits_a), valid);
     if (!S::bits(S::gt(a, zero))) continue;
-    F cr = S::gatherf(table + 0, entry), cg = S::gatherf(table + 1, entry), cb = S::gatherf(table + 2, entry);
+    I bits_r, bits_g;
+    S::gather_pairs(table, entry, bits_r, bits_g);
+    F cr = S::bits_as_float(bits_r), cg = S::bits_as_float(bits_g), cb = S::bits_as_float(bits_b);
     if (c.shade) {
       auto clamp = [&](F v, float hi) { return S::min(S::max(v, zero), S::set1(hi)); };
       F nx = S::sub(sample.clamped(clamp(S::add(gx, one), c.grid_max[0]), gy, gz),

@@ -156,6 +156,7 @@ RayCaster::RayCaster(const volume::Volume& data, const Box3d& owned, const scene
   if (!owned.empty() && !data.region().contains(need))
     throw InternalError(cat("brick data ", data.region(), " does not hold the voxels ", need,
                             " that rendering the box ", owned, " reads"));
+  if (settings.empty_space_skipping && !owned.empty()) cells_ = std::make_shared<const MacroCellGrid>(data, owned);
 }
 
 PartialImage RayCaster::render(const scene::Camera& camera) const {
@@ -171,12 +172,13 @@ PartialImage RayCaster::render(const scene::Camera& camera) const {
 
   const double unit = settings_.opacity_unit_distance.value_or(min_component(grid.spacing));
   ClassificationTable table(tf_, step_world_, unit);
-  std::optional<MacroCellGrid> cells;
-  if (settings_.empty_space_skipping) {
-    cells.emplace(data_, owned_);
+  std::vector<int> visibility;
+  if (cells_) {
+    visibility = cells_->classify(table);
     // Testing a batch's cells costs about an eighth of sampling it: below a fifth of the cells
     // invisible, skipping cannot pay for itself.
-    if (5 * (cells->cell_count() - cells->classify(table)) < cells->cell_count()) cells.reset();
+    const auto invisible = std::count(visibility.begin(), visibility.end(), 0);
+    if (5 * invisible < cells_->cell_count()) visibility.clear();
   }
   std::vector<float> specular(kSpecularEntries);
   for (int i = 0; i < kSpecularEntries; ++i)
@@ -191,11 +193,11 @@ PartialImage RayCaster::render(const scene::Camera& camera) const {
     c.grid_max[a] = static_cast<float>(grid.dims[a] - 1);
   }
   c.table = &table;
-  c.cells = cells ? &*cells : nullptr;
-  if (cells) {
-    for (int a = 0; a < 3; ++a) c.cell_first[a] = static_cast<float>(cells->first()[a]);
-    c.cell_stride_y = static_cast<float>(cells->count().x);
-    c.cell_stride_z = static_cast<float>(cells->count().x * cells->count().y);
+  c.visibility = visibility.empty() ? nullptr : visibility.data();
+  if (cells_) {
+    for (int a = 0; a < 3; ++a) c.cell_first[a] = static_cast<float>(cells_->first()[a]);
+    c.cell_stride_y = static_cast<float>(cells_->count().x);
+    c.cell_stride_z = static_cast<float>(cells_->count().x * cells_->count().y);
   }
   c.min_transmittance = settings_.ert_threshold >= 1 ? -1.0f : static_cast<float>(1 - settings_.ert_threshold);
   c.shade = settings_.shade;

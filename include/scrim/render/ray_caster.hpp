@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,8 @@
 #include "scrim/volume/volume.hpp"
 
 namespace scrim::render {
+
+class MacroCellGrid;
 
 struct RenderStats {
   int64_t rays = 0;             // pixels whose ray meets the brick
@@ -70,6 +73,7 @@ class RayCaster {
   scene::TransferFunction tf_;
   scene::RenderSettings settings_;
   double step_world_;
+  std::shared_ptr<const MacroCellGrid> cells_;  // value ranges of the brick's macro cells (built once)
 };
 
 }  // namespace scrim::render
