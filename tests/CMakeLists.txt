@@ -29,3 +29,25 @@ scrim_test(render_test SOURCES render/slab_test.cpp render/brick_test.cpp render
            render/classification_test.cpp render/marcher_test.cpp DEPS scrim_render TIMEOUT 300)
 scrim_test(cli_test SOURCES app/cli_test.cpp DEPS scrim_base TIMEOUT 300)
 add_dependencies(cli_test scrim)
+
+# MPI tests: one CTest entry per process count, each under a timeout so that a deadlock fails.
+find_package(MPI REQUIRED COMPONENTS CXX)
+add_library(scrim_mpi_test_main STATIC support/mpi_main.cpp)
+target_link_libraries(scrim_mpi_test_main PUBLIC scrim_comm GTest::gmock GTest::gtest)
+set(SCRIM_MPIEXEC ${MPIEXEC_EXECUTABLE} --oversubscribe --bind-to none)
+function(scrim_mpi_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;DEPS;RANKS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_DEPS} scrim_mpi_test_main scrim_test_support)
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 120)
+  endif()
+  foreach(p ${T_RANKS})
+    add_test(NAME ${name}.np${p} COMMAND ${SCRIM_MPIEXEC} -np ${p} $<TARGET_FILE:${name}>)
+    set_tests_properties(${name}.np${p} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS mpi PROCESSORS 2
+      ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+  endforeach()
+endfunction()
+
+scrim_mpi_test(compositor_mpi_test SOURCES composite/compositor_mpi_test.cpp DEPS scrim_composite
+               RANKS 1 2 3 4 5 7 8 9 12 16 17 TIMEOUT 240)

@@ -122,13 +122,26 @@ void accumulate_under(Image& acc, const Image& back, int threads) {
     blend_under(acc.row(y) + 4 * (b.x0 - acc.rect().x0), back.row(y), b.width(), threads);
 }
 
+void accumulate_in_front(Image& acc, const Image& front, int threads) {
+  SCRIM_CHECK_EQ(acc.width(), front.width());
+  SCRIM_CHECK_EQ(acc.height(), front.height());
+  const Rect& f = front.rect();
+  SCRIM_CHECK(f.empty() || intersect(acc.rect(), f) == f);
+  for (int y = f.y0; y < f.y1; ++y)
+    blend_in_front(acc.row(y) + 4 * (f.x0 - acc.rect().x0), front.row(y), f.width(), threads);
+}
+
+void copy_into(Image& dst, const Image& src) {
+  const Rect& r = src.rect();
+  SCRIM_CHECK(r.empty() || intersect(dst.rect(), r) == r);
+  for (int y = r.y0; y < r.y1; ++y) std::copy_n(src.row(y), 4 * r.width(), dst.row(y) + 4 * (r.x0 - dst.rect().x0));
+}
+
 Image over(const Image& front, const Image& back, int threads) {
   SCRIM_CHECK_EQ(front.width(), back.width());
   SCRIM_CHECK_EQ(front.height(), back.height());
   Image out(front.width(), front.height(), bounding(front.rect(), back.rect()));
-  const Rect& f = front.rect();
-  for (int y = f.y0; y < f.y1; ++y)
-    std::copy_n(front.row(y), 4 * f.width(), out.row(y) + 4 * (f.x0 - out.rect().x0));
+  copy_into(out, front);
   accumulate_under(out, back, threads);
   return out;
 }

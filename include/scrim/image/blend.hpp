@@ -23,5 +23,9 @@ void blend_background(float* px, int64_t n, Rgba background, int threads = 0);
 Image over(const Image& front, const Image& back, int threads = 0);
 // acc = acc over back in place; acc's rect must contain back's rect.
 void accumulate_under(Image& acc, const Image& back, int threads = 0);
+// acc = front over acc in place; acc's rect must contain front's rect.
+void accumulate_in_front(Image& acc, const Image& front, int threads = 0);
+// Copies src's pixels into dst (dst's rect must contain src's rect).
+void copy_into(Image& dst, const Image& src);
 
 }  // namespace scrim::image

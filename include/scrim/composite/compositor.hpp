@@ -1,0 +1,81 @@
+// The Compositor interface: every rank hands in its partial image; the display rank gets the
+// final image, composited front to back in visibility order with the background blended once,
+// at the end. Every algorithm is exact (premultiplied *over* of images contiguous in visibility
+// order), works for any number of ranks, and sends only the pixels inside active rects.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "scrim/base/rect.hpp"
+#include "scrim/comm/communicator.hpp"
+#include "scrim/image/image.hpp"
+
+namespace scrim::composite {
+
+struct Options {
+  std::vector<int> radix;  // radix-k factors; empty: IceT's choice (target k = 8)
+};
+
+// What one rank did while compositing.
+struct Stats {
+  int64_t bytes_sent = 0, bytes_received = 0;
+  int64_t messages_sent = 0, messages_received = 0;
+  double seconds = 0;        // the whole compose call
+  double blend_seconds = 0;  // blending
+};
+
+struct Context {
+  const comm::Communicator* comm = nullptr;
+  std::vector<int> order;   // ranks front to back
+  std::vector<Rect> rects;  // every rank's active rect, indexed by rank
+  int width = 0, height = 0;
+  image::Rgba background{0, 0, 0, 0};  // blended once, at the end, on the display rank
+  int display_rank = 0;
+  Options options;
+  int threads = 0;  // OpenMP threads for blending (0: the default)
+
+  int rank() const { return comm->rank(); }
+  int size() const { return comm->size(); }
+  // Position of `rank` in the visibility order.
+  int position(int rank) const;
+};
+
+// Builds the context on every rank from this rank's view: all-gathers the active rects and
+// checks that every rank agrees on the image size, the visibility order, the display rank and
+// the options; disagreement (or a bad order or display rank) throws the same Error on every rank
+// before any image is sent. Collective.
+Context make_context(const comm::Communicator& comm, const std::vector<int>& order, const Rect& my_rect, int width,
+                     int height, image::Rgba background, int display_rank, const Options& options, int threads);
+
+class Compositor {
+ public:
+  virtual ~Compositor() = default;
+  virtual std::string name() const = 0;
+  // Collective. `mine` is this rank's partial image (its rect is ctx.rects[rank]). Returns the
+  // full-screen final image on the display rank and an empty image elsewhere.
+  virtual image::Image compose(const image::Image& mine, const Context& ctx, Stats& stats) = 0;
+  // Checks options against the context before anything is sent (e.g. the radix product);
+  // throws Error. The same on every rank.
+  virtual void validate(const Context&) const {}
+};
+
+struct CompositorInfo {
+  std::string name;
+  std::string description;
+  std::string source;  // file, and the dissertation section it implements
+  std::function<std::unique_ptr<Compositor>()> make;
+};
+
+// Every compositor, in the order the CLI lists them.
+const std::vector<CompositorInfo>& registry();
+// Throws Error listing the known names when `name` is not one of them.
+std::unique_ptr<Compositor> make_compositor(const std::string& name);
+
+// The serial front-to-back reference: images in visibility order, composited on one process,
+// background blended at the end. Exactness checks compare every compositor with this.
+image::Image serial_reference(const std::vector<image::Image>& front_to_back, image::Rgba background, int threads = 0);
+
+}  // namespace scrim::composite

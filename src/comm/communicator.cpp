@@ -1,0 +1,120 @@
+#include "scrim/comm/communicator.hpp"
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+
+#include "scrim/base/error.hpp"
+
+namespace scrim::comm {
+
+namespace {
+bool g_session_active = false;
+}
+
+bool launched_by_mpi() {
+  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "MPI_LOCALNRANKS",
+                          "MV2_COMM_WORLD_SIZE", "SMPI_RANK"})
+    if (std::getenv(var)) return true;
+  return false;
+}
+
+Session::Session(int& argc, char**& argv) {
+  const char* forced = std::getenv("SCRIM_MPI");
+  bool use = forced ? std::strcmp(forced, "0") != 0 : launched_by_mpi();
+  if (!use) return;
+  int initialised = 0;
+  MPI_Initialized(&initialised);
+  if (!initialised) {
+    int provided = 0;
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  }
+  // Errors are checked by scrim (and reported collectively), not left to MPI's handler.
+  MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+  g_session_active = true;
+}
+
+Session::~Session() {
+  if (!g_session_active) return;
+  int finalised = 0;
+  MPI_Finalized(&finalised);
+  if (!finalised) MPI_Finalize();
+  g_session_active = false;
+}
+
+bool Session::active() { return g_session_active; }
+
+Communicator Communicator::world() { return Session::active() ? Communicator(MPI_COMM_WORLD) : local(); }
+
+Communicator Communicator::local() { return Communicator(); }
+
+int Communicator::rank_cache() const {
+  if (local_) return 0;
+  int r = 0;
+  MPI_Comm_rank(comm_, &r);
+  return r;
+}
+
+int Communicator::size_cache() const {
+  if (local_) return 1;
+  int s = 1;
+  MPI_Comm_size(comm_, &s);
+  return s;
+}
+
+void Communicator::barrier() const {
+  if (!local_) MPI_Barrier(comm_);
+}
+
+double Communicator::wtime() const {
+  if (!local_) return MPI_Wtime();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double Communicator::reduce(double v, MPI_Op op) const {
+  if (local_) return v;
+  double out = v;
+  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, op, comm_);
+  return out;
+}
+
+int64_t Communicator::sum(int64_t v) const {
+  if (local_) return v;
+  int64_t out = v;
+  MPI_Allreduce(&v, &out, 1, MPI_INT64_T, MPI_SUM, comm_);
+  return out;
+}
+
+std::string Communicator::broadcast(const std::string& text, int root) const {
+  if (local_) return text;
+  int64_t n = static_cast<int64_t>(text.size());
+  MPI_Bcast(&n, 1, MPI_INT64_T, root, comm_);
+  std::string out = rank() == root ? text : std::string(static_cast<std::size_t>(n), '\0');
+  MPI_Bcast(out.data(), static_cast<int>(n), MPI_CHAR, root, comm_);
+  return out;
+}
+
+std::vector<std::string> Communicator::gather(const std::string& text, int root) const {
+  if (local_) return {text};
+  const int n = static_cast<int>(text.size());
+  std::vector<int> sizes(static_cast<std::size_t>(size()));
+  MPI_Gather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, root, comm_);
+  std::vector<int> offsets(sizes.size(), 0);
+  std::string all;
+  if (rank() == root) {
+    int total = 0;
+    for (std::size_t i = 0; i < sizes.size(); ++i) {
+      offsets[i] = total;
+      total += sizes[i];
+    }
+    all.resize(static_cast<std::size_t>(total));
+  }
+  MPI_Gatherv(text.data(), n, MPI_CHAR, all.data(), sizes.data(), offsets.data(), MPI_CHAR, root, comm_);
+  std::vector<std::string> out;
+  if (rank() == root)
+    for (std::size_t i = 0; i < sizes.size(); ++i) out.push_back(all.substr(static_cast<std::size_t>(offsets[i]),
+                                                                            static_cast<std::size_t>(sizes[i])));
+  return out;
+}
+
+}  // namespace scrim::comm

@@ -1,0 +1,77 @@
+#include "scrim/comm/request.hpp"
+
+#include <limits>
+
+#include "scrim/base/error.hpp"
+
+namespace scrim::comm {
+
+namespace {
+
+int count_of(std::size_t floats) {
+  if (floats > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw Error(cat("a message of ", floats, " floats is larger than MPI's int count allows; use a smaller image"));
+  return static_cast<int>(floats);
+}
+
+void check(int rc, const char* what) {
+  if (rc == MPI_SUCCESS) return;
+  char text[MPI_MAX_ERROR_STRING];
+  int len = 0;
+  MPI_Error_string(rc, text, &len);
+  throw Error(cat(what, " failed: ", std::string(text, static_cast<std::size_t>(len))));
+}
+
+}  // namespace
+
+Request::~Request() {
+  if (request_ == MPI_REQUEST_NULL) return;
+  if (receive_) MPI_Cancel(&request_);
+  MPI_Wait(&request_, MPI_STATUS_IGNORE);
+}
+
+Request& Request::operator=(Request&& o) noexcept {
+  if (this != &o) {
+    this->~Request();
+    request_ = o.request_;
+    receive_ = o.receive_;
+    o.request_ = MPI_REQUEST_NULL;
+  }
+  return *this;
+}
+
+Request Request::send(const Communicator& c, std::span<const float> data, int to, int tag) {
+  SCRIM_CHECK(!c.is_local());
+  Request r;
+  check(MPI_Isend(data.data(), count_of(data.size()), MPI_FLOAT, to, tag, c.raw(), &r.request_), "MPI_Isend");
+  return r;
+}
+
+Request Request::receive(const Communicator& c, std::span<float> data, int from, int tag) {
+  SCRIM_CHECK(!c.is_local());
+  Request r;
+  r.receive_ = true;
+  check(MPI_Irecv(data.data(), count_of(data.size()), MPI_FLOAT, from, tag, c.raw(), &r.request_), "MPI_Irecv");
+  return r;
+}
+
+void Request::wait() {
+  if (request_ != MPI_REQUEST_NULL) check(MPI_Wait(&request_, MPI_STATUS_IGNORE), "MPI_Wait");
+}
+
+int wait_any(std::vector<Request>& requests) {
+  std::vector<MPI_Request> raw;
+  raw.reserve(requests.size());
+  for (Request& r : requests) raw.push_back(*r.raw());
+  int index = MPI_UNDEFINED;
+  check(MPI_Waitany(static_cast<int>(raw.size()), raw.data(), &index, MPI_STATUS_IGNORE), "MPI_Waitany");
+  if (index == MPI_UNDEFINED) return -1;
+  *requests[static_cast<std::size_t>(index)].raw() = MPI_REQUEST_NULL;
+  return index;
+}
+
+void wait_all(std::vector<Request>& requests) {
+  for (Request& r : requests) r.wait();
+}
+
+}  // namespace scrim::comm

@@ -1,0 +1,94 @@
+#include <algorithm>
+#include <numeric>
+
+#include "scrim/base/error.hpp"
+#include "scrim/comm/collective_error.hpp"
+#include "scrim/composite/compositor.hpp"
+#include "scrim/image/blend.hpp"
+
+namespace scrim::composite {
+
+int Context::position(int r) const {
+  return static_cast<int>(std::find(order.begin(), order.end(), r) - order.begin());
+}
+
+namespace {
+
+// What every rank must agree on, in one fixed-size value for an all-gather.
+struct Agreement {
+  int width, height, display_rank, size;
+  uint64_t order_hash, options_hash;
+  float background[4];
+  Rect rect;
+};
+
+uint64_t hash_ints(const std::vector<int>& v) {
+  uint64_t h = 1469598103934665603ull;
+  for (int x : v) h = (h ^ static_cast<uint64_t>(static_cast<uint32_t>(x))) * 1099511628211ull;
+  return h;
+}
+
+}  // namespace
+
+Context make_context(const comm::Communicator& comm, const std::vector<int>& order, const Rect& my_rect, int width,
+                     int height, image::Rgba background, int display_rank, const Options& options, int threads) {
+  Context ctx;
+  ctx.comm = &comm;
+  ctx.order = order;
+  ctx.width = width;
+  ctx.height = height;
+  ctx.background = background;
+  ctx.display_rank = display_rank;
+  ctx.options = options;
+  ctx.threads = threads;
+  const Agreement mine{width,
+                       height,
+                       display_rank,
+                       comm.size(),
+                       hash_ints(order),
+                       hash_ints(options.radix),
+                       {background.r, background.g, background.b, background.a},
+                       my_rect};
+  std::vector<Agreement> all = comm.allgather(mine);
+  std::string failure;
+  // Checks on this rank's own inputs first, then agreement with rank 0.
+  std::vector<int> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<int> expected(static_cast<std::size_t>(comm.size()));
+  std::iota(expected.begin(), expected.end(), 0);
+  if (sorted != expected)
+    failure = cat("the visibility order lists ", order.size(), " ranks but is not a permutation of the ", comm.size(),
+                  " ranks");
+  else if (display_rank < 0 || display_rank >= comm.size())
+    failure = cat("display rank ", display_rank, " is not one of the ", comm.size(), " ranks");
+  else if (width <= 0 || height <= 0)
+    failure = cat("image size ", width, "x", height, " is empty");
+  else if (!(intersect(my_rect, Rect{0, 0, width, height}) == my_rect))
+    failure = cat("active rect ", my_rect, " lies outside the ", width, "x", height, " image");
+  const Agreement& first = all[0];
+  if (failure.empty() && (first.width != width || first.height != height))
+    failure = cat("this rank composites a ", width, "x", height, " image but rank 0 a ", first.width, "x", first.height,
+                  " one; every rank must be given the same image size");
+  else if (failure.empty() && first.display_rank != display_rank)
+    failure = cat("display rank ", display_rank, " differs from rank 0's ", first.display_rank);
+  else if (failure.empty() && first.order_hash != mine.order_hash)
+    failure = "this rank's visibility order differs from rank 0's; every rank must use the same camera and decomposition";
+  else if (failure.empty() && first.options_hash != mine.options_hash)
+    failure = "this rank's compositing options (--radix) differ from rank 0's; give every rank the same options";
+  else if (failure.empty() && !std::equal(first.background, first.background + 4, mine.background))
+    failure = "this rank's background differs from rank 0's; give every rank the same --background";
+  comm::agree(comm, failure);
+  ctx.rects.reserve(all.size());
+  for (const Agreement& a : all) ctx.rects.push_back(a.rect);
+  return ctx;
+}
+
+image::Image serial_reference(const std::vector<image::Image>& front_to_back, image::Rgba background, int threads) {
+  SCRIM_CHECK(!front_to_back.empty());
+  image::Image acc(front_to_back.front().width(), front_to_back.front().height());
+  for (const image::Image& im : front_to_back) image::accumulate_under(acc, im, threads);
+  image::blend_background(acc.floats().data(), acc.pixel_count(), background, threads);
+  return acc;
+}
+
+}  // namespace scrim::composite

@@ -1,0 +1,208 @@
+#include "exchange.hpp"
+
+#include <algorithm>
+
+#include "scrim/base/error.hpp"
+#include "scrim/base/timer.hpp"
+#include "scrim/image/blend.hpp"
+
+namespace scrim::composite {
+
+using image::Image;
+
+Rect piece_rect(const Image& image, const Rect& strip) { return intersect(image.rect(), strip); }
+
+std::span<const float> piece_floats(const Image& image, const Rect& piece) {
+  if (piece.empty()) return {};
+  SCRIM_CHECK(piece.x0 == image.rect().x0 && piece.x1 == image.rect().x1);
+  return {image.row(piece.y0), static_cast<std::size_t>(4 * piece.area())};
+}
+
+std::span<float> piece_floats(Image& image, const Rect& piece) {
+  if (piece.empty()) return {};
+  SCRIM_CHECK(piece.x0 == image.rect().x0 && piece.x1 == image.rect().x1);
+  return {image.row(piece.y0), static_cast<std::size_t>(4 * piece.area())};
+}
+
+OrderedAccumulator::OrderedAccumulator(int width, int height, const Rect& rect, int self, int members, int threads)
+    : acc_(width, height, rect),
+      waiting_(static_cast<std::size_t>(members)),
+      arrived_(static_cast<std::size_t>(members), false),
+      front_(self),
+      back_(self),
+      members_(members),
+      threads_(threads) {
+  arrived_[static_cast<std::size_t>(self)] = true;
+}
+
+void OrderedAccumulator::set_own(const Image& own) { image::copy_into(acc_, own); }
+
+void OrderedAccumulator::set_own_piece(const Image& image, const Rect& piece) {
+  for (int y = piece.y0; y < piece.y1; ++y)
+    std::copy_n(image.row(y) + 4 * (piece.x0 - image.rect().x0), 4 * piece.width(),
+                acc_.row(y) + 4 * (piece.x0 - acc_.rect().x0));
+}
+
+void OrderedAccumulator::arrive(int position, Image piece, Stats& stats) {
+  waiting_[static_cast<std::size_t>(position)] = std::move(piece);
+  arrived_[static_cast<std::size_t>(position)] = true;
+  drain(stats);
+}
+
+void OrderedAccumulator::drain(Stats& stats) {
+  Stopwatch clock;
+  // Grow the blended run [front_, back_] while its neighbours are there: front pieces go in
+  // front of the accumulation, back pieces behind it. Over is associative, so any interleaving
+  // of the two sides gives the same image.
+  while (front_ > 0 && arrived_[static_cast<std::size_t>(front_ - 1)]) {
+    Image& piece = waiting_[static_cast<std::size_t>(--front_)];
+    if (!piece.rect().empty()) image::accumulate_in_front(acc_, piece, threads_);
+    piece = Image();
+  }
+  while (back_ < members_ - 1 && arrived_[static_cast<std::size_t>(back_ + 1)]) {
+    Image& piece = waiting_[static_cast<std::size_t>(++back_)];
+    if (!piece.rect().empty()) image::accumulate_under(acc_, piece, threads_);
+    piece = Image();
+  }
+  stats.blend_seconds += clock.seconds();
+}
+
+Image OrderedAccumulator::take() {
+  SCRIM_CHECK(complete());
+  return std::move(acc_);
+}
+
+namespace {
+
+// One round's effect on every participant's strip and rect.
+void advance(const comm::RadixSchedule& schedule, int j, std::vector<Rect>& strips, std::vector<Rect>& rects) {
+  const int k = schedule.rounds()[static_cast<std::size_t>(j)].k;
+  const int P = static_cast<int>(strips.size());
+  std::vector<Rect> next_strips(strips.size()), next_rects(rects.size());
+  for (int u = 0; u < P; ++u) {
+    next_strips[static_cast<std::size_t>(u)] =
+        comm::split_rows(strips[static_cast<std::size_t>(u)], k)[static_cast<std::size_t>(schedule.digit(j, u))];
+    Rect r;
+    for (int m : schedule.group(j, u))
+      r = bounding(r, intersect(rects[static_cast<std::size_t>(m)], next_strips[static_cast<std::size_t>(u)]));
+    next_rects[static_cast<std::size_t>(u)] = r;
+  }
+  strips = std::move(next_strips);
+  rects = std::move(next_rects);
+}
+
+}  // namespace
+
+RadixState radix_layout(const Context& ctx, const comm::RadixSchedule& schedule, std::vector<Rect> rects) {
+  std::vector<Rect> strips(rects.size(), Rect{0, 0, ctx.width, ctx.height});
+  for (int j = 0; j < static_cast<int>(schedule.rounds().size()); ++j) advance(schedule, j, strips, rects);
+  return {image::Image(), std::move(strips), std::move(rects)};
+}
+
+RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const comm::RadixSchedule& schedule,
+                     Image mine, std::vector<Rect> rects, Stats& stats) {
+  const comm::Communicator& comm = *ctx.comm;
+  const int P = static_cast<int>(ranks.size());
+  const int v = static_cast<int>(std::find(ranks.begin(), ranks.end(), comm.rank()) - ranks.begin());
+  SCRIM_CHECK_LT(v, P);
+  std::vector<Rect> strips(static_cast<std::size_t>(P), Rect{0, 0, ctx.width, ctx.height});
+  for (int j = 0; j < static_cast<int>(schedule.rounds().size()); ++j) {
+    const int k = schedule.rounds()[static_cast<std::size_t>(j)].k;
+    const int tag = comm::kRound + j;
+    // Every participant's next strip and image rect: the same computation on every rank, so
+    // every receiver knows the size of every piece it will get.
+    std::vector<Rect> next_strips = strips, next_rects = rects;
+    advance(schedule, j, next_strips, next_rects);
+    const std::vector<int> group = schedule.group(j, v);
+    const std::vector<Rect> parts = comm::split_rows(strips[static_cast<std::size_t>(v)], k);
+    const int self = schedule.digit(j, v);
+    const Rect& my_part = parts[static_cast<std::size_t>(self)];
+    OrderedAccumulator acc(ctx.width, ctx.height, next_rects[static_cast<std::size_t>(v)], self, k, ctx.threads);
+    acc.set_own_piece(mine, piece_rect(mine, my_part));
+    // Receives first, then sends.
+    std::vector<comm::Request> receives;
+    std::vector<Image> buffers;
+    std::vector<int> from;
+    for (int m : group) {
+      if (m == v) continue;
+      Rect piece = intersect(rects[static_cast<std::size_t>(m)], my_part);
+      if (piece.empty()) {
+        acc.arrive(schedule.digit(j, m), Image(), stats);
+        continue;
+      }
+      buffers.emplace_back(ctx.width, ctx.height, piece, Image::Uninitialised{});
+      from.push_back(schedule.digit(j, m));
+    }
+    for (std::size_t i = 0, b = 0; i < group.size(); ++i) {
+      const int m = group[i];
+      if (m == v || intersect(rects[static_cast<std::size_t>(m)], my_part).empty()) continue;
+      Image& buffer = buffers[b++];
+      receives.push_back(comm::Request::receive(comm, buffer.floats(), ranks[static_cast<std::size_t>(m)], tag));
+      stats.bytes_received += static_cast<int64_t>(buffer.floats().size_bytes());
+      ++stats.messages_received;
+    }
+    std::vector<comm::Request> sends;
+    for (int m : group) {
+      if (m == v) continue;
+      Rect piece = piece_rect(mine, parts[static_cast<std::size_t>(schedule.digit(j, m))]);
+      if (piece.empty()) continue;
+      std::span<const float> data = piece_floats(mine, piece);
+      sends.push_back(comm::Request::send(comm, data, ranks[static_cast<std::size_t>(m)], tag));
+      stats.bytes_sent += static_cast<int64_t>(data.size_bytes());
+      ++stats.messages_sent;
+    }
+    for (int done = comm::wait_any(receives); done >= 0; done = comm::wait_any(receives))
+      acc.arrive(from[static_cast<std::size_t>(done)], std::move(buffers[static_cast<std::size_t>(done)]), stats);
+    comm::wait_all(sends);
+    mine = acc.take();
+    strips = std::move(next_strips);
+    rects = std::move(next_rects);
+  }
+  return {std::move(mine), std::move(strips), std::move(rects)};
+}
+
+Image gather_to_display(const Context& ctx, const std::vector<int>& ranks, const Image& mine,
+                        const std::vector<Rect>& rects, bool participant, Stats& stats) {
+  const comm::Communicator& comm = *ctx.comm;
+  if (comm.rank() != ctx.display_rank) {
+    if (participant && !mine.rect().empty()) {
+      comm::Request r = comm::Request::send(comm, mine.floats(), ctx.display_rank, comm::kGather);
+      stats.bytes_sent += static_cast<int64_t>(mine.floats().size_bytes());
+      ++stats.messages_sent;
+      r.wait();
+    }
+    return Image();
+  }
+  Image out(ctx.width, ctx.height);
+  std::vector<comm::Request> receives;
+  std::vector<Image> buffers;
+  for (std::size_t u = 0; u < ranks.size(); ++u) {
+    if (rects[u].empty()) continue;
+    if (ranks[u] == comm.rank()) {
+      image::copy_into(out, mine);
+      continue;
+    }
+    buffers.emplace_back(ctx.width, ctx.height, rects[u], Image::Uninitialised{});
+  }
+  for (std::size_t u = 0, b = 0; u < ranks.size(); ++u) {
+    if (rects[u].empty() || ranks[u] == comm.rank()) continue;
+    receives.push_back(comm::Request::receive(comm, buffers[b].floats(), ranks[u], comm::kGather));
+    stats.bytes_received += static_cast<int64_t>(buffers[b].floats().size_bytes());
+    ++stats.messages_received;
+    ++b;
+  }
+  for (int done = comm::wait_any(receives); done >= 0; done = comm::wait_any(receives))
+    image::copy_into(out, buffers[static_cast<std::size_t>(done)]);
+  Stopwatch clock;
+  image::blend_background(out.floats().data(), out.pixel_count(), ctx.background, ctx.threads);
+  stats.blend_seconds += clock.seconds();
+  return out;
+}
+
+Image finish_alone(const Image& mine, const Context& ctx) {
+  Image out = mine.rect() == mine.full_rect() ? mine : mine.expanded();
+  image::blend_background(out.floats().data(), out.pixel_count(), ctx.background, ctx.threads);
+  return out;
+}
+
+}  // namespace scrim::composite

@@ -1,0 +1,70 @@
+// The machinery the compositors share (composite-internal): pieces of images inside strips,
+// the ordered accumulator, the radix-k round driver and the final gather.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "scrim/comm/request.hpp"
+#include "scrim/comm/schedule.hpp"
+#include "scrim/composite/compositor.hpp"
+
+namespace scrim::composite {
+
+// The part of `image` inside `strip` (a strip is a row range of the full width): its rows are
+// contiguous in the image's buffer, so it is sent and received in place, without packing.
+Rect piece_rect(const image::Image& image, const Rect& strip);
+std::span<const float> piece_floats(const image::Image& image, const Rect& piece);
+std::span<float> piece_floats(image::Image& image, const Rect& piece);
+
+// Blends the contributions of one group into one image as they arrive, in visibility order:
+// the group's members are positions 0..k−1 and this rank is `self`. Whenever the piece just in
+// front of what has been blended so far, or just behind it, is there, it is blended; others
+// wait their turn. The result covers `rect`, the bounding rect of all contributions.
+class OrderedAccumulator {
+ public:
+  OrderedAccumulator(int width, int height, const Rect& rect, int self, int members, int threads);
+  // This rank's own contribution (clipped to the accumulator's rect by the caller).
+  void set_own(const image::Image& own);
+  void set_own_piece(const image::Image& image, const Rect& piece);
+  // The piece of member `position` arrived (an empty image when the member sends nothing).
+  void arrive(int position, image::Image piece, Stats& stats);
+  bool complete() const { return front_ == 0 && back_ == members_ - 1; }
+  image::Image take();
+
+ private:
+  void drain(Stats& stats);
+  image::Image acc_;
+  std::vector<image::Image> waiting_;
+  std::vector<bool> arrived_;
+  int front_, back_, members_, threads_;
+};
+
+// The state of the radix-k rounds after they ran: this rank's image for its final strip, and
+// for every participant its strip and the rect of its image (the same on every rank).
+struct RadixState {
+  image::Image image;
+  std::vector<Rect> strips;
+  std::vector<Rect> rects;
+};
+
+// Where every participant's strip and image rect stand after `schedule` has run, from the
+// rects they start with: the same computation run_radix does round by round, without any
+// communication (for ranks that do not take part but receive the result).
+RadixState radix_layout(const Context& ctx, const comm::RadixSchedule& schedule, std::vector<Rect> rects);
+
+// Runs `schedule` over the participants `ranks` (ranks[v] is participant v, in visibility
+// order). `mine` covers the whole screen's strip; `rects[v]` is participant v's rect. Ranks that
+// are not participants must not call this.
+RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const comm::RadixSchedule& schedule,
+                     image::Image mine, std::vector<Rect> rects, Stats& stats);
+
+// Every participant sends its final image (inside its strip) to the display rank, which puts the
+// pieces in place and blends the background. Returns the final image on the display rank.
+image::Image gather_to_display(const Context& ctx, const std::vector<int>& ranks, const image::Image& mine,
+                               const std::vector<Rect>& rects, bool participant, Stats& stats);
+
+// The final image for one rank (P = 1): its own image over the background, full screen.
+image::Image finish_alone(const image::Image& mine, const Context& ctx);
+
+}  // namespace scrim::composite

@@ -1,0 +1,39 @@
+// The one list of compositors: the CLI, --list-compositors, the tests and the benchmarks all
+// enumerate it.
+#include "scrim/base/error.hpp"
+#include "scrim/composite/compositor.hpp"
+
+namespace scrim::composite {
+
+std::unique_ptr<Compositor> make_serial_direct_send();
+std::unique_ptr<Compositor> make_direct_send();
+std::unique_ptr<Compositor> make_binary_tree();
+std::unique_ptr<Compositor> make_binary_swap();
+std::unique_ptr<Compositor> make_radix_k();
+
+const std::vector<CompositorInfo>& registry() {
+  static const std::vector<CompositorInfo> all = {
+      {"serial-direct-send", "every rank sends its rect to the display rank, which blends in order",
+       "serial_direct_send.cpp, sec. 2.7", make_serial_direct_send},
+      {"direct-send", "P strips; each rank blends one strip from every rank that touches it",
+       "direct_send.cpp, sec. 2.7, eq. 4.5", make_direct_send},
+      {"binary-tree", "pairs adjacent in visibility order merge whole images, log2 P rounds",
+       "binary_tree.cpp, sec. 2.7", make_binary_tree},
+      {"binary-swap", "partners swap halves, log2 P rounds; extra ranks folded in first",
+       "binary_swap.cpp, sec. 2.7, eq. 4.6", make_binary_swap},
+      {"radix-k", "groups of k swap 1/k pieces per round (--radix, default as IceT: k = 8)",
+       "radix_k.cpp, sec. 2.7, eq. 4.7", make_radix_k},
+  };
+  return all;
+}
+
+std::unique_ptr<Compositor> make_compositor(const std::string& name) {
+  std::string names;
+  for (const CompositorInfo& c : registry()) {
+    if (c.name == name) return c.make();
+    names += (names.empty() ? "" : ", ") + c.name;
+  }
+  throw Error(cat("unknown compositor '", name, "'; choose one of ", names, " (--list-compositors)"));
+}
+
+}  // namespace scrim::composite
