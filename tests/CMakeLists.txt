@@ -14,9 +14,11 @@ endfunction()
 
 add_library(scrim_test_support STATIC support/test_support.cpp)
 target_link_libraries(scrim_test_support PUBLIC scrim_flags GTest::gtest)
+find_package(MPI REQUIRED COMPONENTS CXX)
 target_compile_definitions(scrim_test_support PUBLIC
   SCRIM_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-  SCRIM_BINARY="$<TARGET_FILE:scrim>")
+  SCRIM_BINARY="$<TARGET_FILE:scrim>"
+  SCRIM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 target_include_directories(scrim_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 scrim_test(base_test SOURCES base/strings_test.cpp base/files_test.cpp DEPS scrim_base)
@@ -27,11 +29,15 @@ scrim_test(scene_test SOURCES scene/camera_test.cpp scene/transfer_function_test
            DEPS scrim_scene)
 scrim_test(render_test SOURCES render/slab_test.cpp render/brick_test.cpp render/skipping_test.cpp
            render/classification_test.cpp render/marcher_test.cpp DEPS scrim_render TIMEOUT 300)
+scrim_test(partition_test SOURCES partition/kd_tree_test.cpp DEPS scrim_partition)
+scrim_test(schedule_test SOURCES comm/schedule_test.cpp DEPS scrim_comm)
 scrim_test(cli_test SOURCES app/cli_test.cpp DEPS scrim_base TIMEOUT 300)
 add_dependencies(cli_test scrim)
+# Spawns mpirun itself; labelled mpi like the other multi-process tests.
+scrim_test(distributed_test SOURCES app/distributed_test.cpp DEPS scrim_image TIMEOUT 300)
+add_dependencies(distributed_test scrim)
 
 # MPI tests: one CTest entry per process count, each under a timeout so that a deadlock fails.
-find_package(MPI REQUIRED COMPONENTS CXX)
 add_library(scrim_mpi_test_main STATIC support/mpi_main.cpp)
 target_link_libraries(scrim_mpi_test_main PUBLIC scrim_comm GTest::gmock GTest::gtest)
 set(SCRIM_MPIEXEC ${MPIEXEC_EXECUTABLE} --oversubscribe --bind-to none)

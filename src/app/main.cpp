@@ -8,8 +8,13 @@
 
 #include "commands.hpp"
 #include "scrim/base/error.hpp"
+#include "scrim/comm/communicator.hpp"
 
 int main(int argc, char** argv) {
+  // Under mpirun every rank runs this; only rank 0 speaks for errors that every rank shares
+  // (collective ones, and bad arguments, which every rank sees alike).
+  scrim::comm::Session mpi(argc, argv);
+  const bool speaker = scrim::comm::Communicator::world().rank() == 0;
   CLI::App app{"scrim: distributed direct volume renderer and image compositing library", "scrim"};
   app.set_version_flag("--version", "scrim " SCRIM_VERSION);
   app.require_subcommand(1);
@@ -24,8 +29,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "scrim: error: %s\nRun 'scrim --help' or 'scrim SUBCOMMAND --help' for the options.\n",
-                 e.what());
+    if (speaker)
+      std::fprintf(stderr, "scrim: error: %s\nRun 'scrim --help' or 'scrim SUBCOMMAND --help' for the options.\n",
+                   e.what());
     return 2;
   }
   try {
@@ -33,11 +39,11 @@ int main(int argc, char** argv) {
     else if (app.got_subcommand("info")) info();
     return 0;
   } catch (const scrim::Error& e) {
-    std::fprintf(stderr, "scrim: error: %s\n", e.what());
+    if (speaker) std::fprintf(stderr, "scrim: error: %s\n", e.what());
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "scrim: error: out of memory; use a smaller image or volume, or render distributed\n");
+    if (speaker) std::fprintf(stderr, "scrim: error: out of memory; use a smaller image or volume, or render distributed\n");
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "scrim: internal error: %s\n(please report this with the command line)\n", e.what());
+    if (speaker) std::fprintf(stderr, "scrim: internal error: %s\n(please report this with the command line)\n", e.what());
   }
   return 1;
 }

@@ -1,21 +1,31 @@
-// scrim render [VOLUME] [options]: one volume, one image.
+// scrim render [VOLUME] [options]: one volume, one image — in one process, or sort-last under
+// mpirun: every rank builds the same k-d decomposition, loads only its brick plus ghost layer,
+// renders it on the global sample lattice, and the ranks composite; rank 0 (the display rank)
+// writes the image.
+//
+// Failures: each phase (set-up, load, render, write) ends with a collective agreement, so a
+// failure on any rank stops every rank with that rank's message and a non-zero exit; a failure
+// inside compositing, where other ranks may be waiting for messages, aborts the job.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
 #include <nlohmann/json.hpp>
 
-#include "cli_values.hpp"
 #include "commands.hpp"
 #include "default_scene.hpp"
+#include "render_flags.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/files.hpp"
-#include "scrim/base/strings.hpp"
 #include "scrim/base/timer.hpp"
+#include "scrim/comm/collective_error.hpp"
+#include "scrim/comm/schedule.hpp"
+#include "scrim/composite/compositor.hpp"
 #include "scrim/image/image_io.hpp"
+#include "scrim/partition/kd_tree.hpp"
 #include "scrim/render/ray_caster.hpp"
 #include "scrim/scene/presets.hpp"
 #include "volume_loading.hpp"
@@ -24,240 +34,220 @@ namespace scrim::app {
 
 namespace {
 
-struct RenderFlags {
-  std::string volume, scene_file, output = "scrim.png", timings;
-  bool print_scene = false, list_presets = false;
-  // Volume reading.
-  std::string dims, type, endian, spacing;
-  int64_t header_skip = 0;
-  double nan_value = 0;
-  // Image and camera.
-  std::string size, eye, at, up;
-  int width = 0, height = 0;
-  double azimuth = 0, elevation = 0, zoom = 1, fov = 30, ortho_height = 1;
-  bool ortho = false, perspective = false;
-  // Transfer function.
-  std::string tf, opacity, range;
-  bool preset_range = false;
-  // Rendering.
-  double step = 0.5, ert = 0.99, opacity_unit = 1;
-  bool no_skip = false, skip = false, shade = false, no_shade = false;
-  double ambient = 0, diffuse = 0, specular = 0, specular_power = 0;
-  int threads = 0;
-  std::string simd;
-  std::string background;
-  bool transparent = false;
+constexpr int kDisplayRank = 0;
 
-  std::map<std::string, CLI::Option*> opts;
-  bool given(const std::string& name) const { return opts.at(name)->count() > 0; }
+// What one rank measured; all-gathered for --timings.
+struct RankRecord {
+  double load_s = 0, render_s = 0, composite_s = 0, write_s = 0;
+  int64_t bytes_sent = 0, bytes_received = 0, messages_sent = 0, rays = 0, samples = 0, skipped = 0, terminated = 0;
+  int64_t voxels = 0;
 };
 
-void apply_flags(const RenderFlags& f, scene::Scene& s) {
-  if (!f.volume.empty()) s.volume.path = f.volume;
-  if (f.given("--dims")) {
-    Vec3d d = parse_vec3(f.dims, "--dims");
-    s.volume.dims = std::array<int64_t, 3>{static_cast<int64_t>(d.x), static_cast<int64_t>(d.y),
-                                           static_cast<int64_t>(d.z)};
-    if (Vec3d(Vec3i{(*s.volume.dims)[0], (*s.volume.dims)[1], (*s.volume.dims)[2]}) != d)
-      throw Error(cat("--dims '", f.dims, "' must be three whole numbers"));
-  }
-  if (f.given("--type")) s.volume.type = f.type;
-  if (f.given("--endian")) s.volume.endian = f.endian;
-  if (f.given("--spacing")) s.volume.spacing = parse_vec3(f.spacing, "--spacing");
-  if (f.given("--header-skip")) s.volume.header_skip = f.header_skip;
-  if (f.given("--nan-value")) s.volume.nan_value = f.nan_value;
-
-  if (f.given("--size")) std::tie(s.width, s.height) = parse_size(f.size, "--size");
-  if (f.given("--width")) s.width = f.width;
-  if (f.given("--height")) s.height = f.height;
-  scene::CameraSpec& c = s.camera;
-  if (f.given("--azimuth") || f.given("--elevation") || f.given("--zoom")) c.eye.reset();
-  if (f.given("--azimuth")) c.azimuth = f.azimuth;
-  if (f.given("--elevation")) c.elevation = f.elevation;
-  if (f.given("--zoom")) c.zoom = f.zoom;
-  if (f.given("--eye")) c.eye = parse_vec3(f.eye, "--eye");
-  if (f.given("--at")) c.at = parse_vec3(f.at, "--at");
-  if (f.given("--up")) c.up = parse_vec3(f.up, "--up");
-  if (f.given("--fov")) c.fov = f.fov;
-  if (f.ortho) c.orthographic = true;
-  if (f.perspective) c.orthographic = false;
-  if (f.given("--ortho-height")) {
-    c.ortho_height = f.ortho_height;
-    c.orthographic = true;
-  }
-
-  scene::TransferFunctionSpec& t = s.transfer_function;
-  if (f.given("--tf")) {
-    t.preset = f.tf;
-    t.inline_function.reset();
-  }
-  if (f.given("--opacity")) t.opacity = f.opacity;
-  if (f.given("--range")) {
-    std::vector<double> r = parse_doubles(f.range, 2, "--range");
-    t.range = std::make_pair(r[0], r[1]);
-  }
-  if (f.preset_range) t.preset_range = true;
-
-  scene::RenderSettings& r = s.render;
-  if (f.given("--step")) r.step = f.step;
-  if (f.given("--ert-threshold")) r.ert_threshold = f.ert;
-  if (f.no_skip) r.empty_space_skipping = false;
-  if (f.skip) r.empty_space_skipping = true;
-  if (f.shade) r.shade = true;
-  if (f.no_shade) r.shade = false;
-  if (f.given("--ambient")) r.lighting.ambient = f.ambient;
-  if (f.given("--diffuse")) r.lighting.diffuse = f.diffuse;
-  if (f.given("--specular")) r.lighting.specular = f.specular;
-  if (f.given("--specular-power")) r.lighting.specular_power = f.specular_power;
-  if (f.given("--threads")) r.threads = f.threads;
-  if (f.given("--simd")) r.simd = f.simd;
-  if (f.given("--opacity-unit")) r.opacity_unit_distance = f.opacity_unit;
-  if (f.given("--background")) {
-    Vec3d b = parse_vec3(f.background, "--background");
-    s.background = {b.x, b.y, b.z};
-  }
-  if (f.transparent) s.transparent = true;
+void list_compositors() {
+  for (const composite::CompositorInfo& c : composite::registry())
+    std::printf("%-20s %s  [%s]\n", c.name.c_str(), c.description.c_str(), c.source.c_str());
 }
 
-void write_timings(const std::string& path, const nlohmann::json& j) {
-  AtomicFile file(path);
-  std::string text = j.dump(2) + "\n";
-  file.write(text.data(), text.size());
-  file.commit();
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+}
+
+nlohmann::json timings_json(const std::vector<RankRecord>& ranks) {
+  nlohmann::json per_rank = nlohmann::json::array(), max, med;
+  for (std::size_t r = 0; r < ranks.size(); ++r) {
+    const RankRecord& t = ranks[r];
+    per_rank.push_back({{"rank", r},
+                        {"load_s", t.load_s},
+                        {"render_s", t.render_s},
+                        {"composite_s", t.composite_s},
+                        {"write_s", t.write_s},
+                        {"bytes_sent", t.bytes_sent},
+                        {"bytes_received", t.bytes_received},
+                        {"messages_sent", t.messages_sent},
+                        {"voxels_loaded", t.voxels},
+                        {"rays", t.rays},
+                        {"samples", t.samples},
+                        {"samples_skipped", t.skipped}});
+  }
+  for (const char* key : {"load_s", "render_s", "composite_s", "write_s"}) {
+    std::vector<double> v;
+    for (const auto& r : per_rank) v.push_back(r[key].get<double>());
+    max[key] = *std::max_element(v.begin(), v.end());
+    med[key] = median(v);
+  }
+  for (const char* key : {"bytes_sent", "bytes_received"}) {
+    std::vector<double> v;
+    for (const auto& r : per_rank) v.push_back(static_cast<double>(r[key].get<int64_t>()));
+    max[key] = *std::max_element(v.begin(), v.end());
+    med[key] = median(v);
+  }
+  return {{"per_rank", per_rank}, {"max", max}, {"median", med}};
 }
 
 void run_render(const RenderFlags& f) {
-  if (f.list_presets) {
-    for (const std::string& name : scene::builtin_preset_names()) std::cout << name << "\n";
+  const comm::Communicator world = comm::Communicator::world();
+  const int me = world.rank(), P = world.size();
+  const bool display = me == kDisplayRank;
+  if (f.list_presets || f.list_compositors) {
+    if (display && f.list_presets)
+      for (const std::string& name : scene::builtin_preset_names()) std::cout << name << "\n";
+    if (display && f.list_compositors) list_compositors();
     return;
   }
   Stopwatch total;
-  scene::Scene s = !f.scene_file.empty() ? scene::load_scene(f.scene_file)
-                   : f.volume.empty()    ? default_scene()
-                                         : scene::Scene{};
-  apply_flags(f, s);
-  if (s.volume.path.empty())
-    throw Error(cat("scene '", f.scene_file, "' names no volume; give one as the first argument"));
-  scene::validate(s);
+  scene::Scene s;
+  std::unique_ptr<volume::VolumeSource> source;
+  std::unique_ptr<composite::Compositor> compositor;
+  composite::Options options;
+  std::optional<partition::KdTree> tree;
+  scene::Camera camera;
+
+  // Set-up: the scene, its checks, the volume's header, the decomposition and the camera.
+  comm::collectively(world, [&] {
+    s = !f.scene_file.empty() ? scene::load_scene(f.scene_file) : f.volume.empty() ? default_scene() : scene::Scene{};
+    apply_flags(f, s);
+    if (s.volume.path.empty())
+      throw Error(cat("scene '", f.scene_file, "' names no volume; give one as the first argument"));
+    scene::validate(s);
+    if (f.print_scene) return;
+    if (!image::is_image_extension(f.output))
+      throw Error(cat("output '", f.output, "': unknown image extension; use .png (8-bit) or .npy (float32 RGBA)"));
+    if (!f.timings.empty() && f.timings == f.output)
+      throw Error("--timings and --output name the same file; choose two different paths");
+    compositor = composite::make_compositor(f.compositor);
+    if (!f.radix.empty()) options.radix = comm::parse_radix(f.radix);
+    source = open_scene_volume(s.volume);
+    std::vector<std::filesystem::path> inputs = source->files();
+    if (!f.scene_file.empty()) inputs.push_back(f.scene_file);
+    if (std::filesystem::exists(s.transfer_function.preset)) inputs.push_back(s.transfer_function.preset);
+    refuse_overwriting_inputs(f.output, inputs);
+    if (!f.timings.empty()) refuse_overwriting_inputs(f.timings, inputs);
+    const volume::Grid& grid = source->info().grid;
+    tree.emplace(grid, P);
+    camera = scene::make_camera(s.camera, grid.world_bounds(), s.width, s.height);
+  });
   if (f.print_scene) {
-    std::cout << scene::to_json(s).dump(2) << "\n";
+    if (display) std::cout << scene::to_json(s).dump(2) << "\n";
     return;
   }
-  if (!image::is_image_extension(f.output))
-    throw Error(cat("output '", f.output, "': unknown image extension; use .png (8-bit) or .npy (float32 RGBA)"));
-  if (!f.timings.empty() && f.timings == f.output)
-    throw Error("--timings and --output name the same file; choose two different paths");
-
-  Stopwatch load_clock;
-  std::unique_ptr<volume::VolumeSource> source = open_scene_volume(s.volume);
-  std::vector<std::filesystem::path> inputs = source->files();
-  if (!f.scene_file.empty()) inputs.push_back(f.scene_file);
-  if (std::filesystem::exists(s.transfer_function.preset)) inputs.push_back(s.transfer_function.preset);
-  refuse_overwriting_inputs(f.output, inputs);
-  if (!f.timings.empty()) refuse_overwriting_inputs(f.timings, inputs);
+  // Every rank must have been given the same parameters.
+  const std::string mine = scene::to_json(s).dump() + "|" + f.output + "|" + f.compositor + "|" + f.radix;
+  const std::string first = world.broadcast(mine, 0);
+  comm::agree(world, mine == first ? std::string()
+                                   : "this rank was given other parameters than rank 0 (scene, output or compositing "
+                                     "options differ); every rank must run the same command line");
 
   const volume::Grid& grid = source->info().grid;
-  const Box3d owned = render::whole_volume_box(grid);
-  LoadedVolume loaded = load_region(*source, render::required_region(owned, grid, s.render.shade), s.volume);
-  double load_s = load_clock.seconds();
+  const Box3d owned = tree->brick(me);
+  RankRecord record;
+  LoadedVolume loaded;
+  comm::collectively(world, [&] {
+    Stopwatch clock;
+    loaded = load_region(*source, render::required_region(owned, grid, s.render.shade), s.volume);
+    record.load_s = clock.seconds();
+    record.voxels = loaded.volume.voxel_count();
+  });
+  // The transfer function spans the whole volume's range, not the brick's.
+  const bool any_finite = loaded.range.lo <= loaded.range.hi && loaded.volume.voxel_count() > 0;
+  const double lo = world.min(any_finite ? loaded.range.lo : std::numeric_limits<double>::infinity());
+  const double hi = world.max(any_finite ? loaded.range.hi : -std::numeric_limits<double>::infinity());
+  const int64_t non_finite = world.sum(loaded.non_finite);
 
-  scene::TransferFunction tf = scene::make_transfer_function(s.transfer_function, loaded.range.lo, loaded.range.hi);
-  scene::Camera camera = scene::make_camera(s.camera, grid.world_bounds(), s.width, s.height);
-  render::RayCaster caster(loaded.volume, owned, tf, s.render);
-  render::PartialImage frame = caster.render(camera);
+  render::PartialImage frame;
+  comm::collectively(world, [&] {
+    scene::TransferFunction tf = scene::make_transfer_function(s.transfer_function, std::isfinite(lo) ? lo : 0,
+                                                               std::isfinite(hi) ? hi : 0);
+    frame = render::RayCaster(loaded.volume, owned, tf, s.render).render(camera);
+    record.render_s = frame.stats.seconds;
+  });
 
-  Stopwatch write_clock;
-  image::PngOptions png{{static_cast<float>(s.background.r), static_cast<float>(s.background.g),
-                         static_cast<float>(s.background.b), 1.0f},
-                        s.transparent};
-  image::write_image(f.output, frame.image, png);
-  double write_s = write_clock.seconds();
+  const std::vector<int> order = tree->visibility_order(camera);
+  composite::Context ctx;
+  comm::collectively(world, [&] {
+    ctx = composite::make_context(world, order, frame.image.rect(), s.width, s.height, image::Rgba{0, 0, 0, 0},
+                                  kDisplayRank, options, s.render.threads);
+    compositor->validate(ctx);
+  });
+  image::Image final_image;
+  composite::Stats cstats;
+  try {
+    Stopwatch clock;
+    final_image = compositor->compose(frame.image, ctx, cstats);
+    record.composite_s = clock.seconds();
+  } catch (const std::exception& e) {
+    if (P == 1) throw;
+    comm::abort_job(world, cat("compositing with ", compositor->name(), " failed: ", e.what()));
+  }
+  record.bytes_sent = cstats.bytes_sent;
+  record.bytes_received = cstats.bytes_received;
+  record.messages_sent = cstats.messages_sent;
+  record.rays = frame.stats.rays;
+  record.samples = frame.stats.samples;
+  record.skipped = frame.stats.samples_skipped;
+  record.terminated = frame.stats.rays_terminated;
 
-  const render::RenderStats& st = frame.stats;
-  std::printf("scrim: wrote %s (%dx%d) — rendered in %.3f s (load %.3f s, write %.3f s)\n", f.output.c_str(),
-              s.width, s.height, st.seconds, load_s, write_s);
-  if (!f.timings.empty()) {
+  comm::collectively(world, [&] {
+    if (!display) return;
+    Stopwatch clock;
+    image::PngOptions png{{static_cast<float>(s.background.r), static_cast<float>(s.background.g),
+                           static_cast<float>(s.background.b), 1.0f},
+                          s.transparent};
+    image::write_image(f.output, final_image, png);
+    record.write_s = clock.seconds();
+  });
+
+  std::vector<RankRecord> all = world.allgather(record);
+  double render_max = 0, composite_max = 0;
+  int64_t rays = 0, samples = 0, skipped = 0, terminated = 0;
+  for (const RankRecord& r : all) {
+    render_max = std::max(render_max, r.render_s);
+    composite_max = std::max(composite_max, r.composite_s);
+    rays += r.rays;
+    samples += r.samples;
+    skipped += r.skipped;
+    terminated += r.terminated;
+  }
+  if (display) {
+    if (P == 1)
+      std::printf("scrim: wrote %s (%dx%d) — rendered in %.3f s (load %.3f s, write %.3f s)\n", f.output.c_str(),
+                  s.width, s.height, record.render_s, record.load_s, record.write_s);
+    else
+      std::printf("scrim: wrote %s (%dx%d) — %d ranks: rendered in %.3f s, composited (%s) in %.3f s (slowest rank)\n",
+                  f.output.c_str(), s.width, s.height, P, render_max, compositor->name().c_str(), composite_max);
+  }
+  comm::collectively(world, [&] {
+    if (!display || f.timings.empty()) return;
     nlohmann::json j = {{"volume", source->info().name},
                         {"width", s.width},
                         {"height", s.height},
+                        {"ranks", P},
+                        {"compositor", compositor->name()},
                         {"threads", s.render.threads},
-                        {"load_s", load_s},
-                        {"render_s", st.seconds},
-                        {"write_s", write_s},
+                        {"load_s", record.load_s},
+                        {"render_s", record.render_s},
+                        {"composite_s", record.composite_s},
+                        {"write_s", record.write_s},
                         {"total_s", total.seconds()},
-                        {"rays", st.rays},
-                        {"samples", st.samples},
-                        {"samples_skipped", st.samples_skipped},
-                        {"rays_terminated", st.rays_terminated},
-                        {"non_finite_voxels", loaded.non_finite}};
-    write_timings(f.timings, j);
-  }
+                        {"rays", rays},
+                        {"samples", samples},
+                        {"samples_skipped", skipped},
+                        {"rays_terminated", terminated},
+                        {"non_finite_voxels", non_finite}};
+    j.update(timings_json(all));
+    AtomicFile file(f.timings);
+    std::string text = j.dump(2) + "\n";
+    file.write(text.data(), text.size());
+    file.commit();
+  });
 }
 
 }  // namespace
 
 Action add_render_command(CLI::App& app) {
   auto f = std::make_shared<RenderFlags>();
-  CLI::App* cmd = app.add_subcommand("render", "Render a volume to an image (PNG or float .npy)");
-  auto& o = f->opts;
-  auto add = [&](const std::string& name, auto& var, const std::string& help) {
-    CLI::Option* opt = cmd->add_option(name, var, help);
-    std::string key = name.substr(0, name.find(','));
-    if (key.rfind("--", 0) != 0 && name.find(",--") != std::string::npos) key = name.substr(name.find(",--") + 1);
-    o[key] = opt;
-    return opt;
-  };
-  add("volume", f->volume,
-      "Volume: FILE.nrrd, FILE.nhdr, FILE.raw[.gz] (with --dims/--type) or synthetic:box|sphere|"
-      "marschner-lobb|combustion[:N|:XxYxZ]; none renders the built-in default scene");
-  add("--scene", f->scene_file, "Scene JSON file; flags given here override it");
-  cmd->add_flag("--print-scene", f->print_scene, "Print the effective scene as JSON and exit");
-  add("-o,--output", f->output, "Output image: .png (8-bit) or .npy (float32 H×W×4 premultiplied RGBA)")
-      ->capture_default_str();
-  add("--timings", f->timings, "Write load/render/write seconds, rays and samples as JSON");
-
-  add("--dims", f->dims, "Raw volume size X,Y,Z");
-  add("--type", f->type, "Raw voxel type: uint8 int8 uint16 int16 uint32 int32 float32 float64");
-  add("--endian", f->endian, "Raw byte order: little (default) or big");
-  add("--spacing", f->spacing, "Raw voxel spacing sx,sy,sz (default 1,1,1)");
-  add("--header-skip", f->header_skip, "Bytes to skip at the start of a raw file");
-  add("--nan-value", f->nan_value, "Value that NaN/Inf voxels are replaced with (default 0)");
-
-  add("--size", f->size, "Image size WxH (default 512x512)");
-  add("--width", f->width, "Image width");
-  add("--height", f->height, "Image height");
-  add("--azimuth", f->azimuth, "Orbit camera: degrees about the up axis (default 30)");
-  add("--elevation", f->elevation, "Orbit camera: degrees above the horizontal (default 20)");
-  add("--zoom", f->zoom, "Orbit camera: magnification, 1 frames the volume's bounding sphere");
-  add("--eye", f->eye, "Explicit camera position x,y,z (world)");
-  add("--at", f->at, "Look-at point x,y,z (default the volume centre)");
-  add("--up", f->up, "Up vector x,y,z (default 0,1,0)");
-  add("--fov", f->fov, "Vertical field of view in degrees (perspective, default 30)");
-  cmd->add_flag("--ortho", f->ortho, "Orthographic projection");
-  cmd->add_flag("--perspective", f->perspective, "Perspective projection (the default)");
-  add("--ortho-height", f->ortho_height, "Orthographic view height in world units (implies --ortho)");
-
-  add("--tf", f->tf, "Transfer function: a built-in preset (see --list-presets) or ParaView preset FILE.json[:NAME]");
-  add("--opacity", f->opacity, "Opacity over the range: ramp | ramp:A,B | flat:A | x,a,x,a,... (x in [0,1])");
-  add("--range", f->range, "Scalar range lo,hi the transfer function spans (default: the data range)");
-  cmd->add_flag("--preset-range", f->preset_range, "Keep a preset file's own scalar values (do not rescale)");
-  cmd->add_flag("--list-presets", f->list_presets, "List the built-in transfer-function presets and exit");
-
-  add("--step", f->step, "Sample distance in voxels (default 0.5)");
-  add("--ert-threshold", f->ert, "Early ray termination opacity (default 0.99; 1 switches it off)");
-  cmd->add_flag("--no-skip", f->no_skip, "Switch empty-space skipping off (it never changes the image)");
-  cmd->add_flag("--skip", f->skip, "Switch empty-space skipping on (the default)");
-  cmd->add_flag("--shade", f->shade, "Blinn-Phong headlight shading from gradients");
-  cmd->add_flag("--no-shade", f->no_shade, "No shading (the default)");
-  add("--ambient", f->ambient, "Shading: ambient coefficient (default 0.1)");
-  add("--diffuse", f->diffuse, "Shading: diffuse coefficient (default 0.7)");
-  add("--specular", f->specular, "Shading: specular coefficient (default 0.2)");
-  add("--specular-power", f->specular_power, "Shading: specular exponent (default 10)");
-  add("--opacity-unit", f->opacity_unit, "Opacity unit distance in world units (default: the smallest spacing)");
-  add("--threads", f->threads, "OpenMP threads (default: all)");
-  add("--simd", f->simd, "Ray marcher: auto (default: the widest this build has), avx512, avx2 or scalar");
-  add("--background", f->background, "Background colour r,g,b in [0,1] for PNG (default 0,0,0)");
-  cmd->add_flag("--transparent", f->transparent, "PNG with alpha instead of a background");
+  CLI::App* cmd = app.add_subcommand("render", "Render a volume to an image (PNG or float .npy), alone or under mpirun");
+  add_render_options(*cmd, *f);
   return [f] { run_render(*f); };
 }
 

@@ -19,7 +19,11 @@ fs::path data_path(std::string_view relative) { return fs::path(SCRIM_DATA_DIR) 
 TempDir::TempDir() {
   std::random_device rd;
   for (int attempt = 0; attempt < 100; ++attempt) {
-    fs::path p = fs::temp_directory_path() / ("scrim-test-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
+    std::string name = "scrim-test-";
+    name += std::to_string(::getpid());
+    name += '-';
+    name += std::to_string(rd());
+    fs::path p = fs::temp_directory_path() / name;
     if (fs::create_directory(p)) {
       path_ = p;
       return;
@@ -46,24 +50,17 @@ std::string read_file(const fs::path& path) {
   return s.str();
 }
 
-namespace {
-
 std::string shell_quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
 
-}  // namespace
+namespace {
 
-CommandResult run_scrim(const std::vector<std::string>& args, const fs::path& cwd, int timeout_s) {
-  std::string cmd;
-  if (!cwd.empty()) cmd += "cd " + shell_quote(cwd.string()) + " && ";
-  cmd += "timeout " + std::to_string(timeout_s) + " " + shell_quote(SCRIM_BINARY);
-  for (const std::string& a : args) cmd += " " + shell_quote(a);
-  cmd += " 2>&1";
+CommandResult run_shell(const std::string& command) {
   CommandResult result;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
   if (!pipe) throw std::runtime_error("popen failed");
   std::array<char, 4096> buf;
   std::size_t n;
@@ -71,6 +68,39 @@ CommandResult run_scrim(const std::vector<std::string>& args, const fs::path& cw
   int status = ::pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+std::string mpirun(int ranks, int timeout_s) {
+  return "OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout " +
+         std::to_string(timeout_s) + " " + shell_quote(SCRIM_MPIEXEC) + " --oversubscribe --bind-to none -np " +
+         std::to_string(ranks) + " ";
+}
+
+}  // namespace
+
+CommandResult run_scrim_mpi(int ranks, const std::vector<std::string>& args, int timeout_s) {
+  std::string cmd = mpirun(ranks, timeout_s) + shell_quote(SCRIM_BINARY);
+  for (const std::string& a : args) {
+    cmd += ' ';
+    cmd += shell_quote(a);
+  }
+  return run_shell(cmd);
+}
+
+CommandResult run_mpi_script(int ranks, const std::string& script, int timeout_s) {
+  return run_shell("SCRIM=" + shell_quote(SCRIM_BINARY) + " " + mpirun(ranks, timeout_s) + "sh -c " +
+                   shell_quote(script));
+}
+
+CommandResult run_scrim(const std::vector<std::string>& args, const fs::path& cwd, int timeout_s) {
+  std::string cmd;
+  if (!cwd.empty()) cmd += "cd " + shell_quote(cwd.string()) + " && ";
+  cmd += "timeout " + std::to_string(timeout_s) + " " + shell_quote(SCRIM_BINARY);
+  for (const std::string& a : args) {
+    cmd += ' ';
+    cmd += shell_quote(a);
+  }
+  return run_shell(cmd);
 }
 
 }  // namespace scrim::testing

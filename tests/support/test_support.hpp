@@ -38,4 +38,12 @@ struct CommandResult {
 CommandResult run_scrim(const std::vector<std::string>& args, const std::filesystem::path& cwd = {},
                         int timeout_s = 120);
 
+// Runs `ranks` copies of scrim under mpirun (oversubscribed, one OpenMP thread each).
+CommandResult run_scrim_mpi(int ranks, const std::vector<std::string>& args, int timeout_s = 120);
+// The same with a shell command line per rank: `script` may use $OMPI_COMM_WORLD_RANK and
+// $SCRIM (the scrim executable).
+CommandResult run_mpi_script(int ranks, const std::string& script, int timeout_s = 120);
+
+std::string shell_quote(const std::string& s);
+
 }  // namespace scrim::testing

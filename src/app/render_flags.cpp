@@ -1,0 +1,149 @@
+#include "render_flags.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include "cli_values.hpp"
+#include "scrim/base/error.hpp"
+#include "scrim/base/strings.hpp"
+
+namespace scrim::app {
+
+bool RenderFlags::given(const std::string& name) const { return opts.at(name)->count() > 0; }
+
+void add_render_options(CLI::App& app, RenderFlags& flags) {
+  RenderFlags* f = &flags;
+  CLI::App* cmd = &app;
+  auto& o = f->opts;
+  auto add = [&](const std::string& name, auto& var, const std::string& help) {
+    CLI::Option* opt = cmd->add_option(name, var, help);
+    std::string key = name.substr(0, name.find(','));
+    if (key.rfind("--", 0) != 0 && name.find(",--") != std::string::npos) key = name.substr(name.find(",--") + 1);
+    o[key] = opt;
+    return opt;
+  };
+  add("volume", f->volume,
+      "Volume: FILE.nrrd, FILE.nhdr, FILE.raw[.gz] (with --dims/--type) or synthetic:box|sphere|"
+      "marschner-lobb|combustion[:N|:XxYxZ]; none renders the built-in default scene");
+  add("--scene", f->scene_file, "Scene JSON file; flags given here override it");
+  cmd->add_flag("--print-scene", f->print_scene, "Print the effective scene as JSON and exit");
+  add("-o,--output", f->output, "Output image: .png (8-bit) or .npy (float32 H×W×4 premultiplied RGBA)")
+      ->capture_default_str();
+  add("--timings", f->timings, "Write load/render/write seconds, rays and samples as JSON");
+
+  add("--dims", f->dims, "Raw volume size X,Y,Z");
+  add("--type", f->type, "Raw voxel type: uint8 int8 uint16 int16 uint32 int32 float32 float64");
+  add("--endian", f->endian, "Raw byte order: little (default) or big");
+  add("--spacing", f->spacing, "Raw voxel spacing sx,sy,sz (default 1,1,1)");
+  add("--header-skip", f->header_skip, "Bytes to skip at the start of a raw file");
+  add("--nan-value", f->nan_value, "Value that NaN/Inf voxels are replaced with (default 0)");
+
+  add("--size", f->size, "Image size WxH (default 512x512)");
+  add("--width", f->width, "Image width");
+  add("--height", f->height, "Image height");
+  add("--azimuth", f->azimuth, "Orbit camera: degrees about the up axis (default 30)");
+  add("--elevation", f->elevation, "Orbit camera: degrees above the horizontal (default 20)");
+  add("--zoom", f->zoom, "Orbit camera: magnification, 1 frames the volume's bounding sphere");
+  add("--eye", f->eye, "Explicit camera position x,y,z (world)");
+  add("--at", f->at, "Look-at point x,y,z (default the volume centre)");
+  add("--up", f->up, "Up vector x,y,z (default 0,1,0)");
+  add("--fov", f->fov, "Vertical field of view in degrees (perspective, default 30)");
+  cmd->add_flag("--ortho", f->ortho, "Orthographic projection");
+  cmd->add_flag("--perspective", f->perspective, "Perspective projection (the default)");
+  add("--ortho-height", f->ortho_height, "Orthographic view height in world units (implies --ortho)");
+
+  add("--tf", f->tf, "Transfer function: a built-in preset (see --list-presets) or ParaView preset FILE.json[:NAME]");
+  add("--opacity", f->opacity, "Opacity over the range: ramp | ramp:A,B | flat:A | x,a,x,a,... (x in [0,1])");
+  add("--range", f->range, "Scalar range lo,hi the transfer function spans (default: the data range)");
+  cmd->add_flag("--preset-range", f->preset_range, "Keep a preset file's own scalar values (do not rescale)");
+  cmd->add_flag("--list-presets", f->list_presets, "List the built-in transfer-function presets and exit");
+
+  add("--step", f->step, "Sample distance in voxels (default 0.5)");
+  add("--ert-threshold", f->ert, "Early ray termination opacity (default 0.99; 1 switches it off)");
+  cmd->add_flag("--no-skip", f->no_skip, "Switch empty-space skipping off (it never changes the image)");
+  cmd->add_flag("--skip", f->skip, "Switch empty-space skipping on (the default)");
+  cmd->add_flag("--shade", f->shade, "Blinn-Phong headlight shading from gradients");
+  cmd->add_flag("--no-shade", f->no_shade, "No shading (the default)");
+  add("--ambient", f->ambient, "Shading: ambient coefficient (default 0.1)");
+  add("--diffuse", f->diffuse, "Shading: diffuse coefficient (default 0.7)");
+  add("--specular", f->specular, "Shading: specular coefficient (default 0.2)");
+  add("--specular-power", f->specular_power, "Shading: specular exponent (default 10)");
+  add("--opacity-unit", f->opacity_unit, "Opacity unit distance in world units (default: the smallest spacing)");
+  add("--threads", f->threads, "OpenMP threads (default: all)");
+  add("--simd", f->simd, "Ray marcher: auto (default: the widest this build has), avx512, avx2 or scalar");
+  add("--background", f->background, "Background colour r,g,b in [0,1] for PNG (default 0,0,0)");
+  cmd->add_flag("--transparent", f->transparent, "PNG with alpha instead of a background");
+
+  add("--compositor", f->compositor, "Compositing algorithm under mpirun (--list-compositors)")->capture_default_str();
+  add("--radix", f->radix, "radix-k factors, e.g. 4,2 (their product must be the number of ranks)");
+  cmd->add_flag("--list-compositors", f->list_compositors, "List the compositing algorithms and exit");
+}
+
+
+void apply_flags(const RenderFlags& f, scene::Scene& s) {
+  if (!f.volume.empty()) s.volume.path = f.volume;
+  if (f.given("--dims")) {
+    Vec3d d = parse_vec3(f.dims, "--dims");
+    s.volume.dims = std::array<int64_t, 3>{static_cast<int64_t>(d.x), static_cast<int64_t>(d.y),
+                                           static_cast<int64_t>(d.z)};
+    if (Vec3d(Vec3i{(*s.volume.dims)[0], (*s.volume.dims)[1], (*s.volume.dims)[2]}) != d)
+      throw Error(cat("--dims '", f.dims, "' must be three whole numbers"));
+  }
+  if (f.given("--type")) s.volume.type = f.type;
+  if (f.given("--endian")) s.volume.endian = f.endian;
+  if (f.given("--spacing")) s.volume.spacing = parse_vec3(f.spacing, "--spacing");
+  if (f.given("--header-skip")) s.volume.header_skip = f.header_skip;
+  if (f.given("--nan-value")) s.volume.nan_value = f.nan_value;
+
+  if (f.given("--size")) std::tie(s.width, s.height) = parse_size(f.size, "--size");
+  if (f.given("--width")) s.width = f.width;
+  if (f.given("--height")) s.height = f.height;
+  scene::CameraSpec& c = s.camera;
+  if (f.given("--azimuth") || f.given("--elevation") || f.given("--zoom")) c.eye.reset();
+  if (f.given("--azimuth")) c.azimuth = f.azimuth;
+  if (f.given("--elevation")) c.elevation = f.elevation;
+  if (f.given("--zoom")) c.zoom = f.zoom;
+  if (f.given("--eye")) c.eye = parse_vec3(f.eye, "--eye");
+  if (f.given("--at")) c.at = parse_vec3(f.at, "--at");
+  if (f.given("--up")) c.up = parse_vec3(f.up, "--up");
+  if (f.given("--fov")) c.fov = f.fov;
+  if (f.ortho) c.orthographic = true;
+  if (f.perspective) c.orthographic = false;
+  if (f.given("--ortho-height")) {
+    c.ortho_height = f.ortho_height;
+    c.orthographic = true;
+  }
+
+  scene::TransferFunctionSpec& t = s.transfer_function;
+  if (f.given("--tf")) {
+    t.preset = f.tf;
+    t.inline_function.reset();
+  }
+  if (f.given("--opacity")) t.opacity = f.opacity;
+  if (f.given("--range")) {
+    std::vector<double> r = parse_doubles(f.range, 2, "--range");
+    t.range = std::make_pair(r[0], r[1]);
+  }
+  if (f.preset_range) t.preset_range = true;
+
+  scene::RenderSettings& r = s.render;
+  if (f.given("--step")) r.step = f.step;
+  if (f.given("--ert-threshold")) r.ert_threshold = f.ert;
+  if (f.no_skip) r.empty_space_skipping = false;
+  if (f.skip) r.empty_space_skipping = true;
+  if (f.shade) r.shade = true;
+  if (f.no_shade) r.shade = false;
+  if (f.given("--ambient")) r.lighting.ambient = f.ambient;
+  if (f.given("--diffuse")) r.lighting.diffuse = f.diffuse;
+  if (f.given("--specular")) r.lighting.specular = f.specular;
+  if (f.given("--specular-power")) r.lighting.specular_power = f.specular_power;
+  if (f.given("--threads")) r.threads = f.threads;
+  if (f.given("--simd")) r.simd = f.simd;
+  if (f.given("--opacity-unit")) r.opacity_unit_distance = f.opacity_unit;
+  if (f.given("--background")) {
+    Vec3d b = parse_vec3(f.background, "--background");
+    s.background = {b.x, b.y, b.z};
+  }
+  if (f.transparent) s.transparent = true;
+}
+
+}  // namespace scrim::app

@@ -1,0 +1,52 @@
+// The options of `scrim render`, and how they override a scene.
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "scrim/scene/scene.hpp"
+
+namespace CLI {
+class App;
+class Option;
+}  // namespace CLI
+
+namespace scrim::app {
+
+struct RenderFlags {
+  std::string volume, scene_file, output = "scrim.png", timings;
+  bool print_scene = false, list_presets = false, list_compositors = false;
+  // Distributed rendering.
+  std::string compositor = "radix-k", radix;
+  // Volume reading.
+  std::string dims, type, endian, spacing;
+  int64_t header_skip = 0;
+  double nan_value = 0;
+  // Image and camera.
+  std::string size, eye, at, up;
+  int width = 0, height = 0;
+  double azimuth = 0, elevation = 0, zoom = 1, fov = 30, ortho_height = 1;
+  bool ortho = false, perspective = false;
+  // Transfer function.
+  std::string tf, opacity, range;
+  bool preset_range = false;
+  // Rendering.
+  double step = 0.5, ert = 0.99, opacity_unit = 1;
+  bool no_skip = false, skip = false, shade = false, no_shade = false;
+  double ambient = 0, diffuse = 0, specular = 0, specular_power = 0;
+  int threads = 0;
+  std::string simd;
+  std::string background;
+  bool transparent = false;
+
+  std::map<std::string, CLI::Option*> opts;
+  bool given(const std::string& name) const;  // whether the option was on the command line
+};
+
+// Registers the options of `scrim render` on `cmd`, bound to `flags`.
+void add_render_options(CLI::App& cmd, RenderFlags& flags);
+
+// The flags given on the command line override the scene field by field.
+void apply_flags(const RenderFlags& flags, scene::Scene& scene);
+
+}  // namespace scrim::app

@@ -1,0 +1,136 @@
+// `mpirun -np P scrim render` equals the single-process render of the same scene (early ray
+// termination off, max abs error ≤ 1e-5) for P = 1, 2, 3, 8, on a shared dataset and on
+// synthetic:combustion, perspective and orthographic, with the eye inside the volume among the
+// k-d split planes, and with every compositor; and a failure on any rank ends every rank with
+// that rank's message, a non-zero exit and no output file.
+#include <gtest/gtest.h>
+#include <gmock/gmock.h>
+
+#include <nlohmann/json.hpp>
+
+#include "scrim/image/image_io.hpp"
+#include "test_support.hpp"
+
+namespace scrim {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::run_scrim;
+using testing::run_scrim_mpi;
+
+struct Scene {
+  std::string name;
+  std::vector<std::string> args;
+};
+
+std::vector<Scene> scenes() {
+  const std::string neghip = testing::data_path("neghip/neghip.nhdr").string();
+  return {
+      {"neghip_perspective_shaded", {neghip, "--azimuth", "35", "--elevation", "20", "--shade"}},
+      // Zoomed in until the eye sits inside the volume, among the split planes.
+      {"neghip_eye_inside", {neghip, "--azimuth", "-60", "--elevation", "15", "--zoom", "6", "--fov", "70"}},
+      {"neghip_orthographic", {neghip, "--ortho", "--azimuth", "120", "--elevation", "-30"}},
+      {"combustion_perspective", {"synthetic:combustion:40", "--azimuth", "200", "--elevation", "10", "--shade"}},
+      {"combustion_eye_inside", {"synthetic:combustion:40", "--eye", "21,30,18", "--at", "40,40,40", "--fov", "80"}},
+      {"combustion_orthographic", {"synthetic:combustion:40", "--ortho", "--elevation", "60"}},
+  };
+}
+
+// "render" + args + more.
+std::vector<std::string> with(const std::vector<std::string>& args, const std::vector<std::string>& more) {
+  std::vector<std::string> all = {"render"};
+  all.insert(all.end(), args.begin(), args.end());
+  all.insert(all.end(), more.begin(), more.end());
+  return all;
+}
+
+TEST(DistributedRender, EqualsTheSingleProcessRender) {
+  testing::TempDir dir;
+  const std::vector<std::string> common = {"--size", "96x80", "--ert-threshold", "1", "--opacity", "0,0, 0.2,0.02, 1,0.5"};
+  for (const Scene& s : scenes()) {
+    std::vector<std::string> args = s.args;
+    args.insert(args.end(), common.begin(), common.end());
+    auto reference = run_scrim(with(args, {"-o", (dir / "ref.npy").string()}));
+    ASSERT_EQ(reference.exit_code, 0) << reference.output;
+    image::Image ref = image::read_npy(dir / "ref.npy");
+    for (int p : {1, 2, 3, 8}) {
+      const std::string out = (dir / ("p" + std::to_string(p) + ".npy")).string();
+      auto r = run_scrim_mpi(p, with(args, {"-o", out}));
+      ASSERT_EQ(r.exit_code, 0) << s.name << " P=" << p << "\n" << r.output;
+      EXPECT_LE(image::max_abs_difference(image::read_npy(out), ref), 1e-5f) << s.name << " with " << p << " ranks";
+    }
+  }
+}
+
+TEST(DistributedRender, EveryCompositorGivesTheSameImage) {
+  testing::TempDir dir;
+  const std::vector<std::string> args = {testing::data_path("headsq/quarter.nhdr").string(), "--size", "90x70",
+                                         "--ert-threshold", "1", "--azimuth", "150", "--up", "0,0,1", "--shade"};
+  auto reference = run_scrim(with(args, {"-o", (dir / "ref.npy").string()}));
+  ASSERT_EQ(reference.exit_code, 0) << reference.output;
+  image::Image ref = image::read_npy(dir / "ref.npy");
+  for (const char* c : {"serial-direct-send", "direct-send", "binary-tree", "binary-swap", "radix-k"}) {
+    auto r = run_scrim_mpi(5, with(args, {"--compositor", c, "-o", (dir / "c.npy").string()}));
+    ASSERT_EQ(r.exit_code, 0) << c << "\n" << r.output;
+    EXPECT_LE(image::max_abs_difference(image::read_npy(dir / "c.npy"), ref), 1e-5f) << c;
+  }
+}
+
+TEST(DistributedRender, WritesPerRankTimings) {
+  testing::TempDir dir;
+  auto r = run_scrim_mpi(3, {"render", "synthetic:sphere:40", "--size", "64x64", "-o", (dir / "s.png").string(), "--timings",
+                             (dir / "t.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  nlohmann::json t = nlohmann::json::parse(testing::read_file(dir / "t.json"));
+  EXPECT_EQ(t["ranks"], 3);
+  ASSERT_EQ(t["per_rank"].size(), 3u);
+  for (const auto& rank : t["per_rank"])
+    for (const char* key : {"load_s", "render_s", "composite_s", "bytes_sent", "bytes_received", "voxels_loaded"})
+      EXPECT_TRUE(rank.contains(key)) << key;
+  for (const char* key : {"load_s", "render_s", "composite_s", "bytes_sent"}) {
+    EXPECT_TRUE(t["max"].contains(key)) << key;
+    EXPECT_TRUE(t["median"].contains(key)) << key;
+  }
+  // Each rank loaded only its brick (plus ghost layer): far fewer voxels than the whole 40³.
+  for (const auto& rank : t["per_rank"]) EXPECT_LT(rank["voxels_loaded"].get<int64_t>(), 40 * 40 * 40 * 3 / 4);
+}
+
+struct Failure {
+  std::string what;
+  std::string script;  // per-rank shell command ($SCRIM, $OMPI_COMM_WORLD_RANK)
+  std::string message;
+};
+
+TEST(DistributedRender, AFailureOnAnyRankStopsEveryRankWithItsMessage) {
+  testing::TempDir dir;
+  // A copy of neghip whose data is truncated: only the rank that is handed it fails.
+  std::string raw = testing::read_file(testing::data_path("neghip/neghip.raw"));
+  testing::write_file(dir / "short.raw", raw.substr(0, raw.size() / 2));
+  const std::string out = (dir / "out.png").string();
+  const std::string good = testing::data_path("neghip/neghip.raw").string();
+  const std::string raw_flags = " --dims 66,66,66 --type uint8 --size 48x48 -o " + out;
+  std::vector<Failure> failures = {
+      {"one rank with another image size",
+       "if [ $OMPI_COMM_WORLD_RANK = 1 ]; then s=64x64; else s=48x48; fi; exec $SCRIM render synthetic:box:20 --size $s -o " + out,
+       "rank 1: this rank was given other parameters than rank 0"},
+      {"one rank unable to read its volume",
+       "if [ $OMPI_COMM_WORLD_RANK = 2 ]; then v=" + (dir / "short.raw").string() + "; else v=" + good +
+           "; fi; exec $SCRIM render $v" + raw_flags,
+       "rank 2: '" + (dir / "short.raw").string() + "' holds 143748 bytes of voxel data"},
+      {"an unknown compositor", "exec $SCRIM render synthetic:box:20 --compositor fastest -o " + out,
+       "unknown compositor 'fastest'"},
+      {"a radix vector that does not multiply to P",
+       "exec $SCRIM render synthetic:box:20 --compositor radix-k --radix 2,2 -o " + out, "--radix 2,2 multiplies to 4"},
+  };
+  for (const Failure& f : failures) {
+    testing::CommandResult r = testing::run_mpi_script(3, f.script, 60);
+    EXPECT_NE(r.exit_code, 0) << f.what;
+    EXPECT_NE(r.exit_code, 124) << f.what << ": timed out (a rank hung)";
+    EXPECT_THAT(r.output, HasSubstr("scrim: error: ")) << f.what;
+    EXPECT_THAT(r.output, HasSubstr(f.message)) << f.what << "\n" << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << f.what << ": partial output";
+  }
+}
+
+}  // namespace
+}  // namespace scrim
