@@ -12,6 +12,7 @@ option(SCRIM_NATIVE "Compile for the SIMD extensions of the build machine (-marc
 option(SCRIM_WERROR "Treat warnings as errors" OFF)
 option(SCRIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SCRIM_BUILD_BENCH "Build the benchmarks in bench/" ON)
+set(SCRIM_WITH_ICET AUTO CACHE STRING "Build the IceT adapter: ON, OFF, or AUTO (when IceT is found)")
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(PNG REQUIRED)

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   scrim::app::Action render = scrim::app::add_render_command(app);
   scrim::app::Action info = scrim::app::add_info_command(app);
+  scrim::app::Action bench = scrim::app::add_composite_bench_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("render")) render();
     else if (app.got_subcommand("info")) info();
+    else if (app.got_subcommand("composite-bench")) bench();
     return 0;
   } catch (const scrim::Error& e) {
     if (speaker) std::fprintf(stderr, "scrim: error: %s\n", e.what());

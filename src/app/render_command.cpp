@@ -173,6 +173,7 @@ void run_render(const RenderFlags& f) {
   composite::Stats cstats;
   try {
     Stopwatch clock;
+    compositor->prepare(frame.image, ctx);
     final_image = compositor->compose(frame.image, ctx, cstats);
     record.composite_s = clock.seconds();
   } catch (const std::exception& e) {

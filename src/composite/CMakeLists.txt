@@ -1,3 +1,24 @@
 scrim_part(composite SOURCES context.cpp exchange.cpp serial_direct_send.cpp direct_send.cpp binary_tree.cpp
            binary_swap.cpp radix_k.cpp registry.cpp
            DEPS scrim_comm scrim_image)
+
+# The IceT adapter (compositors icet:*), from an installed paraview-dev or the copy scripts/setup
+# unpacks into .deps/icet.
+if(NOT SCRIM_WITH_ICET STREQUAL "OFF")
+  find_path(ICET_INCLUDE_DIR IceT.h HINTS ${PROJECT_SOURCE_DIR}/.deps/icet/include
+            /usr/include/paraview-5.11/vtkicet/src/include NO_CACHE)
+  find_library(ICET_CORE_LIBRARY vtkIceTCore-pv5.11 HINTS ${PROJECT_SOURCE_DIR}/.deps/icet/lib NO_CACHE)
+  find_library(ICET_MPI_LIBRARY vtkIceTMPI-pv5.11 HINTS ${PROJECT_SOURCE_DIR}/.deps/icet/lib NO_CACHE)
+  if(ICET_INCLUDE_DIR AND ICET_CORE_LIBRARY AND ICET_MPI_LIBRARY)
+    message(STATUS "IceT adapter: ${ICET_INCLUDE_DIR}, ${ICET_CORE_LIBRARY}")
+    target_sources(scrim_composite PRIVATE icet_compositor.cpp)
+    target_include_directories(scrim_composite SYSTEM PRIVATE ${ICET_INCLUDE_DIR})
+    target_link_libraries(scrim_composite PRIVATE ${ICET_MPI_LIBRARY} ${ICET_CORE_LIBRARY})
+    target_compile_definitions(scrim_composite PUBLIC SCRIM_HAVE_ICET)
+  elseif(SCRIM_WITH_ICET STREQUAL "ON")
+    message(FATAL_ERROR "SCRIM_WITH_ICET=ON but IceT was not found: run scripts/setup --install-only (it unpacks "
+                        "IceT into .deps/icet), install paraview-dev, or configure with -DSCRIM_WITH_ICET=OFF")
+  else()
+    message(STATUS "IceT adapter: IceT not found, the icet:* compositors are left out")
+  endif()
+endif()

@@ -41,7 +41,7 @@ class BinarySwap final : public Compositor {
     }
     std::vector<int> twos(static_cast<std::size_t>(std::countr_zero(static_cast<unsigned>(swapping))), 2);
     const comm::RadixSchedule schedule(swapping, twos);
-    image::Image current = mine;
+    image::Image folded;  // the image after folding, where this rank received one
     if (v < 2 * extra) {
       if (v % 2 == 1) {  // folded into the rank in front of it: done after sending
         if (!mine.rect().empty()) {
@@ -60,10 +60,11 @@ class BinarySwap final : public Compositor {
         stats.bytes_received += static_cast<int64_t>(incoming.floats().size_bytes());
         ++stats.messages_received;
         r.wait();
-        current = image::over(mine, incoming, ctx.threads);
+        folded = image::over(mine, incoming, ctx.threads);
       }
     }
-    RadixState s = run_radix(ctx, ranks, schedule, std::move(current), rects, stats);
+    const image::Image& current = folded.width() ? folded : mine;
+    RadixState s = run_radix(ctx, ranks, schedule, current, rects, stats);
     return gather_to_display(ctx, ranks, s.image, s.rects, true, stats);
   }
 };

@@ -27,17 +27,19 @@ class BinaryTree final : public Compositor {
       for (int w = u; w < std::min(P, u + span); ++w) r = bounding(r, ctx.rects[static_cast<std::size_t>(ctx.order[static_cast<std::size_t>(w)])]);
       return r;
     };
-    image::Image held = mine;
+    image::Image merged;  // what this rank holds once it has merged an image behind its own
+    const image::Image* held = &mine;
     for (int step = 1; step < P; step *= 2) {
       const int tag = comm::kRound + step;
       if (v % (2 * step) == step) {  // hand everything to the partner in front, then stop
-        if (!held.rect().empty()) {
-          comm::Request r = comm::Request::send(comm, held.floats(), ctx.order[static_cast<std::size_t>(v - step)], tag);
-          stats.bytes_sent += static_cast<int64_t>(held.floats().size_bytes());
+        if (!held->rect().empty()) {
+          comm::Request r = comm::Request::send(comm, held->floats(), ctx.order[static_cast<std::size_t>(v - step)], tag);
+          stats.bytes_sent += static_cast<int64_t>(held->floats().size_bytes());
           ++stats.messages_sent;
           r.wait();
         }
-        held = image::Image();
+        merged = image::Image();
+        held = &merged;
         break;
       }
       if (v % (2 * step) == 0 && v + step < P) {
@@ -49,14 +51,15 @@ class BinaryTree final : public Compositor {
         ++stats.messages_received;
         r.wait();
         Stopwatch clock;
-        held = image::over(held, incoming, ctx.threads);
+        merged = image::over(*held, incoming, ctx.threads);
+        held = &merged;
         stats.blend_seconds += clock.seconds();
       }
     }
     // Position 0 holds the whole image; the display rank gets it.
     std::vector<int> ranks = {ctx.order[0]};
     std::vector<Rect> rects = {held_rect(0, P)};
-    return gather_to_display(ctx, ranks, held, rects, v == 0, stats);
+    return gather_to_display(ctx, ranks, *held, rects, v == 0, stats);
   }
 };
 

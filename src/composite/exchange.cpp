@@ -24,8 +24,9 @@ std::span<float> piece_floats(Image& image, const Rect& piece) {
   return {image.row(piece.y0), static_cast<std::size_t>(4 * piece.area())};
 }
 
-OrderedAccumulator::OrderedAccumulator(int width, int height, const Rect& rect, int self, int members, int threads)
-    : acc_(width, height, rect),
+OrderedAccumulator::OrderedAccumulator(const Image& image, const Rect& piece, const Rect& rect, int self, int members,
+                                       int threads)
+    : acc_(image.width(), image.height(), rect, Image::Uninitialised{}),
       waiting_(static_cast<std::size_t>(members)),
       arrived_(static_cast<std::size_t>(members), false),
       front_(self),
@@ -33,14 +34,19 @@ OrderedAccumulator::OrderedAccumulator(int width, int height, const Rect& rect, 
       members_(members),
       threads_(threads) {
   arrived_[static_cast<std::size_t>(self)] = true;
-}
-
-void OrderedAccumulator::set_own(const Image& own) { image::copy_into(acc_, own); }
-
-void OrderedAccumulator::set_own_piece(const Image& image, const Rect& piece) {
-  for (int y = piece.y0; y < piece.y1; ++y)
-    std::copy_n(image.row(y) + 4 * (piece.x0 - image.rect().x0), 4 * piece.width(),
-                acc_.row(y) + 4 * (piece.x0 - acc_.rect().x0));
+  // Zero what the own piece leaves uncovered (nothing, when it covers the whole rect: the
+  // dense case), then copy it in.
+  const Rect& r = acc_.rect();
+  for (int y = r.y0; y < r.y1; ++y) {
+    float* row = acc_.row(y);
+    if (y < piece.y0 || y >= piece.y1) {
+      std::fill_n(row, 4 * r.width(), 0.0f);
+      continue;
+    }
+    std::fill_n(row, 4 * (piece.x0 - r.x0), 0.0f);
+    std::copy_n(image.row(y) + 4 * (piece.x0 - image.rect().x0), 4 * piece.width(), row + 4 * (piece.x0 - r.x0));
+    std::fill_n(row + 4 * (piece.x1 - r.x0), 4 * (r.x1 - piece.x1), 0.0f);
+  }
 }
 
 void OrderedAccumulator::arrive(int position, Image piece, Stats& stats) {
@@ -100,13 +106,15 @@ RadixState radix_layout(const Context& ctx, const comm::RadixSchedule& schedule,
 }
 
 RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const comm::RadixSchedule& schedule,
-                     Image mine, std::vector<Rect> rects, Stats& stats) {
+                     const Image& input, std::vector<Rect> rects, Stats& stats) {
   const comm::Communicator& comm = *ctx.comm;
   const int P = static_cast<int>(ranks.size());
   const int v = static_cast<int>(std::find(ranks.begin(), ranks.end(), comm.rank()) - ranks.begin());
   SCRIM_CHECK_LT(v, P);
   std::vector<Rect> strips(static_cast<std::size_t>(P), Rect{0, 0, ctx.width, ctx.height});
+  Image held;  // this rank's image after the last round (the input until the first one)
   for (int j = 0; j < static_cast<int>(schedule.rounds().size()); ++j) {
+    const Image& mine = j == 0 ? input : held;
     const int k = schedule.rounds()[static_cast<std::size_t>(j)].k;
     const int tag = comm::kRound + j;
     // Every participant's next strip and image rect: the same computation on every rank, so
@@ -117,8 +125,8 @@ RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const co
     const std::vector<Rect> parts = comm::split_rows(strips[static_cast<std::size_t>(v)], k);
     const int self = schedule.digit(j, v);
     const Rect& my_part = parts[static_cast<std::size_t>(self)];
-    OrderedAccumulator acc(ctx.width, ctx.height, next_rects[static_cast<std::size_t>(v)], self, k, ctx.threads);
-    acc.set_own_piece(mine, piece_rect(mine, my_part));
+    OrderedAccumulator acc(mine, piece_rect(mine, my_part), next_rects[static_cast<std::size_t>(v)], self, k,
+                           ctx.threads);
     // Receives first, then sends.
     std::vector<comm::Request> receives;
     std::vector<Image> buffers;
@@ -154,11 +162,12 @@ RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const co
     for (int done = comm::wait_any(receives); done >= 0; done = comm::wait_any(receives))
       acc.arrive(from[static_cast<std::size_t>(done)], std::move(buffers[static_cast<std::size_t>(done)]), stats);
     comm::wait_all(sends);
-    mine = acc.take();
+    held = acc.take();
     strips = std::move(next_strips);
     rects = std::move(next_rects);
   }
-  return {std::move(mine), std::move(strips), std::move(rects)};
+  if (schedule.rounds().empty()) held = input;
+  return {std::move(held), std::move(strips), std::move(rects)};
 }
 
 Image gather_to_display(const Context& ctx, const std::vector<int>& ranks, const Image& mine,
@@ -173,7 +182,24 @@ Image gather_to_display(const Context& ctx, const std::vector<int>& ranks, const
     }
     return Image();
   }
-  Image out(ctx.width, ctx.height);
+  // The final strips partition the screen; only what their images leave uncovered is zeroed.
+  Image out(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, Image::Uninitialised{});
+  {
+    std::vector<Rect> covered;
+    for (const Rect& r : rects)
+      if (!r.empty()) covered.push_back(r);
+    std::sort(covered.begin(), covered.end(), [](const Rect& a, const Rect& b) { return a.y0 < b.y0; });
+    for (int y = 0; y < ctx.height; ++y) {
+      float* row = out.row(y);
+      int x = 0;
+      for (const Rect& r : covered)
+        if (r.y0 <= y && y < r.y1) {
+          std::fill(row + 4 * x, row + 4 * r.x0, 0.0f);
+          x = r.x1;
+        }
+      std::fill(row + 4 * x, row + 4 * ctx.width, 0.0f);
+    }
+  }
   std::vector<comm::Request> receives;
   std::vector<Image> buffers;
   for (std::size_t u = 0; u < ranks.size(); ++u) {
@@ -193,16 +219,23 @@ Image gather_to_display(const Context& ctx, const std::vector<int>& ranks, const
   }
   for (int done = comm::wait_any(receives); done >= 0; done = comm::wait_any(receives))
     image::copy_into(out, buffers[static_cast<std::size_t>(done)]);
-  Stopwatch clock;
-  image::blend_background(out.floats().data(), out.pixel_count(), ctx.background, ctx.threads);
-  stats.blend_seconds += clock.seconds();
+  blend_background(out, ctx, stats);
   return out;
 }
 
-Image finish_alone(const Image& mine, const Context& ctx) {
-  Image out = mine.rect() == mine.full_rect() ? mine : mine.expanded();
-  image::blend_background(out.floats().data(), out.pixel_count(), ctx.background, ctx.threads);
-  return out;
+void blend_background(Image& image, const Context& ctx, Stats& stats) {
+  const image::Rgba& bg = ctx.background;
+  if (bg.r == 0 && bg.g == 0 && bg.b == 0 && bg.a == 0) return;  // over transparent changes nothing
+  Stopwatch clock;
+  image::blend_background(image.floats().data(), image.pixel_count(), bg, ctx.threads);
+  stats.blend_seconds += clock.seconds();
+}
+
+Image finish_alone(Image image, const Context& ctx) {
+  if (image.rect() != image.full_rect()) image = image.expanded();
+  Stats ignored;
+  blend_background(image, ctx, ignored);
+  return image;
 }
 
 }  // namespace scrim::composite

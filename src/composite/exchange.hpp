@@ -23,10 +23,9 @@ std::span<float> piece_floats(image::Image& image, const Rect& piece);
 // wait their turn. The result covers `rect`, the bounding rect of all contributions.
 class OrderedAccumulator {
  public:
-  OrderedAccumulator(int width, int height, const Rect& rect, int self, int members, int threads);
-  // This rank's own contribution (clipped to the accumulator's rect by the caller).
-  void set_own(const image::Image& own);
-  void set_own_piece(const image::Image& image, const Rect& piece);
+  // `own` is this rank's contribution: the part of `image` inside `piece` (piece ⊆ rect). When it
+  // covers the whole rect it initialises the accumulation directly; otherwise the rest is zeroed.
+  OrderedAccumulator(const image::Image& image, const Rect& piece, const Rect& rect, int self, int members, int threads);
   // The piece of member `position` arrived (an empty image when the member sends nothing).
   void arrive(int position, image::Image piece, Stats& stats);
   bool complete() const { return front_ == 0 && back_ == members_ - 1; }
@@ -57,14 +56,17 @@ RadixState radix_layout(const Context& ctx, const comm::RadixSchedule& schedule,
 // order). `mine` covers the whole screen's strip; `rects[v]` is participant v's rect. Ranks that
 // are not participants must not call this.
 RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const comm::RadixSchedule& schedule,
-                     image::Image mine, std::vector<Rect> rects, Stats& stats);
+                     const image::Image& mine, std::vector<Rect> rects, Stats& stats);
 
 // Every participant sends its final image (inside its strip) to the display rank, which puts the
 // pieces in place and blends the background. Returns the final image on the display rank.
 image::Image gather_to_display(const Context& ctx, const std::vector<int>& ranks, const image::Image& mine,
                                const std::vector<Rect>& rects, bool participant, Stats& stats);
 
-// The final image for one rank (P = 1): its own image over the background, full screen.
-image::Image finish_alone(const image::Image& mine, const Context& ctx);
+// The final image for one rank: `image` full screen, over the background.
+image::Image finish_alone(image::Image image, const Context& ctx);
+
+// Blends the background under `image` (nothing to do for a transparent background).
+void blend_background(image::Image& image, const Context& ctx, Stats& stats);
 
 }  // namespace scrim::composite

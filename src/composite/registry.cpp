@@ -10,9 +10,13 @@ std::unique_ptr<Compositor> make_direct_send();
 std::unique_ptr<Compositor> make_binary_tree();
 std::unique_ptr<Compositor> make_binary_swap();
 std::unique_ptr<Compositor> make_radix_k();
+#ifdef SCRIM_HAVE_ICET
+void add_icet_compositors(std::vector<CompositorInfo>& list);
+#endif
 
 const std::vector<CompositorInfo>& registry() {
-  static const std::vector<CompositorInfo> all = {
+  static const std::vector<CompositorInfo> all = [] {
+    std::vector<CompositorInfo> list = {
       {"serial-direct-send", "every rank sends its rect to the display rank, which blends in order",
        "serial_direct_send.cpp, sec. 2.7", make_serial_direct_send},
       {"direct-send", "P strips; each rank blends one strip from every rank that touches it",
@@ -23,7 +27,12 @@ const std::vector<CompositorInfo>& registry() {
        "binary_swap.cpp, sec. 2.7, eq. 4.6", make_binary_swap},
       {"radix-k", "groups of k swap 1/k pieces per round (--radix, default as IceT: k = 8)",
        "radix_k.cpp, sec. 2.7, eq. 4.7", make_radix_k},
-  };
+    };
+#ifdef SCRIM_HAVE_ICET
+    add_icet_compositors(list);
+#endif
+    return list;
+  }();
   return all;
 }
 

@@ -25,9 +25,8 @@ class SerialDirectSend final : public Compositor {
       return image::Image();
     }
     const int P = ctx.size();
-    OrderedAccumulator acc(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, ctx.position(comm.rank()), P,
+    OrderedAccumulator acc(mine, mine.rect(), Rect{0, 0, ctx.width, ctx.height}, ctx.position(comm.rank()), P,
                            ctx.threads);
-    acc.set_own(mine);
     std::vector<comm::Request> receives;
     std::vector<image::Image> buffers;
     std::vector<int> positions;

@@ -98,6 +98,7 @@ float compose_error(composite::Compositor& c, const Scenario& s, const composite
                                                    s.height, s.background, display, options, 1);
   c.validate(ctx);
   composite::Stats stats;
+  c.prepare(images[static_cast<std::size_t>(me)], ctx);
   Image result = c.compose(images[static_cast<std::size_t>(me)], ctx, stats);
   float error = 0;
   if (me == display) {
@@ -114,12 +115,40 @@ float compose_error(composite::Compositor& c, const Scenario& s, const composite
 
 TEST(Compositors, EqualTheSerialReference) {
   comm::Communicator world = comm::Communicator::world();
-  for (const composite::CompositorInfo& info : composite::registry())
+  for (const composite::CompositorInfo& info : composite::registry()) {
+    if (!info.ordered) continue;  // refused for volumes: see the next test
     for (const Scenario& s : kScenarios) {
       std::unique_ptr<composite::Compositor> c = info.make();
       float error = compose_error(*c, s, {}, world);
       EXPECT_LE(error, 1e-5f) << info.name << " on " << s.name << " with " << world.size() << " ranks";
     }
+  }
+}
+
+TEST(Compositors, UnorderedOnesAreRefusedBeforeAnyImageIsSent) {
+  comm::Communicator world = comm::Communicator::world();
+  std::vector<int> order(static_cast<std::size_t>(world.size()));
+  for (int i = 0; i < world.size(); ++i) order[static_cast<std::size_t>(i)] = i;
+  composite::Context ctx = composite::make_context(world, order, Rect{0, 0, 8, 8}, 8, 8, {}, 0, {}, 1);
+  for (const composite::CompositorInfo& info : composite::registry()) {
+    if (info.ordered) continue;
+    try {
+      info.make()->validate(ctx);
+      ADD_FAILURE() << info.name << " was not refused";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("does not support ordered compositing"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Compositors, IceTIsThereWhenBuiltWithIt) {
+#ifdef SCRIM_HAVE_ICET
+  int icet = 0;
+  for (const composite::CompositorInfo& info : composite::registry()) icet += info.name.rfind("icet:", 0) == 0;
+  EXPECT_EQ(icet, 10);
+#else
+  GTEST_SKIP() << "built without IceT (SCRIM_WITH_ICET=OFF)";
+#endif
 }
 
 // Every ordered factorisation of n into factors ≥ 2 (n = 1: the empty one).

@@ -1,6 +1,11 @@
 // AlignedBuffer<T>: an owning, 64-byte aligned array of trivially copyable T that is not
 // initialised on allocation (large image and volume buffers are always written before read,
 // and zeroing 64 MiB costs as much as blending it).
+//
+// Large blocks (≥ 1 MiB) come from a small cache of freed blocks when one fits: compositing
+// allocates and frees image buffers of tens of MiB every frame, and fresh blocks come from the
+// kernel as new pages that it must map and zero — measured at about 40 % of a 2048² frame
+// before the cache (BENCHMARKS.md). The cache holds at most kCachedBlocks blocks.
 #pragma once
 
 #include <cstddef>
@@ -13,6 +18,15 @@
 
 namespace scrim {
 
+namespace detail {
+// A block of at least `bytes` (64-byte aligned); `capacity` receives its real size.
+void* acquire_block(std::size_t bytes, std::size_t& capacity);
+// Returns a block to the cache, or to the system when the cache is full.
+void release_block(void* block, std::size_t capacity) noexcept;
+// Frees every cached block (for memory measurements).
+void drop_cached_blocks() noexcept;
+}  // namespace detail
+
 template <typename T>
 class AlignedBuffer {
   static_assert(std::is_trivially_copyable_v<T>);
@@ -23,10 +37,9 @@ class AlignedBuffer {
   AlignedBuffer() = default;
   explicit AlignedBuffer(std::size_t n) : size_(n) {
     if (n == 0) return;
-    std::size_t bytes = (n * sizeof(T) + kAlignment - 1) / kAlignment * kAlignment;
-    void* p = std::aligned_alloc(kAlignment, bytes);
-    if (!p) throw std::bad_alloc();
-    data_.reset(static_cast<T*>(p));
+    std::size_t capacity = 0;
+    void* p = detail::acquire_block(n * sizeof(T), capacity);
+    data_ = std::unique_ptr<T, Free>(static_cast<T*>(p), Free{capacity});
   }
   AlignedBuffer(const AlignedBuffer& o) : AlignedBuffer(o.size_) {
     if (size_) std::memcpy(data_.get(), o.data_.get(), size_ * sizeof(T));
@@ -54,7 +67,8 @@ class AlignedBuffer {
 
  private:
   struct Free {
-    void operator()(T* p) const { std::free(p); }
+    std::size_t capacity = 0;
+    void operator()(T* p) const { detail::release_block(p, capacity); }
   };
   std::unique_ptr<T, Free> data_;
   std::size_t size_ = 0;

@@ -60,6 +60,10 @@ class Compositor {
   // Checks options against the context before anything is sent (e.g. the radix product);
   // throws Error. The same on every rank.
   virtual void validate(const Context&) const {}
+  // Work on this rank's own image that needs no other rank, done before compose() (the IceT
+  // adapter copies the active rect into the full-screen buffer IceT reads). composite-bench
+  // leaves it out of the timed frame; compose() needs it to have run on the same image.
+  virtual void prepare(const image::Image&, const Context&) {}
 };
 
 struct CompositorInfo {
@@ -67,6 +71,7 @@ struct CompositorInfo {
   std::string description;
   std::string source;  // file, and the dissertation section it implements
   std::function<std::unique_ptr<Compositor>()> make;
+  bool ordered = true;  // false: cannot composite in visibility order, refused for volumes
 };
 
 // Every compositor, in the order the CLI lists them.

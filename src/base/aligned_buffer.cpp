@@ -1,0 +1,88 @@
+#include "scrim/base/aligned_buffer.hpp"
+
+#include <array>
+#include <cstdlib>
+#include <mutex>
+#include <new>
+
+namespace scrim::detail {
+
+namespace {
+
+constexpr std::size_t kAlignment = 64;
+constexpr std::size_t kLarge = std::size_t{1} << 20;
+constexpr int kCachedBlocks = 16;
+
+struct Cache {
+  std::mutex mutex;
+  std::array<void*, kCachedBlocks> blocks{};
+  std::array<std::size_t, kCachedBlocks> capacity{};
+};
+
+Cache& cache() {
+  static Cache* c = new Cache;  // never destroyed: blocks may be released during static teardown
+  return *c;
+}
+
+}  // namespace
+
+void* acquire_block(std::size_t bytes, std::size_t& capacity) {
+  bytes = (bytes + kAlignment - 1) / kAlignment * kAlignment;
+  if (bytes >= kLarge) {
+    Cache& c = cache();
+    std::lock_guard<std::mutex> lock(c.mutex);
+    // The smallest cached block that fits without wasting more than its half.
+    int best = -1;
+    for (int i = 0; i < kCachedBlocks; ++i)
+      if (c.blocks[static_cast<std::size_t>(i)] && c.capacity[static_cast<std::size_t>(i)] >= bytes &&
+          c.capacity[static_cast<std::size_t>(i)] <= 2 * bytes &&
+          (best < 0 || c.capacity[static_cast<std::size_t>(i)] < c.capacity[static_cast<std::size_t>(best)]))
+        best = i;
+    if (best >= 0) {
+      void* p = c.blocks[static_cast<std::size_t>(best)];
+      capacity = c.capacity[static_cast<std::size_t>(best)];
+      c.blocks[static_cast<std::size_t>(best)] = nullptr;
+      return p;
+    }
+  }
+  void* p = std::aligned_alloc(kAlignment, bytes);
+  if (!p) throw std::bad_alloc();
+  capacity = bytes;
+  return p;
+}
+
+void release_block(void* block, std::size_t capacity) noexcept {
+  if (!block) return;
+  if (capacity >= kLarge) {
+    Cache& c = cache();
+    std::lock_guard<std::mutex> lock(c.mutex);
+    for (int i = 0; i < kCachedBlocks; ++i)
+      if (!c.blocks[static_cast<std::size_t>(i)]) {
+        c.blocks[static_cast<std::size_t>(i)] = block;
+        c.capacity[static_cast<std::size_t>(i)] = capacity;
+        return;
+      }
+    // Full: replace the smallest cached block, which is the least useful to keep.
+    int smallest = 0;
+    for (int i = 1; i < kCachedBlocks; ++i)
+      if (c.capacity[static_cast<std::size_t>(i)] < c.capacity[static_cast<std::size_t>(smallest)]) smallest = i;
+    if (c.capacity[static_cast<std::size_t>(smallest)] < capacity) {
+      std::free(c.blocks[static_cast<std::size_t>(smallest)]);
+      c.blocks[static_cast<std::size_t>(smallest)] = block;
+      c.capacity[static_cast<std::size_t>(smallest)] = capacity;
+      return;
+    }
+  }
+  std::free(block);
+}
+
+void drop_cached_blocks() noexcept {
+  Cache& c = cache();
+  std::lock_guard<std::mutex> lock(c.mutex);
+  for (void*& b : c.blocks) {
+    std::free(b);
+    b = nullptr;
+  }
+}
+
+}  // namespace scrim::detail
