@@ -3,7 +3,18 @@
 // and mask registers on AVX-512, hidden behind select/mask_and/bits.
 #pragma once
 
+// GCC 12's AVX-512 intrinsics start many results from _mm512_undefined_*(), which it reports as
+// (maybe-)uninitialized once they are inlined into our code (GCC bug 105593; fixed in GCC 13).
+// The warnings point into the header, so they are silenced for the header's own code only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
 #include <immintrin.h>
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 #include <cstdint>
 
