@@ -36,6 +36,8 @@ add_dependencies(cli_test scrim)
 # Spawns mpirun itself; labelled mpi like the other multi-process tests.
 scrim_test(distributed_test SOURCES app/distributed_test.cpp DEPS scrim_image TIMEOUT 300)
 add_dependencies(distributed_test scrim)
+scrim_test(composite_bench_test SOURCES app/composite_bench_test.cpp DEPS scrim_image TIMEOUT 300)
+add_dependencies(composite_bench_test scrim)
 
 # MPI tests: one CTest entry per process count, each under a timeout so that a deadlock fails.
 add_library(scrim_mpi_test_main STATIC support/mpi_main.cpp)

@@ -1,0 +1,91 @@
+// scrim composite-bench times every ordered compositor on the same partial images and reports,
+// per compositor, the JSON fields scripts rely on, with the error against the serial reference
+// (≤ 1e-5); --dump writes the inputs and results, and --source dump:DIR feeds exactly those
+// inputs back; bad input ends with a message on every rank.
+#include <gtest/gtest.h>
+#include <gmock/gmock.h>
+
+#include <nlohmann/json.hpp>
+
+#include "scrim/image/image_io.hpp"
+#include "test_support.hpp"
+
+namespace scrim {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::run_scrim_mpi;
+
+TEST(CompositeBench, ReportsEveryCompositorWithTheFieldsScriptsNeed) {
+  testing::TempDir dir;
+  for (const char* source : {"dense", "brick"}) {
+    auto r = run_scrim_mpi(3, {"composite-bench", "--size", "97x61", "--source", source, "--frames", "2", "--json",
+                               (dir / "out.json").string()});
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    nlohmann::json results = nlohmann::json::parse(testing::read_file(dir / "out.json"));
+    ASSERT_TRUE(results.is_array());
+    EXPECT_GE(results.size(), 5u);  // scrim's five, and IceT's when built with it
+    for (const auto& row : results) {
+      for (const char* key : {"compositor", "ranks", "width", "height", "source", "median_s", "min_s", "max_s",
+                              "max_abs_error", "bytes_sent_max", "bytes_sent_total"})
+        EXPECT_TRUE(row.contains(key)) << key;
+      EXPECT_EQ(row["ranks"], 3);
+      EXPECT_EQ(row["width"], 97);
+      EXPECT_EQ(row["source"], source);
+      EXPECT_LE(row["max_abs_error"].get<double>(), 1e-5) << row["compositor"];
+      EXPECT_LE(row["min_s"].get<double>(), row["median_s"].get<double>());
+      EXPECT_LE(row["median_s"].get<double>(), row["max_s"].get<double>());
+      EXPECT_GT(row["bytes_sent_total"].get<double>(), 0) << row["compositor"];
+    }
+  }
+}
+
+TEST(CompositeBench, RenderedPartialImagesAndDumpsRoundTrip) {
+  testing::TempDir dir;
+  std::filesystem::create_directories(dir / "d");
+  auto r = run_scrim_mpi(4, {"composite-bench", "--size", "64x48", "--source",
+                             "render:" + testing::data_path("neghip/neghip.nhdr").string(), "--frames", "1",
+                             "--compositors", "radix-k,binary-swap", "--dump", (dir / "d").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* f : {"rank_0.npy", "rank_3.npy", "layout.json", "final_radix-k.npy", "final_binary-swap.npy"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "d" / f)) << f;
+  // The dumped inputs, fed back, give the same final image to another compositor.
+  auto again = run_scrim_mpi(4, {"composite-bench", "--size", "64x48", "--source", "dump:" + (dir / "d").string(),
+                                 "--frames", "1", "--compositors", "direct-send", "--json", (dir / "again.json").string()});
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  nlohmann::json results = nlohmann::json::parse(testing::read_file(dir / "again.json"));
+  EXPECT_LE(results[0]["max_abs_error"].get<double>(), 1e-5);
+  auto redo = run_scrim_mpi(4, {"composite-bench", "--size", "64x48", "--source", "dump:" + (dir / "d").string(),
+                                "--frames", "1", "--compositors", "direct-send", "--dump", (dir / "d").string()});
+  ASSERT_EQ(redo.exit_code, 0) << redo.output;
+  EXPECT_LE(image::max_abs_difference(image::read_npy(dir / "d" / "final_direct-send.npy"),
+                                      image::read_npy(dir / "d" / "final_radix-k.npy")),
+            1e-5f);
+}
+
+TEST(CompositeBench, BadInputEndsWithAMessage) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  std::vector<Case> cases = {
+      {{"--compositors", "radix-k,warp-speed"}, "unknown compositor 'warp-speed'"},
+      {{"--source", "sparkles"}, "--source 'sparkles' must be dense, brick, render:VOLUME or dump:DIR"},
+      {{"--size", "10"}, "--size '10' must be WxH"},
+      {{"--radix", "4"}, "--radix 4 multiplies to 4, not to the 2 ranks"},
+      {{"--frames", "0"}, "--frames must be at least 1"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"composite-bench"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    if (c.args[0] != "--size") args.insert(args.end(), {"--size", "32x32"});
+    auto r = run_scrim_mpi(2, args, 60);
+    EXPECT_NE(r.exit_code, 0) << c.message;
+    EXPECT_NE(r.exit_code, 124) << c.message << ": timed out";
+    EXPECT_THAT(r.output, HasSubstr("scrim: error: ")) << c.message;
+    EXPECT_THAT(r.output, HasSubstr(c.message)) << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace scrim
