@@ -1,2 +1,4 @@
 find_package(MPI REQUIRED COMPONENTS CXX)
-scrim_part(comm SOURCES communicator.cpp request.cpp collective_error.cpp schedule.cpp DEPS scrim_base MPI::MPI_CXX)
+# Partner schedules are plain values with no MPI in them: the cost model prices them too.
+scrim_part(schedule SOURCES schedule.cpp tod_tree_layout.cpp DEPS scrim_base)
+scrim_part(comm SOURCES communicator.cpp request.cpp collective_error.cpp DEPS scrim_schedule MPI::MPI_CXX)

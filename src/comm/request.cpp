@@ -55,6 +55,31 @@ Request Request::receive(const Communicator& c, std::span<float> data, int from,
   return r;
 }
 
+Request Request::receive(const Communicator& c, float* base, const Datatype& type, int from, int tag) {
+  SCRIM_CHECK(!c.is_local());
+  Request r;
+  r.receive_ = true;
+  check(MPI_Irecv(base, 1, type.raw(), from, tag, c.raw(), &r.request_), "MPI_Irecv");
+  return r;
+}
+
+Datatype Datatype::pixels_in_rows(int rows, int pixels, int channels, int64_t row_stride) {
+  MPI_Datatype pixel_run = MPI_DATATYPE_NULL, padded = MPI_DATATYPE_NULL, all = MPI_DATATYPE_NULL;
+  // A row: `pixels` blocks of `channels` floats, 4 floats apart; rows row_stride floats apart.
+  check(MPI_Type_vector(pixels, channels, 4, MPI_FLOAT, &pixel_run), "MPI_Type_vector");
+  check(MPI_Type_create_resized(pixel_run, 0, static_cast<MPI_Aint>(row_stride * sizeof(float)), &padded),
+        "MPI_Type_create_resized");
+  check(MPI_Type_contiguous(rows, padded, &all), "MPI_Type_contiguous");
+  check(MPI_Type_commit(&all), "MPI_Type_commit");
+  MPI_Type_free(&pixel_run);
+  MPI_Type_free(&padded);
+  return Datatype(all);
+}
+
+Datatype::~Datatype() {
+  if (type_ != MPI_DATATYPE_NULL) MPI_Type_free(&type_);
+}
+
 void Request::wait() {
   if (request_ != MPI_REQUEST_NULL) check(MPI_Wait(&request_, MPI_STATUS_IGNORE), "MPI_Wait");
 }

@@ -10,6 +10,7 @@ std::unique_ptr<Compositor> make_direct_send();
 std::unique_ptr<Compositor> make_binary_tree();
 std::unique_ptr<Compositor> make_binary_swap();
 std::unique_ptr<Compositor> make_radix_k();
+std::unique_ptr<Compositor> make_tod_tree();
 #ifdef SCRIM_HAVE_ICET
 void add_icet_compositors(std::vector<CompositorInfo>& list);
 #endif
@@ -27,6 +28,8 @@ const std::vector<CompositorInfo>& registry() {
        "binary_swap.cpp, sec. 2.7, eq. 4.6", make_binary_swap},
       {"radix-k", "groups of k swap 1/k pieces per round (--radix, default as IceT: k = 8)",
        "radix_k.cpp, sec. 2.7, eq. 4.7", make_radix_k},
+      {"tod-tree", "grouped direct send in localities of r, k-ary tree per region, gather (--r, --k)",
+       "tod_tree.cpp, ch. 4, Alg. 1-3, eq. 4.1-4.4", make_tod_tree},
     };
 #ifdef SCRIM_HAVE_ICET
     add_icet_compositors(list);

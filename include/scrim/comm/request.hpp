@@ -13,8 +13,27 @@
 namespace scrim::comm {
 
 // Message tags. A compositing round adds its index to Round, so that messages of different
-// rounds between the same two ranks can never be confused.
-enum Tag : int { kGather = 1, kSerial = 2, kDirect = 3, kFold = 4, kRound = 100 };
+// rounds between the same two ranks can never be confused; TOD-Tree adds region and round.
+enum Tag : int { kGather = 1, kSerial = 2, kDirect = 3, kFold = 4, kRound = 100, kTodStage1 = 1000, kTodStage2 = 20000 };
+
+// A derived MPI datatype, committed on construction and freed on destruction.
+class Datatype {
+ public:
+  // `rows` rows of `pixels` pixels, each pixel `channels` floats of a 4-float RGBA pixel, rows
+  // `row_stride` floats apart: lets a received block of RGB or RGBA rows land in place in a
+  // wider RGBA image.
+  static Datatype pixels_in_rows(int rows, int pixels, int channels, int64_t row_stride);
+  ~Datatype();
+  Datatype(Datatype&& o) noexcept : type_(o.type_) { o.type_ = MPI_DATATYPE_NULL; }
+  Datatype(const Datatype&) = delete;
+  Datatype& operator=(const Datatype&) = delete;
+  Datatype& operator=(Datatype&&) = delete;
+  MPI_Datatype raw() const { return type_; }
+
+ private:
+  explicit Datatype(MPI_Datatype t) : type_(t) {}
+  MPI_Datatype type_ = MPI_DATATYPE_NULL;
+};
 
 class Request {
  public:
@@ -27,6 +46,8 @@ class Request {
 
   static Request send(const Communicator& c, std::span<const float> data, int to, int tag);
   static Request receive(const Communicator& c, std::span<float> data, int from, int tag);
+  // One element of `type`, starting at `base`.
+  static Request receive(const Communicator& c, float* base, const Datatype& type, int from, int tag);
 
   void wait();
   bool done() const { return request_ == MPI_REQUEST_NULL; }

@@ -12,11 +12,18 @@
 #include "scrim/base/rect.hpp"
 #include "scrim/comm/communicator.hpp"
 #include "scrim/image/image.hpp"
+#include "scrim/model/cost_model.hpp"
 
 namespace scrim::composite {
 
 struct Options {
   std::vector<int> radix;  // radix-k factors; empty: IceT's choice (target k = 8)
+  // TOD-Tree: regions r and tree arity k; 0 chooses them (the cost model, or the preset).
+  int tod_r = 0, tod_k = 0;
+  std::string tod_preset;  // "edison": the dissertation's table of r; empty: the cost model
+  bool tod_sparse = true;  // send only pixels inside active rects (false: whole regions, as published)
+  bool keep_alpha = false; // final image keeps alpha even over an opaque background
+  model::Machine machine = model::default_machine();  // α, β, γ for the automatic choice
 };
 
 // What one rank did while compositing.

@@ -1,0 +1,52 @@
+// The layout of TOD-Tree (dissertation sec. 4.2.1) for p ranks, r regions and a k-ary tree, as a
+// value every rank computes alike and the cost model prices.
+//
+// Ranks are numbered by visibility position (0 = front). Stage 1 cuts them into localities of
+// r consecutive ranks; in each, the image's r horizontal strips ("regions") are owned by the
+// locality's members, region i by member i mod owners. Where p is not a multiple of r:
+//   - a remainder of at most r/2 ranks joins the last locality as "extraneous" members, which
+//     send their pieces to the owners but own nothing (Fig. 4.1: 25 ranks, r = 4);
+//   - a larger remainder forms a last, smaller locality whose members own several regions each
+//     (as does the single locality when p < r).
+// Stage 2 is, per region, a k-ary tree over the owners of that region, one per locality, in
+// visibility order: ⌈log_k(localities)⌉ rounds, in each of which the first of every group of k
+// receives the others' images (they lie behind it) and blends them.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace scrim::comm {
+
+struct Locality {
+  int first;   // visibility position of its first member
+  int size;    // members, extraneous ones included
+  int owners;  // members that own regions (the first `owners`)
+};
+
+class TodTreeLayout {
+ public:
+  // Throws Error for r < 1, k < 2 or p < 1.
+  TodTreeLayout(int p, int r, int k);
+
+  int ranks() const { return p_; }
+  int regions() const { return r_; }
+  int k() const { return k_; }
+  const std::vector<Locality>& localities() const { return localities_; }
+  int locality_of(int position) const;
+  // Visibility position of the owner of `region` in locality `l`.
+  int owner(int l, int region) const;
+  // Regions owned by the rank at `position` (empty for extraneous ranks).
+  std::vector<int> regions_of(int position) const;
+  // Rounds of the k-ary tree stage: the smallest t with k^t ≥ localities.
+  int tree_rounds() const { return rounds_; }
+  // Largest locality size (the members a stage-1 exchange waits for, extraneous ones included).
+  int largest_locality() const;
+  std::string describe() const;
+
+ private:
+  int p_, r_, k_, rounds_ = 0;
+  std::vector<Locality> localities_;
+};
+
+}  // namespace scrim::comm

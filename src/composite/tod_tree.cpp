@@ -1,0 +1,372 @@
+// TOD-Tree: Task-Overlapped Direct send Tree (Grosset et al. 2015; dissertation sec. 4.2.1,
+// Algorithms 1–3). Ordered, any P (extraneous ranks, a last locality that is not full, p < r),
+// sparse: only pixels inside active rects travel.
+//
+//   Stage 1 (Alg. 1), grouped direct send: the ranks, in visibility order, form localities of r
+//     consecutive ranks (comm/tod_tree_layout.hpp); within a locality every member owns 1/r of
+//     the image and receives that region from the others. Regions are horizontal strips of
+//     rows, as in the original, so every piece is a run of whole rows of its image, sent and
+//     received in place. Receives are advertised first; members in the first half of the
+//     locality send front to back, the others back to front, so that not everyone sends to the
+//     same member first; the one blend buffer is zeroed while the messages fly; the first half
+//     blends front to back (each piece behind what it has), the second half back to front.
+//   Stage 2 (Alg. 2), k-ary tree per region over the owners of that region, one per locality: in
+//     each round the first of every k receives the others' images, which lie behind it. In the
+//     last round the receiver splits its image into colour and transmittance while it waits,
+//     blends the received images behind, and then the background behind everything — the
+//     dissertation blends the background "while waiting"; doing it before the images behind had
+//     arrived would put it in front of them, so it goes last, which is exact. Over an opaque
+//     background the result is opaque, so only its colour (3 floats a pixel) is kept: the
+//     gather sends a quarter less. With --keep-alpha, or a background that is not opaque, RGBA
+//     travels.
+//   Stage 3 (Alg. 3), gather: the display rank's final image is the receive buffer; each region's
+//     colour lands in place through a strided MPI datatype.
+//
+// Blending runs on OpenMP threads with vectorised kernels (image/blend.cpp). Sends are
+// asynchronous throughout (stage 2's are blocking in the original; a rank that owns several
+// regions takes part in several trees, where blocking sends could deadlock) and are completed
+// at the end, when the stage-1 buffers are freed.
+#include <omp.h>
+
+#include <algorithm>
+
+#include "exchange.hpp"
+#include "scrim/base/error.hpp"
+#include "scrim/base/timer.hpp"
+#include "scrim/comm/tod_tree_layout.hpp"
+#include "scrim/composite/compositor.hpp"
+#include "scrim/image/blend.hpp"
+
+namespace scrim::composite {
+
+namespace {
+
+using image::Image;
+
+// Everything every rank can compute about a frame before anything is sent.
+struct Plan {
+  comm::TodTreeLayout layout;
+  std::vector<Rect> strips;     // region i's rows
+  std::vector<Rect> rects;      // active rect by visibility position
+  std::vector<std::vector<Rect>> held;  // held[l][i]: locality l's image of region i after stage 1
+
+  // The rect of what tree participant t of region i holds once it merged participants
+  // [t, t + span).
+  Rect merged(int region, int t, long long span) const {
+    Rect r;
+    const int n = static_cast<int>(held.size());
+    for (int l = t; l < std::min<long long>(n, t + span); ++l) r = bounding(r, held[static_cast<std::size_t>(l)][static_cast<std::size_t>(region)]);
+    return r;
+  }
+};
+
+// A region's final pixels on its last holder: RGB over an opaque background, else RGBA.
+struct FinalRegion {
+  int region;
+  Rect rect;
+  AlignedBuffer<float> data;
+};
+
+// acc = acc over (piece of `image` inside `rect`), or (piece) over acc: straight from the
+// image's rows, without copying the piece out first.
+void blend_piece(Image& acc, const Image& image, const Rect& rect, bool behind, int threads) {
+  for (int y = rect.y0; y < rect.y1; ++y) {
+    float* a = acc.row(y) + 4 * (rect.x0 - acc.rect().x0);
+    const float* p = image.row(y) + 4 * (rect.x0 - image.rect().x0);
+    if (behind)
+      image::blend_under(a, p, rect.width(), threads);
+    else
+      image::blend_in_front(a, p, rect.width(), threads);
+  }
+}
+
+int stage1_tag(int region) { return comm::kTodStage1 + region % 16384; }
+int stage2_tag(int region, int round) { return comm::kTodStage2 + (region % 4096) * 32 + round % 32; }
+
+class TodTree final : public Compositor {
+ public:
+  std::string name() const override { return "tod-tree"; }
+
+  void validate(const Context& ctx) const override { parameters(ctx); }
+
+  void prepare(const Image& mine, const Context& ctx) override {
+    // Without sparsity (--tod-dense, for measuring what it saves) every rank sends its whole
+    // regions, as the original does: its image is widened to the full screen first.
+    if (!ctx.options.tod_sparse && ctx.size() > 1) dense_ = mine.expanded();
+  }
+
+  Image compose(const Image& input, const Context& ctx, Stats& stats) override {
+    const comm::Communicator& comm = *ctx.comm;
+    const int P = ctx.size();
+    if (P == 1) return finish_alone(input, ctx);
+    const bool dense = !ctx.options.tod_sparse;
+    const Image& mine = dense ? dense_ : input;
+    const auto [r, k] = parameters(ctx);
+    Plan plan{comm::TodTreeLayout(P, r, k), comm::split_rows({0, 0, ctx.width, ctx.height}, r), {}, {}};
+    for (int u = 0; u < P; ++u)
+      plan.rects.push_back(dense ? Rect{0, 0, ctx.width, ctx.height} : ctx.rects[static_cast<std::size_t>(ctx.order[static_cast<std::size_t>(u)])]);
+    const auto& localities = plan.layout.localities();
+    for (const comm::Locality& L : localities) {
+      Rect all;
+      for (int u = L.first; u < L.first + L.size; ++u) all = bounding(all, plan.rects[static_cast<std::size_t>(u)]);
+      std::vector<Rect> per_region;
+      for (const Rect& strip : plan.strips) per_region.push_back(intersect(all, strip));
+      plan.held.push_back(std::move(per_region));
+    }
+    const int v = ctx.position(comm.rank());
+    const int l = plan.layout.locality_of(v);
+    const comm::Locality& L = localities[static_cast<std::size_t>(l)];
+    const std::vector<int> my_regions = plan.layout.regions_of(v);
+    const bool opaque = ctx.background.a == 1.0f && !ctx.options.keep_alpha;
+    std::vector<comm::Request> sends;
+    auto send = [&](std::span<const float> data, int to_position, int tag) {
+      if (data.empty()) return;
+      sends.push_back(comm::Request::send(comm, data, ctx.order[static_cast<std::size_t>(to_position)], tag));
+      stats.bytes_sent += static_cast<int64_t>(data.size_bytes());
+      ++stats.messages_sent;
+    };
+
+    // ---- Stage 1: grouped direct send (Algorithm 1) -------------------------------------
+    // Advertise the receive buffers: one piece of each region this rank owns from every other
+    // member of the locality.
+    struct Incoming {
+      Image piece;
+      comm::Request request;
+    };
+    std::vector<std::vector<Incoming>> incoming(my_regions.size());  // [my region][member]
+    for (std::size_t m = 0; m < my_regions.size(); ++m) {
+      const int region = my_regions[m];
+      incoming[m].resize(static_cast<std::size_t>(L.size));
+      for (int u = L.first; u < L.first + L.size; ++u) {
+        if (u == v) continue;
+        Rect piece = intersect(plan.rects[static_cast<std::size_t>(u)], plan.strips[static_cast<std::size_t>(region)]);
+        if (piece.empty()) continue;
+        Incoming& in = incoming[m][static_cast<std::size_t>(u - L.first)];
+        in.piece = Image(ctx.width, ctx.height, piece, Image::Uninitialised{});
+        in.request = comm::Request::receive(comm, in.piece.floats(), ctx.order[static_cast<std::size_t>(u)], stage1_tag(region));
+        stats.bytes_received += static_cast<int64_t>(in.piece.floats().size_bytes());
+        ++stats.messages_received;
+      }
+    }
+    // Send: the first half of the locality front to back, the second half back to front.
+    const int member = v - L.first;
+    const bool first_half = 2 * member < L.size;
+    for (int step = 0; step < L.size; ++step) {
+      const int u = first_half ? L.first + step : L.first + L.size - 1 - step;
+      if (u == v) continue;
+      for (int region : plan.layout.regions_of(u))
+        send(piece_floats(mine, piece_rect(mine, plan.strips[static_cast<std::size_t>(region)])), u, stage1_tag(region));
+    }
+    // One blend buffer per owned region, covering everything the tree will merge into it, zeroed
+    // while the messages are in flight.
+    const int rounds = plan.layout.tree_rounds();
+    std::vector<Image> acc;
+    std::vector<long long> span(my_regions.size(), 1);  // localities merged into acc[m] at the end
+    for (std::size_t m = 0; m < my_regions.size(); ++m) {
+      long long reach = 1;
+      for (int j = 0; j < rounds && l % (reach * k) == 0; ++j) reach *= k;
+      span[m] = reach;
+      acc.emplace_back(ctx.width, ctx.height, plan.merged(my_regions[m], l, reach));
+    }
+    // Blend in the order the algorithm gives.
+    {
+      Stopwatch clock;
+      for (std::size_t m = 0; m < my_regions.size(); ++m) {
+        const Rect& strip = plan.strips[static_cast<std::size_t>(my_regions[m])];
+        for (int step = 0; step < L.size; ++step) {
+          const int u = first_half ? L.first + step : L.first + L.size - 1 - step;
+          Incoming& in = incoming[m][static_cast<std::size_t>(u - L.first)];
+          const Image& source = u == v ? mine : in.piece;
+          if (u != v) in.request.wait();
+          // Front to back (first half): the piece lies behind what is blended; back to front: in front.
+          blend_piece(acc[m], source, u == v ? piece_rect(mine, strip) : in.piece.rect(), first_half, ctx.threads);
+        }
+        incoming[m].clear();  // deallocate the receive buffers
+      }
+      stats.blend_seconds += clock.seconds();
+    }
+
+    // ---- Stage 2: k-ary tree per region (Algorithm 2) -----------------------------------
+    const int localities_count = static_cast<int>(localities.size());
+    std::vector<FinalRegion> finals;
+    for (std::size_t m = 0; m < my_regions.size(); ++m) {
+      const int region = my_regions[m];
+      bool sent = false;
+      long long step = 1;
+      for (int j = 0; j < rounds && !sent; ++j, step *= k) {
+        if (l % (step * k) != 0) {  // a sender this round: hand everything to the receiver in front
+          send(acc[m].floats(), plan.layout.owner(static_cast<int>(l - l % (step * k)), region), stage2_tag(region, j));
+          sent = true;
+          break;
+        }
+        std::vector<Incoming> from;
+        for (int c = 1; c < k && l + c * step < localities_count; ++c) {
+          const int t = static_cast<int>(l + c * step);
+          Incoming in;
+          in.piece = Image(ctx.width, ctx.height, plan.merged(region, t, step), Image::Uninitialised{});
+          if (!in.piece.rect().empty()) {
+            in.request = comm::Request::receive(comm, in.piece.floats(), ctx.order[static_cast<std::size_t>(plan.layout.owner(t, region))],
+                                                stage2_tag(region, j));
+            stats.bytes_received += static_cast<int64_t>(in.piece.floats().size_bytes());
+            ++stats.messages_received;
+          }
+          from.push_back(std::move(in));
+        }
+        const bool last = j == rounds - 1;
+        if (last) {
+          finals.push_back(finish_region(acc[m], from, region, ctx, opaque, stats));
+        } else {
+          Stopwatch clock;
+          for (Incoming& in : from) {
+            in.request.wait();
+            if (!in.piece.rect().empty()) image::accumulate_under(acc[m], in.piece, ctx.threads);
+          }
+          stats.blend_seconds += clock.seconds();
+        }
+      }
+      if (rounds == 0) {  // one locality: its owners are the final holders
+        std::vector<Incoming> none;
+        finals.push_back(finish_region(acc[m], none, region, ctx, opaque, stats));
+      }
+    }
+
+    // ---- Stage 3: gather (Algorithm 3) ---------------------------------------------------
+    const int channels = opaque ? 3 : 4;
+    for (const FinalRegion& f : finals)
+      if (comm.rank() != ctx.display_rank)
+        send({f.data.data(), f.data.size()}, ctx.position(ctx.display_rank), comm::kGather);
+    Image out;
+    if (comm.rank() == ctx.display_rank) {
+      // The final image is the receive buffer: background where no rect reaches, each region's
+      // colour landing in place.
+      out = Image(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, Image::Uninitialised{});
+      // (The background, like every scrim colour, is premultiplied: what a transparent pixel
+      // becomes over it.)
+      const image::Rgba bg = ctx.background;
+      float* px = out.floats().data();
+      for (int64_t i = 0; i < out.pixel_count(); ++i, px += 4) {
+        px[0] = bg.r;
+        px[1] = bg.g;
+        px[2] = bg.b;
+        px[3] = bg.a;
+      }
+      std::vector<comm::Request> receives;
+      std::vector<comm::Datatype> types;
+      for (int region = 0; region < r; ++region) {
+        const Rect rect = plan.merged(region, 0, localities_count);
+        if (rect.empty()) continue;
+        const int holder = plan.layout.owner(0, region);
+        float* base = out.row(rect.y0) + 4 * rect.x0;
+        if (ctx.order[static_cast<std::size_t>(holder)] == comm.rank()) {
+          for (const FinalRegion& f : finals)
+            if (f.region == region)
+              for (int y = 0; y < rect.height(); ++y)
+                for (int x = 0; x < rect.width(); ++x)
+                  std::copy_n(f.data.data() + channels * (int64_t{y} * rect.width() + x), channels,
+                              base + 4 * (int64_t{y} * ctx.width + x));
+          continue;
+        }
+        types.push_back(comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * ctx.width));
+        receives.push_back(comm::Request::receive(comm, base, types.back(), ctx.order[static_cast<std::size_t>(holder)], comm::kGather));
+        stats.bytes_received += int64_t{4} * channels * rect.area();
+        ++stats.messages_received;
+      }
+      comm::wait_all(receives);
+    }
+    comm::wait_all(sends);  // then the stage-1 buffers go
+    return out;
+  }
+
+ private:
+  // r and k for this frame: given, from the Edison table, or minimising the cost model.
+  std::pair<int, int> parameters(const Context& ctx) const {
+    const Options& o = ctx.options;
+    if (o.tod_r < 0 || (o.tod_r == 0 && o.tod_k != 0 && o.tod_preset.empty()))
+      throw Error(cat("--r ", o.tod_r, ": give TOD-Tree's regions r ≥ 1 together with --k, or neither (automatic)"));
+    int r = o.tod_r, k = o.tod_k;
+    if (r == 0 || k == 0) {
+      model::TodParameters chosen;
+      if (o.tod_preset == "edison")
+        chosen = model::edison_preset(ctx.size());
+      else if (o.tod_preset.empty())
+        chosen = model::best_tod_parameters(ctx.size(), double(ctx.width) * ctx.height, o.machine, std::min(ctx.size(), ctx.height));
+      else
+        throw Error(cat("--tod-preset '", o.tod_preset, "' is not known; the one preset is edison"));
+      if (r == 0) r = chosen.r;
+      if (k == 0) k = chosen.k;
+    }
+    if (k == 1 || k < 0) throw Error(cat("--k ", k, ": the tree stage needs groups of at least 2 (k ≥ 2)"));
+    if (r > ctx.height) throw Error(cat("--r ", r, " regions cannot be cut from an image ", ctx.height, " rows high; use r ≤ ", ctx.height));
+    comm::TodTreeLayout check(ctx.size(), r, k);  // throws for r < 1
+    (void)check;
+    return {r, k};
+  }
+
+  // The last round's receiver (or the lone owner, without a tree): colour and transmittance
+  // of its image while the others arrive, their images behind it in order, then the background
+  // behind everything. Returns the region's final pixels: RGB over an opaque background, else RGBA.
+  template <typename Incomings>
+  static FinalRegion finish_region(const Image& image, Incomings& from, int region, const Context& ctx, bool opaque,
+                                   Stats& stats) {
+    Stopwatch clock;
+    const Rect& rect = image.rect();
+    const int64_t n = rect.area();
+    AlignedBuffer<float> colour(static_cast<std::size_t>(4 * n));
+    AlignedBuffer<float> transmittance(static_cast<std::size_t>(n));
+    const float* src = image.floats().data();
+#pragma omp parallel for num_threads(ctx.threads > 0 ? ctx.threads : omp_get_max_threads()) schedule(static) if (n > 65536)
+    for (int64_t i = 0; i < n; ++i) {
+      colour[static_cast<std::size_t>(4 * i)] = src[4 * i];
+      colour[static_cast<std::size_t>(4 * i + 1)] = src[4 * i + 1];
+      colour[static_cast<std::size_t>(4 * i + 2)] = src[4 * i + 2];
+      colour[static_cast<std::size_t>(4 * i + 3)] = src[4 * i + 3];
+      transmittance[static_cast<std::size_t>(i)] = 1 - src[4 * i + 3];
+    }
+    stats.blend_seconds += clock.seconds();
+    for (auto& in : from) {
+      in.request.wait();
+      if (in.piece.rect().empty()) continue;
+      Stopwatch blend;
+      const Rect& pr = in.piece.rect();
+      for (int y = pr.y0; y < pr.y1; ++y) {
+        const float* b = in.piece.row(y);
+        const int64_t row = int64_t{y - rect.y0} * rect.width() + (pr.x0 - rect.x0);
+        float* c = colour.data() + 4 * row;
+        float* t = transmittance.data() + row;
+        for (int x = 0; x < pr.width(); ++x) {
+          const float w = t[x];
+          c[4 * x] += w * b[4 * x];
+          c[4 * x + 1] += w * b[4 * x + 1];
+          c[4 * x + 2] += w * b[4 * x + 2];
+          c[4 * x + 3] += w * b[4 * x + 3];
+          t[x] = w * (1 - b[4 * x + 3]);
+        }
+      }
+      stats.blend_seconds += blend.seconds();
+    }
+    Stopwatch last;
+    const image::Rgba bg = ctx.background;
+    const int channels = opaque ? 3 : 4;
+    FinalRegion out{region, rect, AlignedBuffer<float>(static_cast<std::size_t>(channels * n))};
+#pragma omp parallel for num_threads(ctx.threads > 0 ? ctx.threads : omp_get_max_threads()) schedule(static) if (n > 65536)
+    for (int64_t i = 0; i < n; ++i) {
+      const float t = transmittance[static_cast<std::size_t>(i)];
+      const float* c = colour.data() + 4 * i;
+      float* o = out.data.data() + channels * i;
+      o[0] = c[0] + t * bg.r;
+      o[1] = c[1] + t * bg.g;
+      o[2] = c[2] + t * bg.b;
+      if (!opaque) o[3] = c[3] + t * bg.a;
+    }
+    stats.blend_seconds += last.seconds();
+    return out;
+  }
+
+  Image dense_;
+};
+
+}  // namespace
+
+std::unique_ptr<Compositor> make_tod_tree() { return std::make_unique<TodTree>(); }
+
+}  // namespace scrim::composite

@@ -1,0 +1,116 @@
+#include "scrim/model/cost_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "scrim/base/error.hpp"
+#include "scrim/comm/tod_tree_layout.hpp"
+
+namespace scrim::model {
+
+Machine edison() {
+  // β: 16 bytes at 8 GB/s — 2 ns with decimal gigabytes, 1.86 ns as the dissertation writes it
+  // (8 GiB/s); γ: one pixel's blend at the node's 460.8 Gflop/s peak (the dissertation's figure).
+  return {0.25e-6, 1.86e-9, 8.1e-12, "Edison as quoted in the dissertation (sec. 4.2.2)"};
+}
+
+Machine default_machine() {
+  // Replaced by measured figures once `scrim calibrate` has run here (see BENCHMARKS.md).
+  return {2.0e-6, 1.6e-9, 0.6e-9, "scrim calibrate on the development machine (2 vCPUs, Open MPI shared memory)"};
+}
+
+namespace {
+
+void check(int p, double n) {
+  if (p < 1) throw Error(cat("the cost model needs at least one rank, got ", p));
+  if (!(n > 0)) throw Error(cat("the cost model needs a positive pixel count, got ", n));
+}
+
+}  // namespace
+
+Cost tod_tree(int p, double n, int r, int k, const Machine& m, Rounds rounds) {
+  check(p, n);
+  if (r < 1) throw Error(cat("--r ", r, " must be at least 1"));
+  if (k < 2) throw Error(cat("--k ", k, " must be at least 2"));
+  const double piece = m.alpha + n * m.beta / r, blend = n * m.gamma / r;
+  double senders1, levels;  // stage-1 sends per rank, tree rounds
+  if (rounds == Rounds::Real) {
+    senders1 = r - 1;
+    levels = p > r ? std::log(static_cast<double>(p) / r) / std::log(static_cast<double>(k)) : 0;
+  } else {
+    comm::TodTreeLayout layout(p, r, k);
+    senders1 = layout.largest_locality() - 1;
+    levels = layout.tree_rounds();
+  }
+  Cost c;
+  c.terms = {{"stage 1: grouped direct send (eq. 4.1)", senders1 * (piece + blend)},
+             {"stage 2: k-ary tree (eq. 4.2)", levels * (k - 1) * (piece + blend)},
+             {"stage 3: gather (eq. 4.3)", piece}};
+  for (const Term& t : c.terms) c.stages_total += t.seconds;
+  const double kl = (k - 1) * levels;
+  c.total = rounds == Rounds::Real ? (2.0 * r + kl - 1) * piece + (r + kl - 1) * blend : c.stages_total;
+  return c;
+}
+
+Cost direct_send(int p, double n, const Machine& m) {
+  check(p, n);
+  Cost c;
+  c.terms = {{"latency", m.alpha * (p - 1)}, {"bandwidth + blending", (m.beta + m.gamma) * n * (p - 1) / p}};
+  c.total = c.stages_total = c.terms[0].seconds + c.terms[1].seconds;
+  return c;
+}
+
+Cost binary_swap(int p, double n, const Machine& m) {
+  check(p, n);
+  Cost c;
+  c.terms = {{"latency", m.alpha * std::log2(static_cast<double>(p))},
+             {"bandwidth + blending", (m.beta + m.gamma) * n * (p - 1) / p}};
+  c.total = c.stages_total = c.terms[0].seconds + c.terms[1].seconds;
+  return c;
+}
+
+Cost radix_k(int p, double n, const std::vector<int>& k, const Machine& m) {
+  check(p, n);
+  double messages = 0;
+  long long product = 1;
+  for (int ki : k) {
+    messages += ki - 1;
+    product *= ki;
+  }
+  if (product != p) throw Error(cat("radix-k factors multiply to ", product, ", not to ", p, " ranks"));
+  Cost c;
+  c.terms = {{"latency", m.alpha * messages}, {"bandwidth + blending", (m.beta + m.gamma) * n * (p - 1) / p}};
+  c.total = c.stages_total = c.terms[0].seconds + c.terms[1].seconds;
+  return c;
+}
+
+TodParameters best_tod_parameters(int p, double n, const Machine& m, int max_r) {
+  check(p, n);
+  TodParameters best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  int best_rounds = std::numeric_limits<int>::max();
+  const int top = std::max(1, std::min(p, max_r));
+  for (int r = 1; r <= top; ++r)
+    for (int k = 2; k <= 64; ++k) {
+      const int rounds = comm::TodTreeLayout(p, r, k).tree_rounds();
+      const double cost = tod_tree(p, n, r, k, m, Rounds::Integer).stages_total;
+      // Prefer the cheaper; within 0.1 %, fewer rounds, then smaller r and k (fewer messages).
+      if (cost < best_cost * 0.999 || (cost <= best_cost * 1.001 && rounds < best_rounds)) {
+        best_cost = cost;
+        best_rounds = rounds;
+        best = {r, k};
+      }
+    }
+  return best;
+}
+
+TodParameters edison_preset(int p) {
+  if (p < 1) throw Error(cat("the Edison preset needs at least one rank, got ", p));
+  int r = p <= 64 ? 16 : p <= 256 ? 32 : p <= 1024 ? 64 : 128;
+  r = std::min(r, p);
+  const int k = std::max(2, (p + r - 1) / r);
+  return {r, k};
+}
+
+}  // namespace scrim::model

@@ -1,0 +1,91 @@
+// TOD-Tree equals the serial front-to-back reference (≤ 1e-5) for every r ∈ {1, 2, 3, 4, 8} and
+// k ∈ {2, 3, 4, 8} on the number of ranks this program runs on — which covers p < r, p not a
+// multiple of r, extraneous ranks and several tree rounds — with empty ranks and non-overlapping
+// images, with --keep-alpha on and off, over opaque, translucent and transparent backgrounds,
+// with whole regions sent (--tod-dense) and with the Edison preset; bad parameters fail on every
+// rank with a message.
+#include <gtest/gtest.h>
+
+#include "partial_images.hpp"
+#include "scrim/base/error.hpp"
+#include "scrim/comm/tod_tree_layout.hpp"
+
+namespace scrim {
+namespace {
+
+using testing::compose_error;
+using testing::kScenarios;
+using testing::Scenario;
+
+TEST(TodTree, EveryRAndKEqualsTheSerialReference) {
+  comm::Communicator world = comm::Communicator::world();
+  for (int r : {1, 2, 3, 4, 8})
+    for (int k : {2, 3, 4, 8})
+      for (const Scenario& s : {kScenarios[0], kScenarios[1], kScenarios[3]}) {
+        composite::Options o;
+        o.tod_r = r;
+        o.tod_k = k;
+        std::unique_ptr<composite::Compositor> c = composite::make_compositor("tod-tree");
+        float error = compose_error(*c, s, o, world);
+        EXPECT_LE(error, 1e-5f) << comm::TodTreeLayout(world.size(), r, k).describe() << " on " << s.name;
+      }
+}
+
+TEST(TodTree, KeepAlphaAndBackgrounds) {
+  comm::Communicator world = comm::Communicator::world();
+  for (image::Rgba bg : {image::Rgba{0.2f, 0.3f, 0.4f, 1.0f}, image::Rgba{0.1f, 0.05f, 0.0f, 0.5f}, image::Rgba{0, 0, 0, 0}})
+    for (bool keep : {false, true}) {
+      Scenario s = kScenarios[0];
+      s.background = bg;
+      composite::Options o;
+      o.tod_r = 3;
+      o.tod_k = 2;
+      o.keep_alpha = keep;
+      std::unique_ptr<composite::Compositor> c = composite::make_compositor("tod-tree");
+      EXPECT_LE(compose_error(*c, s, o, world), 1e-5f) << "background alpha " << bg.a << " keep-alpha " << keep;
+    }
+}
+
+TEST(TodTree, WholeRegionsAndThePresetGiveTheSameImage) {
+  comm::Communicator world = comm::Communicator::world();
+  composite::Options dense;
+  dense.tod_r = 4;
+  dense.tod_k = 2;
+  dense.tod_sparse = false;
+  composite::Options edison;
+  edison.tod_preset = "edison";
+  for (const composite::Options& o : {dense, edison})
+    for (const Scenario& s : {kScenarios[1], kScenarios[2]}) {
+      std::unique_ptr<composite::Compositor> c = composite::make_compositor("tod-tree");
+      EXPECT_LE(compose_error(*c, s, o, world), 1e-5f) << s.name << (o.tod_sparse ? " edison preset" : " dense");
+    }
+}
+
+TEST(TodTree, BadParametersFailOnEveryRank) {
+  comm::Communicator world = comm::Communicator::world();
+  std::vector<int> order(static_cast<std::size_t>(world.size()));
+  for (int i = 0; i < world.size(); ++i) order[static_cast<std::size_t>(i)] = i;
+  struct Case {
+    int r, k;
+    std::string preset;
+    std::string message;
+  };
+  for (const Case& c : std::vector<Case>{{4, 1, "", "--k 1"}, {-1, 2, "", "--r -1"}, {100, 2, "", "cannot be cut from an image 64 rows high"},
+                                         {0, 0, "cray", "--tod-preset 'cray'"}}) {
+    composite::Options o;
+    o.tod_r = c.r;
+    o.tod_k = c.k;
+    o.tod_preset = c.preset;
+    composite::Context ctx = composite::make_context(world, order, Rect{0, 0, 8, 8}, 64, 64, {}, 0, o, 1);
+    std::string message;
+    try {
+      composite::make_compositor("tod-tree")->validate(ctx);
+    } catch (const Error& e) {
+      message = e.what();
+    }
+    EXPECT_NE(message.find(c.message), std::string::npos) << "expected '" << c.message << "', got '" << message << "'";
+  }
+}
+
+}  // namespace
+}  // namespace scrim

@@ -1,0 +1,85 @@
+// The cost models reproduce the dissertation's figure (p = 64, n = 2048², r = 16, k = 4 on
+// Edison: eq. 4.4 = 0.0166 s) and hand computations of every equation for a second case; the
+// integer-rounds variant prices the localities the implementation forms; the automatic choice
+// of r and k is the cheapest; the Edison preset follows sec. 4.3.3.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "scrim/base/error.hpp"
+#include "scrim/model/cost_model.hpp"
+
+namespace scrim {
+namespace {
+
+TEST(CostModel, TheDissertationsEdisonCase) {
+  model::Cost c = model::tod_tree(64, 2048.0 * 2048, 16, 4, model::edison());
+  EXPECT_NEAR(c.total, 0.0166, 0.00005);  // eq. 4.4 as printed ("around 0.015 s" in the text)
+  ASSERT_EQ(c.terms.size(), 3u);
+  // The stages alone: (15 + 3 + 1)(α + nβ/r) + 18·nγ/r.
+  const double piece = 0.25e-6 + 2048.0 * 2048 * 1.86e-9 / 16, blend = 2048.0 * 2048 * 8.1e-12 / 16;
+  EXPECT_NEAR(c.stages_total, 19 * piece + 18 * blend, 1e-12);
+}
+
+// Second case, by hand: p = 8, n = 1000, α = 1 µs, β = 10 ns, γ = 1 ns.
+const model::Machine kHand{1e-6, 1e-8, 1e-9, "hand"};
+
+TEST(CostModel, TodTreeByHand) {
+  // r = 2, k = 2: α + nβ/r = 1 + 5 = 6 µs; nγ/r = 0.5 µs; log₂(8/2) = 2.
+  model::Cost c = model::tod_tree(8, 1000, 2, 2, kHand);
+  EXPECT_NEAR(c.terms[0].seconds, 1 * (6e-6 + 0.5e-6), 1e-15);  // eq. 4.1: (r − 1)[…]
+  EXPECT_NEAR(c.terms[1].seconds, 2 * 1 * (6e-6 + 0.5e-6), 1e-15);  // eq. 4.2: 2 rounds × (k − 1)[…]
+  EXPECT_NEAR(c.terms[2].seconds, 6e-6, 1e-15);                   // eq. 4.3
+  EXPECT_NEAR(c.total, (2 * 2 + 1 * 2 - 1) * 6e-6 + (2 + 1 * 2 - 1) * 0.5e-6, 1e-15);  // eq. 4.4: 31.5 µs
+}
+
+TEST(CostModel, DirectSendBinarySwapRadixKByHand) {
+  // (β + γ)·n·(p − 1)/p = 11 ns · 1000 · 7/8 = 9.625 µs.
+  EXPECT_NEAR(model::direct_send(8, 1000, kHand).total, 7e-6 + 9.625e-6, 1e-15);     // eq. 4.5
+  EXPECT_NEAR(model::binary_swap(8, 1000, kHand).total, 3e-6 + 9.625e-6, 1e-15);     // eq. 4.6
+  EXPECT_NEAR(model::radix_k(8, 1000, {4, 2}, kHand).total, 4e-6 + 9.625e-6, 1e-15);  // eq. 4.7
+  EXPECT_THROW(model::radix_k(8, 1000, {4, 4}, kHand), Error);
+}
+
+TEST(CostModel, IntegerRoundsPriceTheLocalitiesThatRun) {
+  // 25 ranks, r = 4, k = 4: six localities (the last of five), two whole tree rounds.
+  model::Cost real = model::tod_tree(25, 1000, 4, 4, kHand, model::Rounds::Real);
+  model::Cost whole = model::tod_tree(25, 1000, 4, 4, kHand, model::Rounds::Integer);
+  const double step = 1e-6 + 1000 * 1e-8 / 4 + 1000 * 1e-9 / 4;
+  EXPECT_NEAR(whole.terms[0].seconds, 4 * step, 1e-15);      // waits for 4 other members
+  EXPECT_NEAR(whole.terms[1].seconds, 2 * 3 * step, 1e-15);  // ⌈log₄ 6⌉ = 2 rounds
+  EXPECT_NEAR(real.terms[1].seconds, std::log(25.0 / 4) / std::log(4.0) * 3 * step, 1e-15);
+}
+
+TEST(CostModel, AutomaticParametersAreTheCheapest) {
+  for (int p : {2, 5, 16, 48, 100})
+    for (double n : {1e4, 4e6}) {
+      model::TodParameters best = model::best_tod_parameters(p, n, model::edison(), 256);
+      const double cost = model::tod_tree(p, n, best.r, best.k, model::edison(), model::Rounds::Integer).stages_total;
+      for (int r = 1; r <= p; ++r)
+        for (int k = 2; k <= 64; ++k)
+          EXPECT_LE(cost, model::tod_tree(p, n, r, k, model::edison(), model::Rounds::Integer).stages_total * 1.001)
+              << "p=" << p << " r=" << r << " k=" << k;
+    }
+}
+
+TEST(CostModel, EdisonPresetFollowsTheDissertation) {
+  EXPECT_EQ(model::edison_preset(32).r, 16);
+  EXPECT_EQ(model::edison_preset(64).r, 16);
+  EXPECT_EQ(model::edison_preset(128).r, 32);
+  EXPECT_EQ(model::edison_preset(256).r, 32);
+  EXPECT_EQ(model::edison_preset(1024).r, 64);
+  EXPECT_EQ(model::edison_preset(4096).r, 128);
+  EXPECT_EQ(model::edison_preset(4096).k, 32);  // one round: 4096 / 128
+  EXPECT_EQ(model::edison_preset(64).k, 4);
+  EXPECT_EQ(model::edison_preset(8).r, 8);      // r ≤ p
+}
+
+TEST(CostModel, RefusesBadParameters) {
+  EXPECT_THROW(model::tod_tree(8, 1000, 0, 2, kHand), Error);
+  EXPECT_THROW(model::tod_tree(8, 1000, 2, 1, kHand), Error);
+  EXPECT_THROW(model::tod_tree(0, 1000, 2, 2, kHand), Error);
+}
+
+}  // namespace
+}  // namespace scrim
