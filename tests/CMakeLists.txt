@@ -13,7 +13,7 @@ function(scrim_test name)
 endfunction()
 
 add_library(scrim_test_support STATIC support/test_support.cpp)
-target_link_libraries(scrim_test_support PUBLIC scrim_flags GTest::gtest)
+target_link_libraries(scrim_test_support PUBLIC scrim_flags GTest::gtest PNG::PNG)
 find_package(MPI REQUIRED COMPONENTS CXX)
 target_compile_definitions(scrim_test_support PUBLIC
   SCRIM_DATA_DIR="${PROJECT_SOURCE_DIR}/data"

@@ -21,6 +21,7 @@
 
 #include "cli_values.hpp"
 #include "commands.hpp"
+#include "composite_flags.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/files.hpp"
 #include "scrim/base/strings.hpp"
@@ -43,7 +44,8 @@ constexpr int kDisplayRank = 0;
 constexpr int kReferenceTag = 900;
 
 struct BenchFlags {
-  std::string size = "1024x1024", source = "dense", compositors = "all", json, dump, radix;
+  std::string size = "1024x1024", source = "dense", compositors = "all", json, dump, background = "0,0,0,0";
+  CompositeFlags compositing;
   int frames = 10, threads = 0;
   unsigned seed = 1;
 };
@@ -179,7 +181,7 @@ void run_bench(const BenchFlags& f) {
   comm::collectively(world, [&] {
     std::tie(w, h) = parse_size(f.size, "--size");
     if (f.frames < 1) throw Error("--frames must be at least 1");
-    if (!f.radix.empty()) options.radix = comm::parse_radix(f.radix);
+    options = f.compositing.options();
     names = chosen(f.compositors);
     if (!f.dump.empty() && display && !fs::is_directory(f.dump))
       throw Error(cat("--dump '", f.dump, "' is not a directory; create it first"));
@@ -187,8 +189,11 @@ void run_bench(const BenchFlags& f) {
   });
   composite::Context ctx;
   comm::collectively(world, [&] {
-    ctx = composite::make_context(world, in.order, in.mine.rect(), w, h, image::Rgba{0, 0, 0, 0}, kDisplayRank,
-                                  options, f.threads);
+    std::vector<double> bg = parse_doubles(f.background, 4, "--background");
+    ctx = composite::make_context(world, in.order, in.mine.rect(), w, h,
+                                  image::Rgba{static_cast<float>(bg[0]), static_cast<float>(bg[1]), static_cast<float>(bg[2]),
+                                              static_cast<float>(bg[3])},
+                                  kDisplayRank, options, f.threads);
   });
   const std::vector<image::Image> reference_inputs = gather_inputs(ctx, in.mine);
   const image::Image reference =
@@ -268,7 +273,9 @@ Action add_composite_bench_command(CLI::App& app) {
   cmd->add_option("--frames", f->frames, "Timed frames per compositor (after one warm-up)")->capture_default_str();
   cmd->add_option("--json", f->json, "Write the results as JSON");
   cmd->add_option("--dump", f->dump, "Write each rank's partial image and each final image as .npy into DIR");
-  cmd->add_option("--radix", f->radix, "radix-k factors (product = ranks)");
+  f->compositing.add_to(*cmd);
+  cmd->add_option("--background", f->background, "Background r,g,b,a (premultiplied) blended once, at the end")
+      ->capture_default_str();
   cmd->add_option("--threads", f->threads, "OpenMP threads for blending (default: all)");
   cmd->add_option("--seed", f->seed, "Seed of the dense and brick pixel values")->capture_default_str();
   return [f] { run_bench(*f); };

@@ -116,7 +116,7 @@ void run_render(const RenderFlags& f) {
     if (!f.timings.empty() && f.timings == f.output)
       throw Error("--timings and --output name the same file; choose two different paths");
     compositor = composite::make_compositor(f.compositor);
-    if (!f.radix.empty()) options.radix = comm::parse_radix(f.radix);
+    options = f.compositing.options();
     source = open_scene_volume(s.volume);
     std::vector<std::filesystem::path> inputs = source->files();
     if (!f.scene_file.empty()) inputs.push_back(f.scene_file);
@@ -132,7 +132,7 @@ void run_render(const RenderFlags& f) {
     return;
   }
   // Every rank must have been given the same parameters.
-  const std::string mine = scene::to_json(s).dump() + "|" + f.output + "|" + f.compositor + "|" + f.radix;
+  const std::string mine = scene::to_json(s).dump() + "|" + f.output + "|" + f.compositor;
   const std::string first = world.broadcast(mine, 0);
   comm::agree(world, mine == first ? std::string()
                                    : "this rank was given other parameters than rank 0 (scene, output or compositing "
@@ -165,8 +165,14 @@ void run_render(const RenderFlags& f) {
   const std::vector<int> order = tree->visibility_order(camera);
   composite::Context ctx;
   comm::collectively(world, [&] {
-    ctx = composite::make_context(world, order, frame.image.rect(), s.width, s.height, image::Rgba{0, 0, 0, 0},
-                                  kDisplayRank, options, s.render.threads);
+    // An opaque PNG gets its background from the compositor (so TOD-Tree can send colour without
+    // alpha); .npy and --transparent keep alpha, over a transparent background.
+    const bool opaque = image::is_png(f.output) && !s.transparent;
+    const image::Rgba background = opaque ? image::Rgba{static_cast<float>(s.background.r), static_cast<float>(s.background.g),
+                                                        static_cast<float>(s.background.b), 1.0f}
+                                          : image::Rgba{0, 0, 0, 0};
+    ctx = composite::make_context(world, order, frame.image.rect(), s.width, s.height, background, kDisplayRank,
+                                  options, s.render.threads);
     compositor->validate(ctx);
   });
   image::Image final_image;

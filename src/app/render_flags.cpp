@@ -74,7 +74,7 @@ void add_render_options(CLI::App& app, RenderFlags& flags) {
   cmd->add_flag("--transparent", f->transparent, "PNG with alpha instead of a background");
 
   add("--compositor", f->compositor, "Compositing algorithm under mpirun (--list-compositors)")->capture_default_str();
-  add("--radix", f->radix, "radix-k factors, e.g. 4,2 (their product must be the number of ranks)");
+  f->compositing.add_to(*cmd);
   cmd->add_flag("--list-compositors", f->list_compositors, "List the compositing algorithms and exit");
 }
 

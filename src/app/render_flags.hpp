@@ -4,6 +4,7 @@
 #include <map>
 #include <string>
 
+#include "composite_flags.hpp"
 #include "scrim/scene/scene.hpp"
 
 namespace CLI {
@@ -17,7 +18,8 @@ struct RenderFlags {
   std::string volume, scene_file, output = "scrim.png", timings;
   bool print_scene = false, list_presets = false, list_compositors = false;
   // Distributed rendering.
-  std::string compositor = "radix-k", radix;
+  std::string compositor = "radix-k";
+  CompositeFlags compositing;
   // Volume reading.
   std::string dims, type, endian, spacing;
   int64_t header_skip = 0;

@@ -10,6 +10,8 @@ bool is_image_extension(const std::filesystem::path& path) {
   return ext == ".png" || ext == ".npy";
 }
 
+bool is_png(const std::filesystem::path& path) { return path.extension() == ".png"; }
+
 void write_image(const std::filesystem::path& path, const Image& image, const PngOptions& options) {
   std::string ext = path.extension().string();
   if (ext == ".png") return write_png(path, image, options);

@@ -54,7 +54,10 @@ TEST(DistributedRender, EqualsTheSingleProcessRender) {
     ASSERT_EQ(reference.exit_code, 0) << reference.output;
     image::Image ref = image::read_npy(dir / "ref.npy");
     for (int p : {1, 2, 3, 8}) {
-      const std::string out = (dir / ("p" + std::to_string(p) + ".npy")).string();
+      std::string name = "p";
+      name += std::to_string(p);
+      name += ".npy";
+      const std::string out = (dir / name).string();
       auto r = run_scrim_mpi(p, with(args, {"-o", out}));
       ASSERT_EQ(r.exit_code, 0) << s.name << " P=" << p << "\n" << r.output;
       EXPECT_LE(image::max_abs_difference(image::read_npy(out), ref), 1e-5f) << s.name << " with " << p << " ranks";
@@ -69,10 +72,30 @@ TEST(DistributedRender, EveryCompositorGivesTheSameImage) {
   auto reference = run_scrim(with(args, {"-o", (dir / "ref.npy").string()}));
   ASSERT_EQ(reference.exit_code, 0) << reference.output;
   image::Image ref = image::read_npy(dir / "ref.npy");
-  for (const char* c : {"serial-direct-send", "direct-send", "binary-tree", "binary-swap", "radix-k"}) {
+  for (const char* c : {"serial-direct-send", "direct-send", "binary-tree", "binary-swap", "radix-k", "tod-tree"}) {
     auto r = run_scrim_mpi(5, with(args, {"--compositor", c, "-o", (dir / "c.npy").string()}));
     ASSERT_EQ(r.exit_code, 0) << c << "\n" << r.output;
     EXPECT_LE(image::max_abs_difference(image::read_npy(dir / "c.npy"), ref), 1e-5f) << c;
+  }
+}
+
+TEST(DistributedRender, OpaquePngsFromEveryCompositorMatchTheSingleProcessOne) {
+  // An opaque PNG has its background blended by the compositor (TOD-Tree then sends colour
+  // without alpha); every compositor's PNG equals the single-process one to one 8-bit level.
+  testing::TempDir dir;
+  const std::vector<std::string> args = {"synthetic:combustion:40", "--size", "80x96", "--ert-threshold", "1", "--shade",
+                                         "--background", "0.2,0.3,0.45", "--azimuth", "-40"};
+  auto reference = run_scrim(with(args, {"-o", (dir / "ref.png").string()}));
+  ASSERT_EQ(reference.exit_code, 0) << reference.output;
+  testing::Png ref = testing::read_png(dir / "ref.png");
+  for (const char* c : {"radix-k", "binary-swap", "tod-tree", "direct-send"}) {
+    auto r = run_scrim_mpi(6, with(args, {"--compositor", c, "-o", (dir / "c.png").string()}));
+    ASSERT_EQ(r.exit_code, 0) << c << "\n" << r.output;
+    testing::Png got = testing::read_png(dir / "c.png");
+    ASSERT_EQ(got.pixels.size(), ref.pixels.size());
+    int worst = 0;
+    for (std::size_t i = 0; i < ref.pixels.size(); ++i) worst = std::max(worst, std::abs(got.pixels[i] - ref.pixels[i]));
+    EXPECT_LE(worst, 1) << c;
   }
 }
 
@@ -121,6 +144,10 @@ TEST(DistributedRender, AFailureOnAnyRankStopsEveryRankWithItsMessage) {
        "unknown compositor 'fastest'"},
       {"a radix vector that does not multiply to P",
        "exec $SCRIM render synthetic:box:20 --compositor radix-k --radix 2,2 -o " + out, "--radix 2,2 multiplies to 4"},
+      {"TOD-Tree with r = 0", "exec $SCRIM render synthetic:box:20 --compositor tod-tree --r 0 --k 2 -o " + out,
+       "--r 0 must be at least 1"},
+      {"TOD-Tree with k = 1", "exec $SCRIM render synthetic:box:20 --compositor tod-tree --r 2 --k 1 -o " + out,
+       "--k 1 must be at least 2"},
   };
   for (const Failure& f : failures) {
     testing::CommandResult r = testing::run_mpi_script(3, f.script, 60);

@@ -1,5 +1,6 @@
 #include "test_support.hpp"
 
+#include <png.h>
 #include <unistd.h>
 
 #include <array>
@@ -101,6 +102,25 @@ CommandResult run_scrim(const std::vector<std::string>& args, const fs::path& cw
     cmd += shell_quote(a);
   }
   return run_shell(cmd);
+}
+
+Png read_png(const fs::path& path) {
+  Png out;
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw std::runtime_error("cannot open " + path.string());
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  png_init_io(png, f);
+  png_read_info(png, info);
+  out.width = static_cast<int>(png_get_image_width(png, info));
+  out.height = static_cast<int>(png_get_image_height(png, info));
+  out.channels = png_get_channels(png, info);
+  out.pixels.resize(static_cast<std::size_t>(out.width) * out.height * out.channels);
+  for (int y = 0; y < out.height; ++y)
+    png_read_row(png, out.pixels.data() + static_cast<std::size_t>(y) * out.width * out.channels, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  std::fclose(f);
+  return out;
 }
 
 }  // namespace scrim::testing

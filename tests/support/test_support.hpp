@@ -46,4 +46,11 @@ CommandResult run_mpi_script(int ranks, const std::string& script, int timeout_s
 
 std::string shell_quote(const std::string& s);
 
+// An 8-bit PNG's pixels (RGB or RGBA, row 0 = top) and its size and channel count.
+struct Png {
+  int width = 0, height = 0, channels = 0;
+  std::vector<unsigned char> pixels;
+};
+Png read_png(const std::filesystem::path& path);
+
 }  // namespace scrim::testing

@@ -23,5 +23,6 @@ Image read_npy(const std::filesystem::path& path);
 void write_image(const std::filesystem::path& path, const Image& image, const PngOptions& options);
 // True when write_image knows the extension of `path`.
 bool is_image_extension(const std::filesystem::path& path);
+bool is_png(const std::filesystem::path& path);
 
 }  // namespace scrim::image

@@ -1,0 +1,56 @@
+#include "composite_flags.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "scrim/base/error.hpp"
+#include "scrim/base/files.hpp"
+#include "scrim/comm/schedule.hpp"
+
+namespace scrim::app {
+
+void CompositeFlags::add_to(CLI::App& cmd) {
+  cmd.add_option("--radix", radix, "radix-k factors, e.g. 4,2 (their product must be the number of ranks)");
+  r_option = cmd.add_option("--r", r, "TOD-Tree: regions per locality (default: chosen by the cost model)");
+  k_option = cmd.add_option("--k", k, "TOD-Tree: arity of the tree stage (default: chosen by the cost model)");
+  cmd.add_option("--tod-preset", tod_preset, "TOD-Tree: edison, the dissertation's r per rank count and one tree round");
+  cmd.add_option("--params", params, "α, β, γ from scrim calibrate (JSON) for choosing TOD-Tree's r and k");
+  cmd.add_flag("--keep-alpha", keep_alpha, "TOD-Tree: keep alpha in the final image for further compositing");
+  cmd.add_flag("--tod-dense", tod_dense, "TOD-Tree: send whole regions, as published (to measure what sparsity saves)");
+}
+
+composite::Options CompositeFlags::options() const {
+  composite::Options o;
+  if (!radix.empty()) o.radix = comm::parse_radix(radix);
+  if (r_option && r_option->count() && r < 1) throw Error(cat("--r ", r, " must be at least 1 (regions per locality)"));
+  if (k_option && k_option->count() && k < 2) throw Error(cat("--k ", k, " must be at least 2 (the tree's arity)"));
+  o.tod_r = r;
+  o.tod_k = k;
+  if (!tod_preset.empty() && tod_preset != "edison")
+    throw Error(cat("--tod-preset '", tod_preset, "' is not known; the one preset is edison"));
+  o.tod_preset = tod_preset;
+  o.keep_alpha = keep_alpha;
+  o.tod_sparse = !tod_dense;
+  if (!params.empty()) o.machine = read_machine(params);
+  return o;
+}
+
+model::Machine read_machine(const std::string& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_text_file(path, "calibration file"));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(cat("calibration file '", path, "' is not valid JSON: ", e.what()));
+  }
+  model::Machine m;
+  for (auto [key, field] : {std::pair{"alpha_s", &m.alpha}, {"beta_s_per_pixel", &m.beta}, {"gamma_s_per_pixel", &m.gamma}}) {
+    if (!j.contains(key) || !j[key].is_number() || !(j[key].get<double>() >= 0))
+      throw Error(cat("calibration file '", path, "' needs a non-negative number \"", key,
+                      "\" (write one with scrim calibrate)"));
+    *field = j[key].get<double>();
+  }
+  m.source = path;
+  return m;
+}
+
+}  // namespace scrim::app
