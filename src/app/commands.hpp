@@ -15,5 +15,7 @@ using Action = std::function<void()>;
 Action add_render_command(CLI::App& app);
 Action add_info_command(CLI::App& app);
 Action add_composite_bench_command(CLI::App& app);
+Action add_model_command(CLI::App& app);
+Action add_calibrate_command(CLI::App& app);
 
 }  // namespace scrim::app

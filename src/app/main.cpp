@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   scrim::app::Action render = scrim::app::add_render_command(app);
   scrim::app::Action info = scrim::app::add_info_command(app);
   scrim::app::Action bench = scrim::app::add_composite_bench_command(app);
+  scrim::app::Action model = scrim::app::add_model_command(app);
+  scrim::app::Action calibrate = scrim::app::add_calibrate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -39,6 +41,8 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("render")) render();
     else if (app.got_subcommand("info")) info();
     else if (app.got_subcommand("composite-bench")) bench();
+    else if (app.got_subcommand("model")) model();
+    else if (app.got_subcommand("calibrate")) calibrate();
     return 0;
   } catch (const scrim::Error& e) {
     if (speaker) std::fprintf(stderr, "scrim: error: %s\n", e.what());

@@ -16,8 +16,9 @@ Machine edison() {
 }
 
 Machine default_machine() {
-  // Replaced by measured figures once `scrim calibrate` has run here (see BENCHMARKS.md).
-  return {2.0e-6, 1.6e-9, 0.6e-9, "scrim calibrate on the development machine (2 vCPUs, Open MPI shared memory)"};
+  // `mpirun -np 2 scrim calibrate` with one thread per rank on the development machine
+  // (2 vCPUs, Open MPI over shared memory), 2026-12-14: see BENCHMARKS.md.
+  return {5.1e-7, 4.1e-9, 3.5e-9, "scrim calibrate on the development machine (2 vCPUs, Open MPI shared memory)"};
 }
 
 namespace {
