@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 
 #include <nlohmann/json.hpp>
@@ -25,6 +26,7 @@
 #include "scrim/base/error.hpp"
 #include "scrim/base/files.hpp"
 #include "scrim/base/strings.hpp"
+#include "scrim/base/trace.hpp"
 #include "scrim/comm/collective_error.hpp"
 #include "scrim/comm/request.hpp"
 #include "scrim/comm/schedule.hpp"
@@ -44,7 +46,7 @@ constexpr int kDisplayRank = 0;
 constexpr int kReferenceTag = 900;
 
 struct BenchFlags {
-  std::string size = "1024x1024", source = "dense", compositors = "all", json, dump, background = "0,0,0,0";
+  std::string size = "1024x1024", source = "dense", compositors = "all", json, dump, background = "0,0,0,0", trace;
   CompositeFlags compositing;
   int frames = 10, threads = 0;
   unsigned seed = 1;
@@ -208,6 +210,12 @@ void run_bench(const BenchFlags& f) {
     }
   }
 
+  // The last timed frame of every compositor goes into the trace, on one timeline.
+  Trace trace;
+  if (!f.trace.empty()) {
+    world.barrier();
+    trace.restart();
+  }
   nlohmann::json results = nlohmann::json::array();
   if (display)
     std::printf("%d ranks, %dx%d, source %s, %d frames (+1 warm-up); times are the slowest rank's\n", P, w, h,
@@ -222,10 +230,18 @@ void run_bench(const BenchFlags& f) {
     image::Image out;
     for (int frame = 0; frame <= f.frames; ++frame) {
       composite::Stats stats;
+      const bool traced = !f.trace.empty() && frame == f.frames;
+      if (traced) {
+        trace.set_category(name);
+        stats.trace = &trace;
+      }
       c->prepare(in.mine, ctx);
       world.barrier();
       const double t0 = world.wtime();
+      std::optional<TraceScope> whole;
+      if (traced) whole.emplace(&trace, name.c_str());
       out = c->compose(in.mine, ctx, stats);
+      whole.reset();
       const double elapsed = world.max(world.wtime() - t0);
       if (frame > 0) times.push_back(elapsed);  // frame 0 warms up
       last = stats;
@@ -257,6 +273,12 @@ void run_bench(const BenchFlags& f) {
   comm::collectively(world, [&] {
     if (display && !f.json.empty()) write_text(f.json, results.dump(2) + "\n");
   });
+  if (!f.trace.empty()) {
+    const std::vector<std::string> traces = world.gather(trace.to_json(me), 0);
+    comm::collectively(world, [&] {
+      if (display) write_text(f.trace, trace_file(traces));
+    });
+  }
 }
 
 }  // namespace
@@ -278,6 +300,7 @@ Action add_composite_bench_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads", f->threads, "OpenMP threads for blending (default: all)");
   cmd->add_option("--seed", f->seed, "Seed of the dense and brick pixel values")->capture_default_str();
+  cmd->add_option("--trace", f->trace, "Per-rank timeline of each compositor's last frame (Chrome trace JSON, for Perfetto)");
   return [f] { run_bench(*f); };
 }
 

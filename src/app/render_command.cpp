@@ -21,6 +21,7 @@
 #include "scrim/base/error.hpp"
 #include "scrim/base/files.hpp"
 #include "scrim/base/timer.hpp"
+#include "scrim/base/trace.hpp"
 #include "scrim/comm/collective_error.hpp"
 #include "scrim/comm/schedule.hpp"
 #include "scrim/composite/compositor.hpp"
@@ -115,6 +116,8 @@ void run_render(const RenderFlags& f) {
       throw Error(cat("output '", f.output, "': unknown image extension; use .png (8-bit) or .npy (float32 RGBA)"));
     if (!f.timings.empty() && f.timings == f.output)
       throw Error("--timings and --output name the same file; choose two different paths");
+    if (!f.trace.empty() && (f.trace == f.output || f.trace == f.timings))
+      throw Error("--trace must name a file of its own, not the --output or --timings file");
     compositor = composite::make_compositor(f.compositor);
     options = f.compositing.options();
     source = open_scene_volume(s.volume);
@@ -142,7 +145,16 @@ void run_render(const RenderFlags& f) {
   const Box3d owned = tree->brick(me);
   RankRecord record;
   LoadedVolume loaded;
+  // Ranks start their timelines together, just after a barrier.
+  Trace trace;
+  Trace* tracing = f.trace.empty() ? nullptr : &trace;
+  if (tracing) {
+    world.barrier();
+    trace.restart();
+    refuse_overwriting_inputs(f.trace, source->files());
+  }
   comm::collectively(world, [&] {
+    TraceScope scope(tracing, "load brick", "render");
     Stopwatch clock;
     loaded = load_region(*source, render::required_region(owned, grid, s.render.shade), s.volume);
     record.load_s = clock.seconds();
@@ -158,6 +170,7 @@ void run_render(const RenderFlags& f) {
   comm::collectively(world, [&] {
     scene::TransferFunction tf = scene::make_transfer_function(s.transfer_function, std::isfinite(lo) ? lo : 0,
                                                                std::isfinite(hi) ? hi : 0);
+    TraceScope scope(tracing, "render brick", "render");
     frame = render::RayCaster(loaded.volume, owned, tf, s.render).render(camera);
     record.render_s = frame.stats.seconds;
   });
@@ -177,6 +190,8 @@ void run_render(const RenderFlags& f) {
   });
   image::Image final_image;
   composite::Stats cstats;
+  cstats.trace = tracing;
+  trace.set_category(compositor->name());
   try {
     Stopwatch clock;
     compositor->prepare(frame.image, ctx);
@@ -196,6 +211,7 @@ void run_render(const RenderFlags& f) {
 
   comm::collectively(world, [&] {
     if (!display) return;
+    TraceScope scope(tracing, "write image", "render");
     Stopwatch clock;
     image::PngOptions png{{static_cast<float>(s.background.r), static_cast<float>(s.background.g),
                            static_cast<float>(s.background.b), 1.0f},
@@ -223,6 +239,14 @@ void run_render(const RenderFlags& f) {
       std::printf("scrim: wrote %s (%dx%d) — %d ranks: rendered in %.3f s, composited (%s) in %.3f s (slowest rank)\n",
                   f.output.c_str(), s.width, s.height, P, render_max, compositor->name().c_str(), composite_max);
   }
+  const std::vector<std::string> traces = tracing ? world.gather(trace.to_json(me), 0) : std::vector<std::string>{};
+  comm::collectively(world, [&] {
+    if (!display || !tracing) return;
+    AtomicFile file(f.trace);
+    const std::string text = trace_file(traces);
+    file.write(text.data(), text.size());
+    file.commit();
+  });
   comm::collectively(world, [&] {
     if (!display || f.timings.empty()) return;
     nlohmann::json j = {{"volume", source->info().name},

@@ -29,6 +29,7 @@ void add_render_options(CLI::App& app, RenderFlags& flags) {
   add("-o,--output", f->output, "Output image: .png (8-bit) or .npy (float32 H×W×4 premultiplied RGBA)")
       ->capture_default_str();
   add("--timings", f->timings, "Write load/render/write seconds, rays and samples as JSON");
+  add("--trace", f->trace, "Write a per-rank timeline of every phase (Chrome trace JSON: open in Perfetto)");
 
   add("--dims", f->dims, "Raw volume size X,Y,Z");
   add("--type", f->type, "Raw voxel type: uint8 int8 uint16 int16 uint32 int32 float32 float64");

@@ -15,7 +15,7 @@ class Option;
 namespace scrim::app {
 
 struct RenderFlags {
-  std::string volume, scene_file, output = "scrim.png", timings;
+  std::string volume, scene_file, output = "scrim.png", timings, trace;
   bool print_scene = false, list_presets = false, list_compositors = false;
   // Distributed rendering.
   std::string compositor = "radix-k";

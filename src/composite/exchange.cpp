@@ -1,6 +1,7 @@
 #include "exchange.hpp"
 
 #include <algorithm>
+#include <optional>
 
 #include "scrim/base/error.hpp"
 #include "scrim/base/timer.hpp"
@@ -56,6 +57,10 @@ void OrderedAccumulator::arrive(int position, Image piece, Stats& stats) {
 }
 
 void OrderedAccumulator::drain(Stats& stats) {
+  if (!(front_ > 0 && arrived_[static_cast<std::size_t>(front_ - 1)]) &&
+      !(back_ < members_ - 1 && arrived_[static_cast<std::size_t>(back_ + 1)]))
+    return;
+  TraceScope scope(stats.trace, "blend");
   Stopwatch clock;
   // Grow the blended run [front_, back_] while its neighbours are there: front pieces go in
   // front of the accumulation, back pieces behind it. Over is associative, so any interleaving
@@ -121,6 +126,7 @@ RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const co
     // every receiver knows the size of every piece it will get.
     std::vector<Rect> next_strips = strips, next_rects = rects;
     advance(schedule, j, next_strips, next_rects);
+    std::optional<TraceScope> setup(std::in_place, stats.trace, "buffer setup");
     const std::vector<int> group = schedule.group(j, v);
     const std::vector<Rect> parts = comm::split_rows(strips[static_cast<std::size_t>(v)], k);
     const int self = schedule.digit(j, v);
@@ -149,6 +155,8 @@ RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const co
       stats.bytes_received += static_cast<int64_t>(buffer.floats().size_bytes());
       ++stats.messages_received;
     }
+    setup.reset();
+    std::optional<TraceScope> sending(std::in_place, stats.trace, "send");
     std::vector<comm::Request> sends;
     for (int m : group) {
       if (m == v) continue;
@@ -159,9 +167,20 @@ RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const co
       stats.bytes_sent += static_cast<int64_t>(data.size_bytes());
       ++stats.messages_sent;
     }
-    for (int done = comm::wait_any(receives); done >= 0; done = comm::wait_any(receives))
+    sending.reset();
+    while (true) {
+      int done;
+      {
+        TraceScope waiting(stats.trace, "receive / wait");
+        done = comm::wait_any(receives);
+      }
+      if (done < 0) break;
       acc.arrive(from[static_cast<std::size_t>(done)], std::move(buffers[static_cast<std::size_t>(done)]), stats);
-    comm::wait_all(sends);
+    }
+    {
+      TraceScope waiting(stats.trace, "send completion");
+      comm::wait_all(sends);
+    }
     held = acc.take();
     strips = std::move(next_strips);
     rects = std::move(next_rects);
@@ -173,6 +192,7 @@ RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const co
 Image gather_to_display(const Context& ctx, const std::vector<int>& ranks, const Image& mine,
                         const std::vector<Rect>& rects, bool participant, Stats& stats) {
   const comm::Communicator& comm = *ctx.comm;
+  TraceScope scope(stats.trace, "final gather");
   if (comm.rank() != ctx.display_rank) {
     if (participant && !mine.rect().empty()) {
       comm::Request r = comm::Request::send(comm, mine.floats(), ctx.display_rank, comm::kGather);

@@ -47,8 +47,15 @@ class SerialDirectSend final : public Compositor {
       stats.bytes_received += static_cast<int64_t>(buffers[i].floats().size_bytes());
       ++stats.messages_received;
     }
-    for (int done = comm::wait_any(receives); done >= 0; done = comm::wait_any(receives))
+    while (true) {
+      int done;
+      {
+        TraceScope waiting(stats.trace, "receive / wait");
+        done = comm::wait_any(receives);
+      }
+      if (done < 0) break;
       acc.arrive(positions[static_cast<std::size_t>(done)], std::move(buffers[static_cast<std::size_t>(done)]), stats);
+    }
     return finish_alone(acc.take(), ctx);
   }
 };

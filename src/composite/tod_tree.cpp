@@ -8,17 +8,20 @@
 //     rows, as in the original, so every piece is a run of whole rows of its image, sent and
 //     received in place. Receives are advertised first; members in the first half of the
 //     locality send front to back, the others back to front, so that not everyone sends to the
-//     same member first; the one blend buffer is zeroed while the messages fly; the first half
-//     blends front to back (each piece behind what it has), the second half back to front.
+//     same member first; the first half blends front to back (each piece behind what it has),
+//     the second half back to front, into one blend buffer. The original zeroes that buffer
+//     while the messages fly; here it starts as a copy of the first piece in blending order
+//     (zeroed only where that piece does not reach) — the same image with one pass less, which
+//     is less memory traffic even where the zeroing would overlap the wait.
 //   Stage 2 (Alg. 2), k-ary tree per region over the owners of that region, one per locality: in
-//     each round the first of every k receives the others' images, which lie behind it. In the
-//     last round the receiver splits its image into colour and transmittance while it waits,
-//     blends the received images behind, and then the background behind everything — the
-//     dissertation blends the background "while waiting"; doing it before the images behind had
-//     arrived would put it in front of them, so it goes last, which is exact. Over an opaque
-//     background the result is opaque, so only its colour (3 floats a pixel) is kept: the
-//     gather sends a quarter less. With --keep-alpha, or a background that is not opaque, RGBA
-//     travels.
+//     each round the first of every k receives the others' images, which lie behind it. The
+//     dissertation blends the background in the last round "while waiting" and keeps colour and
+//     alpha apart; blending the background before the images behind it had arrived would put it
+//     in front of them, so here the last round's receiver blends the received images behind its
+//     own first and then the background behind everything, in the same pass that drops alpha —
+//     which is exact. Over an opaque background the result is opaque, so only its colour (3
+//     floats a pixel) is kept: the gather sends a quarter less. With --keep-alpha, or a
+//     background that is not opaque, RGBA travels.
 //   Stage 3 (Alg. 3), gather: the display rank's final image is the receive buffer; each region's
 //     colour lands in place through a strided MPI datatype.
 //
@@ -29,6 +32,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <optional>
 
 #include "exchange.hpp"
 #include "scrim/base/error.hpp"
@@ -129,6 +133,7 @@ class TodTree final : public Compositor {
     // ---- Stage 1: grouped direct send (Algorithm 1) -------------------------------------
     // Advertise the receive buffers: one piece of each region this rank owns from every other
     // member of the locality.
+    std::optional<TraceScope> phase(std::in_place, stats.trace, "stage 1: buffer setup");
     struct Incoming {
       Image piece;
       comm::Request request;
@@ -149,6 +154,7 @@ class TodTree final : public Compositor {
       }
     }
     // Send: the first half of the locality front to back, the second half back to front.
+    phase.emplace(stats.trace, "stage 1: send");
     const int member = v - L.first;
     const bool first_half = 2 * member < L.size;
     for (int step = 0; step < L.size; ++step) {
@@ -157,30 +163,41 @@ class TodTree final : public Compositor {
       for (int region : plan.layout.regions_of(u))
         send(piece_floats(mine, piece_rect(mine, plan.strips[static_cast<std::size_t>(region)])), u, stage1_tag(region));
     }
-    // One blend buffer per owned region, covering everything the tree will merge into it, zeroed
-    // while the messages are in flight.
+    // One blend buffer per owned region, covering everything the tree will merge into it.
+    phase.emplace(stats.trace, "stage 1: blend buffer");
     const int rounds = plan.layout.tree_rounds();
     std::vector<Image> acc;
-    std::vector<long long> span(my_regions.size(), 1);  // localities merged into acc[m] at the end
     for (std::size_t m = 0; m < my_regions.size(); ++m) {
       long long reach = 1;
       for (int j = 0; j < rounds && l % (reach * k) == 0; ++j) reach *= k;
-      span[m] = reach;
-      acc.emplace_back(ctx.width, ctx.height, plan.merged(my_regions[m], l, reach));
+      acc.emplace_back(ctx.width, ctx.height, plan.merged(my_regions[m], l, reach), Image::Uninitialised{});
     }
     // Blend in the order the algorithm gives.
+    phase.reset();
     {
       Stopwatch clock;
       for (std::size_t m = 0; m < my_regions.size(); ++m) {
         const Rect& strip = plan.strips[static_cast<std::size_t>(my_regions[m])];
+        bool started = false;
         for (int step = 0; step < L.size; ++step) {
           const int u = first_half ? L.first + step : L.first + L.size - 1 - step;
           Incoming& in = incoming[m][static_cast<std::size_t>(u - L.first)];
           const Image& source = u == v ? mine : in.piece;
-          if (u != v) in.request.wait();
+          if (u != v) {
+            TraceScope waiting(stats.trace, "stage 1: receive / wait");
+            in.request.wait();
+          }
+          const Rect piece = u == v ? piece_rect(mine, strip) : in.piece.rect();
+          TraceScope blending(stats.trace, "stage 1: blend");
+          if (!started) {
+            start_from(acc[m], source, piece);
+            started = true;
+            continue;
+          }
           // Front to back (first half): the piece lies behind what is blended; back to front: in front.
-          blend_piece(acc[m], source, u == v ? piece_rect(mine, strip) : in.piece.rect(), first_half, ctx.threads);
+          blend_piece(acc[m], source, piece, first_half, ctx.threads);
         }
+        if (!started) start_from(acc[m], mine, Rect{});
         incoming[m].clear();  // deallocate the receive buffers
       }
       stats.blend_seconds += clock.seconds();
@@ -195,6 +212,7 @@ class TodTree final : public Compositor {
       long long step = 1;
       for (int j = 0; j < rounds && !sent; ++j, step *= k) {
         if (l % (step * k) != 0) {  // a sender this round: hand everything to the receiver in front
+          TraceScope sending(stats.trace, "stage 2: send");
           send(acc[m].floats(), plan.layout.owner(static_cast<int>(l - l % (step * k)), region), stage2_tag(region, j));
           sent = true;
           break;
@@ -216,12 +234,16 @@ class TodTree final : public Compositor {
         if (last) {
           finals.push_back(finish_region(acc[m], from, region, ctx, opaque, stats));
         } else {
-          Stopwatch clock;
           for (Incoming& in : from) {
-            in.request.wait();
+            {
+              TraceScope waiting(stats.trace, "stage 2: receive / wait");
+              in.request.wait();
+            }
+            TraceScope blending(stats.trace, "stage 2: blend");
+            Stopwatch clock;
             if (!in.piece.rect().empty()) image::accumulate_under(acc[m], in.piece, ctx.threads);
+            stats.blend_seconds += clock.seconds();
           }
-          stats.blend_seconds += clock.seconds();
         }
       }
       if (rounds == 0) {  // one locality: its owners are the final holders
@@ -231,6 +253,7 @@ class TodTree final : public Compositor {
     }
 
     // ---- Stage 3: gather (Algorithm 3) ---------------------------------------------------
+    TraceScope gather(stats.trace, "stage 3: final gather");
     const int channels = opaque ? 3 : 4;
     for (const FinalRegion& f : finals)
       if (comm.rank() != ctx.display_rank)
@@ -273,7 +296,10 @@ class TodTree final : public Compositor {
       }
       comm::wait_all(receives);
     }
-    comm::wait_all(sends);  // then the stage-1 buffers go
+    {
+      TraceScope waiting(stats.trace, "send completion");
+      comm::wait_all(sends);  // then the stage-1 buffers go
+    }
     return out;
   }
 
@@ -302,64 +328,57 @@ class TodTree final : public Compositor {
     return {r, k};
   }
 
-  // The last round's receiver (or the lone owner, without a tree): colour and transmittance
-  // of its image while the others arrive, their images behind it in order, then the background
-  // behind everything. Returns the region's final pixels: RGB over an opaque background, else RGBA.
+  // The last round's receiver (or the lone owner, without a tree): the received images behind
+  // its own, in order, as they come; then, in one pass, the background behind everything and
+  // alpha dropped (over an opaque background) — the region's final pixels.
   template <typename Incomings>
-  static FinalRegion finish_region(const Image& image, Incomings& from, int region, const Context& ctx, bool opaque,
+  static FinalRegion finish_region(Image& acc, Incomings& from, int region, const Context& ctx, bool opaque,
                                    Stats& stats) {
-    Stopwatch clock;
-    const Rect& rect = image.rect();
-    const int64_t n = rect.area();
-    AlignedBuffer<float> colour(static_cast<std::size_t>(4 * n));
-    AlignedBuffer<float> transmittance(static_cast<std::size_t>(n));
-    const float* src = image.floats().data();
-#pragma omp parallel for num_threads(ctx.threads > 0 ? ctx.threads : omp_get_max_threads()) schedule(static) if (n > 65536)
-    for (int64_t i = 0; i < n; ++i) {
-      colour[static_cast<std::size_t>(4 * i)] = src[4 * i];
-      colour[static_cast<std::size_t>(4 * i + 1)] = src[4 * i + 1];
-      colour[static_cast<std::size_t>(4 * i + 2)] = src[4 * i + 2];
-      colour[static_cast<std::size_t>(4 * i + 3)] = src[4 * i + 3];
-      transmittance[static_cast<std::size_t>(i)] = 1 - src[4 * i + 3];
-    }
-    stats.blend_seconds += clock.seconds();
     for (auto& in : from) {
-      in.request.wait();
-      if (in.piece.rect().empty()) continue;
-      Stopwatch blend;
-      const Rect& pr = in.piece.rect();
-      for (int y = pr.y0; y < pr.y1; ++y) {
-        const float* b = in.piece.row(y);
-        const int64_t row = int64_t{y - rect.y0} * rect.width() + (pr.x0 - rect.x0);
-        float* c = colour.data() + 4 * row;
-        float* t = transmittance.data() + row;
-        for (int x = 0; x < pr.width(); ++x) {
-          const float w = t[x];
-          c[4 * x] += w * b[4 * x];
-          c[4 * x + 1] += w * b[4 * x + 1];
-          c[4 * x + 2] += w * b[4 * x + 2];
-          c[4 * x + 3] += w * b[4 * x + 3];
-          t[x] = w * (1 - b[4 * x + 3]);
-        }
+      {
+        TraceScope waiting(stats.trace, "stage 2: receive / wait");
+        in.request.wait();
       }
-      stats.blend_seconds += blend.seconds();
+      if (in.piece.rect().empty()) continue;
+      TraceScope blending(stats.trace, "stage 2: blend");
+      Stopwatch clock;
+      image::accumulate_under(acc, in.piece, ctx.threads);
+      stats.blend_seconds += clock.seconds();
     }
-    Stopwatch last;
+    TraceScope background(stats.trace, "stage 2: background, strip alpha");
+    Stopwatch clock;
     const image::Rgba bg = ctx.background;
+    const Rect& rect = acc.rect();
+    const int64_t n = rect.area();
     const int channels = opaque ? 3 : 4;
     FinalRegion out{region, rect, AlignedBuffer<float>(static_cast<std::size_t>(channels * n))};
+    const float* c = acc.floats().data();
+    float* o = out.data.data();
 #pragma omp parallel for num_threads(ctx.threads > 0 ? ctx.threads : omp_get_max_threads()) schedule(static) if (n > 65536)
     for (int64_t i = 0; i < n; ++i) {
-      const float t = transmittance[static_cast<std::size_t>(i)];
-      const float* c = colour.data() + 4 * i;
-      float* o = out.data.data() + channels * i;
-      o[0] = c[0] + t * bg.r;
-      o[1] = c[1] + t * bg.g;
-      o[2] = c[2] + t * bg.b;
-      if (!opaque) o[3] = c[3] + t * bg.a;
+      const float t = 1 - c[4 * i + 3];
+      o[channels * i + 0] = c[4 * i + 0] + t * bg.r;
+      o[channels * i + 1] = c[4 * i + 1] + t * bg.g;
+      o[channels * i + 2] = c[4 * i + 2] + t * bg.b;
+      if (!opaque) o[channels * i + 3] = c[4 * i + 3] + t * bg.a;
     }
-    stats.blend_seconds += last.seconds();
+    stats.blend_seconds += clock.seconds();
     return out;
+  }
+
+  // acc = the part of `image` inside `piece`, and transparent wherever that does not reach.
+  static void start_from(Image& acc, const Image& image, const Rect& piece) {
+    const Rect& r = acc.rect();
+    for (int y = r.y0; y < r.y1; ++y) {
+      float* row = acc.row(y);
+      if (y < piece.y0 || y >= piece.y1 || piece.empty()) {
+        std::fill_n(row, 4 * r.width(), 0.0f);
+        continue;
+      }
+      std::fill_n(row, 4 * (piece.x0 - r.x0), 0.0f);
+      std::copy_n(image.row(y) + 4 * (piece.x0 - image.rect().x0), 4 * piece.width(), row + 4 * (piece.x0 - r.x0));
+      std::fill_n(row + 4 * (piece.x1 - r.x0), 4 * (r.x1 - piece.x1), 0.0f);
+    }
   }
 
   Image dense_;

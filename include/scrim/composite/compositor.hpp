@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "scrim/base/rect.hpp"
+#include "scrim/base/trace.hpp"
 #include "scrim/comm/communicator.hpp"
 #include "scrim/image/image.hpp"
 #include "scrim/model/cost_model.hpp"
@@ -32,6 +33,7 @@ struct Stats {
   int64_t messages_sent = 0, messages_received = 0;
   double seconds = 0;        // the whole compose call
   double blend_seconds = 0;  // blending
+  Trace* trace = nullptr;    // when set, the phases of compose() are recorded in it
 };
 
 struct Context {
