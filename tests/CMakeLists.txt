@@ -39,6 +39,8 @@ scrim_test(distributed_test SOURCES app/distributed_test.cpp DEPS scrim_image TI
 add_dependencies(distributed_test scrim)
 scrim_test(composite_bench_test SOURCES app/composite_bench_test.cpp DEPS scrim_image TIMEOUT 300)
 add_dependencies(composite_bench_test scrim)
+scrim_test(tod_tree_cli_test SOURCES app/tod_tree_cli_test.cpp DEPS scrim_image TIMEOUT 300)
+add_dependencies(tod_tree_cli_test scrim)
 
 # MPI tests: one CTest entry per process count, each under a timeout so that a deadlock fails.
 add_library(scrim_mpi_test_main STATIC support/mpi_main.cpp)

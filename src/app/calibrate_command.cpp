@@ -35,7 +35,9 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// Median round trip of `floats` floats between ranks 0 and 1.
+// Fastest round trip of `floats` floats between ranks 0 and 1. The fastest, not the median:
+// interference from other jobs (or oversubscribed ranks) only ever adds time, and α and β of
+// the model are the uncontended costs; with the median a noisy node can make β come out ≤ 0.
 double round_trip(const comm::Communicator& c, std::size_t floats, int repeats) {
   AlignedBuffer<float> buffer(std::max<std::size_t>(floats, 1));
   buffer.fill(0.5f);
@@ -52,7 +54,7 @@ double round_trip(const comm::Communicator& c, std::size_t floats, int repeats) 
     }
     if (i >= 2) times.push_back(c.wtime() - t0);
   }
-  return c.broadcast(median(times), 0);
+  return c.broadcast(*std::min_element(times.begin(), times.end()), 0);
 }
 
 void run_calibrate(const CalibrateFlags& f) {
@@ -67,7 +69,10 @@ void run_calibrate(const CalibrateFlags& f) {
   const double alpha = round_trip(world, 1, f.repeats) / 2;
   const std::size_t pixels = std::size_t{1} << 20;
   const double big = round_trip(world, 4 * pixels, std::max(5, f.repeats / 20)) / 2;
-  const double beta = std::max(0.0, big - alpha) / static_cast<double>(pixels);
+  if (big <= alpha)
+    throw Error("scrim calibrate: a 16 MiB message was no slower than a 4-byte one, so β cannot be measured; "
+                "the ranks are probably contending for cores: rerun on idle nodes or with more --repeats");
+  const double beta = (big - alpha) / static_cast<double>(pixels);
   // γ: the over kernel of the compositors, as they run it (all threads of the rank).
   double gamma = 0;
   if (world.rank() == 0) {
@@ -95,8 +100,8 @@ void run_calibrate(const CalibrateFlags& f) {
                       {"ranks", world.size()},
                       {"threads", f.threads},
                       {"date", date},
-                      {"how", "alpha: half the median round trip of a 1-float message between ranks 0 and 1; beta: "
-                              "one-way time of a 16 MiB message less alpha, per 16-byte pixel; gamma: the over kernel "
+                      {"how", "alpha: half the fastest round trip of a 1-float message between ranks 0 and 1; beta: "
+                              "half the fastest 16 MiB round trip less alpha, per 16-byte pixel; gamma: the median over kernel "
                               "on a 2048x2048 image, per pixel"}};
   AtomicFile file(f.output);
   std::string text = j.dump(2) + "\n";

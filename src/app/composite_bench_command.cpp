@@ -220,8 +220,8 @@ void run_bench(const BenchFlags& f) {
   if (display)
     std::printf("%d ranks, %dx%d, source %s, %d frames (+1 warm-up); times are the slowest rank's\n", P, w, h,
                 f.source.c_str(), f.frames);
-  if (display) std::printf("%-30s %10s %10s %10s %12s %12s %10s\n", "compositor", "median ms", "min ms", "max ms",
-                           "sent max MB", "sent all MB", "max error");
+  if (display) std::printf("%-30s %10s %10s %10s %12s %12s %10s  %s\n", "compositor", "median ms", "min ms", "max ms",
+                           "sent max MB", "sent all MB", "max error", "parameters");
   for (const std::string& name : names) {
     std::unique_ptr<composite::Compositor> c = composite::make_compositor(name);
     comm::collectively(world, [&] { c->validate(ctx); });
@@ -253,10 +253,11 @@ void run_bench(const BenchFlags& f) {
     if (!display) continue;
     const double med = median(times);
     const double lo = *std::min_element(times.begin(), times.end()), hi = *std::max_element(times.begin(), times.end());
-    std::printf("%-30s %10.3f %10.3f %10.3f %12.2f %12.2f %10.2g\n", name.c_str(), 1e3 * med, 1e3 * lo, 1e3 * hi,
-                sent_max / 1e6, sent_all / 1e6, error);
+    std::printf("%-30s %10.3f %10.3f %10.3f %12.2f %12.2f %10.2g  %s\n", name.c_str(), 1e3 * med, 1e3 * lo, 1e3 * hi,
+                sent_max / 1e6, sent_all / 1e6, error, c->parameters(ctx).c_str());
     std::fflush(stdout);
     results.push_back({{"compositor", name},
+                       {"parameters", c->parameters(ctx)},
                        {"ranks", P},
                        {"width", w},
                        {"height", h},

@@ -17,6 +17,16 @@ class RadixK final : public Compositor {
 
   void validate(const Context& ctx) const override { schedule(ctx); }
 
+  std::string parameters(const Context& ctx) const override {
+    const comm::RadixSchedule s = schedule(ctx);  // rounds() refers into it: keep it alive
+    std::string k;
+    for (const comm::RadixRound& r : s.rounds()) {
+      k += k.empty() ? "k=" : "x";
+      k += std::to_string(r.k);
+    }
+    return k;
+  }
+
   image::Image compose(const image::Image& mine, const Context& ctx, Stats& stats) override {
     if (ctx.size() == 1) return finish_alone(mine, ctx);
     std::vector<Rect> rects;

@@ -91,7 +91,14 @@ class TodTree final : public Compositor {
  public:
   std::string name() const override { return "tod-tree"; }
 
-  void validate(const Context& ctx) const override { parameters(ctx); }
+  void validate(const Context& ctx) const override { chosen(ctx); }
+
+  std::string parameters(const Context& ctx) const override {
+    const auto [r, k] = chosen(ctx);
+    const Options& o = ctx.options;
+    const char* how = o.tod_r && o.tod_k ? "given" : o.tod_preset == "edison" ? "Edison preset" : "cost model";
+    return cat("r=", r, " k=", k, " (", how, "; ", comm::TodTreeLayout(ctx.size(), r, k).tree_rounds(), " tree rounds)");
+  }
 
   void prepare(const Image& mine, const Context& ctx) override {
     // Without sparsity (--tod-dense, for measuring what it saves) every rank sends its whole
@@ -105,7 +112,7 @@ class TodTree final : public Compositor {
     if (P == 1) return finish_alone(input, ctx);
     const bool dense = !ctx.options.tod_sparse;
     const Image& mine = dense ? dense_ : input;
-    const auto [r, k] = parameters(ctx);
+    const auto [r, k] = chosen(ctx);
     Plan plan{comm::TodTreeLayout(P, r, k), comm::split_rows({0, 0, ctx.width, ctx.height}, r), {}, {}};
     for (int u = 0; u < P; ++u)
       plan.rects.push_back(dense ? Rect{0, 0, ctx.width, ctx.height} : ctx.rects[static_cast<std::size_t>(ctx.order[static_cast<std::size_t>(u)])]);
@@ -253,7 +260,7 @@ class TodTree final : public Compositor {
     }
 
     // ---- Stage 3: gather (Algorithm 3) ---------------------------------------------------
-    TraceScope gather(stats.trace, "stage 3: final gather");
+    std::optional<TraceScope> gather(std::in_place, stats.trace, "stage 3: final gather");
     const int channels = opaque ? 3 : 4;
     for (const FinalRegion& f : finals)
       if (comm.rank() != ctx.display_rank)
@@ -296,6 +303,7 @@ class TodTree final : public Compositor {
       }
       comm::wait_all(receives);
     }
+    gather.reset();
     {
       TraceScope waiting(stats.trace, "send completion");
       comm::wait_all(sends);  // then the stage-1 buffers go
@@ -305,7 +313,7 @@ class TodTree final : public Compositor {
 
  private:
   // r and k for this frame: given, from the Edison table, or minimising the cost model.
-  std::pair<int, int> parameters(const Context& ctx) const {
+  std::pair<int, int> chosen(const Context& ctx) const {
     const Options& o = ctx.options;
     if (o.tod_r < 0 || (o.tod_r == 0 && o.tod_k != 0 && o.tod_preset.empty()))
       throw Error(cat("--r ", o.tod_r, ": give TOD-Tree's regions r ≥ 1 together with --k, or neither (automatic)"));

@@ -18,7 +18,7 @@ Machine edison() {
 Machine default_machine() {
   // `mpirun -np 2 scrim calibrate` with one thread per rank on the development machine
   // (2 vCPUs, Open MPI over shared memory), 2026-12-14: see BENCHMARKS.md.
-  return {5.1e-7, 4.1e-9, 3.5e-9, "scrim calibrate on the development machine (2 vCPUs, Open MPI shared memory)"};
+  return {4.2e-7, 3.0e-9, 3.3e-9, "scrim calibrate on the development machine (2 vCPUs, Open MPI shared memory)"};
 }
 
 namespace {

@@ -73,6 +73,8 @@ class Compositor {
   // adapter copies the active rect into the full-screen buffer IceT reads). composite-bench
   // leaves it out of the timed frame; compose() needs it to have run on the same image.
   virtual void prepare(const image::Image&, const Context&) {}
+  // The parameters this compositor runs with in `ctx`, for reports ("r=4 k=2", "k=8x2").
+  virtual std::string parameters(const Context&) const { return ""; }
 };
 
 struct CompositorInfo {
