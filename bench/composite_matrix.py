@@ -5,6 +5,12 @@ ratio of scrim's best to IceT's best per case.
 
   /usr/bin/python3 bench/composite_matrix.py [--ranks 2,4,8] [--sizes 1024,2048]
       [--sources dense,brick] [--frames 10] [--repeats 1] [--json out.json]
+      [--focus tod-tree] [--params calibration.json]
+
+--focus NAME also reports NAME's median and its ratio to IceT's best (per run, then the median).
+--params FILE (from `scrim calibrate`) is passed to composite-bench, so that TOD-Tree picks r and
+k for those α, β, γ, and adds the cost model's prediction (`scrim model`, dense n = W·H) next to
+the measured median of tod-tree, direct-send, binary-swap and radix-k.
 
 Runs `mpirun --oversubscribe -np P build/bin/scrim composite-bench ...` with one OpenMP thread
 per rank (the 2-core machine is oversubscribed: these figures measure CPU work and memory
@@ -31,6 +37,18 @@ def run_case(ranks, size, source, frames, extra):
         return json.load(open(out.name))
 
 
+MODELLED = ["tod-tree", "direct-send", "binary-swap", "radix-k"]
+
+
+def model(name, ranks, size, params):
+    """The cost model's time for `name` with the calibrated α, β, γ and the parameters it picks."""
+    cmd = [SCRIM, "model", "--algorithm", name, "--ranks", str(ranks), "--size", f"{size}x{size}", "--params", params,
+           "--json"]
+    m = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+    # TOD-Tree: the whole rounds the implementation runs, not eq. 4.4's real-valued log_k(p/r).
+    return m["integer_rounds"]["total_s"] if name == "tod-tree" else m["total_s"]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ranks", default="2,4,8")
@@ -40,20 +58,23 @@ def main():
     ap.add_argument("--repeats", type=int, default=1, help="runs per case; medians of the per-run medians")
     ap.add_argument("--compositors", default="all")
     ap.add_argument("--json")
+    ap.add_argument("--focus", help="a scrim compositor to compare with IceT's best, e.g. tod-tree")
+    ap.add_argument("--params", help="α, β, γ from scrim calibrate: TOD-Tree's parameters and the model column")
     args = ap.parse_args()
+    extra = ["--compositors", args.compositors] + (["--params", args.params] if args.params else [])
     cases = []
     for source in args.sources.split(","):
         for size in map(int, args.sizes.split(",")):
             for ranks in map(int, args.ranks.split(",")):
-                runs = [run_case(ranks, size, source, args.frames, ["--compositors", args.compositors])
-                        for _ in range(args.repeats)]
+                runs = [run_case(ranks, size, source, args.frames, extra) for _ in range(args.repeats)]
                 by_name = {}
                 for run in runs:
                     for row in run:
                         by_name.setdefault(row["compositor"], []).append(row)
                 rows = {name: {"median_s": statistics.median(r["median_s"] for r in rs),
                                "max_abs_error": max(r["max_abs_error"] for r in rs),
-                               "bytes_sent_max": rs[0]["bytes_sent_max"]} for name, rs in by_name.items()}
+                               "bytes_sent_max": rs[0]["bytes_sent_max"],
+                               "parameters": rs[0].get("parameters", "")} for name, rs in by_name.items()}
                 ours = {n: r for n, r in rows.items() if not n.startswith("icet:")}
                 icet = {n: r for n, r in rows.items() if n.startswith("icet:")}
                 best_ours = min(ours, key=lambda n: ours[n]["median_s"])
@@ -68,10 +89,26 @@ def main():
                         ratios.append(o / i)
                 case = {"source": source, "size": size, "ranks": ranks, "rows": rows, "best_scrim": best_ours,
                         "best_icet": best_icet, "ratio": statistics.median(ratios) if ratios else None}
+                if args.focus and args.focus in rows and icet:
+                    case["focus"] = args.focus
+                    case["focus_ratio"] = statistics.median(
+                        {row["compositor"]: row["median_s"] for row in run}[args.focus] /
+                        min(row["median_s"] for row in run if row["compositor"].startswith("icet:")) for run in runs)
+                if args.params:
+                    case["model_s"] = {name: model(name, ranks, size, args.params) for name in MODELLED if name in rows}
                 cases.append(case)
                 print(f"{source:6s} {size:5d}² P={ranks}: best scrim {best_ours} {1e3 * ours[best_ours]['median_s']:.1f} ms"
                       + (f", best IceT {best_icet} {1e3 * icet[best_icet]['median_s']:.1f} ms, ratio {case['ratio']:.2f}"
                          if best_icet else ""), flush=True)
+                if "focus_ratio" in case:
+                    f = rows[args.focus]
+                    print(f"    {args.focus} {1e3 * f['median_s']:.1f} ms ({f['parameters']}), "
+                          f"/ IceT best {case['focus_ratio']:.2f}", flush=True)
+                for name, t in case.get("model_s", {}).items():
+                    # P ranks on os.cpu_count() cores: each rank gets cores/P of a core at best.
+                    share = max(1.0, ranks / os.cpu_count())
+                    print(f"    model {name}: {1e3 * t:.1f} ms (x{share:g} for oversubscription: {1e3 * t * share:.1f}), "
+                          f"measured {1e3 * rows[name]['median_s']:.1f} ms", flush=True)
     if args.json:
         json.dump(cases, open(args.json, "w"), indent=2)
 

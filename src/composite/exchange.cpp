@@ -104,8 +104,17 @@ void advance(const comm::RadixSchedule& schedule, int j, std::vector<Rect>& stri
 
 }  // namespace
 
-RadixState radix_layout(const Context& ctx, const comm::RadixSchedule& schedule, std::vector<Rect> rects) {
-  std::vector<Rect> strips(rects.size(), Rect{0, 0, ctx.width, ctx.height});
+// The first strip every participant splits: what some rank covers, not the whole screen, so
+// that over sparse images (bricks filling a corner) the pieces are equal shares of real pixels.
+// Pixels outside it are background on the display rank.
+static Rect covered_bounds(const std::vector<Rect>& rects) {
+  Rect all;
+  for (const Rect& r : rects) all = bounding(all, r);
+  return all;
+}
+
+RadixState radix_layout(const Context&, const comm::RadixSchedule& schedule, std::vector<Rect> rects) {
+  std::vector<Rect> strips(rects.size(), covered_bounds(rects));
   for (int j = 0; j < static_cast<int>(schedule.rounds().size()); ++j) advance(schedule, j, strips, rects);
   return {image::Image(), std::move(strips), std::move(rects)};
 }
@@ -116,7 +125,7 @@ RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const co
   const int P = static_cast<int>(ranks.size());
   const int v = static_cast<int>(std::find(ranks.begin(), ranks.end(), comm.rank()) - ranks.begin());
   SCRIM_CHECK_LT(v, P);
-  std::vector<Rect> strips(static_cast<std::size_t>(P), Rect{0, 0, ctx.width, ctx.height});
+  std::vector<Rect> strips(static_cast<std::size_t>(P), covered_bounds(rects));
   Image held;  // this rank's image after the last round (the input until the first one)
   for (int j = 0; j < static_cast<int>(schedule.rounds().size()); ++j) {
     const Image& mine = j == 0 ? input : held;
@@ -204,22 +213,7 @@ Image gather_to_display(const Context& ctx, const std::vector<int>& ranks, const
   }
   // The final strips partition the screen; only what their images leave uncovered is zeroed.
   Image out(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, Image::Uninitialised{});
-  {
-    std::vector<Rect> covered;
-    for (const Rect& r : rects)
-      if (!r.empty()) covered.push_back(r);
-    std::sort(covered.begin(), covered.end(), [](const Rect& a, const Rect& b) { return a.y0 < b.y0; });
-    for (int y = 0; y < ctx.height; ++y) {
-      float* row = out.row(y);
-      int x = 0;
-      for (const Rect& r : covered)
-        if (r.y0 <= y && y < r.y1) {
-          std::fill(row + 4 * x, row + 4 * r.x0, 0.0f);
-          x = r.x1;
-        }
-      std::fill(row + 4 * x, row + 4 * ctx.width, 0.0f);
-    }
-  }
+  fill_uncovered(out, rects, image::Rgba{0, 0, 0, 0});
   std::vector<comm::Request> receives;
   std::vector<Image> buffers;
   for (std::size_t u = 0; u < ranks.size(); ++u) {
@@ -249,6 +243,27 @@ void blend_background(Image& image, const Context& ctx, Stats& stats) {
   Stopwatch clock;
   image::blend_background(image.floats().data(), image.pixel_count(), bg, ctx.threads);
   stats.blend_seconds += clock.seconds();
+}
+
+void fill_uncovered(Image& image, std::vector<Rect> covered, image::Rgba value) {
+  std::erase_if(covered, [](const Rect& r) { return r.empty(); });
+  std::sort(covered.begin(), covered.end(), [](const Rect& a, const Rect& b) { return a.y0 < b.y0; });
+  for (std::size_t i = 1; i < covered.size(); ++i)
+    if (covered[i].y0 < covered[i - 1].y1)
+      throw InternalError(cat("fill_uncovered: rects ", covered[i - 1], " and ", covered[i], " share rows"));
+  const float v[4] = {value.r, value.g, value.b, value.a};
+  auto fill = [&](float* from, float* to) {
+    for (float* p = from; p < to; p += 4) std::copy_n(v, 4, p);
+  };
+  std::size_t next = 0;
+  for (int y = 0; y < image.height(); ++y) {
+    while (next < covered.size() && covered[next].y1 <= y) ++next;
+    float* row = image.row(y);
+    const bool in = next < covered.size() && covered[next].y0 <= y;
+    const int x0 = in ? covered[next].x0 : image.width(), x1 = in ? covered[next].x1 : image.width();
+    fill(row, row + 4 * x0);
+    fill(row + 4 * x1, row + 4 * image.width());
+  }
 }
 
 Image finish_alone(Image image, const Context& ctx) {

@@ -64,11 +64,14 @@ struct Plan {
   }
 };
 
-// A region's final pixels on its last holder: RGB over an opaque background, else RGBA.
+// A region's final pixels on its last holder: RGB packed from the blend buffer over an opaque
+// background, else the RGBA blend buffer itself.
 struct FinalRegion {
   int region;
   Rect rect;
-  AlignedBuffer<float> data;
+  AlignedBuffer<float> rgb;
+  Image rgba;
+  std::span<const float> data() const { return rgba.rect().empty() ? std::span<const float>(rgb.span()) : rgba.floats(); }
 };
 
 // acc = acc over (piece of `image` inside `rect`), or (piece) over acc: straight from the
@@ -113,9 +116,15 @@ class TodTree final : public Compositor {
     const bool dense = !ctx.options.tod_sparse;
     const Image& mine = dense ? dense_ : input;
     const auto [r, k] = chosen(ctx);
-    Plan plan{comm::TodTreeLayout(P, r, k), comm::split_rows({0, 0, ctx.width, ctx.height}, r), {}, {}};
-    for (int u = 0; u < P; ++u)
+    Plan plan{comm::TodTreeLayout(P, r, k), {}, {}, {}};
+    Rect everything;
+    for (int u = 0; u < P; ++u) {
       plan.rects.push_back(dense ? Rect{0, 0, ctx.width, ctx.height} : ctx.rects[static_cast<std::size_t>(ctx.order[static_cast<std::size_t>(u)])]);
+      everything = bounding(everything, plan.rects.back());
+    }
+    // The regions cut what some rank covers, not the whole screen: over sparse images (a brick
+    // that fills a corner) the owners then get equal shares of the pixels that exist.
+    plan.strips = comm::split_rows(everything, r);
     const auto& localities = plan.layout.localities();
     for (const comm::Locality& L : localities) {
       Rect all;
@@ -263,8 +272,7 @@ class TodTree final : public Compositor {
     std::optional<TraceScope> gather(std::in_place, stats.trace, "stage 3: final gather");
     const int channels = opaque ? 3 : 4;
     for (const FinalRegion& f : finals)
-      if (comm.rank() != ctx.display_rank)
-        send({f.data.data(), f.data.size()}, ctx.position(ctx.display_rank), comm::kGather);
+      if (comm.rank() != ctx.display_rank) send(f.data(), ctx.position(ctx.display_rank), comm::kGather);
     Image out;
     if (comm.rank() == ctx.display_rank) {
       // The final image is the receive buffer: background where no rect reaches, each region's
@@ -272,14 +280,12 @@ class TodTree final : public Compositor {
       out = Image(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, Image::Uninitialised{});
       // (The background, like every scrim colour, is premultiplied: what a transparent pixel
       // becomes over it.)
-      const image::Rgba bg = ctx.background;
-      float* px = out.floats().data();
-      for (int64_t i = 0; i < out.pixel_count(); ++i, px += 4) {
-        px[0] = bg.r;
-        px[1] = bg.g;
-        px[2] = bg.b;
-        px[3] = bg.a;
-      }
+      // Where RGB lands, alpha must already be the background's 1: then the whole image is
+      // filled first; RGBA regions overwrite everything, so only what they leave is filled.
+      std::vector<Rect> finished;
+      if (!opaque)
+        for (int region = 0; region < r; ++region) finished.push_back(plan.merged(region, 0, localities_count));
+      fill_uncovered(out, finished, ctx.background);
       std::vector<comm::Request> receives;
       std::vector<comm::Datatype> types;
       for (int region = 0; region < r; ++region) {
@@ -289,11 +295,7 @@ class TodTree final : public Compositor {
         float* base = out.row(rect.y0) + 4 * rect.x0;
         if (ctx.order[static_cast<std::size_t>(holder)] == comm.rank()) {
           for (const FinalRegion& f : finals)
-            if (f.region == region)
-              for (int y = 0; y < rect.height(); ++y)
-                for (int x = 0; x < rect.width(); ++x)
-                  std::copy_n(f.data.data() + channels * (int64_t{y} * rect.width() + x), channels,
-                              base + 4 * (int64_t{y} * ctx.width + x));
+            if (f.region == region) place_rows(f.data().data(), rect, channels, base, ctx.width);
           continue;
         }
         types.push_back(comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * ctx.width));
@@ -356,22 +358,38 @@ class TodTree final : public Compositor {
     TraceScope background(stats.trace, "stage 2: background, strip alpha");
     Stopwatch clock;
     const image::Rgba bg = ctx.background;
-    const Rect& rect = acc.rect();
-    const int64_t n = rect.area();
-    const int channels = opaque ? 3 : 4;
-    FinalRegion out{region, rect, AlignedBuffer<float>(static_cast<std::size_t>(channels * n))};
-    const float* c = acc.floats().data();
-    float* o = out.data.data();
+    FinalRegion out{region, acc.rect(), {}, {}};
+    if (!opaque) {  // RGBA travels: the blend buffer itself, over the background in place
+      blend_background(acc, ctx, stats);
+      out.rgba = std::move(acc);
+      return out;
+    }
+    const int64_t n = out.rect.area();
+    out.rgb = AlignedBuffer<float>(static_cast<std::size_t>(3 * n));
+    const float* c = out.rect.empty() ? nullptr : acc.floats().data();
+    float* o = out.rgb.data();
 #pragma omp parallel for num_threads(ctx.threads > 0 ? ctx.threads : omp_get_max_threads()) schedule(static) if (n > 65536)
     for (int64_t i = 0; i < n; ++i) {
       const float t = 1 - c[4 * i + 3];
-      o[channels * i + 0] = c[4 * i + 0] + t * bg.r;
-      o[channels * i + 1] = c[4 * i + 1] + t * bg.g;
-      o[channels * i + 2] = c[4 * i + 2] + t * bg.b;
-      if (!opaque) o[channels * i + 3] = c[4 * i + 3] + t * bg.a;
+      o[3 * i + 0] = c[4 * i + 0] + t * bg.r;
+      o[3 * i + 1] = c[4 * i + 1] + t * bg.g;
+      o[3 * i + 2] = c[4 * i + 2] + t * bg.b;
     }
     stats.blend_seconds += clock.seconds();
     return out;
+  }
+
+  // The display's own region: `channels` floats a pixel, packed, into the RGBA rows at `base`.
+  static void place_rows(const float* from, const Rect& rect, int channels, float* base, int width) {
+    for (int y = 0; y < rect.height(); ++y) {
+      float* row = base + int64_t{4} * width * y;
+      const float* in = from + int64_t{channels} * rect.width() * y;
+      if (channels == 4) {
+        std::copy_n(in, 4 * rect.width(), row);
+        continue;
+      }
+      for (int x = 0; x < rect.width(); ++x) std::copy_n(in + 3 * x, 3, row + 4 * x);
+    }
   }
 
   // acc = the part of `image` inside `piece`, and transparent wherever that does not reach.
