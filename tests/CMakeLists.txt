@@ -31,7 +31,7 @@ scrim_test(render_test SOURCES render/slab_test.cpp render/brick_test.cpp render
            render/classification_test.cpp render/marcher_test.cpp DEPS scrim_render TIMEOUT 300)
 scrim_test(model_test SOURCES model/cost_model_test.cpp DEPS scrim_model)
 scrim_test(partition_test SOURCES partition/kd_tree_test.cpp DEPS scrim_partition)
-scrim_test(schedule_test SOURCES comm/schedule_test.cpp comm/tod_tree_layout_test.cpp DEPS scrim_schedule)
+scrim_test(schedule_test SOURCES comm/schedule_test.cpp comm/tod_tree_layout_test.cpp comm/dsrb_scheduler_test.cpp DEPS scrim_schedule)
 scrim_test(cli_test SOURCES app/cli_test.cpp DEPS scrim_base TIMEOUT 300)
 add_dependencies(cli_test scrim)
 # Spawns mpirun itself; labelled mpi like the other multi-process tests.
@@ -64,3 +64,5 @@ scrim_mpi_test(compositor_mpi_test SOURCES composite/compositor_mpi_test.cpp DEP
                RANKS 1 2 3 4 5 7 8 9 12 16 17 TIMEOUT 240)
 scrim_mpi_test(tod_tree_mpi_test SOURCES composite/tod_tree_mpi_test.cpp DEPS scrim_composite
                RANKS 1 2 3 4 5 7 8 9 12 16 17 25 TIMEOUT 240)
+scrim_mpi_test(dsrb_mpi_test SOURCES composite/dsrb_mpi_test.cpp DEPS scrim_composite
+               RANKS 1 2 3 4 5 6 7 8 9 12 16 17 TIMEOUT 240)

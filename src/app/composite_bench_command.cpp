@@ -4,11 +4,19 @@
 //   mpirun -np P scrim composite-bench --size WxH --source dense|brick|render:VOLUME|dump:DIR
 //          --compositors LIST|all --frames N [--json FILE] [--dump DIR] [--radix 4,2]
 //
-// One warm-up frame, then N frames. A frame starts after a barrier and ends when the final
-// image is complete on the display rank; its time is the maximum over ranks. Per compositor:
-// min, median and max frame time, bytes sent (the most any rank sent, and the total), and the
-// largest absolute difference from the serial front-to-back reference on the same images
-// (computed outside the timed frames).
+// One warm-up frame, then N frames. A frame starts after a barrier; each rank then "renders"
+// for the time --render-delay gives it (none by default) and composites. Compositors that
+// overlap compositing with rendering (DSRB) start at once and are served while ranks wait;
+// the others start, as in scrim render, after every rank has rendered (--start synchronous,
+// the default), or each as soon as its own render ends (--start asynchronous). The time of a
+// frame is the compositing time of ch. 6: from the moment the slowest rank finished rendering
+// to the final image being complete on the display rank (with no delay: from the barrier).
+// Per compositor: min, median and max of it, the median whole frame, bytes sent (the most any
+// rank sent, and the total), and the largest absolute difference from the serial
+// front-to-back reference on the same images (computed outside the timed frames).
+//
+// A compositor that sets a rank aside (DSRB's dedicated scheduler, the last rank) gets it with
+// an empty image; when one is listed, every compositor of the run gets the same P − 1 images.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -17,6 +25,7 @@
 #include <fstream>
 #include <optional>
 #include <random>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -34,6 +43,7 @@
 #include "scrim/image/image_io.hpp"
 #include "scrim/partition/kd_tree.hpp"
 #include "scrim/render/ray_caster.hpp"
+#include "render_delay.hpp"
 #include "volume_loading.hpp"
 
 namespace scrim::app {
@@ -47,14 +57,16 @@ constexpr int kReferenceTag = 900;
 
 struct BenchFlags {
   std::string size = "1024x1024", source = "dense", compositors = "all", json, dump, background = "0,0,0,0", trace;
+  std::string render_delay = "none", start = "synchronous";
   CompositeFlags compositing;
   int frames = 10, threads = 0;
-  unsigned seed = 1;
+  unsigned seed = 1, delay_seed = 1;
 };
 
 struct Inputs {
   image::Image mine;
   std::vector<int> order;
+  double render_s = -1;  // this rank's render time (render:VOLUME), −1 for generated images
 };
 
 // Premultiplied pixels with alpha up to 0.6 inside `rect`, the same on every run for a seed.
@@ -72,23 +84,33 @@ image::Image random_image(int w, int h, const Rect& rect, unsigned seed) {
   return im;
 }
 
-Inputs make_inputs(const BenchFlags& f, int w, int h, const comm::Communicator& world) {
-  const int me = world.rank(), P = world.size();
+// `reserved`: a rank that holds no image (−1: none); the others hold the images of P − 1 ranks.
+Inputs make_inputs(const BenchFlags& f, int w, int h, const comm::Communicator& world, int reserved) {
+  const int me = world.rank(), P = world.size() - (reserved >= 0 ? 1 : 0);
+  const bool idle = me == reserved;
   Inputs in;
+  // The reserved rank is last in the visibility order, with nothing to show.
+  auto finish = [&](Inputs& done) -> Inputs& {
+    if (idle) done.mine = image::Image(w, h, Rect{});
+    if (reserved >= 0) done.order.push_back(reserved);
+    return done;
+  };
   if (f.source == "dense") {
     in.mine = random_image(w, h, {0, 0, w, h}, f.seed * 1000003u + static_cast<unsigned>(me));
     for (int r = 0; r < P; ++r) in.order.push_back(r);
-    return in;
+    return finish(in);
   }
   if (f.source == "brick") {
     // The screen footprints of a k-d decomposition of a cube under a three-quarter view.
     volume::Grid grid{{513, 513, 513}, {1, 1, 1}, {0, 0, 0}};
     partition::KdTree tree(grid, P);
     scene::Camera camera = scene::Camera::orbit(grid.world_bounds(), 30, 20, 1, {0, 1, 0}, w, h, 30, false);
-    const Box3d& b = tree.brick(me);
-    in.mine = random_image(w, h, camera.screen_rect({grid.world(b.lo), grid.world(b.hi)}), f.seed * 1000003u + static_cast<unsigned>(me));
+    if (!idle) {
+      const Box3d& b = tree.brick(me);
+      in.mine = random_image(w, h, camera.screen_rect({grid.world(b.lo), grid.world(b.hi)}), f.seed * 1000003u + static_cast<unsigned>(me));
+    }
     in.order = tree.visibility_order(camera);
-    return in;
+    return finish(in);
   }
   if (f.source.rfind("render:", 0) == 0) {
     // Real partial images: each rank renders its brick of the volume once, with the defaults of
@@ -100,14 +122,23 @@ Inputs make_inputs(const BenchFlags& f, int w, int h, const comm::Communicator& 
     std::unique_ptr<volume::VolumeSource> source = open_scene_volume(s.volume);
     const volume::Grid& grid = source->info().grid;
     partition::KdTree tree(grid, P);
-    const Box3d owned = tree.brick(me);
-    LoadedVolume loaded = load_region(*source, render::required_region(owned, grid, false), s.volume);
-    const double lo = world.min(loaded.range.lo), hi = world.max(loaded.range.hi);
+    const Box3d owned = idle ? Box3d{} : tree.brick(me);
+    LoadedVolume loaded;
+    if (!idle) loaded = load_region(*source, render::required_region(owned, grid, false), s.volume);
+    const bool any = !idle && loaded.range.lo <= loaded.range.hi;
+    const double lo = world.min(any ? loaded.range.lo : std::numeric_limits<double>::infinity());
+    const double hi = world.max(any ? loaded.range.hi : -std::numeric_limits<double>::infinity());
     scene::TransferFunction tf = scene::make_transfer_function(s.transfer_function, lo, hi);
     scene::Camera camera = scene::make_camera(s.camera, grid.world_bounds(), w, h);
-    in.mine = render::RayCaster(loaded.volume, owned, tf, s.render).render(camera).image;
     in.order = tree.visibility_order(camera);
-    return in;
+    if (idle) {
+      in.render_s = 0;
+      return finish(in);
+    }
+    render::PartialImage rendered = render::RayCaster(loaded.volume, owned, tf, s.render).render(camera);
+    in.mine = std::move(rendered.image);
+    in.render_s = rendered.stats.seconds;
+    return finish(in);
   }
   if (f.source.rfind("dump:", 0) == 0) {
     // Exactly the inputs an earlier --dump wrote.
@@ -122,7 +153,7 @@ Inputs make_inputs(const BenchFlags& f, int w, int h, const comm::Communicator& 
     in.mine = image::Image(full.width(), full.height(), rect, image::Image::Uninitialised{});
     for (int y = rect.y0; y < rect.y1; ++y) std::copy_n(full.row(y) + 4 * rect.x0, 4 * rect.width(), in.mine.row(y));
     in.order = layout["order"].get<std::vector<int>>();
-    return in;
+    return in;  // as dumped (a reserved rank's image must be empty there: the compositor checks)
   }
   throw Error(cat("--source '", f.source, "' must be dense, brick, render:VOLUME or dump:DIR"));
 }
@@ -180,14 +211,20 @@ void run_bench(const BenchFlags& f) {
   Inputs in;
   std::vector<std::string> names;
   composite::Options options;
+  int reserved = -1;
+  std::optional<RenderDelay> delay;
   comm::collectively(world, [&] {
     std::tie(w, h) = parse_size(f.size, "--size");
     if (f.frames < 1) throw Error("--frames must be at least 1");
+    if (f.start != "synchronous" && f.start != "asynchronous")
+      throw Error(cat("--start '", f.start, "' must be synchronous (after every rank rendered) or asynchronous"));
     options = f.compositing.options();
     names = chosen(f.compositors);
+    for (const std::string& n : names) reserved = std::max(reserved, composite::make_compositor(n)->reserved_rank(P, options));
     if (!f.dump.empty() && display && !fs::is_directory(f.dump))
       throw Error(cat("--dump '", f.dump, "' is not a directory; create it first"));
-    in = make_inputs(f, w, h, world);
+    in = make_inputs(f, w, h, world, reserved);
+    delay.emplace(f.render_delay, f.delay_seed, in.render_s);
   });
   composite::Context ctx;
   comm::collectively(world, [&] {
@@ -217,15 +254,22 @@ void run_bench(const BenchFlags& f) {
     trace.restart();
   }
   nlohmann::json results = nlohmann::json::array();
-  if (display)
-    std::printf("%d ranks, %dx%d, source %s, %d frames (+1 warm-up); times are the slowest rank's\n", P, w, h,
-                f.source.c_str(), f.frames);
-  if (display) std::printf("%-30s %10s %10s %10s %12s %12s %10s  %s\n", "compositor", "median ms", "min ms", "max ms",
-                           "sent max MB", "sent all MB", "max error", "parameters");
+  if (display) {
+    std::printf("%d ranks, %dx%d, source %s, %d frames (+1 warm-up)", P, w, h, f.source.c_str(), f.frames);
+    if (reserved >= 0) std::printf("; rank %d holds no image (DSRB's scheduler)", reserved);
+    if (!delay->none())
+      std::printf("\nrender delay %s (seed %u), others start %s; times run from the slowest render's end to the final image",
+                  f.render_delay.c_str(), f.delay_seed, f.start.c_str());
+    else
+      std::printf("; times are the slowest rank's");
+    std::printf("\n%-30s %10s %10s %10s %10s %12s %12s %10s  %s\n", "compositor", "median ms", "min ms", "max ms", "frame ms",
+                "sent max MB", "sent all MB", "max error", "parameters");
+  }
   for (const std::string& name : names) {
     std::unique_ptr<composite::Compositor> c = composite::make_compositor(name);
     comm::collectively(world, [&] { c->validate(ctx); });
-    std::vector<double> times;
+    const bool overlaps = c->overlaps_rendering();
+    std::vector<double> times, frames;
     composite::Stats last;
     image::Image out;
     for (int frame = 0; frame <= f.frames; ++frame) {
@@ -236,25 +280,50 @@ void run_bench(const BenchFlags& f) {
         stats.trace = &trace;
       }
       c->prepare(in.mine, ctx);
+      const double wait = me == reserved ? 0.0 : delay->seconds(frame, me, P);  // the reserved rank renders nothing
       world.barrier();
       const double t0 = world.wtime();
       std::optional<TraceScope> whole;
       if (traced) whole.emplace(&trace, name.c_str());
+      if (overlaps) c->start(ctx, stats);
+      // "Rendering": this rank waits its delay; an overlapping compositor is served meanwhile.
+      if (wait > 0) {
+        TraceScope rendering(traced ? &trace : nullptr, "render (simulated)", "render");
+        while (world.wtime() - t0 < wait) {
+          if (overlaps) c->progress();
+          std::this_thread::sleep_for(std::chrono::microseconds(overlaps ? 20 : 200));
+        }
+      }
+      const double rendered = world.wtime() - t0;
+      if (!overlaps && f.start == "synchronous") world.barrier();
       out = c->compose(in.mine, ctx, stats);
       whole.reset();
-      const double elapsed = world.max(world.wtime() - t0);
-      if (frame > 0) times.push_back(elapsed);  // frame 0 warms up
+      const double done = world.wtime() - t0;
+      // Ch. 6's compositing time: the final image on the display, less the slowest render.
+      const double slowest_render = world.max(rendered);
+      const double final_image = world.broadcast(done, ctx.display_rank);
+      const double frame_time = world.max(done);
+      if (frame > 0) {  // frame 0 warms up
+        times.push_back(delay->none() ? frame_time : final_image - slowest_render);
+        frames.push_back(frame_time);
+      }
       last = stats;
     }
     const double sent_max = world.max(static_cast<double>(last.bytes_sent));
     const double sent_all = static_cast<double>(world.sum(last.bytes_sent));
     const double error = display ? image::max_abs_difference(out, reference) : 0.0;
+    // Figures particular to the compositor (DSRB's scheduler), from whichever rank has them.
+    nlohmann::json figures = nlohmann::json::object();
+    for (const std::string& text : world.gather(nlohmann::json(last.figures).dump(), ctx.display_rank)) {
+      const nlohmann::json one = nlohmann::json::parse(text);  // items() refers into it
+      for (const auto& [key, value] : one.items()) figures[key] = value;
+    }
     if (!f.dump.empty() && display) image::write_npy(fs::path(f.dump) / cat("final_", name == "" ? "x" : name, ".npy"), out);
     if (!display) continue;
-    const double med = median(times);
+    const double med = median(times), frame_med = median(frames);
     const double lo = *std::min_element(times.begin(), times.end()), hi = *std::max_element(times.begin(), times.end());
-    std::printf("%-30s %10.3f %10.3f %10.3f %12.2f %12.2f %10.2g  %s\n", name.c_str(), 1e3 * med, 1e3 * lo, 1e3 * hi,
-                sent_max / 1e6, sent_all / 1e6, error, c->parameters(ctx).c_str());
+    std::printf("%-30s %10.3f %10.3f %10.3f %10.3f %12.2f %12.2f %10.2g  %s\n", name.c_str(), 1e3 * med, 1e3 * lo, 1e3 * hi,
+                1e3 * frame_med, sent_max / 1e6, sent_all / 1e6, error, c->parameters(ctx).c_str());
     std::fflush(stdout);
     results.push_back({{"compositor", name},
                        {"parameters", c->parameters(ctx)},
@@ -262,14 +331,20 @@ void run_bench(const BenchFlags& f) {
                        {"width", w},
                        {"height", h},
                        {"source", f.source},
+                       {"render_delay", f.render_delay},
+                       {"delay_seed", f.delay_seed},
+                       {"start", overlaps ? "overlapped" : f.start},
                        {"frames", f.frames},
                        {"median_s", med},
                        {"min_s", lo},
                        {"max_s", hi},
                        {"times_s", times},
+                       {"frame_median_s", frame_med},
+                       {"frame_times_s", frames},
                        {"max_abs_error", error},
                        {"bytes_sent_max", sent_max},
-                       {"bytes_sent_total", sent_all}});
+                       {"bytes_sent_total", sent_all},
+                       {"figures", figures}});
   }
   comm::collectively(world, [&] {
     if (display && !f.json.empty()) write_text(f.json, results.dump(2) + "\n");
@@ -302,6 +377,15 @@ Action add_composite_bench_command(CLI::App& app) {
   cmd->add_option("--threads", f->threads, "OpenMP threads for blending (default: all)");
   cmd->add_option("--seed", f->seed, "Seed of the dense and brick pixel values")->capture_default_str();
   cmd->add_option("--trace", f->trace, "Per-rank timeline of each compositor's last frame (Chrome trace JSON, for Perfetto)");
+  cmd->add_option("--render-delay", f->render_delay,
+                  "Simulated render imbalance: none, uniform:MIN_MS,MAX_MS, skewed:FRACTION,MS, file:DELAYS.json, or "
+                  "measured (each rank's render time of a render: source)")
+      ->capture_default_str();
+  cmd->add_option("--delay-seed", f->delay_seed, "Seed of the random render delays")->capture_default_str();
+  cmd->add_option("--start", f->start,
+                  "When compositors that do not overlap rendering start: synchronous (after every rank rendered, as in "
+                  "scrim render) or asynchronous (each rank as its render ends)")
+      ->capture_default_str();
   return [f] { run_bench(*f); };
 }
 

@@ -5,6 +5,7 @@
 
 #include "scrim/base/error.hpp"
 #include "scrim/base/files.hpp"
+#include "scrim/comm/request.hpp"
 #include "scrim/comm/schedule.hpp"
 
 namespace scrim::app {
@@ -17,6 +18,10 @@ void CompositeFlags::add_to(CLI::App& cmd) {
   cmd.add_option("--params", params, "α, β, γ from scrim calibrate (JSON) for choosing TOD-Tree's r and k");
   cmd.add_flag("--keep-alpha", keep_alpha, "TOD-Tree: keep alpha in the final image for further compositing");
   cmd.add_flag("--tod-dense", tod_dense, "TOD-Tree: send whole regions, as published (to measure what sparsity saves)");
+  cmd.add_option("--regions", regions, "DSRB: regions of the image, each with its own depth chain")->capture_default_str();
+  cmd.add_option("--scheduler", scheduler, "DSRB: dedicated (a rank set aside, as published) or colocated (on a compositing rank)")
+      ->capture_default_str();
+  cmd.add_option("--group", group, "dsrb-tod: most ready neighbours merged in one grouped direct send")->capture_default_str();
 }
 
 composite::Options CompositeFlags::options() const {
@@ -32,6 +37,14 @@ composite::Options CompositeFlags::options() const {
   o.keep_alpha = keep_alpha;
   o.tod_sparse = !tod_dense;
   if (!params.empty()) o.machine = read_machine(params);
+  if (regions < 1 || regions > comm::kDsrbMaxRegions)
+    throw Error(cat("--regions ", regions, " must be between 1 and ", comm::kDsrbMaxRegions, " (DSRB's default is 16)"));
+  if (scheduler != "dedicated" && scheduler != "colocated")
+    throw Error(cat("--scheduler '", scheduler, "' must be dedicated (a rank set aside) or colocated (on a compositing rank)"));
+  if (group < 2) throw Error(cat("--group ", group, " must be at least 2 (the ranks one merge joins)"));
+  o.dsrb_regions = regions;
+  o.dsrb_scheduler = scheduler;
+  o.dsrb_group = group;
   return o;
 }
 

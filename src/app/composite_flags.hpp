@@ -13,8 +13,8 @@ class Option;
 namespace scrim::app {
 
 struct CompositeFlags {
-  std::string radix, tod_preset, params;
-  int r = 0, k = 0;
+  std::string radix, tod_preset, params, scheduler = "dedicated";
+  int r = 0, k = 0, regions = 16, group = 4;
   bool keep_alpha = false, tod_dense = false;
   CLI::Option* r_option = nullptr;
   CLI::Option* k_option = nullptr;

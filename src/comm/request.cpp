@@ -1,5 +1,6 @@
 #include "scrim/comm/request.hpp"
 
+#include <exception>
 #include <limits>
 
 #include "scrim/base/error.hpp"
@@ -27,6 +28,12 @@ void check(int rc, const char* what) {
 Request::~Request() {
   if (request_ == MPI_REQUEST_NULL) return;
   if (receive_) MPI_Cancel(&request_);
+  // Unwinding after an error: the peer may never match this message, and waiting would hang
+  // the rank before it can stop the job. MPI finishes or drops the request on its own.
+  if (std::uncaught_exceptions() > 0) {
+    MPI_Request_free(&request_);
+    return;
+  }
   MPI_Wait(&request_, MPI_STATUS_IGNORE);
 }
 
@@ -44,6 +51,13 @@ Request Request::send(const Communicator& c, std::span<const float> data, int to
   SCRIM_CHECK(!c.is_local());
   Request r;
   check(MPI_Isend(data.data(), count_of(data.size()), MPI_FLOAT, to, tag, c.raw(), &r.request_), "MPI_Isend");
+  return r;
+}
+
+Request Request::send(const Communicator& c, std::span<const int> data, int to, int tag) {
+  SCRIM_CHECK(!c.is_local());
+  Request r;
+  check(MPI_Isend(data.data(), count_of(data.size()), MPI_INT, to, tag, c.raw(), &r.request_), "MPI_Isend");
   return r;
 }
 
@@ -82,6 +96,36 @@ Datatype::~Datatype() {
 
 void Request::wait() {
   if (request_ != MPI_REQUEST_NULL) check(MPI_Wait(&request_, MPI_STATUS_IGNORE), "MPI_Wait");
+}
+
+bool Request::test(int64_t* floats) {
+  if (request_ == MPI_REQUEST_NULL) return true;
+  int flag = 0;
+  MPI_Status status;
+  check(MPI_Test(&request_, &flag, &status), "MPI_Test");
+  if (flag && floats) {
+    MPI_Count n = 0;
+    check(MPI_Get_elements_x(&status, MPI_FLOAT, &n), "MPI_Get_elements_x");
+    *floats = static_cast<int64_t>(n);
+  }
+  return flag != 0;
+}
+
+std::optional<Arrival> probe(const Communicator& c, int from, int tag) {
+  SCRIM_CHECK(!c.is_local());
+  int flag = 0;
+  MPI_Status status;
+  check(MPI_Iprobe(from, tag, c.raw(), &flag, &status), "MPI_Iprobe");
+  if (!flag) return std::nullopt;
+  Arrival a{status.MPI_SOURCE, status.MPI_TAG, 0};
+  check(MPI_Get_count(&status, MPI_INT, &a.ints), "MPI_Get_count");
+  return a;
+}
+
+std::vector<int> receive_ints(const Communicator& c, const Arrival& a) {
+  std::vector<int> data(static_cast<std::size_t>(a.ints));
+  check(MPI_Recv(data.data(), a.ints, MPI_INT, a.source, a.tag, c.raw(), MPI_STATUS_IGNORE), "MPI_Recv");
+  return data;
 }
 
 int wait_any(std::vector<Request>& requests) {

@@ -11,6 +11,8 @@ std::unique_ptr<Compositor> make_binary_tree();
 std::unique_ptr<Compositor> make_binary_swap();
 std::unique_ptr<Compositor> make_radix_k();
 std::unique_ptr<Compositor> make_tod_tree();
+std::unique_ptr<Compositor> make_dsrb();
+std::unique_ptr<Compositor> make_dsrb_tod();
 #ifdef SCRIM_HAVE_ICET
 void add_icet_compositors(std::vector<CompositorInfo>& list);
 #endif
@@ -30,6 +32,10 @@ const std::vector<CompositorInfo>& registry() {
        "radix_k.cpp, sec. 2.7, eq. 4.7", make_radix_k},
       {"tod-tree", "grouped direct send in localities of r, k-ary tree per region, gather (--r, --k)",
        "tod_tree.cpp, ch. 4, Alg. 1-3, eq. 4.1-4.4", make_tod_tree},
+      {"dsrb", "a scheduler pairs ready neighbours in per-region depth chains, overlapped with rendering (--regions, --scheduler)",
+       "dsrb.cpp, ch. 6, Alg. 4-6", make_dsrb},
+      {"dsrb-tod", "DSRB whose ready runs merge by TOD-Tree's grouped direct send (--group)",
+       "dsrb.cpp, ch. 7's hybrid; docs/dsrb.md", make_dsrb_tod},
     };
 #ifdef SCRIM_HAVE_ICET
     add_icet_compositors(list);

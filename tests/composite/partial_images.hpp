@@ -90,6 +90,9 @@ inline float compose_error(composite::Compositor& c, const Scenario& s, const co
                     const comm::Communicator& world) {
   const int P = world.size(), me = world.rank();
   std::vector<Image> images = make_images(s, P);
+  // A rank the compositor sets aside (DSRB's dedicated scheduler) holds no image.
+  const int reserved = c.reserved_rank(P, options);
+  if (reserved >= 0) images[static_cast<std::size_t>(reserved)] = Image(s.width, s.height, Rect{});
   std::vector<int> order = make_order(s, P);
   const int display = s.display < 0 ? P - 1 : s.display;
   composite::Context ctx = composite::make_context(world, order, images[static_cast<std::size_t>(me)].rect(), s.width,

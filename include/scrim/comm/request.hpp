@@ -5,6 +5,7 @@
 #include <mpi.h>
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -14,7 +15,33 @@ namespace scrim::comm {
 
 // Message tags. A compositing round adds its index to Round, so that messages of different
 // rounds between the same two ranks can never be confused; TOD-Tree adds region and round.
-enum Tag : int { kGather = 1, kSerial = 2, kDirect = 3, kFold = 4, kRound = 100, kTodStage1 = 1000, kTodStage2 = 20000 };
+// DSRB: control messages to the scheduler and the final regions alternate between two tags
+// from frame to frame (a rank may be one frame ahead); exchanges add 2·region + step.
+enum Tag : int {
+  kGather = 1,
+  kSerial = 2,
+  kDirect = 3,
+  kFold = 4,
+  kRound = 100,
+  kTodStage1 = 1000,
+  kTodStage2 = 20000,
+  kDsrbControl = 30000,
+  kDsrbInstruction = 30002,
+  kDsrbExchange = 30100,
+  kDsrbFinal = 31200,
+};
+constexpr int kDsrbMaxRegions = 512;  // keeps DSRB's tags below 32767, the least MPI_TAG_UB MPI allows
+constexpr int kAnySource = MPI_ANY_SOURCE;
+
+// A message that has arrived and not yet been received.
+struct Arrival {
+  int source = -1, tag = -1;
+  int ints = 0;  // its length, counted in ints
+};
+// Whether a message from `from` (or kAnySource) with `tag` has arrived; does not wait.
+std::optional<Arrival> probe(const Communicator& c, int from, int tag);
+// Receives the message `probe` found (blocking; it is there already).
+std::vector<int> receive_ints(const Communicator& c, const Arrival& a);
 
 // A derived MPI datatype, committed on construction and freed on destruction.
 class Datatype {
@@ -45,11 +72,15 @@ class Request {
   Request& operator=(const Request&) = delete;
 
   static Request send(const Communicator& c, std::span<const float> data, int to, int tag);
+  static Request send(const Communicator& c, std::span<const int> data, int to, int tag);
   static Request receive(const Communicator& c, std::span<float> data, int from, int tag);
   // One element of `type`, starting at `base`.
   static Request receive(const Communicator& c, float* base, const Datatype& type, int from, int tag);
 
   void wait();
+  // Whether it has finished, without waiting; for a receive, `floats` (if given) is set to the
+  // number of floats that arrived (a sender may send less than the buffer holds, even nothing).
+  bool test(int64_t* floats = nullptr);
   bool done() const { return request_ == MPI_REQUEST_NULL; }
   MPI_Request* raw() { return &request_; }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,6 +26,10 @@ struct Options {
   bool tod_sparse = true;  // send only pixels inside active rects (false: whole regions, as published)
   bool keep_alpha = false; // final image keeps alpha even over an opaque background
   model::Machine machine = model::default_machine();  // α, β, γ for the automatic choice
+  // DSRB: regions of the image, where its scheduler runs, and the hybrid's largest merge group.
+  int dsrb_regions = 16;
+  std::string dsrb_scheduler = "dedicated";  // dedicated: a rank set aside; colocated: on a compositing rank
+  int dsrb_group = 4;                        // dsrb-tod only (dsrb merges pairs)
 };
 
 // What one rank did while compositing.
@@ -34,6 +39,9 @@ struct Stats {
   double seconds = 0;        // the whole compose call
   double blend_seconds = 0;  // blending
   Trace* trace = nullptr;    // when set, the phases of compose() are recorded in it
+  // Figures particular to one compositor (DSRB's scheduler: build time, decisions, response
+  // times), by name, for reports.
+  std::map<std::string, double> figures;
 };
 
 struct Context {
@@ -75,6 +83,18 @@ class Compositor {
   virtual void prepare(const image::Image&, const Context&) {}
   // The parameters this compositor runs with in `ctx`, for reports ("r=4 k=2", "k=8x2").
   virtual std::string parameters(const Context&) const { return ""; }
+
+  // Compositing overlapped with rendering (DSRB). For such a compositor the caller builds the
+  // context from every rank's *expected* rect (its brick's screen footprint) before rendering,
+  // calls start() on every rank, progress() now and then while this rank renders (from the
+  // thread that calls compose()), and compose() the moment its render ends, with the rendered
+  // image: its rect lies inside the expected one. Others start after every rank has rendered.
+  virtual bool overlaps_rendering() const { return false; }
+  virtual void start(const Context&, Stats&) {}
+  virtual void progress() {}
+  // A rank the compositor sets aside for itself (DSRB's dedicated scheduler), which renders
+  // nothing: its image must be empty. −1 when there is none.
+  virtual int reserved_rank(int /*ranks*/, const Options&) const { return -1; }
 };
 
 struct CompositorInfo {
