@@ -6,6 +6,12 @@
 // Failures: each phase (set-up, load, render, write) ends with a collective agreement, so a
 // failure on any rank stops every rank with that rank's message and a non-zero exit; a failure
 // inside compositing, where other ranks may be waiting for messages, aborts the job.
+//
+// A compositor that overlaps compositing with rendering (DSRB) gets its context from the
+// bricks' expected screen rects before anyone renders, and each rank starts compositing the
+// moment its own render ends: there is no agreement after rendering (a render failure aborts
+// the job). The others start once every rank has rendered. A rank the compositor sets aside
+// (DSRB's dedicated scheduler) gets no brick: the volume is cut into P − 1.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -19,6 +25,7 @@
 #include "default_scene.hpp"
 #include "render_flags.hpp"
 #include "scrim/base/error.hpp"
+#include "scrim/base/fault.hpp"
 #include "scrim/base/files.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/base/trace.hpp"
@@ -40,6 +47,7 @@ constexpr int kDisplayRank = 0;
 // What one rank measured; all-gathered for --timings.
 struct RankRecord {
   double load_s = 0, render_s = 0, composite_s = 0, write_s = 0;
+  double render_end_s = 0, composite_end_s = 0;  // since the common start (after a barrier)
   int64_t bytes_sent = 0, bytes_received = 0, messages_sent = 0, rays = 0, samples = 0, skipped = 0, terminated = 0;
   int64_t voxels = 0;
 };
@@ -62,6 +70,8 @@ nlohmann::json timings_json(const std::vector<RankRecord>& ranks) {
                         {"load_s", t.load_s},
                         {"render_s", t.render_s},
                         {"composite_s", t.composite_s},
+                        {"render_end_s", t.render_end_s},
+                        {"composite_end_s", t.composite_end_s},
                         {"write_s", t.write_s},
                         {"bytes_sent", t.bytes_sent},
                         {"bytes_received", t.bytes_received},
@@ -103,6 +113,7 @@ void run_render(const RenderFlags& f) {
   composite::Options options;
   std::optional<partition::KdTree> tree;
   scene::Camera camera;
+  int reserved = -1;  // a rank without a brick (DSRB's dedicated scheduler)
 
   // Set-up: the scene, its checks, the volume's header, the decomposition and the camera.
   comm::collectively(world, [&] {
@@ -127,7 +138,8 @@ void run_render(const RenderFlags& f) {
     refuse_overwriting_inputs(f.output, inputs);
     if (!f.timings.empty()) refuse_overwriting_inputs(f.timings, inputs);
     const volume::Grid& grid = source->info().grid;
-    tree.emplace(grid, P);
+    reserved = compositor->reserved_rank(P, options);
+    tree.emplace(grid, reserved >= 0 ? P - 1 : P);
     camera = scene::make_camera(s.camera, grid.world_bounds(), s.width, s.height);
   });
   if (f.print_scene) {
@@ -142,20 +154,22 @@ void run_render(const RenderFlags& f) {
                                      "options differ); every rank must run the same command line");
 
   const volume::Grid& grid = source->info().grid;
-  const Box3d owned = tree->brick(me);
+  const bool has_brick = me != reserved;
+  const Box3d owned = has_brick ? tree->brick(me) : Box3d{};
   RankRecord record;
   LoadedVolume loaded;
-  // Ranks start their timelines together, just after a barrier.
+  // Ranks start their clocks and timelines together, just after a barrier.
   Trace trace;
   Trace* tracing = f.trace.empty() ? nullptr : &trace;
-  if (tracing) {
-    world.barrier();
-    trace.restart();
-    refuse_overwriting_inputs(f.trace, source->files());
-  }
+  if (tracing) refuse_overwriting_inputs(f.trace, source->files());
+  world.barrier();
+  const double t0 = world.wtime();
+  trace.restart();
   comm::collectively(world, [&] {
+    if (!has_brick) return;
     TraceScope scope(tracing, "load brick", "render");
     Stopwatch clock;
+    maybe_inject_fault("load", me);
     loaded = load_region(*source, render::required_region(owned, grid, s.render.shade), s.volume);
     record.load_s = clock.seconds();
     record.voxels = loaded.volume.voxel_count();
@@ -166,37 +180,68 @@ void run_render(const RenderFlags& f) {
   const double hi = world.max(any_finite ? loaded.range.hi : -std::numeric_limits<double>::infinity());
   const int64_t non_finite = world.sum(loaded.non_finite);
 
+  std::vector<int> order = tree->visibility_order(camera);
+  if (reserved >= 0) order.push_back(reserved);
+  // An opaque PNG gets its background from the compositor (so TOD-Tree and DSRB can send colour
+  // without alpha); .npy and --transparent keep alpha, over a transparent background.
+  const bool opaque = image::is_png(f.output) && !s.transparent;
+  const image::Rgba background = opaque ? image::Rgba{static_cast<float>(s.background.r), static_cast<float>(s.background.g),
+                                                      static_cast<float>(s.background.b), 1.0f}
+                                        : image::Rgba{0, 0, 0, 0};
+  composite::Context ctx;
+  composite::Stats cstats;
+  cstats.trace = tracing;
+  const bool overlapped = compositor->overlaps_rendering() && P > 1;
+  auto make_ctx = [&](const Rect& my_rect) {
+    comm::collectively(world, [&] {
+      ctx = composite::make_context(world, order, my_rect, s.width, s.height, background, kDisplayRank, options,
+                                    s.render.threads);
+      compositor->validate(ctx);
+    });
+  };
+  if (overlapped) {
+    // Before anyone renders: the context from the expected rects, and the compositor started.
+    make_ctx(has_brick ? render::expected_rect(grid, owned, camera) : Rect{});
+    trace.set_category(compositor->name());
+    compositor->start(ctx, cstats);
+  }
+
   render::PartialImage frame;
-  comm::collectively(world, [&] {
+  auto render_brick = [&] {
+    if (!has_brick) {
+      frame.image = image::Image(s.width, s.height, Rect{});
+      return;
+    }
     scene::TransferFunction tf = scene::make_transfer_function(s.transfer_function, std::isfinite(lo) ? lo : 0,
                                                                std::isfinite(hi) ? hi : 0);
     TraceScope scope(tracing, "render brick", "render");
-    frame = render::RayCaster(loaded.volume, owned, tf, s.render).render(camera);
+    maybe_inject_fault("render", me);
+    std::function<void()> progress;
+    if (overlapped) progress = [&] { compositor->progress(); };
+    frame = render::RayCaster(loaded.volume, owned, tf, s.render).render(camera, progress);
     record.render_s = frame.stats.seconds;
-  });
+  };
+  if (overlapped) {
+    try {
+      render_brick();
+    } catch (const std::exception& e) {  // others may already be compositing: stop the job
+      comm::abort_job(world, cat("rendering failed: ", e.what()));
+    }
+  } else {
+    comm::collectively(world, render_brick);
+  }
+  record.render_end_s = world.wtime() - t0;
+  if (!overlapped) make_ctx(frame.image.rect());
 
-  const std::vector<int> order = tree->visibility_order(camera);
-  composite::Context ctx;
-  comm::collectively(world, [&] {
-    // An opaque PNG gets its background from the compositor (so TOD-Tree can send colour without
-    // alpha); .npy and --transparent keep alpha, over a transparent background.
-    const bool opaque = image::is_png(f.output) && !s.transparent;
-    const image::Rgba background = opaque ? image::Rgba{static_cast<float>(s.background.r), static_cast<float>(s.background.g),
-                                                        static_cast<float>(s.background.b), 1.0f}
-                                          : image::Rgba{0, 0, 0, 0};
-    ctx = composite::make_context(world, order, frame.image.rect(), s.width, s.height, background, kDisplayRank,
-                                  options, s.render.threads);
-    compositor->validate(ctx);
-  });
   image::Image final_image;
-  composite::Stats cstats;
-  cstats.trace = tracing;
   trace.set_category(compositor->name());
   try {
     Stopwatch clock;
+    maybe_inject_fault("composite", me);
     compositor->prepare(frame.image, ctx);
     final_image = compositor->compose(frame.image, ctx, cstats);
     record.composite_s = clock.seconds();
+    record.composite_end_s = world.wtime() - t0;
   } catch (const std::exception& e) {
     if (P == 1) throw;
     comm::abort_job(world, cat("compositing with ", compositor->name(), " failed: ", e.what()));
@@ -221,23 +266,28 @@ void run_render(const RenderFlags& f) {
   });
 
   std::vector<RankRecord> all = world.allgather(record);
-  double render_max = 0, composite_max = 0;
+  double render_max = 0, composite_max = 0, slowest_render_end = 0;
   int64_t rays = 0, samples = 0, skipped = 0, terminated = 0;
   for (const RankRecord& r : all) {
     render_max = std::max(render_max, r.render_s);
+    slowest_render_end = std::max(slowest_render_end, r.render_end_s);
     composite_max = std::max(composite_max, r.composite_s);
     rays += r.rays;
     samples += r.samples;
     skipped += r.skipped;
     terminated += r.terminated;
   }
+  // Ch. 6's compositing time: from the moment the slowest rank finished rendering to the final
+  // image being complete on the display rank (what overlapping with rendering shortens).
+  const double after_slowest = all[kDisplayRank].composite_end_s - slowest_render_end;
   if (display) {
     if (P == 1)
       std::printf("scrim: wrote %s (%dx%d) — rendered in %.3f s (load %.3f s, write %.3f s)\n", f.output.c_str(),
                   s.width, s.height, record.render_s, record.load_s, record.write_s);
     else
-      std::printf("scrim: wrote %s (%dx%d) — %d ranks: rendered in %.3f s, composited (%s) in %.3f s (slowest rank)\n",
-                  f.output.c_str(), s.width, s.height, P, render_max, compositor->name().c_str(), composite_max);
+      std::printf("scrim: wrote %s (%dx%d) — %d ranks: rendered in %.3f s, composited (%s) in %.3f s after the slowest "
+                  "render (%.3f s the slowest rank's compositing call)\n",
+                  f.output.c_str(), s.width, s.height, P, render_max, compositor->name().c_str(), after_slowest, composite_max);
   }
   const std::vector<std::string> traces = tracing ? world.gather(trace.to_json(me), 0) : std::vector<std::string>{};
   comm::collectively(world, [&] {
@@ -258,6 +308,7 @@ void run_render(const RenderFlags& f) {
                         {"load_s", record.load_s},
                         {"render_s", record.render_s},
                         {"composite_s", record.composite_s},
+                        {"composite_after_slowest_render_s", after_slowest},
                         {"write_s", record.write_s},
                         {"total_s", total.seconds()},
                         {"rays", rays},

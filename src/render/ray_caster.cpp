@@ -159,13 +159,17 @@ RayCaster::RayCaster(const volume::Volume& data, const Box3d& owned, const scene
   if (settings.empty_space_skipping && !owned.empty()) cells_ = std::make_shared<const MacroCellGrid>(data, owned);
 }
 
-PartialImage RayCaster::render(const scene::Camera& camera) const {
+Rect expected_rect(const volume::Grid& grid, const Box3d& owned, const scene::Camera& camera) {
+  if (owned.empty() || grid.dims.x < 2 || grid.dims.y < 2 || grid.dims.z < 2) return Rect{};
+  return camera.screen_rect(Box3d{grid.world(owned.lo), grid.world(owned.hi)});
+}
+
+PartialImage RayCaster::render(const scene::Camera& camera, const std::function<void()>& progress) const {
   Stopwatch clock;
   const volume::Grid& grid = data_.grid();
   PartialImage out;
   Box3d world{grid.world(owned_.lo), grid.world(owned_.hi)};
-  Rect rect = owned_.empty() || grid.dims.x < 2 || grid.dims.y < 2 || grid.dims.z < 2 ? Rect{}
-                                                                                      : camera.screen_rect(world);
+  const Rect rect = expected_rect(grid, owned_, camera);
   out.image = image::Image(camera.width(), camera.height(), rect, image::Image::Uninitialised{});
   out.depth = camera.depth_range(world).first;
   if (rect.empty()) return out;
@@ -218,6 +222,8 @@ PartialImage RayCaster::render(const scene::Camera& camera) const {
                 std::min(rect.y1, rect.y0 + (ty + 1) * kTile)};
       RenderStats s;
       render_tile(c, marcher, camera, grid, step_world_, out.image, tile, s);
+      // The team's first thread is the calling thread (MPI_THREAD_FUNNELED allows it MPI).
+      if (progress && omp_get_thread_num() == 0) progress();
       rays += s.rays;
       samples += s.samples;
       skipped += s.samples_skipped;

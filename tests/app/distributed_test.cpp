@@ -72,11 +72,18 @@ TEST(DistributedRender, EveryCompositorGivesTheSameImage) {
   auto reference = run_scrim(with(args, {"-o", (dir / "ref.npy").string()}));
   ASSERT_EQ(reference.exit_code, 0) << reference.output;
   image::Image ref = image::read_npy(dir / "ref.npy");
-  for (const char* c : {"serial-direct-send", "direct-send", "binary-tree", "binary-swap", "radix-k", "tod-tree"}) {
+  for (const char* c : {"serial-direct-send", "direct-send", "binary-tree", "binary-swap", "radix-k", "tod-tree", "dsrb",
+                        "dsrb-tod"}) {
     auto r = run_scrim_mpi(5, with(args, {"--compositor", c, "-o", (dir / "c.npy").string()}));
     ASSERT_EQ(r.exit_code, 0) << c << "\n" << r.output;
     EXPECT_LE(image::max_abs_difference(image::read_npy(dir / "c.npy"), ref), 1e-5f) << c;
   }
+  // DSRB overlapped with rendering, its scheduler on a compositing rank (every rank renders).
+  auto colocated = run_scrim_mpi(4, with(args, {"--compositor", "dsrb", "--scheduler", "colocated", "--regions", "5", "-o",
+                                                (dir / "c.npy").string()}));
+  ASSERT_EQ(colocated.exit_code, 0) << colocated.output;
+  EXPECT_LE(image::max_abs_difference(image::read_npy(dir / "c.npy"), ref), 1e-5f) << "dsrb colocated";
+  EXPECT_THAT(colocated.output, HasSubstr("composited (dsrb) in"));
 }
 
 TEST(DistributedRender, OpaquePngsFromEveryCompositorMatchTheSingleProcessOne) {
@@ -88,7 +95,7 @@ TEST(DistributedRender, OpaquePngsFromEveryCompositorMatchTheSingleProcessOne) {
   auto reference = run_scrim(with(args, {"-o", (dir / "ref.png").string()}));
   ASSERT_EQ(reference.exit_code, 0) << reference.output;
   testing::Png ref = testing::read_png(dir / "ref.png");
-  for (const char* c : {"radix-k", "binary-swap", "tod-tree", "direct-send"}) {
+  for (const char* c : {"radix-k", "binary-swap", "tod-tree", "direct-send", "dsrb", "dsrb-tod"}) {
     auto r = run_scrim_mpi(6, with(args, {"--compositor", c, "-o", (dir / "c.png").string()}));
     ASSERT_EQ(r.exit_code, 0) << c << "\n" << r.output;
     testing::Png got = testing::read_png(dir / "c.png");
@@ -148,6 +155,21 @@ TEST(DistributedRender, AFailureOnAnyRankStopsEveryRankWithItsMessage) {
        "--r 0 must be at least 1"},
       {"TOD-Tree with k = 1", "exec $SCRIM render synthetic:box:20 --compositor tod-tree --r 2 --k 1 -o " + out,
        "--k 1 must be at least 2"},
+      {"DSRB with no regions", "exec $SCRIM render synthetic:box:20 --compositor dsrb --regions 0 -o " + out,
+       "--regions 0 must be between 1 and 512"},
+      {"DSRB with an unknown scheduler placement",
+       "exec $SCRIM render synthetic:box:20 --compositor dsrb --scheduler nowhere -o " + out, "--scheduler 'nowhere'"},
+      // Failures where other ranks are already compositing (DSRB starts as its render ends):
+      // the job is stopped with the failing rank's message, nothing hangs.
+      {"a render failure under DSRB",
+       "SCRIM_INJECT_FAULT=render:1 exec $SCRIM render synthetic:box:20 --compositor dsrb --scheduler colocated -o " + out,
+       "rendering failed: injected fault in render on rank 1"},
+      {"a render failure under TOD-Tree",
+       "SCRIM_INJECT_FAULT=render:2 exec $SCRIM render synthetic:box:20 --compositor tod-tree -o " + out,
+       "rank 2: injected fault in render on rank 2"},
+      {"a compositing failure under DSRB",
+       "SCRIM_INJECT_FAULT=composite:0 exec $SCRIM render synthetic:box:20 --compositor dsrb -o " + out,
+       "compositing with dsrb failed: injected fault in composite on rank 0"},
   };
   for (const Failure& f : failures) {
     testing::CommandResult r = testing::run_mpi_script(3, f.script, 60);

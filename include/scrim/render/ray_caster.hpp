@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -52,6 +53,11 @@ std::vector<std::string> available_marchers();
 // The marcher `requested` (auto, avx512, avx2, scalar) resolves to; throws Error if absent.
 std::string marcher_path(const std::string& requested);
 
+// The screen rect a brick's partial image covers: what the box `owned` (global voxel
+// coordinates) projects to; empty for an empty box or a volume too thin to sample. Every rank
+// can compute it for every brick, before rendering.
+Rect expected_rect(const volume::Grid& grid, const Box3d& owned, const scene::Camera& camera);
+
 // Index box a whole volume owns: [0, dims − 1) on each axis.
 Box3d whole_volume_box(const volume::Grid& grid);
 
@@ -65,7 +71,9 @@ class RayCaster {
   RayCaster(const volume::Volume& data, const Box3d& owned, const scene::TransferFunction& tf,
             const scene::RenderSettings& settings);
 
-  PartialImage render(const scene::Camera& camera) const;
+  // `progress`, when given, is called now and then from the calling thread while the tiles are
+  // rendered (DSRB's colocated scheduler serves other ranks from it).
+  PartialImage render(const scene::Camera& camera, const std::function<void()>& progress = {}) const;
 
  private:
   const volume::Volume& data_;
