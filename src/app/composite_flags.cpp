@@ -22,6 +22,10 @@ void CompositeFlags::add_to(CLI::App& cmd) {
   cmd.add_option("--scheduler", scheduler, "DSRB: dedicated (a rank set aside, as published) or colocated (on a compositing rank)")
       ->capture_default_str();
   cmd.add_option("--group", group, "dsrb-tod: most ready neighbours merged in one grouped direct send")->capture_default_str();
+  cmd.add_option("--collectors", collectors,
+                 "DSRB: collector of a chain shorter than the regions: spread (rank i mod length for region i) or "
+                 "published (the last rank)")
+      ->capture_default_str();
 }
 
 composite::Options CompositeFlags::options() const {
@@ -42,6 +46,9 @@ composite::Options CompositeFlags::options() const {
   if (scheduler != "dedicated" && scheduler != "colocated")
     throw Error(cat("--scheduler '", scheduler, "' must be dedicated (a rank set aside) or colocated (on a compositing rank)"));
   if (group < 2) throw Error(cat("--group ", group, " must be at least 2 (the ranks one merge joins)"));
+  if (collectors != "spread" && collectors != "published")
+    throw Error(cat("--collectors '", collectors, "' must be spread (rank i mod length) or published (the last rank)"));
+  o.dsrb_collectors = collectors;
   o.dsrb_regions = regions;
   o.dsrb_scheduler = scheduler;
   o.dsrb_group = group;

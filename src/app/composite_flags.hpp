@@ -13,7 +13,7 @@ class Option;
 namespace scrim::app {
 
 struct CompositeFlags {
-  std::string radix, tod_preset, params, scheduler = "dedicated";
+  std::string radix, tod_preset, params, scheduler = "dedicated", collectors = "spread";
   int r = 0, k = 0, regions = 16, group = 4;
   bool keep_alpha = false, tod_dense = false;
   CLI::Option* r_option = nullptr;

@@ -47,10 +47,11 @@ DsrbScheduler::DsrbScheduler(const std::vector<int>& front_to_back, const std::v
     c.head = members.front();
     ++live_;
     // Collectors: the i-th rank and every r-th after it, so that different ranks collect
-    // different regions; the last rank where the chain is shorter than r.
+    // different regions; the last rank where the chain is shorter than r (or, spread, the one
+    // at i mod length).
     const int length = static_cast<int>(members.size());
     if (length < r)
-      c.nodes[members.back()].collector = true;
+      c.nodes[members[static_cast<std::size_t>(options_.spread_collectors ? i % length : length - 1)]].collector = true;
     else
       for (int u = i; u < length; u += r) c.nodes[members[static_cast<std::size_t>(u)]].collector = true;
   }

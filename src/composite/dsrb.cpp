@@ -29,8 +29,10 @@
 // loop yields the core when nothing arrived, which matters when ranks share cores.
 #include <sched.h>
 
+#include <chrono>
 #include <list>
 #include <optional>
+#include <thread>
 
 #include "exchange.hpp"
 #include "scrim/base/error.hpp"
@@ -50,6 +52,7 @@ using image::Image;
 int control_tag(int frame) { return comm::kDsrbControl + frame % 2; }
 int exchange_tag(int region, int step) { return comm::kDsrbExchange + 2 * region + step; }
 int final_tag(int region, int frame) { return comm::kDsrbFinal + 2 * region + frame % 2; }
+int header_tag(int frame) { return comm::kDsrbFinalHeader + frame % 2; }
 
 // Messages to the scheduler: [kind, x0, y0, x1, y1, regions…].
 enum Kind : int { kFirstContact = 0, kReady = 1 };
@@ -104,7 +107,8 @@ class SchedulerHost {
   SchedulerHost(const Context& ctx, const Plan& plan, int frame, int group, Stats& stats)
       : ctx_(ctx), frame_(frame), batch_(group > 2), stats_(stats), scheduler_([&] {
           Stopwatch clock;
-          comm::DsrbScheduler s(plan.compositing, plan.expected, plan.regions, {.group = group});
+          comm::DsrbScheduler s(plan.compositing, plan.expected, plan.regions,
+                                {.group = group, .spread_collectors = ctx.options.dsrb_collectors == "spread"});
           stats.figures["scheduler build s"] = clock.seconds();
           return s;
         }()) {}
@@ -159,9 +163,10 @@ class SchedulerHost {
       o.data = encode(merges);
       o.request = comm::Request::send(*ctx_.comm, std::span<const int>(o.data), rank, comm::kDsrbInstruction);
     }
-    for (int region : d.empty_regions) {  // no pixels: the display fills the background
+    for (int region : d.empty_regions) {  // an empty rect: the display fills the background
       Outgoing& o = outgoing_.emplace_back();
-      o.request = comm::Request::send(*ctx_.comm, std::span<const float>(), ctx_.display_rank, final_tag(region, frame_));
+      o.data = {region, 0, 0, 0, 0};
+      o.request = comm::Request::send(*ctx_.comm, std::span<const int>(o.data), ctx_.display_rank, header_tag(frame_));
     }
   }
 
@@ -176,7 +181,15 @@ class SchedulerHost {
 };
 
 // Pauses a wait loop that found nothing to do, so that ranks sharing cores let each other run.
-void idle() { sched_yield(); }
+// After a few empty polls it sleeps a little: on a node whose cores the ranks share, a rank
+// spinning on its probes would take the core from one that has blending to do.
+void idle(int& empty_polls) {
+  if (++empty_polls < 32) {
+    sched_yield();
+    return;
+  }
+  std::this_thread::sleep_for(std::chrono::microseconds(empty_polls < 256 ? 10 : 50));
+}
 
 class Dsrb final : public Compositor {
  public:
@@ -196,6 +209,8 @@ class Dsrb final : public Compositor {
     if (o.dsrb_scheduler != "dedicated" && o.dsrb_scheduler != "colocated")
       throw Error(cat("--scheduler '", o.dsrb_scheduler, "' must be dedicated (a rank set aside) or colocated"));
     if (hybrid_ && o.dsrb_group < 2) throw Error(cat("--group ", o.dsrb_group, ": merge groups need at least 2 ranks"));
+    if (o.dsrb_collectors != "spread" && o.dsrb_collectors != "published")
+      throw Error(cat("--collectors '", o.dsrb_collectors, "' must be spread or published"));
     const int reserved = reserved_rank(ctx.size(), o);
     if (reserved >= 0 && !ctx.rects[static_cast<std::size_t>(reserved)].empty())
       throw Error(cat("DSRB's dedicated scheduler runs on rank ", reserved,
@@ -205,7 +220,8 @@ class Dsrb final : public Compositor {
 
   std::string parameters(const Context& ctx) const override {
     const Plan plan = make_plan(ctx);
-    std::string p = cat("regions=", plan.regions.size(), " scheduler ", ctx.options.dsrb_scheduler, " (rank ", plan.scheduler, ")");
+    std::string p = cat("regions=", plan.regions.size(), " scheduler ", ctx.options.dsrb_scheduler, " (rank ", plan.scheduler,
+                        ") collectors ", ctx.options.dsrb_collectors);
     if (hybrid_) p += cat(" group=", ctx.options.dsrb_group);
     return p;
   }
@@ -214,18 +230,23 @@ class Dsrb final : public Compositor {
     ++frame_;
     started_ = true;
     plan_ = make_plan(ctx);
-    finals_.clear();
-    types_.clear();
+    ctx_ = &ctx;
+    stats_ = &stats;
+    landing_.clear();
+    regions_left_ = 0;
     out_ = Image();
     if (ctx.size() == 1) return;
     const comm::Communicator& comm = *ctx.comm;
-    if (comm.rank() == ctx.display_rank) post_final_receives(ctx, stats);
+    if (comm.rank() == ctx.display_rank) prepare_final_image(ctx, stats);
     host_.reset();
     if (comm.rank() == plan_.scheduler) host_.emplace(ctx, plan_, frame_, hybrid_ ? ctx.options.dsrb_group : 2, stats);
   }
 
+  // While this rank renders: the scheduler (when it is here) answers, and the display takes in
+  // the regions that are done.
   void progress() override {
     if (host_) host_->poll();
+    serve_display();
   }
 
   Image compose(const Image& mine, const Context& ctx, Stats& stats) override {
@@ -251,29 +272,43 @@ class Dsrb final : public Compositor {
       const bool compositing = std::find(plan.compositing.begin(), plan.compositing.end(), me) != plan.compositing.end();
       if (compositing) begin();
       TraceScope loop(stats_.trace, "dsrb: compositing");
+      int empty_polls = 0;
+      double waiting_since = -1;  // trace: since when this rank waits with nothing in flight
       while (true) {
+        // Waiting for the scheduler (not for data): the timeline shows it apart.
+        if (stats_.trace) {
+          const bool waiting = active_ > 0 && arrivals_.empty();
+          if (waiting && waiting_since < 0) waiting_since = stats_.trace->now();
+          if (!waiting && waiting_since >= 0) {
+            stats_.trace->add("dsrb: wait for the scheduler", stats_.trace->category(), waiting_since, stats_.trace->now());
+            waiting_since = -1;
+          }
+        }
         bool progressed = false;
         if (d_.host_) progressed |= d_.host_->poll();
         if (active_ > 0) progressed |= take_instructions();
         progressed |= take_arrivals();
-        progressed |= take_finals();
+        progressed |= d_.serve_display();
         if (!ready_.empty()) report_ready();
         const bool finished = active_ == 0 && arrivals_.empty() && finals_pending() == 0 && (!d_.host_ || d_.host_->done());
         if (finished) break;
-        if (!progressed) idle();
+        if (progressed)
+          empty_polls = 0;
+        else
+          idle(empty_polls);
       }
       {
         TraceScope waiting(stats_.trace, "send completion");
         for (Pending& s : sends_) s.request.wait();
         if (d_.host_) d_.host_->finish();
       }
-      if (comm_.rank() == ctx_.display_rank) fill_empty_regions();
     }
 
    private:
     // This rank's pixels of one region: in its rendered image until a merge made a new one.
     struct Held {
       const Image* base = nullptr;
+      Image* owned = nullptr;  // base, when a merge made it (kept_ holds it)
       Rect rect;
       std::span<const float> floats() const { return piece_floats(*base, rect); }
     };
@@ -309,7 +344,7 @@ class Dsrb final : public Compositor {
                         "); the expected rects must hold the rendered ones"));
       held_.resize(plan.regions.size());
       for (int i : comm::dsrb_regions_of(rendered, plan.regions)) {
-        held_[static_cast<std::size_t>(i)] = {&mine_, intersect(rendered, plan.regions[static_cast<std::size_t>(i)])};
+        held_[static_cast<std::size_t>(i)] = {&mine_, nullptr, intersect(rendered, plan.regions[static_cast<std::size_t>(i)])};
         ++active_;
       }
       bool in_a_chain = false;
@@ -346,6 +381,15 @@ class Dsrb final : public Compositor {
         if (j != m.receiver) {
           send(h.floats(), m.members[static_cast<std::size_t>(m.receiver)].rank, exchange_tag(m.region, 0));
           --active_;
+          return;
+        }
+        if (m_count == 2) {  // a pair: one pass, in place where this rank's own image can hold the result
+          const int t = 1 - j;
+          receive(m.members[static_cast<std::size_t>(t)].rect, m.members[static_cast<std::size_t>(t)].rank, exchange_tag(m.region, 0),
+                  [this, m, t](Image piece) {
+                    pair_blend(m.region, std::move(piece), t == 1);
+                    merged(m);
+                  });
           return;
         }
         auto acc = std::make_shared<Accumulation>(*h.base, h.rect, all, j, m_count, ctx_.threads);
@@ -427,6 +471,26 @@ class Dsrb final : public Compositor {
                     [gathered_one](Image part) { gathered_one(part); });
     }
 
+    // This rank's image of `region` and `piece`, its neighbour's (behind it, or in front): the
+    // two blended in one pass. In place when this rank's image is its own (a merge made it) and
+    // holds the piece's rect — no send reads it any more — else into a new image.
+    void pair_blend(int region, Image piece, bool behind) {
+      TraceScope scope(stats_.trace, "blend");
+      Stopwatch clock;
+      Held& h = held_[static_cast<std::size_t>(region)];
+      if (piece.rect().empty()) {
+      } else if (h.owned && intersect(h.rect, piece.rect()) == piece.rect()) {
+        if (behind)
+          image::accumulate_under(*h.owned, piece, ctx_.threads);
+        else
+          image::accumulate_in_front(*h.owned, piece, ctx_.threads);
+      } else {
+        adopt(region, behind ? image::over_parts(*h.base, h.rect, piece, piece.rect(), ctx_.threads)
+                             : image::over_parts(piece, piece.rect(), *h.base, h.rect, ctx_.threads));
+      }
+      stats_.blend_seconds += clock.seconds();
+    }
+
     // The receiver's merge is complete: the region's image on this rank is new.
     void merged(const DsrbMerge& m) {
       if (m.last) {
@@ -439,37 +503,41 @@ class Dsrb final : public Compositor {
     // This rank now holds `image` for `region`; the image it replaces may still be going out.
     void adopt(int region, Image image) {
       kept_.push_back(std::move(image));
-      held_[static_cast<std::size_t>(region)] = {&kept_.back(), kept_.back().rect()};
+      held_[static_cast<std::size_t>(region)] = {&kept_.back(), &kept_.back(), kept_.back().rect()};
     }
 
-    // The last holder of a region: background behind it, alpha dropped over an opaque one, and
-    // the whole strip to the display, where the receive for it is posted.
+    // The last holder of a region: background behind it, alpha dropped over an opaque one. The
+    // display first learns the region's rect (a header), then its pixels land in place there.
     void finish_region(int region) {
       TraceScope scope(stats_.trace, "dsrb: background, to display");
-      const Held& h = held_[static_cast<std::size_t>(region)];
-      const Rect& strip = d_.plan_.regions[static_cast<std::size_t>(region)];
-      const int channels = opaque_ ? 3 : 4;
+      Held& h = held_[static_cast<std::size_t>(region)];
       const image::Rgba bg = ctx_.background;
-      const float b[4] = {bg.r, bg.g, bg.b, bg.a};
-      finals_out_.emplace_back(static_cast<std::size_t>(channels * strip.area()));
-      float* o = finals_out_.back().data();
+      std::vector<int>& header = headers_.emplace_back(std::vector<int>{region, h.rect.x0, h.rect.y0, h.rect.x1, h.rect.y1});
+      sends_.push_back({comm::Request::send(comm_, std::span<const int>(header), ctx_.display_rank, header_tag(d_.frame_))});
       Stopwatch clock;
-      for (int y = strip.y0; y < strip.y1; ++y) {
-        const bool in_rows = y >= h.rect.y0 && y < h.rect.y1;
-        const float* px = in_rows ? h.base->row(y) + 4 * (h.rect.x0 - h.base->rect().x0) : nullptr;
-        for (int x = strip.x0; x < strip.x1; ++x, o += channels) {
-          if (!in_rows || x < h.rect.x0 || x >= h.rect.x1) {
-            std::copy_n(b, channels, o);
-            continue;
+      std::span<const float> data;
+      if (opaque_) {  // colour over the background, alpha dropped: a quarter less to send
+        finals_out_.emplace_back(static_cast<std::size_t>(3 * h.rect.area()));
+        float* o = finals_out_.back().data();
+        for (int y = h.rect.y0; y < h.rect.y1; ++y) {
+          const float* px = h.base->row(y) + 4 * (h.rect.x0 - h.base->rect().x0);
+          for (int x = 0; x < h.rect.width(); ++x, o += 3) {
+            const float t = 1 - px[4 * x + 3];
+            o[0] = px[4 * x + 0] + t * bg.r;
+            o[1] = px[4 * x + 1] + t * bg.g;
+            o[2] = px[4 * x + 2] + t * bg.b;
           }
-          const float t = 1 - px[3];
-          for (int c = 0; c < channels; ++c) o[c] = px[c] + t * b[c];
-          px += 4;
         }
+        data = finals_out_.back().span();
+      } else if (bg.r == 0 && bg.g == 0 && bg.b == 0 && bg.a == 0) {  // over nothing: as it is
+        data = h.floats();
+      } else {  // RGBA over the background: in place where the image is this rank's own
+        if (!h.owned) adopt(region, image::over_parts(*h.base, h.rect, *h.base, Rect{}, ctx_.threads));
+        blend_background(*h.owned, ctx_, stats_);
+        data = h.floats();
       }
       stats_.blend_seconds += clock.seconds();
-      const AlignedBuffer<float>& data = finals_out_.back();
-      send({data.data(), data.size()}, ctx_.display_rank, final_tag(region, d_.frame_));
+      send(data, ctx_.display_rank, final_tag(region, d_.frame_));
       --active_;
     }
 
@@ -517,42 +585,7 @@ class Dsrb final : public Compositor {
       return any;
     }
 
-    bool take_finals() {
-      bool any = false;
-      for (FinalReceive& f : d_.finals_) {
-        if (f.done) continue;
-        int64_t floats = 0;
-        if (!f.request.test(&floats)) continue;
-        f.done = true;
-        f.empty = floats == 0;
-        any = true;
-      }
-      return any;
-    }
-
-    int finals_pending() const {
-      int n = 0;
-      for (const FinalReceive& f : d_.finals_) n += f.done ? 0 : 1;
-      return n;
-    }
-
-    // Regions the scheduler found empty hold the background.
-    void fill_empty_regions() {
-      const image::Rgba bg = ctx_.background;
-      for (const FinalReceive& f : d_.finals_)
-        if (f.empty) {
-          const Rect& strip = d_.plan_.regions[static_cast<std::size_t>(f.region)];
-          for (int y = strip.y0; y < strip.y1; ++y) {
-            float* px = d_.out_.row(y) + 4 * strip.x0;
-            for (int x = strip.x0; x < strip.x1; ++x, px += 4) {
-              px[0] = bg.r;
-              px[1] = bg.g;
-              px[2] = bg.b;
-              px[3] = bg.a;
-            }
-          }
-        }
-    }
+    int finals_pending() const { return comm_.rank() == ctx_.display_rank ? d_.regions_left_ : 0; }
 
     Dsrb& d_;
     const Context& ctx_;
@@ -564,17 +597,17 @@ class Dsrb final : public Compositor {
     std::vector<Held> held_;
     std::list<Image> kept_;  // merged images and blended strips, alive until their sends are done
     std::list<AlignedBuffer<float>> finals_out_;
-    std::list<std::vector<int>> ready_messages_;
+    std::list<std::vector<int>> ready_messages_, headers_;
     std::vector<int> first_contact_;
     std::vector<int> ready_;  // regions whose merge completed since the last report
     std::list<Arrival> arrivals_;
     std::vector<Pending> sends_;
   };
 
-  struct FinalReceive {
-    int region;
+  // A region's pixels on their way into the display's final image.
+  struct Landing {
+    comm::Datatype type;
     comm::Request request;
-    bool done = false, empty = false;
   };
 
   Plan make_plan(const Context& ctx) const {
@@ -606,37 +639,91 @@ class Dsrb final : public Compositor {
     return plan;
   }
 
-  // The display's final image is the receive buffer: every region that some rank can reach
-  // lands in place, as RGB over an opaque background or RGBA.
-  void post_final_receives(const Context& ctx, Stats& stats) {
-    TraceScope scope(stats.trace, "dsrb: post final receives");
-    const bool opaque = ctx.background.a == 1.0f && !ctx.options.keep_alpha;
-    const int channels = opaque ? 3 : 4;
+  // The display: each region's header names its rect; its pixels are then received in place
+  // and the rest of its strip is background. False when nothing happened.
+  bool serve_display() {
+    if (!ctx_ || ctx_->comm->rank() != ctx_->display_rank || ctx_->size() == 1) return false;
+    const comm::Communicator& comm = *ctx_->comm;
+    bool any = false;
+    while (std::optional<comm::Arrival> a = comm::probe(comm, comm::kAnySource, header_tag(frame_))) {
+      const std::vector<int> h = comm::receive_ints(comm, *a);
+      if (h.size() != 5) throw InternalError(cat("DSRB: a region header of ", h.size(), " ints"));
+      land_region(h[0], Rect{h[1], h[2], h[3], h[4]}, a->source, *stats_);
+      any = true;
+    }
+    for (auto it = landing_.begin(); it != landing_.end();) {
+      if (!it->request.test()) {
+        ++it;
+        continue;
+      }
+      it = landing_.erase(it);
+      --regions_left_;
+      any = true;
+    }
+    return any;
+  }
+
+  // The display's final image is the receive buffer: every region lands in place, as RGB over
+  // an opaque background or RGBA. What no rank can reach is background from the start.
+  void prepare_final_image(const Context& ctx, Stats& stats) {
+    TraceScope scope(stats.trace, "dsrb: final image");
     out_ = Image(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, Image::Uninitialised{});
-    std::vector<Rect> covered;  // regions' strips overwrite everything (RGBA) — RGB needs alpha 1 first
-    if (!opaque)
+    std::vector<Rect> reachable;  // (RGB lands where alpha must already be the background's 1)
+    if (!opaque(ctx))
       for (std::size_t i = 0; i < plan_.regions.size(); ++i)
-        if (plan_.reachable[i]) covered.push_back(plan_.regions[i]);
-    fill_uncovered(out_, covered, ctx.background);
-    for (int i = 0; i < static_cast<int>(plan_.regions.size()); ++i) {
-      const Rect& g = plan_.regions[static_cast<std::size_t>(i)];
-      if (!plan_.reachable[static_cast<std::size_t>(i)] || g.empty()) continue;
-      types_.push_back(comm::Datatype::pixels_in_rows(g.height(), g.width(), channels, int64_t{4} * ctx.width));
-      FinalReceive& f = finals_.emplace_back();
-      f.region = i;
-      f.request = comm::Request::receive(*ctx.comm, out_.row(g.y0) + 4 * g.x0, types_.back(), comm::kAnySource, final_tag(i, frame_));
-      stats.bytes_received += int64_t{4} * channels * g.area();
-      ++stats.messages_received;
+        if (plan_.reachable[i]) reachable.push_back(plan_.regions[i]);
+    fill_uncovered(out_, reachable, ctx.background);
+    regions_left_ = static_cast<int>(std::count(plan_.reachable.begin(), plan_.reachable.end(), true));
+  }
+
+  // Region `region`'s header arrived from `from`: its rect's pixels are received in place, the
+  // rest of its strip is the background.
+  void land_region(int region, const Rect& rect, int from, Stats& stats) {
+    if (region < 0 || region >= static_cast<int>(plan_.regions.size()))
+      throw InternalError(cat("DSRB: a header for region ", region));
+    const Rect& strip = plan_.regions[static_cast<std::size_t>(region)];
+    const bool rgb = opaque(*ctx_);
+    if (!rgb) {  // RGBA: background where the region's rect does not reach
+      for (int y = strip.y0; y < strip.y1; ++y) {
+        float* row = out_.row(y);
+        const bool in = !rect.empty() && y >= rect.y0 && y < rect.y1;
+        const int x0 = in ? rect.x0 : strip.x1, x1 = in ? rect.x1 : strip.x1;
+        fill_pixels(row + 4 * strip.x0, x0 - strip.x0, ctx_->background);
+        fill_pixels(row + 4 * x1, strip.x1 - x1, ctx_->background);
+      }
+    }
+    if (rect.empty()) {
+      --regions_left_;
+      return;
+    }
+    const int channels = rgb ? 3 : 4;
+    Landing& l = landing_.emplace_back(
+        Landing{comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * out_.width()), {}});
+    l.request = comm::Request::receive(*ctx_->comm, out_.row(rect.y0) + 4 * rect.x0, l.type, from, final_tag(region, frame_));
+    stats.bytes_received += int64_t{4} * channels * rect.area();
+    ++stats.messages_received;
+  }
+
+  static void fill_pixels(float* at, int pixels, image::Rgba v) {
+    for (int x = 0; x < pixels; ++x, at += 4) {
+      at[0] = v.r;
+      at[1] = v.g;
+      at[2] = v.b;
+      at[3] = v.a;
     }
   }
+
+  static bool opaque(const Context& ctx) { return ctx.background.a == 1.0f && !ctx.options.keep_alpha; }
 
   bool hybrid_;
   int frame_ = 0;
   bool started_ = false;
   Plan plan_;
   std::optional<SchedulerHost> host_;
-  std::list<FinalReceive> finals_;
-  std::list<comm::Datatype> types_;
+  const Context* ctx_ = nullptr;
+  Stats* stats_ = nullptr;  // the frame's (start() and compose() get the same)
+  std::list<Landing> landing_;
+  int regions_left_ = 0;  // display: regions not yet complete in out_
   Image out_;
 };
 

@@ -113,13 +113,31 @@ void blend_background(float* px, int64_t n, Rgba bg, int threads) {
   });
 }
 
+namespace {
+
+// Runs row(y, 1) for every row of `rect`, on up to `threads` threads when the rect is large
+// enough: the row kernels then run single-threaded, one row per call.
+template <typename Row>
+void parallel_rows(const Rect& rect, int threads, Row row) {
+  const int t = thread_count(threads, rect.area());
+  if (t == 1) {
+    for (int y = rect.y0; y < rect.y1; ++y) row(y, threads);
+    return;
+  }
+#pragma omp parallel for num_threads(t) schedule(static)
+  for (int y = rect.y0; y < rect.y1; ++y) row(y, 1);
+}
+
+}  // namespace
+
 void accumulate_under(Image& acc, const Image& back, int threads) {
   SCRIM_CHECK_EQ(acc.width(), back.width());
   SCRIM_CHECK_EQ(acc.height(), back.height());
   const Rect& b = back.rect();
   SCRIM_CHECK(b.empty() || intersect(acc.rect(), b) == b);
-  for (int y = b.y0; y < b.y1; ++y)
-    blend_under(acc.row(y) + 4 * (b.x0 - acc.rect().x0), back.row(y), b.width(), threads);
+  parallel_rows(b, threads, [&](int y, int t) {
+    blend_under(acc.row(y) + 4 * (b.x0 - acc.rect().x0), back.row(y), b.width(), t);
+  });
 }
 
 void accumulate_in_front(Image& acc, const Image& front, int threads) {
@@ -127,8 +145,42 @@ void accumulate_in_front(Image& acc, const Image& front, int threads) {
   SCRIM_CHECK_EQ(acc.height(), front.height());
   const Rect& f = front.rect();
   SCRIM_CHECK(f.empty() || intersect(acc.rect(), f) == f);
-  for (int y = f.y0; y < f.y1; ++y)
-    blend_in_front(acc.row(y) + 4 * (f.x0 - acc.rect().x0), front.row(y), f.width(), threads);
+  parallel_rows(f, threads, [&](int y, int t) {
+    blend_in_front(acc.row(y) + 4 * (f.x0 - acc.rect().x0), front.row(y), f.width(), t);
+  });
+}
+
+Image over_parts(const Image& front, const Rect& front_rect, const Image& back, const Rect& back_rect, int threads) {
+  SCRIM_CHECK_EQ(front.width(), back.width());
+  SCRIM_CHECK_EQ(front.height(), back.height());
+  SCRIM_CHECK(front_rect.empty() || intersect(front.rect(), front_rect) == front_rect);
+  SCRIM_CHECK(back_rect.empty() || intersect(back.rect(), back_rect) == back_rect);
+  const Rect u = bounding(front_rect, back_rect);
+  Image out(front.width(), front.height(), u, Image::Uninitialised{});
+  parallel_rows(u, threads, [&](int y, int t) {
+    float* o = out.row(y);
+    const bool f_row = y >= front_rect.y0 && y < front_rect.y1, b_row = y >= back_rect.y0 && y < back_rect.y1;
+    const int fx0 = f_row ? front_rect.x0 : u.x1, fx1 = f_row ? front_rect.x1 : u.x1;
+    const int bx0 = b_row ? back_rect.x0 : u.x1, bx1 = b_row ? back_rect.x1 : u.x1;
+    // The row splits where either part starts or ends; each segment is both, one or neither.
+    int cuts[6] = {u.x0, fx0, fx1, bx0, bx1, u.x1};
+    std::sort(cuts, cuts + 6);
+    for (int c = 0; c < 5; ++c) {
+      const int a = std::max(cuts[c], u.x0), b = std::min(cuts[c + 1], u.x1);
+      if (a >= b) continue;
+      const bool in_f = a >= fx0 && a < fx1, in_b = a >= bx0 && a < bx1;
+      float* dst = o + 4 * (a - u.x0);
+      const float* fp = in_f ? front.row(y) + 4 * (a - front.rect().x0) : nullptr;
+      const float* bp = in_b ? back.row(y) + 4 * (a - back.rect().x0) : nullptr;
+      if (in_f && in_b)
+        blend_over(fp, bp, dst, b - a, t);
+      else if (in_f || in_b)
+        std::copy_n(in_f ? fp : bp, 4 * (b - a), dst);
+      else
+        std::fill_n(dst, 4 * (b - a), 0.0f);
+    }
+  });
+  return out;
 }
 
 void copy_into(Image& dst, const Image& src) {
@@ -138,12 +190,7 @@ void copy_into(Image& dst, const Image& src) {
 }
 
 Image over(const Image& front, const Image& back, int threads) {
-  SCRIM_CHECK_EQ(front.width(), back.width());
-  SCRIM_CHECK_EQ(front.height(), back.height());
-  Image out(front.width(), front.height(), bounding(front.rect(), back.rect()));
-  copy_into(out, front);
-  accumulate_under(out, back, threads);
-  return out;
+  return over_parts(front, front.rect(), back, back.rect(), threads);
 }
 
 }  // namespace scrim::image

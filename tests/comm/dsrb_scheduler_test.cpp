@@ -27,15 +27,22 @@ TEST(DsrbScheduler, ChainsKeepTheRanksThatCanCoverTheRegionInDepthOrder) {
   // Four regions of a 100×40 image (rows 0–9, 10–19, …); ranks front to back 3, 1, 0, 2.
   const std::vector<int> order{3, 1, 0, 2};
   const std::vector<Rect> expected{{0, 0, 100, 15}, {0, 0, 100, 40}, {0, 25, 100, 40}, {0, 12, 50, 22}};
-  DsrbScheduler s(order, expected, strips(100, 40, 4));
+  DsrbScheduler s(order, expected, strips(100, 40, 4), {.spread_collectors = false});
   EXPECT_EQ(s.chain(0), (std::vector<int>{3, 1}));
   EXPECT_EQ(s.chain(1), (std::vector<int>{3, 1, 2}));
   EXPECT_EQ(s.chain(2), (std::vector<int>{1, 0, 2}));
   EXPECT_EQ(s.chain(3), (std::vector<int>{1, 0}));
-  // Chains shorter than r = 4 collect at their last rank.
+  // As published, chains shorter than r = 4 collect at their last rank.
   EXPECT_EQ(s.collectors(1), (std::vector<int>{2}));
+  EXPECT_EQ(s.collectors(2), (std::vector<int>{2}));
   EXPECT_EQ(s.collectors(3), (std::vector<int>{0}));
   EXPECT_FALSE(s.done());
+  // Spread: region i's collector is its chain's rank at i mod length.
+  DsrbScheduler spread(order, expected, strips(100, 40, 4));
+  EXPECT_EQ(spread.collectors(0), (std::vector<int>{3}));  // 0 mod 2
+  EXPECT_EQ(spread.collectors(1), (std::vector<int>{1}));  // 1 mod 3
+  EXPECT_EQ(spread.collectors(2), (std::vector<int>{2}));  // 2 mod 3
+  EXPECT_EQ(spread.collectors(3), (std::vector<int>{0}));  // 3 mod 2
 }
 
 TEST(DsrbScheduler, CollectorsAreTheIthRankAndEveryRthAfter) {
@@ -157,7 +164,7 @@ struct Simulation {
   std::map<int, int> position;
 };
 
-void simulate(int P, int r, int group, unsigned seed) {
+void simulate(int P, int r, int group, bool spread, unsigned seed) {
   std::mt19937 rng(seed);
   std::vector<int> order(static_cast<std::size_t>(P));
   for (int u = 0; u < P; ++u) order[static_cast<std::size_t>(u)] = u;
@@ -176,7 +183,7 @@ void simulate(int P, int r, int group, unsigned seed) {
     rendered.push_back(got.empty() ? Rect{} : got);
   }
   const std::vector<Rect> regions = strips(W, H, r);
-  DsrbScheduler s(order, expected, regions, {.group = group});
+  DsrbScheduler s(order, expected, regions, {.group = group, .spread_collectors = spread});
   Simulation sim;
   for (int u = 0; u < P; ++u) sim.position[order[static_cast<std::size_t>(u)]] = u;
   // Ranks report in a random order; a rank that merged reports ready later, at a random time.
@@ -271,8 +278,10 @@ TEST(DsrbScheduler, RandomArrivalsFinishEveryRegionOnceFromContiguousMerges) {
     for (int r : {1, 2, 4, 16, 32})
       for (int group : {2, 4})
         for (unsigned seed = 1; seed <= 6; ++seed) {
-          SCOPED_TRACE(::testing::Message() << "P=" << P << " r=" << r << " group=" << group << " seed=" << seed);
-          simulate(P, r, group, seed);
+          const bool spread = seed % 2 == 0;
+          SCOPED_TRACE(::testing::Message() << "P=" << P << " r=" << r << " group=" << group << " spread=" << spread
+                                            << " seed=" << seed);
+          simulate(P, r, group, spread, seed);
           if (::testing::Test::HasFatalFailure()) return;
         }
 }

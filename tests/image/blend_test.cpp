@@ -93,6 +93,42 @@ TEST(ImageOver, RespectsActiveRects) {
   EXPECT_EQ(out.at(1, 5), Rgba{});                          // inside the bounding rect only
 }
 
+TEST(ImageOver, PartsOfImagesBlendInOnePassAsPixelByPixel) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> coord(0, 300);
+  std::uniform_real_distribution<float> u(0, 1);
+  auto random_rect = [&] {
+    int x0 = coord(rng), x1 = coord(rng), y0 = coord(rng) % 200, y1 = coord(rng) % 200;
+    return Rect{std::min(x0, x1), std::min(y0, y1), std::max(x0, x1) + 1, std::max(y0, y1) + 1};
+  };
+  for (int trial = 0; trial < 40; ++trial) {
+    Image front(301, 201, random_rect()), back(301, 201, random_rect());
+    for (Image* im : {&front, &back})
+      for (std::size_t i = 0; i < im->floats().size(); i += 4) {
+        const float a = u(rng) * 0.8f;
+        im->floats()[i] = a * u(rng);
+        im->floats()[i + 1] = a * u(rng);
+        im->floats()[i + 2] = a * u(rng);
+        im->floats()[i + 3] = a;
+      }
+    // Parts: a sub-rect of each image's rect (sometimes all of it, sometimes nothing).
+    auto part = [&](const Rect& r) { return trial % 5 == 0 ? r : trial % 7 == 0 ? Rect{} : intersect(r, random_rect()); };
+    const Rect fr = part(front.rect()), br = part(back.rect());
+    for (int threads : {1, 2}) {
+      Image out = image::over_parts(front, fr, back, br, threads);
+      ASSERT_EQ(out.rect(), bounding(fr, br));
+      for (int y = out.rect().y0; y < out.rect().y1; ++y)
+        for (int x = out.rect().x0; x < out.rect().x1; ++x) {
+          const Rgba f = fr.contains(x, y) ? front.at(x, y) : Rgba{}, b = br.contains(x, y) ? back.at(x, y) : Rgba{};
+          const Rgba got = out.at(x, y);
+          const float t = 1 - f.a;
+          ASSERT_NEAR(got.r, f.r + t * b.r, 1e-6f) << x << "," << y;
+          ASSERT_NEAR(got.a, f.a + t * b.a, 1e-6f) << x << "," << y;
+        }
+    }
+  }
+}
+
 TEST(ImageOver, EmptyImagesAreTransparent) {
   Image empty(6, 6, Rect{}), full(6, 6);
   for (float& v : full.floats()) v = 0.3f;

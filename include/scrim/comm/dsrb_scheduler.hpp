@@ -60,6 +60,10 @@ struct DsrbSchedulerOptions {
   // Largest group that merges in one step: 2 is DSRB as published (pairs of neighbours); more
   // is the TOD-Tree hybrid, which merges every run of up to `group` ready neighbours at once.
   int group = 2;
+  // Collectors of a chain shorter than r: its last rank, as published, or the rank at position
+  // i mod length for region i, which spreads the last merges of short chains over their ranks
+  // instead of piling them on the rank behind everything.
+  bool spread_collectors = true;
 };
 
 // The regions a rank whose image covers `rendered` takes part in: what it must finish before it
@@ -71,8 +75,8 @@ class DsrbScheduler {
   // Algorithm 4. `front_to_back`: the compositing ranks in visibility order; `expected[i]`:
   // the screen rect rank front_to_back[i] may cover (from the k-d tree and the camera);
   // `regions`: the strips, in order. Chains keep the ranks whose expected rect meets the strip;
-  // collectors are the i-th rank of region i's chain and every r-th after it, or the last rank
-  // where the chain is shorter than r.
+  // collectors are the i-th rank of region i's chain and every r-th after it, or, where the
+  // chain is shorter than r, its last rank (or the one at i mod length: spread_collectors).
   DsrbScheduler(const std::vector<int>& front_to_back, const std::vector<Rect>& expected,
                 const std::vector<Rect>& regions, DsrbSchedulerOptions options = {});
 

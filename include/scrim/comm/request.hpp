@@ -29,6 +29,7 @@ enum Tag : int {
   kDsrbInstruction = 30002,
   kDsrbExchange = 30100,
   kDsrbFinal = 31200,
+  kDsrbFinalHeader = 32300,
 };
 constexpr int kDsrbMaxRegions = 512;  // keeps DSRB's tags below 32767, the least MPI_TAG_UB MPI allows
 constexpr int kAnySource = MPI_ANY_SOURCE;

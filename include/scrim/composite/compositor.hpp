@@ -30,6 +30,7 @@ struct Options {
   int dsrb_regions = 16;
   std::string dsrb_scheduler = "dedicated";  // dedicated: a rank set aside; colocated: on a compositing rank
   int dsrb_group = 4;                        // dsrb-tod only (dsrb merges pairs)
+  std::string dsrb_collectors = "spread";    // chains shorter than r: spread (i mod length) or published (last rank)
 };
 
 // What one rank did while compositing.

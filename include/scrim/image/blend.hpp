@@ -21,6 +21,10 @@ void blend_background(float* px, int64_t n, Rgba background, int threads = 0);
 
 // front over back for images of one screen; the result's rect bounds both rects.
 Image over(const Image& front, const Image& back, int threads = 0);
+// front over back, where front is the part of `front` inside `front_rect` and back the part of
+// `back` inside `back_rect` (each inside its image's rect): in one pass, into a new image whose
+// rect bounds both (zero where neither reaches).
+Image over_parts(const Image& front, const Rect& front_rect, const Image& back, const Rect& back_rect, int threads = 0);
 // acc = acc over back in place; acc's rect must contain back's rect.
 void accumulate_under(Image& acc, const Image& back, int threads = 0);
 // acc = front over acc in place; acc's rect must contain front's rect.
