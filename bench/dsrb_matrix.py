@@ -51,7 +51,7 @@ def main():
     ap.add_argument("--json")
     args = ap.parse_args()
     icet = available_icet()
-    cases = [("brick", d) for d in args.delays.split(";")]
+    cases = [("brick", d) for d in args.delays.split(";") if d]  # --delays "" runs only the render case
     if args.render:
         cases.append((f"render:{args.render}", "measured"))
     results = []

@@ -13,6 +13,7 @@ namespace scrim::app {
 using Action = std::function<void()>;
 
 Action add_render_command(CLI::App& app);
+Action add_sweep_command(CLI::App& app);
 Action add_info_command(CLI::App& app);
 Action add_composite_bench_command(CLI::App& app);
 Action add_model_command(CLI::App& app);

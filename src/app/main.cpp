@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "scrim " SCRIM_VERSION);
   app.require_subcommand(1);
   scrim::app::Action render = scrim::app::add_render_command(app);
+  scrim::app::Action sweep = scrim::app::add_sweep_command(app);
   scrim::app::Action info = scrim::app::add_info_command(app);
   scrim::app::Action bench = scrim::app::add_composite_bench_command(app);
   scrim::app::Action model = scrim::app::add_model_command(app);
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (app.got_subcommand("render")) render();
+    else if (app.got_subcommand("sweep")) sweep();
     else if (app.got_subcommand("info")) info();
     else if (app.got_subcommand("composite-bench")) bench();
     else if (app.got_subcommand("model")) model();

@@ -12,6 +12,9 @@
 // moment its own render ends: there is no agreement after rendering (a render failure aborts
 // the job). The others start once every rank has rendered. A rank the compositor sets aside
 // (DSRB's dedicated scheduler) gets no brick: the volume is cut into P − 1.
+//
+// Depth of field (--dof: slice-based, Schott et al.; --dof-reference N: thin lens) renders one
+// composite per slab or lens sample; see RenderSession and render/depth_of_field.hpp.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -22,8 +25,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "default_scene.hpp"
 #include "render_flags.hpp"
+#include "render_session.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/fault.hpp"
 #include "scrim/base/files.hpp"
@@ -42,64 +45,67 @@ namespace scrim::app {
 
 namespace {
 
-constexpr int kDisplayRank = 0;
-
-// What one rank measured; all-gathered for --timings.
-struct RankRecord {
-  double load_s = 0, render_s = 0, composite_s = 0, write_s = 0;
-  double render_end_s = 0, composite_end_s = 0;  // since the common start (after a barrier)
-  int64_t bytes_sent = 0, bytes_received = 0, messages_sent = 0, rays = 0, samples = 0, skipped = 0, terminated = 0;
-  int64_t voxels = 0;
-};
-
 void list_compositors() {
   for (const composite::CompositorInfo& c : composite::registry())
     std::printf("%-20s %s  [%s]\n", c.name.c_str(), c.description.c_str(), c.source.c_str());
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+// The checks of the depth-of-field flags that need no volume (the same on every rank).
+void check_dof_flags(const RenderFlags& f) {
+  const bool any_focus = f.given("--focus-depth") || f.given("--focus-point") || f.given("--focus-pixel") ||
+                         f.given("--aperture") || f.flip;
+  if (f.dof && f.dof_reference > 0)
+    throw Error("give --dof (slice-based depth of field) or --dof-reference N (the thin-lens reference), not both");
+  if (f.given("--dof-reference") && f.dof_reference < 1)
+    throw Error(cat("--dof-reference ", f.dof_reference, " must be at least 1 lens sample (e.g. 64)"));
+  if (any_focus && !f.dof && f.dof_reference == 0)
+    throw Error("--aperture, --focus-depth, --focus-point, --focus-pixel and --flip need --dof (or --dof-reference N)");
+  if (f.dof && f.given("--renderer") && f.renderer != "slice")
+    throw Error(cat("--dof renders view-aligned slices; it cannot use --renderer ", f.renderer, " (drop --renderer)"));
+  if (f.given("--aperture") && !(f.aperture >= 0 && std::isfinite(f.aperture)))
+    throw Error(cat("--aperture ", f.aperture, " must be a lens diameter ≥ 0 in world units"));
+  if (!(f.dof_slab_variance >= 0 && std::isfinite(f.dof_slab_variance)))
+    throw Error(cat("--dof-slab-variance ", f.dof_slab_variance, " must be ≥ 0 (px²; 0 blurs after every slice)"));
 }
 
-nlohmann::json timings_json(const std::vector<RankRecord>& ranks) {
-  nlohmann::json per_rank = nlohmann::json::array(), max, med;
-  for (std::size_t r = 0; r < ranks.size(); ++r) {
-    const RankRecord& t = ranks[r];
-    per_rank.push_back({{"rank", r},
-                        {"load_s", t.load_s},
-                        {"render_s", t.render_s},
-                        {"composite_s", t.composite_s},
-                        {"render_end_s", t.render_end_s},
-                        {"composite_end_s", t.composite_end_s},
-                        {"write_s", t.write_s},
-                        {"bytes_sent", t.bytes_sent},
-                        {"bytes_received", t.bytes_received},
-                        {"messages_sent", t.messages_sent},
-                        {"voxels_loaded", t.voxels},
-                        {"rays", t.rays},
-                        {"samples", t.samples},
-                        {"samples_skipped", t.skipped}});
+// Focus, flip, aperture and the chapter's guideline for one depth-of-field frame; prints what
+// it chose on the display rank.
+render::Lens choose_lens(RenderSession& session, const RenderFlags& f, scene::Camera& camera, bool quiet = false) {
+  FocusChoice focus = session.resolve_focus(f, camera);
+  const bool speak = session.display() && !quiet;
+  if (f.flip) {
+    camera = session.flipped(camera);
+    const double before = focus.depth;
+    focus.depth = dot(focus.point - camera.eye(), camera.forward());
+    if (speak)
+      std::printf("scrim: --flip: camera turned 180° about the volume centre; the focused point moves from depth %.4g "
+                  "to %.4g\n",
+                  before, focus.depth);
+  } else if (speak && focus.feature && focus.occluding >= 0.1) {
+    std::fprintf(stderr,
+                 "scrim: warning: the focused feature lies behind other visible material on its pixel (%.0f %% opacity "
+                 "in front of it); depth of field on a back feature hinders depth perception (ch. 3, sec. 3.5-3.7) — "
+                 "add --flip to view it from the other side, where it is in front\n",
+                 100 * focus.occluding);
   }
-  for (const char* key : {"load_s", "render_s", "composite_s", "write_s"}) {
-    std::vector<double> v;
-    for (const auto& r : per_rank) v.push_back(r[key].get<double>());
-    max[key] = *std::max_element(v.begin(), v.end());
-    med[key] = median(v);
-  }
-  for (const char* key : {"bytes_sent", "bytes_received"}) {
-    std::vector<double> v;
-    for (const auto& r : per_rank) v.push_back(static_cast<double>(r[key].get<int64_t>()));
-    max[key] = *std::max_element(v.begin(), v.end());
-    med[key] = median(v);
-  }
-  return {{"per_rank", per_rank}, {"max", max}, {"median", med}};
+  render::Lens lens{f.given("--aperture") ? f.aperture : session.default_aperture(camera, focus.depth), focus.depth};
+  const double largest = session.largest_circle_px(camera, lens);
+  const double limit = std::max(camera.width(), camera.height()) / 4.0;
+  comm::collectively(session.world(), [&] {
+    if (largest > limit)
+      throw Error(cat("--aperture ", lens.aperture, " blurs the volume into circles of confusion up to ",
+                      static_cast<int>(largest), " px, more than a quarter of the image; use --aperture ≤ ",
+                      lens.aperture * limit / largest));
+  });
+  if (speak)
+    std::printf("scrim: depth of field: focal depth %.4g (%s), aperture %.4g%s, circles of confusion up to %.1f px\n",
+                lens.focal_depth, focus.how.c_str(), lens.aperture, f.given("--aperture") ? "" : " (default)", largest);
+  return lens;
 }
 
 void run_render(const RenderFlags& f) {
   const comm::Communicator world = comm::Communicator::world();
-  const int me = world.rank(), P = world.size();
-  const bool display = me == kDisplayRank;
+  const bool display = world.rank() == kDisplayRank;
   if (f.list_presets || f.list_compositors) {
     if (display && f.list_presets)
       for (const std::string& name : scene::builtin_preset_names()) std::cout << name << "\n";
@@ -107,21 +113,7 @@ void run_render(const RenderFlags& f) {
     return;
   }
   Stopwatch total;
-  scene::Scene s;
-  std::unique_ptr<volume::VolumeSource> source;
-  std::unique_ptr<composite::Compositor> compositor;
-  composite::Options options;
-  std::optional<partition::KdTree> tree;
-  scene::Camera camera;
-  int reserved = -1;  // a rank without a brick (DSRB's dedicated scheduler)
-
-  // Set-up: the scene, its checks, the volume's header, the decomposition and the camera.
   comm::collectively(world, [&] {
-    s = !f.scene_file.empty() ? scene::load_scene(f.scene_file) : f.volume.empty() ? default_scene() : scene::Scene{};
-    apply_flags(f, s);
-    if (s.volume.path.empty())
-      throw Error(cat("scene '", f.scene_file, "' names no volume; give one as the first argument"));
-    scene::validate(s);
     if (f.print_scene) return;
     if (!image::is_image_extension(f.output))
       throw Error(cat("output '", f.output, "': unknown image extension; use .png (8-bit) or .npy (float32 RGBA)"));
@@ -129,199 +121,32 @@ void run_render(const RenderFlags& f) {
       throw Error("--timings and --output name the same file; choose two different paths");
     if (!f.trace.empty() && (f.trace == f.output || f.trace == f.timings))
       throw Error("--trace must name a file of its own, not the --output or --timings file");
-    compositor = composite::make_compositor(f.compositor);
-    options = f.compositing.options();
-    source = open_scene_volume(s.volume);
-    std::vector<std::filesystem::path> inputs = source->files();
-    if (!f.scene_file.empty()) inputs.push_back(f.scene_file);
-    if (std::filesystem::exists(s.transfer_function.preset)) inputs.push_back(s.transfer_function.preset);
-    refuse_overwriting_inputs(f.output, inputs);
-    if (!f.timings.empty()) refuse_overwriting_inputs(f.timings, inputs);
-    const volume::Grid& grid = source->info().grid;
-    reserved = compositor->reserved_rank(P, options);
-    tree.emplace(grid, reserved >= 0 ? P - 1 : P);
-    camera = scene::make_camera(s.camera, grid.world_bounds(), s.width, s.height);
+    check_dof_flags(f);
   });
-  if (f.print_scene) {
-    if (display) std::cout << scene::to_json(s).dump(2) << "\n";
+  std::vector<std::filesystem::path> outputs{f.output};
+  if (!f.timings.empty()) outputs.emplace_back(f.timings);
+  RenderSession session(f, world, outputs);
+  if (session.print_only()) {
+    if (display) std::cout << scene::to_json(session.scene()).dump(2) << "\n";
     return;
   }
-  // Every rank must have been given the same parameters.
-  const std::string mine = scene::to_json(s).dump() + "|" + f.output + "|" + f.compositor;
-  const std::string first = world.broadcast(mine, 0);
-  comm::agree(world, mine == first ? std::string()
-                                   : "this rank was given other parameters than rank 0 (scene, output or compositing "
-                                     "options differ); every rank must run the same command line");
-
-  const volume::Grid& grid = source->info().grid;
-  const bool has_brick = me != reserved;
-  const Box3d owned = has_brick ? tree->brick(me) : Box3d{};
-  RankRecord record;
-  LoadedVolume loaded;
-  // Ranks start their clocks and timelines together, just after a barrier.
-  Trace trace;
-  Trace* tracing = f.trace.empty() ? nullptr : &trace;
-  if (tracing) refuse_overwriting_inputs(f.trace, source->files());
-  world.barrier();
-  const double t0 = world.wtime();
-  trace.restart();
-  comm::collectively(world, [&] {
-    if (!has_brick) return;
-    TraceScope scope(tracing, "load brick", "render");
-    Stopwatch clock;
-    maybe_inject_fault("load", me);
-    loaded = load_region(*source, render::required_region(owned, grid, s.render.shade), s.volume);
-    record.load_s = clock.seconds();
-    record.voxels = loaded.volume.voxel_count();
-  });
-  // The transfer function spans the whole volume's range, not the brick's.
-  const bool any_finite = loaded.range.lo <= loaded.range.hi && loaded.volume.voxel_count() > 0;
-  const double lo = world.min(any_finite ? loaded.range.lo : std::numeric_limits<double>::infinity());
-  const double hi = world.max(any_finite ? loaded.range.hi : -std::numeric_limits<double>::infinity());
-  const int64_t non_finite = world.sum(loaded.non_finite);
-
-  std::vector<int> order = tree->visibility_order(camera);
-  if (reserved >= 0) order.push_back(reserved);
-  // An opaque PNG gets its background from the compositor (so TOD-Tree and DSRB can send colour
-  // without alpha); .npy and --transparent keep alpha, over a transparent background.
-  const bool opaque = image::is_png(f.output) && !s.transparent;
-  const image::Rgba background = opaque ? image::Rgba{static_cast<float>(s.background.r), static_cast<float>(s.background.g),
-                                                      static_cast<float>(s.background.b), 1.0f}
-                                        : image::Rgba{0, 0, 0, 0};
-  composite::Context ctx;
-  composite::Stats cstats;
-  cstats.trace = tracing;
-  const bool overlapped = compositor->overlaps_rendering() && P > 1;
-  auto make_ctx = [&](const Rect& my_rect) {
-    comm::collectively(world, [&] {
-      ctx = composite::make_context(world, order, my_rect, s.width, s.height, background, kDisplayRank, options,
-                                    s.render.threads);
-      compositor->validate(ctx);
-    });
-  };
-  if (overlapped) {
-    // Before anyone renders: the context from the expected rects, and the compositor started.
-    make_ctx(has_brick ? render::expected_rect(grid, owned, camera) : Rect{});
-    trace.set_category(compositor->name());
-    compositor->start(ctx, cstats);
-  }
-
-  render::PartialImage frame;
-  auto render_brick = [&] {
-    if (!has_brick) {
-      frame.image = image::Image(s.width, s.height, Rect{});
-      return;
-    }
-    scene::TransferFunction tf = scene::make_transfer_function(s.transfer_function, std::isfinite(lo) ? lo : 0,
-                                                               std::isfinite(hi) ? hi : 0);
-    TraceScope scope(tracing, "render brick", "render");
-    maybe_inject_fault("render", me);
-    std::function<void()> progress;
-    if (overlapped) progress = [&] { compositor->progress(); };
-    frame = render::RayCaster(loaded.volume, owned, tf, s.render).render(camera, progress);
-    record.render_s = frame.stats.seconds;
-  };
-  if (overlapped) {
-    try {
-      render_brick();
-    } catch (const std::exception& e) {  // others may already be compositing: stop the job
-      comm::abort_job(world, cat("rendering failed: ", e.what()));
+  scene::Camera camera = session.camera();
+  image::Image image;
+  if (f.dof || f.dof_reference > 0) {
+    const render::Lens lens = choose_lens(session, f, camera);
+    if (f.dof_reference > 0) {
+      image = session.render_thin_lens(camera, lens, f.dof_reference);
+    } else {
+      int slabs = 0;
+      image = session.render_depth_of_field(camera, lens, f.dof_slab_variance, &slabs);
+      if (display) std::printf("scrim: %d slabs (slices whose blur differs by ≤ %.3g px² blurred together)\n", slabs,
+                               f.dof_slab_variance);
     }
   } else {
-    comm::collectively(world, render_brick);
+    image = session.render(camera, f.renderer == "slice");
   }
-  record.render_end_s = world.wtime() - t0;
-  if (!overlapped) make_ctx(frame.image.rect());
-
-  image::Image final_image;
-  trace.set_category(compositor->name());
-  try {
-    Stopwatch clock;
-    maybe_inject_fault("composite", me);
-    compositor->prepare(frame.image, ctx);
-    final_image = compositor->compose(frame.image, ctx, cstats);
-    record.composite_s = clock.seconds();
-    record.composite_end_s = world.wtime() - t0;
-  } catch (const std::exception& e) {
-    if (P == 1) throw;
-    comm::abort_job(world, cat("compositing with ", compositor->name(), " failed: ", e.what()));
-  }
-  record.bytes_sent = cstats.bytes_sent;
-  record.bytes_received = cstats.bytes_received;
-  record.messages_sent = cstats.messages_sent;
-  record.rays = frame.stats.rays;
-  record.samples = frame.stats.samples;
-  record.skipped = frame.stats.samples_skipped;
-  record.terminated = frame.stats.rays_terminated;
-
-  comm::collectively(world, [&] {
-    if (!display) return;
-    TraceScope scope(tracing, "write image", "render");
-    Stopwatch clock;
-    image::PngOptions png{{static_cast<float>(s.background.r), static_cast<float>(s.background.g),
-                           static_cast<float>(s.background.b), 1.0f},
-                          s.transparent};
-    image::write_image(f.output, final_image, png);
-    record.write_s = clock.seconds();
-  });
-
-  std::vector<RankRecord> all = world.allgather(record);
-  double render_max = 0, composite_max = 0, slowest_render_end = 0;
-  int64_t rays = 0, samples = 0, skipped = 0, terminated = 0;
-  for (const RankRecord& r : all) {
-    render_max = std::max(render_max, r.render_s);
-    slowest_render_end = std::max(slowest_render_end, r.render_end_s);
-    composite_max = std::max(composite_max, r.composite_s);
-    rays += r.rays;
-    samples += r.samples;
-    skipped += r.skipped;
-    terminated += r.terminated;
-  }
-  // Ch. 6's compositing time: from the moment the slowest rank finished rendering to the final
-  // image being complete on the display rank (what overlapping with rendering shortens).
-  const double after_slowest = all[kDisplayRank].composite_end_s - slowest_render_end;
-  if (display) {
-    if (P == 1)
-      std::printf("scrim: wrote %s (%dx%d) — rendered in %.3f s (load %.3f s, write %.3f s)\n", f.output.c_str(),
-                  s.width, s.height, record.render_s, record.load_s, record.write_s);
-    else
-      std::printf("scrim: wrote %s (%dx%d) — %d ranks: rendered in %.3f s, composited (%s) in %.3f s after the slowest "
-                  "render (%.3f s the slowest rank's compositing call)\n",
-                  f.output.c_str(), s.width, s.height, P, render_max, compositor->name().c_str(), after_slowest, composite_max);
-  }
-  const std::vector<std::string> traces = tracing ? world.gather(trace.to_json(me), 0) : std::vector<std::string>{};
-  comm::collectively(world, [&] {
-    if (!display || !tracing) return;
-    AtomicFile file(f.trace);
-    const std::string text = trace_file(traces);
-    file.write(text.data(), text.size());
-    file.commit();
-  });
-  comm::collectively(world, [&] {
-    if (!display || f.timings.empty()) return;
-    nlohmann::json j = {{"volume", source->info().name},
-                        {"width", s.width},
-                        {"height", s.height},
-                        {"ranks", P},
-                        {"compositor", compositor->name()},
-                        {"threads", s.render.threads},
-                        {"load_s", record.load_s},
-                        {"render_s", record.render_s},
-                        {"composite_s", record.composite_s},
-                        {"composite_after_slowest_render_s", after_slowest},
-                        {"write_s", record.write_s},
-                        {"total_s", total.seconds()},
-                        {"rays", rays},
-                        {"samples", samples},
-                        {"samples_skipped", skipped},
-                        {"rays_terminated", terminated},
-                        {"non_finite_voxels", non_finite}};
-    j.update(timings_json(all));
-    AtomicFile file(f.timings);
-    std::string text = j.dump(2) + "\n";
-    file.write(text.data(), text.size());
-    file.commit();
-  });
+  session.write(f.output, image);
+  session.report(f, f.output, total.seconds());
 }
 
 }  // namespace

@@ -77,6 +77,24 @@ void add_render_options(CLI::App& app, RenderFlags& flags) {
   add("--compositor", f->compositor, "Compositing algorithm under mpirun (--list-compositors)")->capture_default_str();
   f->compositing.add_to(*cmd);
   cmd->add_flag("--list-compositors", f->list_compositors, "List the compositing algorithms and exit");
+  add("--renderer", f->renderer,
+      "ray: ray casting; slice: view-aligned slices (what --dof uses; without it, the same image within sampling)")
+      ->check(CLI::IsMember({"ray", "slice"}))
+      ->capture_default_str();
+  cmd->add_flag("--dof", f->dof, "Depth of field, slice-based (Schott et al., ch. 3); focus with --focus-*");
+  add("--aperture", f->aperture,
+      "Lens diameter in world units (default with --dof: the largest circle of confusion is 1/40 of the image height)");
+  add("--focus-depth", f->focus_depth, "Focal plane at this view depth (distance from the eye along the view)");
+  add("--focus-point", f->focus_point, "Focus on this world point x,y,z");
+  add("--focus-pixel", f->focus_pixel,
+      "Focus on the feature under pixel X,Y: the depth where its ray reaches 0.5 accumulated opacity");
+  add("--dof-reference", f->dof_reference,
+      "Thin-lens reference instead: N ray-cast lens samples over the aperture, averaged");
+  cmd->add_flag("--flip", f->flip,
+                "Turn the camera 180 degrees about the volume centre so that the focused feature comes to the front");
+  add("--dof-slab-variance", f->dof_slab_variance,
+      "Slices whose blur variances differ by at most this (px²) are blurred as one slab; 0: every slice alone")
+      ->capture_default_str();
 }
 
 

@@ -40,6 +40,12 @@ struct RenderFlags {
   std::string simd;
   std::string background;
   bool transparent = false;
+  // Slice-based rendering and depth of field (ch. 3).
+  std::string renderer = "ray";
+  bool dof = false, flip = false;
+  double aperture = 0, focus_depth = 0, dof_slab_variance = 0.25;
+  std::string focus_point, focus_pixel;
+  int dof_reference = 0;
 
   std::map<std::string, CLI::Option*> opts;
   bool given(const std::string& name) const;  // whether the option was on the command line

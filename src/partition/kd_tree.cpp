@@ -60,7 +60,7 @@ int KdTree::build(const Box3d& box, int first, int count) {
 std::vector<int> KdTree::visibility_order(const scene::Camera& camera) const {
   std::vector<int> order;
   order.reserve(bricks_.size());
-  traverse(0, camera, grid_.index(camera.eye()), order);
+  traverse(0, camera, grid_.index(camera.centre_of_projection()), order);
   return order;
 }
 
@@ -70,9 +70,9 @@ void KdTree::traverse(int index, const scene::Camera& camera, const Vec3d& eye_i
     out.push_back(n.first_brick);
     return;
   }
-  // Perspective: the half holding the eye first. Orthographic: rays travel along forward, so
+  // Perspective: the half holding the eye first. Orthographic: rays travel along ray_direction(), so
   // the half with the smaller coordinate comes first when forward points up that axis.
-  const bool left_first = camera.orthographic() ? camera.forward()[n.axis] > 0 : eye_index[n.axis] < n.split;
+  const bool left_first = camera.orthographic() ? camera.ray_direction()[n.axis] > 0 : eye_index[n.axis] < n.split;
   traverse(left_first ? n.left : n.right, camera, eye_index, out);
   traverse(left_first ? n.right : n.left, camera, eye_index, out);
 }

@@ -1,2 +1,2 @@
-scrim_part(render SOURCES classification.cpp macro_cells.cpp ray_caster.cpp
+scrim_part(render SOURCES classification.cpp macro_cells.cpp ray_caster.cpp depth_of_field.cpp
            DEPS scrim_scene scrim_volume scrim_image OpenMP::OpenMP_CXX)

@@ -14,6 +14,7 @@
 #include "march_scalar.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/timer.hpp"
+#include "scrim/render/classification.hpp"
 
 namespace scrim::render {
 
@@ -58,8 +59,8 @@ struct ScalarMarcher {
   using State = RayState;
   ScalarSampler<T> sampler;
   bool march(const MarchContext& c, const Lattice& L, const float light[3], int64_t k, int64_t end, State& s,
-             RenderStats& stats) const {
-    return march_scalar(c, sampler, L, light, k, end, s, stats);
+             RenderStats& stats, float exponent) const {
+    return march_scalar(c, sampler, L, light, k, end, s, stats, exponent);
   }
   static RayState finish(const State& s) { return s; }
 };
@@ -69,8 +70,9 @@ template <typename T, typename S>
 struct SimdMarcher {
   using State = SimdRay<S>;
   SimdSampler<T, S> sampler;
+  // Only ever given exponent 1: perspective slices take the scalar marcher.
   bool march(const MarchContext& c, const Lattice& L, const float light[3], int64_t k, int64_t end, State& s,
-             RenderStats& stats) const {
+             RenderStats& stats, float /*exponent*/) const {
     return march_simd(c, sampler, L, light, k, end, s, stats);
   }
   static RayState finish(const State& s) {
@@ -83,23 +85,38 @@ struct SimdMarcher {
 
 template <typename Marcher>
 void render_tile(const MarchContext& c, const Marcher& marcher, const scene::Camera& camera, const volume::Grid& grid,
-                 double step, image::Image& out, const Rect& tile, RenderStats& stats) {
+                 double step, const Slices* slices, image::Image& out, const Rect& tile, RenderStats& stats) {
   for (int y = tile.y0; y < tile.y1; ++y) {
     float* px = out.row(y) + 4 * (tile.x0 - out.rect().x0);
     for (int x = tile.x0; x < tile.x1; ++x, px += 4) {
       scene::Ray ray = camera.pixel_ray(x, y);
       Vec3d g0 = grid.index(ray.origin);
       Vec3d dg = ray.direction * step / grid.spacing;
+      float exponent = 1;
+      if (slices) {
+        // Plane j at view depth j·Δs lies at t_j = (j·Δs − z_origin) / cos θ on this ray.
+        const double cos_theta = dot(ray.direction, camera.forward());
+        const double z_origin = dot(ray.origin - camera.eye(), camera.forward());
+        g0 = g0 - ray.direction * (z_origin / cos_theta) / grid.spacing;
+        dg = dg / cos_theta;
+        exponent = static_cast<float>(1 / cos_theta);
+      }
       Lattice L{{static_cast<float>(g0.x), static_cast<float>(g0.y), static_cast<float>(g0.z)},
                 {static_cast<float>(dg.x), static_cast<float>(dg.y), static_cast<float>(dg.z)}};
       RayState result;
       int64_t first, last;
-      if (sample_range(c, L, ray.t_min == 0, first, last)) {
+      bool hit = sample_range(c, L, ray.t_min == 0, first, last);
+      if (hit && slices) {
+        first = std::max(first, slices->first);
+        last = std::min(last, slices->last - 1);
+        hit = first <= last;
+      }
+      if (hit) {
         ++stats.rays;
         const float light[3] = {static_cast<float>(-ray.direction.x), static_cast<float>(-ray.direction.y),
                                 static_cast<float>(-ray.direction.z)};
         typename Marcher::State state;
-        const bool done = marcher.march(c, L, light, first, last, state, stats);
+        const bool done = marcher.march(c, L, light, first, last, state, stats, exponent);
         stats.rays_terminated += done;
         result = Marcher::finish(state);
       }
@@ -157,6 +174,19 @@ RayCaster::RayCaster(const volume::Volume& data, const Box3d& owned, const scene
     throw InternalError(cat("brick data ", data.region(), " does not hold the voxels ", need,
                             " that rendering the box ", owned, " reads"));
   if (settings.empty_space_skipping && !owned.empty()) cells_ = std::make_shared<const MacroCellGrid>(data, owned);
+  const double unit = settings_.opacity_unit_distance.value_or(min_component(g.spacing));
+  table_ = std::make_shared<const ClassificationTable>(tf_, step_world_, unit);
+  if (cells_) {
+    visibility_ = cells_->classify(*table_);
+    // Testing a batch's cells costs about an eighth of sampling it: below a fifth of the cells
+    // invisible, skipping cannot pay for itself.
+    const auto invisible = std::count(visibility_.begin(), visibility_.end(), 0);
+    if (5 * invisible < cells_->cell_count()) visibility_.clear();
+  }
+  specular_.resize(kSpecularEntries);
+  for (int i = 0; i < kSpecularEntries; ++i)
+    specular_[static_cast<std::size_t>(i)] = static_cast<float>(
+        std::pow(static_cast<double>(i) / (kSpecularEntries - 1), settings_.lighting.specular_power));
 }
 
 Rect expected_rect(const volume::Grid& grid, const Box3d& owned, const scene::Camera& camera) {
@@ -164,30 +194,26 @@ Rect expected_rect(const volume::Grid& grid, const Box3d& owned, const scene::Ca
   return camera.screen_rect(Box3d{grid.world(owned.lo), grid.world(owned.hi)});
 }
 
-PartialImage RayCaster::render(const scene::Camera& camera, const std::function<void()>& progress) const {
+PartialImage RayCaster::render(const scene::Camera& camera, const std::function<void()>& progress,
+                               const std::optional<Slices>& slices) const {
   Stopwatch clock;
   const volume::Grid& grid = data_.grid();
   PartialImage out;
   Box3d world{grid.world(owned_.lo), grid.world(owned_.hi)};
-  const Rect rect = expected_rect(grid, owned_, camera);
+  Rect rect = expected_rect(grid, owned_, camera);
+  if (slices && !rect.empty()) {
+    const double near = static_cast<double>(slices->first) * step_world_;
+    const double far = static_cast<double>(slices->last - 1) * step_world_;
+    rect = slices->first >= slices->last ? Rect{} : intersect(rect, slab_screen_rect(camera, world, near, far));
+    if (rect.empty()) rect = Rect{};
+  }
   out.image = image::Image(camera.width(), camera.height(), rect, image::Image::Uninitialised{});
   out.depth = camera.depth_range(world).first;
   if (rect.empty()) return out;
 
-  const double unit = settings_.opacity_unit_distance.value_or(min_component(grid.spacing));
-  ClassificationTable table(tf_, step_world_, unit);
-  std::vector<int> visibility;
-  if (cells_) {
-    visibility = cells_->classify(table);
-    // Testing a batch's cells costs about an eighth of sampling it: below a fifth of the cells
-    // invisible, skipping cannot pay for itself.
-    const auto invisible = std::count(visibility.begin(), visibility.end(), 0);
-    if (5 * invisible < cells_->cell_count()) visibility.clear();
-  }
-  std::vector<float> specular(kSpecularEntries);
-  for (int i = 0; i < kSpecularEntries; ++i)
-    specular[static_cast<std::size_t>(i)] = static_cast<float>(
-        std::pow(static_cast<double>(i) / (kSpecularEntries - 1), settings_.lighting.specular_power));
+  const ClassificationTable& table = *table_;
+  const std::vector<int>& visibility = visibility_;
+  const std::vector<float>& specular = specular_;
 
   MarchContext c{};
   for (int a = 0; a < 3; ++a) {
@@ -214,6 +240,9 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
   const int tiles = tiles_x * tiles_y;
   const int threads = settings_.threads > 0 ? settings_.threads : omp_get_max_threads();
   int64_t rays = 0, samples = 0, skipped = 0, terminated = 0;
+  const Slices* slice_ptr = slices ? &*slices : nullptr;
+  // Off the view axis, slices need each sample's opacity re-corrected: the scalar marcher does it.
+  const bool needs_restep = slices && !camera.orthographic();
   auto run = [&](const auto& marcher) {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : rays, samples, skipped, terminated)
     for (int i = 0; i < tiles; ++i) {
@@ -221,7 +250,7 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
       Rect tile{rect.x0 + tx * kTile, rect.y0 + ty * kTile, std::min(rect.x1, rect.x0 + (tx + 1) * kTile),
                 std::min(rect.y1, rect.y0 + (ty + 1) * kTile)};
       RenderStats s;
-      render_tile(c, marcher, camera, grid, step_world_, out.image, tile, s);
+      render_tile(c, marcher, camera, grid, step_world_, slice_ptr, out.image, tile, s);
       // The team's first thread is the calling thread (MPI_THREAD_FUNNELED allows it MPI).
       if (progress && omp_get_thread_num() == 0) progress();
       rays += s.rays;
@@ -256,10 +285,10 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
     };
 #endif
 #ifdef SCRIM_HAVE_AVX512
-    if (path == "avx512" && simd_fits) return simd_run(simd::Avx512{});
+    if (path == "avx512" && simd_fits && !needs_restep) return simd_run(simd::Avx512{});
 #endif
 #ifdef SCRIM_HAVE_AVX2
-    if ((path == "avx2" || path == "avx512") && simd_fits) return simd_run(simd::Avx2{});
+    if ((path == "avx2" || path == "avx512") && simd_fits && !needs_restep) return simd_run(simd::Avx2{});
 #endif
     run(ScalarMarcher<T>{{data_.data<T>(),
                           n.x,
@@ -268,6 +297,79 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
                           {grid.dims.x - 2, grid.dims.y - 2, grid.dims.z - 2}}});
   });
   out.stats = {rays, samples, skipped, terminated, clock.seconds()};
+  return out;
+}
+
+Slices slices_between(double near, double far, double spacing) {
+  if (!(near <= far) || !(spacing > 0)) return {0, 0};
+  return {static_cast<int64_t>(std::ceil(near / spacing)), static_cast<int64_t>(std::floor(far / spacing)) + 1};
+}
+
+Rect slab_screen_rect(const scene::Camera& camera, const Box3d& box, double near, double far) {
+  if (box.empty() || !(near <= far)) return {};
+  // The vertices of box ∩ {near ≤ depth ≤ far}: the box's corners inside the slab and where its
+  // edges cross the two planes.
+  auto depth = [&](const Vec3d& p) { return dot(p - camera.eye(), camera.forward()); };
+  std::vector<Vec3d> points;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3d p = box.corner(c);
+    if (near <= depth(p) && depth(p) <= far) points.push_back(p);
+  }
+  for (int a = 0; a < 8; ++a)
+    for (int b = a + 1; b < 8; ++b) {
+      if (__builtin_popcount(static_cast<unsigned>(a ^ b)) != 1) continue;  // not an edge
+      const Vec3d p = box.corner(a), q = box.corner(b);
+      const double dp = depth(p), dq = depth(q);
+      for (double plane : {near, far})
+        if ((dp - plane) * (dq - plane) < 0) points.push_back(p + (q - p) * ((plane - dp) / (dq - dp)));
+    }
+  if (points.empty()) return {};
+  double lo_x = std::numeric_limits<double>::infinity(), hi_x = -lo_x, lo_y = lo_x, hi_y = -lo_x;
+  for (const Vec3d& p : points) {
+    // A point at or behind the eye: the piece may cover any pixel.
+    if (!camera.orthographic() && depth(p) <= 1e-9 * std::max(1.0, length(p - camera.eye())))
+      return {0, 0, camera.width(), camera.height()};
+    const Vec3d q = camera.project(p);
+    lo_x = std::min(lo_x, q.x);
+    hi_x = std::max(hi_x, q.x);
+    lo_y = std::min(lo_y, q.y);
+    hi_y = std::max(hi_y, q.y);
+  }
+  // As Camera::screen_rect: pixel x is hit when x + 0.5 lies in [lo_x, hi_x], plus one pixel.
+  auto clamp_int = [](double v, int hi) { return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(hi))); };
+  const Rect r{clamp_int(std::floor(lo_x - 0.5), camera.width()), clamp_int(std::floor(lo_y - 0.5), camera.height()),
+               clamp_int(std::floor(hi_x - 0.5) + 2, camera.width()), clamp_int(std::floor(hi_y - 0.5) + 2, camera.height())};
+  return r.empty() ? Rect{} : r;
+}
+
+std::vector<OpacitySample> RayCaster::opacity_samples(const scene::Camera& camera, double px, double py) const {
+  std::vector<OpacitySample> out;
+  if (owned_.empty()) return out;
+  const volume::Grid& grid = data_.grid();
+  const scene::Ray ray = camera.ray(px, py);
+  const Vec3d g0 = grid.index(ray.origin), dg = ray.direction * step_world_ / grid.spacing;
+  const Lattice L{{static_cast<float>(g0.x), static_cast<float>(g0.y), static_cast<float>(g0.z)},
+                  {static_cast<float>(dg.x), static_cast<float>(dg.y), static_cast<float>(dg.z)}};
+  MarchContext c{};
+  for (int a = 0; a < 3; ++a) {
+    c.lo[a] = static_cast<float>(owned_.lo[a]);
+    c.hi[a] = static_cast<float>(owned_.hi[a]);
+  }
+  int64_t first, last;
+  if (!sample_range(c, L, ray.t_min == 0, first, last)) return out;
+  const Vec3i n = data_.extent();
+  const Box3i& region = data_.region();
+  volume::dispatch(data_.type(), [&](auto t) {
+    using T = decltype(t);
+    const ScalarSampler<T> sample{data_.data<T>(), n.x, n.x * n.y, {region.lo.x, region.lo.y, region.lo.z},
+                                  {grid.dims.x - 2, grid.dims.y - 2, grid.dims.z - 2}};
+    for (int64_t k = first; k <= last; ++k) {
+      float g[3];
+      L.at(k, g);
+      const float a = table_->classify(sample(g[0], g[1], g[2])).a;
+      if (a > 0) out.push_back({static_cast<float>(static_cast<double>(k) * step_world_), a});
+    }
+  });
   return out;
 }
 

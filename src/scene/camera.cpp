@@ -81,7 +81,49 @@ Camera Camera::orbit(const Box3d& bounds, double azimuth_deg, double elevation_d
   return Camera(centre + dir * distance, centre, up, width, height, fov_deg, false, 1.0);
 }
 
+Camera Camera::through_lens(double lens_x, double lens_y, double focal_depth) const {
+  if (!(focal_depth > 0) || !std::isfinite(focal_depth))
+    throw Error(cat("focal depth ", focal_depth, " must be positive (a distance in front of the eye)"));
+  Camera c = *this;
+  c.lens_ = u_ * lens_x + v_ * lens_y;
+  c.focal_depth_ = focal_depth;
+  return c;
+}
+
+Camera Camera::expanded(int margin) const {
+  if (margin < 0) throw InternalError("negative canvas margin");
+  Camera c = *this;
+  c.width_ = width_ + 2 * margin;
+  c.height_ = height_ + 2 * margin;
+  c.half_w_ = half_w_ * c.width_ / width_;
+  c.half_h_ = half_h_ * c.height_ / height_;
+  c.ortho_height_ = 2 * c.half_h_;
+  if (!ortho_) c.fov_deg_ = 2 * std::atan(c.half_h_) / kDegree;
+  return c;
+}
+
 Ray Camera::ray(double px, double py) const {
+  Ray r = pinhole_ray(px, py);
+  if (!has_lens()) return r;
+  // Through the pinhole ray's point on the focal plane, from the lens point.
+  const Vec3d focus = r.origin + r.direction * ((focal_depth_ - dot(r.origin - eye_, w_)) / dot(r.direction, w_));
+  const Vec3d origin = r.origin + lens_;
+  return {origin, normalize(focus - origin), r.t_min};
+}
+
+Vec3d Camera::project(const Vec3d& world) const {
+  if (!has_lens()) return pinhole_project(world);
+  // The lens ray through `world` meets the focal plane where the pinhole ray of its pixel does.
+  const double depth = dot(world - eye_, w_);
+  Vec3d p;
+  if (ortho_)
+    p = pinhole_project(world - lens_ * (1 - depth / focal_depth_));
+  else
+    p = pinhole_project(eye_ + lens_ + (world - eye_ - lens_) * (focal_depth_ / depth));
+  return {p.x, p.y, depth};
+}
+
+Ray Camera::pinhole_ray(double px, double py) const {
   double sx = (2 * px / width_ - 1) * half_w_;
   double sy = (1 - 2 * py / height_) * half_h_;
   if (ortho_)
@@ -89,7 +131,7 @@ Ray Camera::ray(double px, double py) const {
   return {eye_, normalize(w_ + u_ * sx + v_ * sy), 0.0};
 }
 
-Vec3d Camera::project(const Vec3d& world) const {
+Vec3d Camera::pinhole_project(const Vec3d& world) const {
   Vec3d q = world - eye_;
   double cx = dot(q, u_), cy = dot(q, v_), cz = dot(q, w_);
   double sx = ortho_ ? cx : cx / cz, sy = ortho_ ? cy : cy / cz;

@@ -16,6 +16,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
+#include <optional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,6 +32,7 @@
 namespace scrim::render {
 
 class MacroCellGrid;
+class ClassificationTable;
 
 struct RenderStats {
   int64_t rays = 0;             // pixels whose ray meets the brick
@@ -65,6 +68,27 @@ Box3d whole_volume_box(const volume::Grid& grid);
 // shading (central differences one voxel away), as a box of global voxel indices.
 Box3i required_region(const Box3d& owned, const volume::Grid& grid, bool shade);
 
+// View-aligned slices (the slice-based renderer of ch. 3): instead of at t = k·Δs along each
+// ray, samples lie on the planes perpendicular to the view direction at view depth z_j = j·Δs
+// — on pixel (x, y)'s ray at t_j = (z_j − z_origin) / cos θ — and only planes first ≤ j < last
+// are taken. Opacity is corrected for each pixel's real step Δs / cos θ. For an orthographic
+// camera the planes are exactly the ray caster's lattice.
+struct Slices {
+  int64_t first = std::numeric_limits<int64_t>::min(), last = std::numeric_limits<int64_t>::max();
+};
+
+// Plane indices [first, last) whose depths z_j = j·spacing lie in [near, far] (view depths).
+Slices slices_between(double near, double far, double spacing);
+
+// The screen rect of the part of `box` (world) between view depths near and far: the bounds of
+// the projected vertices of that convex piece (one pixel of margin), clipped to the image.
+Rect slab_screen_rect(const scene::Camera& camera, const Box3d& box, double near, double far);
+
+// One sample along a ray: its distance t along the ray and its corrected opacity.
+struct OpacitySample {
+  float t, alpha;
+};
+
 class RayCaster {
  public:
   // `data` must hold required_region(owned, ...). `owned` is in global voxel coordinates.
@@ -73,7 +97,18 @@ class RayCaster {
 
   // `progress`, when given, is called now and then from the calling thread while the tiles are
   // rendered (DSRB's colocated scheduler serves other ranks from it).
-  PartialImage render(const scene::Camera& camera, const std::function<void()>& progress = {}) const;
+  // With `slices`, samples the view-aligned planes instead (see Slices); the image's rect is
+  // then the slab's footprint (slab_screen_rect).
+  PartialImage render(const scene::Camera& camera, const std::function<void()>& progress = {},
+                      const std::optional<Slices>& slices = {}) const;
+
+  // The samples with non-zero opacity of pixel (px, py)'s ray (continuous pixel coordinates)
+  // inside the owned box, in order, without early termination: what "focus on the feature
+  // under this pixel" reads. Bricks' lists merge by t into the whole ray's.
+  std::vector<OpacitySample> opacity_samples(const scene::Camera& camera, double px, double py) const;
+
+  // Δs in world units: the sample spacing along rays and between slices.
+  double step_world() const { return step_world_; }
 
  private:
   const volume::Volume& data_;
@@ -82,6 +117,11 @@ class RayCaster {
   scene::RenderSettings settings_;
   double step_world_;
   std::shared_ptr<const MacroCellGrid> cells_;  // value ranges of the brick's macro cells (built once)
+  // What every render of this brick classifies with, built once (a depth-of-field frame renders
+  // a brick once per slab).
+  std::shared_ptr<const ClassificationTable> table_;
+  std::vector<int> visibility_;  // per macro cell; empty: no skipping
+  std::vector<float> specular_;
 };
 
 }  // namespace scrim::render

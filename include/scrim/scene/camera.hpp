@@ -50,6 +50,21 @@ class Camera {
   // Near and far depth (along the view axis) of `box`; near is ≥ 0 for perspective.
   std::pair<double, double> depth_range(const Box3d& box) const;
 
+  // Thin lens (depth of field): the same view seen through the point `lens` (world units along
+  // right() and true_up()) of a lens focused at view depth `focal_depth` > 0. Every pixel's ray
+  // leaves from its pinhole origin shifted by the lens offset and passes through the pinhole
+  // ray's point on the focal plane, so points on that plane project where they did and others
+  // move with their circle of confusion. project() and screen_rect() follow the rays.
+  Camera through_lens(double lens_x, double lens_y, double focal_depth) const;
+  // The same rays on a canvas `margin` pixels larger on every side: canvas pixel (x + margin,
+  // y + margin) is this camera's pixel (x, y) (depth of field blurs beyond the image's edge).
+  Camera expanded(int margin) const;
+  bool has_lens() const { return focal_depth_ > 0; }
+  // Where the rays start (perspective: the eye, shifted by a lens offset) and which way they
+  // all run (orthographic) — what visibility ordering needs.
+  Vec3d centre_of_projection() const { return eye_ + lens_; }
+  Vec3d ray_direction() const { return has_lens() ? normalize(w_ * focal_depth_ - lens_) : w_; }
+
   const Vec3d& eye() const { return eye_; }
   const Vec3d& at() const { return at_; }
   const Vec3d& up() const { return up_; }
@@ -69,6 +84,10 @@ class Camera {
   double fov_deg_ = 30, ortho_height_ = 1;
   bool ortho_ = false;
   double half_h_ = 0, half_w_ = 0;  // tan(fov/2)·(1, aspect) or ortho half sizes
+  Vec3d lens_;                // lens offset in world units (through_lens); zero for a pinhole
+  double focal_depth_ = 0;    // > 0 for a thin lens
+  Ray pinhole_ray(double px, double py) const;
+  Vec3d pinhole_project(const Vec3d& world) const;
 };
 
 }  // namespace scrim::scene

@@ -1,0 +1,85 @@
+// Depth of field for volume rendering (ch. 3): Schott et al.'s slice-based method and the pieces
+// a thin-lens reference needs.
+//
+// The view-aligned slices (Slices, on planes z_j = j·Δs) are split at the focal plane z_f.
+// The front part is accumulated front to back toward the focal plane, the back part back to
+// front toward it; after each step the accumulated image is blurred by a Gaussian whose variance
+// is the *increment* between the blur this slice needs and the blur the next one needs, so that
+// a slice's total blur — the sum of the variances applied after it was added — is its own circle
+// of confusion, shrinking to nothing at the focal plane (incremental filtering). The two parts
+// meet at the focal plane: image = front over back. Accumulating each part *toward* the focal
+// plane keeps sharp in-focus material from being smeared over the blurred material around it.
+//
+// Slabs: consecutive slices whose blur variances differ by at most a quantum (px²) are
+// composited first, then blended and blurred as one step with their mean variance. Quantum 0
+// is Schott's method slice by slice; a small quantum changes each slice's blur by less than
+// that and turns thousands of tiny blurs into tens of larger ones. A slab is also the unit that
+// travels under MPI: each rank renders its brick's part of a slab, the compositor combines the
+// parts exactly (any compositor, visibility order), and the display rank blurs — so the
+// distributed image equals the single-process one up to float rounding.
+#pragma once
+
+#include <utility>
+#include <vector>
+
+#include "scrim/image/image.hpp"
+#include "scrim/render/ray_caster.hpp"
+#include "scrim/scene/camera.hpp"
+
+namespace scrim::render {
+
+struct Lens {
+  double aperture = 0;     // lens diameter A, world units
+  double focal_depth = 0;  // z_f, view depth (distance from the eye along the view direction)
+};
+
+// Eq. 3.2, c(z) = A·|z − z_f| / z: the diameter, on the focal plane, of the disc a point at view
+// depth z spreads into, in pixels of `camera` (a focal-plane pixel is 2·z_f·tan(fov/2)/H wide).
+// Orthographic: the lens bundle is A·|z − z_f| / z_f wide at depth z, over the constant pixel.
+double circle_of_confusion_px(const scene::Camera& camera, const Lens& lens, double depth);
+
+// The per-axis variance of a uniform disc of that diameter, c²/16 px²: the Gaussian with the
+// same second moment.
+double blur_variance_px2(const scene::Camera& camera, const Lens& lens, double depth);
+
+struct Slab {
+  Slices slices;
+  bool front = false;     // in front of the focal plane
+  double variance = 0;    // px², the mean of its slices' blur variances
+  double blur_after = 0;  // px², applied to the accumulated part after this slab is added
+};
+
+// The slabs of planes `planes` (spacing world units apart), in processing order: the front part
+// front to back, then the back part back to front.
+std::vector<Slab> plan_slabs(const scene::Camera& camera, const Lens& lens, double spacing, Slices planes,
+                             double quantum);
+
+// Pixels the blur can carry material beyond its footprint: 3σ of the largest slab variance.
+int blur_margin(const std::vector<Slab>& slabs);
+
+// A normalised, symmetric kernel with exactly `variance` (px²): three taps [v/2, 1 − v, v/2] up
+// to v = 1/2, beyond that a sampled Gaussian over ±⌈3σ⌉ whose width is solved for the variance.
+std::vector<float> blur_kernel(double variance);
+
+// Blurs `image` (full screen) where it may be non-zero, `area`, separably; `area` grows by the
+// kernel's radius (clipped to the screen).
+void gaussian_blur(image::Image& image, Rect& area, double variance, int threads = 0);
+
+// Schott et al.'s accumulation over one screen (a canvas): add() the slabs of plan_slabs in order.
+class DepthOfFieldAccumulator {
+ public:
+  DepthOfFieldAccumulator(int width, int height, int threads = 0);
+  void add(const Slab& slab, const image::Image& part);
+  image::Image finish();  // front over back
+
+ private:
+  image::Image front_, back_;
+  Rect front_area_, back_area_;
+  int threads_;
+};
+
+// Lens point i of n on the aperture disc (Vogel's spiral: evenly spread, deterministic), in
+// world units along the camera's right and up.
+std::pair<double, double> lens_point(int i, int n, double aperture);
+
+}  // namespace scrim::render
