@@ -28,7 +28,7 @@ scrim_test(volume_test SOURCES volume/readers_test.cpp volume/bad_input_test.cpp
 scrim_test(scene_test SOURCES scene/camera_test.cpp scene/transfer_function_test.cpp scene/scene_test.cpp
            DEPS scrim_scene)
 scrim_test(render_test SOURCES render/slab_test.cpp render/brick_test.cpp render/skipping_test.cpp
-           render/classification_test.cpp render/marcher_test.cpp DEPS scrim_render TIMEOUT 300)
+           render/classification_test.cpp render/marcher_test.cpp render/depth_of_field_test.cpp DEPS scrim_render TIMEOUT 300)
 scrim_test(model_test SOURCES model/cost_model_test.cpp DEPS scrim_model)
 scrim_test(partition_test SOURCES partition/kd_tree_test.cpp DEPS scrim_partition)
 scrim_test(schedule_test SOURCES comm/schedule_test.cpp comm/tod_tree_layout_test.cpp comm/dsrb_scheduler_test.cpp DEPS scrim_schedule)
@@ -41,6 +41,8 @@ scrim_test(composite_bench_test SOURCES app/composite_bench_test.cpp DEPS scrim_
 add_dependencies(composite_bench_test scrim)
 scrim_test(tod_tree_cli_test SOURCES app/tod_tree_cli_test.cpp DEPS scrim_image TIMEOUT 300)
 add_dependencies(tod_tree_cli_test scrim)
+scrim_test(dof_cli_test SOURCES app/dof_cli_test.cpp DEPS scrim_image TIMEOUT 300)
+add_dependencies(dof_cli_test scrim)
 
 # MPI tests: one CTest entry per process count, each under a timeout so that a deadlock fails.
 add_library(scrim_mpi_test_main STATIC support/mpi_main.cpp)

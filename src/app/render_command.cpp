@@ -64,8 +64,8 @@ void check_dof_flags(const RenderFlags& f) {
     throw Error(cat("--dof renders view-aligned slices; it cannot use --renderer ", f.renderer, " (drop --renderer)"));
   if (f.given("--aperture") && !(f.aperture >= 0 && std::isfinite(f.aperture)))
     throw Error(cat("--aperture ", f.aperture, " must be a lens diameter ≥ 0 in world units"));
-  if (!(f.dof_slab_variance >= 0 && std::isfinite(f.dof_slab_variance)))
-    throw Error(cat("--dof-slab-variance ", f.dof_slab_variance, " must be ≥ 0 (px²; 0 blurs after every slice)"));
+  if (!(f.dof_slab_blur >= 0 && std::isfinite(f.dof_slab_blur)))
+    throw Error(cat("--dof-slab-blur ", f.dof_slab_blur, " must be ≥ 0 (pixels; 0 blurs after every slice)"));
 }
 
 // Focus, flip, aperture and the chapter's guideline for one depth-of-field frame; prints what
@@ -73,6 +73,7 @@ void check_dof_flags(const RenderFlags& f) {
 render::Lens choose_lens(RenderSession& session, const RenderFlags& f, scene::Camera& camera, bool quiet = false) {
   FocusChoice focus = session.resolve_focus(f, camera);
   const bool speak = session.display() && !quiet;
+  std::fflush(stdout);
   if (f.flip) {
     camera = session.flipped(camera);
     const double before = focus.depth;
@@ -100,6 +101,7 @@ render::Lens choose_lens(RenderSession& session, const RenderFlags& f, scene::Ca
   if (speak)
     std::printf("scrim: depth of field: focal depth %.4g (%s), aperture %.4g%s, circles of confusion up to %.1f px\n",
                 lens.focal_depth, focus.how.c_str(), lens.aperture, f.given("--aperture") ? "" : " (default)", largest);
+  std::fflush(stdout);
   return lens;
 }
 
@@ -138,9 +140,9 @@ void run_render(const RenderFlags& f) {
       image = session.render_thin_lens(camera, lens, f.dof_reference);
     } else {
       int slabs = 0;
-      image = session.render_depth_of_field(camera, lens, f.dof_slab_variance, &slabs);
-      if (display) std::printf("scrim: %d slabs (slices whose blur differs by ≤ %.3g px² blurred together)\n", slabs,
-                               f.dof_slab_variance);
+      image = session.render_depth_of_field(camera, lens, f.dof_slab_blur, &slabs);
+      if (display) std::printf("scrim: %d slabs (slices whose blur σ differs by ≤ %.3g px blurred together)\n", slabs,
+                               f.dof_slab_blur);
     }
   } else {
     image = session.render(camera, f.renderer == "slice");

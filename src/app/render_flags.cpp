@@ -92,8 +92,8 @@ void add_render_options(CLI::App& app, RenderFlags& flags) {
       "Thin-lens reference instead: N ray-cast lens samples over the aperture, averaged");
   cmd->add_flag("--flip", f->flip,
                 "Turn the camera 180 degrees about the volume centre so that the focused feature comes to the front");
-  add("--dof-slab-variance", f->dof_slab_variance,
-      "Slices whose blur variances differ by at most this (px²) are blurred as one slab; 0: every slice alone")
+  add("--dof-slab-blur", f->dof_slab_blur,
+      "Slices whose blur σ differ by at most this (pixels) are blurred as one slab; 0: every slice alone")
       ->capture_default_str();
 }
 

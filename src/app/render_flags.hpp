@@ -43,7 +43,7 @@ struct RenderFlags {
   // Slice-based rendering and depth of field (ch. 3).
   std::string renderer = "ray";
   bool dof = false, flip = false;
-  double aperture = 0, focus_depth = 0, dof_slab_variance = 0.25;
+  double aperture = 0, focus_depth = 0, dof_slab_blur = 0.25;
   std::string focus_point, focus_pixel;
   int dof_reference = 0;
 

@@ -64,11 +64,6 @@ nlohmann::json timings_json(const std::vector<RankRecord>& ranks) {
   return {{"per_rank", per_rank}, {"max", max}, {"median", med}};
 }
 
-// The full-screen copy of an image (rect = screen).
-image::Image full_screen(const image::Image& image) {
-  return image.rect() == image.full_rect() ? image::Image(image) : image.expanded();
-}
-
 }  // namespace
 
 RenderSession::RenderSession(const RenderFlags& f, const comm::Communicator& world,
@@ -242,56 +237,31 @@ double RenderSession::default_aperture(const scene::Camera& camera, double focal
 image::Image RenderSession::render_depth_of_field(const scene::Camera& camera, const render::Lens& lens, double quantum,
                                                   int* slabs_used) {
   const volume::Grid& grid = source_->info().grid;
-  const double step = caster_ ? caster_->step_world() : scene_.render.step * min_component(grid.spacing);
-  auto [near, far] = depth_range(camera);
-  render::Slices planes = render::slices_between(near, far, step);
-  if (!camera.orthographic()) planes.first = std::max<int64_t>(planes.first, 1);  // nothing at the eye
-  const std::vector<render::Slab> slabs = render::plan_slabs(camera, lens, step, planes, quantum);
-  if (slabs_used) *slabs_used = static_cast<int>(slabs.size());
-  // A canvas wider than the image by the blur's reach, so that material just outside the view
-  // blurs into it as it would through a real lens.
-  const int margin = render::blur_margin(slabs);
-  const scene::Camera canvas = camera.expanded(margin);
+  const double step = scene_.render.step * min_component(grid.spacing);  // the casters' Δs
+  const auto [near, far] = depth_range(camera);
   const Box3d world{grid.world(owned_.lo), grid.world(owned_.hi)};
-  std::optional<render::DepthOfFieldAccumulator> acc;
-  if (display()) acc.emplace(canvas.width(), canvas.height(), scene_.render.threads);
-  for (const render::Slab& slab : slabs) {
+  // Each slab: every rank renders its brick's part, the compositor combines them exactly.
+  auto layer = [&](const render::Slab& slab, const scene::Camera& canvas) {
     const double z0 = static_cast<double>(slab.slices.first) * step, z1 = static_cast<double>(slab.slices.last - 1) * step;
     PartRenderer part{[&] {
                         return intersect(render::expected_rect(grid, owned_, canvas),
                                          render::slab_screen_rect(canvas, world, z0, z1));
                       },
                       [&](const std::function<void()>& progress) { return caster_->render(canvas, progress, slab.slices); }};
-    image::Image layer = pass(canvas, part, image::Rgba{0, 0, 0, 0});
-    if (acc) acc->add(slab, layer);
-  }
-  if (!acc) return {};
-  const image::Image whole = acc->finish();
-  image::Image out(camera.width(), camera.height());
-  for (int y = 0; y < camera.height(); ++y)
-    std::memcpy(out.row(y), whole.row(y + margin) + 4 * margin, sizeof(float) * 4 * static_cast<std::size_t>(camera.width()));
-  return out;
+    return pass(canvas, part, image::Rgba{0, 0, 0, 0});
+  };
+  return render::render_depth_of_field(camera, lens, step, render::slices_between(near, far, step), quantum, layer,
+                                       display(), scene_.render.threads, slabs_used);
 }
 
 image::Image RenderSession::render_thin_lens(const scene::Camera& camera, const render::Lens& lens, int samples) {
   const volume::Grid& grid = source_->info().grid;
-  image::Image sum;
-  if (display()) sum = image::Image(camera.width(), camera.height());
-  for (int i = 0; i < samples; ++i) {
-    const auto [lx, ly] = render::lens_point(i, samples, lens.aperture);
-    const scene::Camera through = camera.through_lens(lx, ly, lens.focal_depth);
+  auto view = [&](const scene::Camera& through) {
     PartRenderer part{[&] { return render::expected_rect(grid, owned_, through); },
                       [&](const std::function<void()>& progress) { return caster_->render(through, progress); }};
-    const image::Image one = pass(through, part, image::Rgba{0, 0, 0, 0});
-    if (!display()) continue;
-    const image::Image full = full_screen(one);
-    std::span<float> s = sum.floats();
-    std::span<const float> o = full.floats();
-    for (std::size_t k = 0; k < s.size(); ++k) s[k] += o[k];
-  }
-  if (display())
-    for (float& v : sum.floats()) v /= static_cast<float>(samples);
-  return sum;
+    return pass(through, part, image::Rgba{0, 0, 0, 0});
+  };
+  return render::render_thin_lens(camera, lens, samples, view, display());
 }
 
 std::vector<render::OpacitySample> RenderSession::whole_ray(const scene::Camera& camera, double px, double py) {
@@ -439,11 +409,16 @@ void RenderSession::report(const RenderFlags& f, const std::string& wrote, doubl
     if (P == 1)
       std::printf("scrim: wrote %s (%dx%d) — rendered in %.3f s (load %.3f s, write %.3f s)\n", wrote.c_str(),
                   scene_.width, scene_.height, record_.render_s, record_.load_s, record_.write_s);
+    else if (record_.composites > 1)  // one composite per slab or lens sample
+      std::printf("scrim: wrote %s (%dx%d) — %d ranks: rendered in %.3f s, composited (%s, %lld composites) in %.3f s "
+                  "(the slowest rank's compositing calls)\n",
+                  wrote.c_str(), scene_.width, scene_.height, P, render_max, compositor_->name().c_str(),
+                  static_cast<long long>(record_.composites), composite_max);
     else
       std::printf("scrim: wrote %s (%dx%d) — %d ranks: rendered in %.3f s, composited (%s) in %.3f s after the slowest "
-                  "render (%.3f s the slowest rank's compositing call%s)\n",
+                  "render (%.3f s the slowest rank's compositing call)\n",
                   wrote.c_str(), scene_.width, scene_.height, P, render_max, compositor_->name().c_str(), after_slowest,
-                  composite_max, record_.composites > 1 ? cat(", ", record_.composites, " composites").c_str() : "");
+                  composite_max);
   }
   const std::vector<std::string> traces = tracing_ ? world_.gather(trace_.to_json(world_.rank()), 0) : std::vector<std::string>{};
   comm::collectively(world_, [&] {

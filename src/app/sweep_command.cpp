@@ -109,12 +109,13 @@ void run_sweep(SweepFlags& f) {
   if (display)
     std::printf("scrim sweep: %d frames, focal depth %.4g → %.4g → %.4g, aperture %.4g%s\n", f.frames, near, far, near,
                 aperture, r.given("--aperture") ? "" : " (default)");
+  std::fflush(stdout);
   for (int i = 0; i < f.frames; ++i) {
     // Front → back → front: a triangle wave over the frames.
     const double u = 1 - std::fabs(1 - 2.0 * i / (f.frames - 1));
     const render::Lens lens{aperture, near + (far - near) * u};
     const image::Image frame = r.dof_reference > 0 ? session.render_thin_lens(camera, lens, r.dof_reference)
-                                                   : session.render_depth_of_field(camera, lens, r.dof_slab_variance);
+                                                   : session.render_depth_of_field(camera, lens, r.dof_slab_blur);
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.png", i);
     session.write(dir / name, frame);

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
+#include <optional>
 
 #include "scrim/base/aligned_buffer.hpp"
 #include "scrim/base/error.hpp"
@@ -32,26 +34,21 @@ double blur_variance_px2(const scene::Camera& camera, const Lens& lens, double d
 std::vector<Slab> plan_slabs(const scene::Camera& camera, const Lens& lens, double spacing, Slices planes,
                              double quantum) {
   std::vector<Slab> out;
-  auto variance = [&](int64_t j) { return blur_variance_px2(camera, lens, static_cast<double>(j) * spacing); };
+  auto sigma = [&](int64_t j) { return std::sqrt(blur_variance_px2(camera, lens, static_cast<double>(j) * spacing)); };
   auto in_front = [&](int64_t j) { return static_cast<double>(j) * spacing < lens.focal_depth; };
-  // Consecutive slices from `start` toward the focal plane (step ±1) while the variance stays
-  // within `quantum` of the start's; `stop` is one past the last slice of the part.
+  // Consecutive slices from `start` toward the focal plane (step ±1) while σ stays within
+  // `quantum` of the start's; `stop` is one past the last slice of the part.
   auto group = [&](int64_t start, int64_t stop, int step, bool front) {
     std::vector<Slab> part;
     for (int64_t j = start; j != stop;) {
-      const double v0 = variance(j);
+      const double s0 = sigma(j);
       double sum = 0;
       int64_t k = j, count = 0;
-      for (; k != stop && v0 - variance(k) <= quantum; k += step, ++count) sum += variance(k);
-      if (count == 0) {  // quantum < 0 cannot happen; keep progress regardless
-        sum = v0;
-        count = 1;
-        k = j + step;
-      }
+      for (; k != stop && (count == 0 || s0 - sigma(k) <= quantum); k += step, ++count) sum += sigma(k);
       Slab s;
       s.front = front;
       s.slices = step > 0 ? Slices{j, k} : Slices{k + 1, j + 1};
-      s.variance = sum / static_cast<double>(count);
+      s.variance = std::pow(sum / static_cast<double>(count), 2);
       part.push_back(s);
       j = k;
     }
@@ -156,6 +153,49 @@ void DepthOfFieldAccumulator::add(const Slab& slab, const image::Image& part) {
 image::Image DepthOfFieldAccumulator::finish() {
   image::accumulate_under(front_, back_, threads_);
   return std::move(front_);
+}
+
+image::Image render_depth_of_field(const scene::Camera& camera, const Lens& lens, double spacing, Slices planes,
+                                   double quantum,
+                                   const std::function<image::Image(const Slab&, const scene::Camera&)>& layer,
+                                   bool accumulate, int threads, int* slabs_used) {
+  if (!camera.orthographic()) planes.first = std::max<int64_t>(planes.first, 1);  // nothing at the eye
+  const std::vector<Slab> slabs = plan_slabs(camera, lens, spacing, planes, quantum);
+  if (slabs_used) *slabs_used = static_cast<int>(slabs.size());
+  // A canvas wider than the image by the blur's reach, so that material just outside the view
+  // blurs into it as it would through a real lens.
+  const int margin = blur_margin(slabs);
+  const scene::Camera canvas = camera.expanded(margin);
+  std::optional<DepthOfFieldAccumulator> acc;
+  if (accumulate) acc.emplace(canvas.width(), canvas.height(), threads);
+  for (const Slab& slab : slabs) {
+    const image::Image part = layer(slab, canvas);
+    if (acc) acc->add(slab, part);
+  }
+  if (!acc) return {};
+  const image::Image whole = acc->finish();
+  image::Image out(camera.width(), camera.height());
+  for (int y = 0; y < camera.height(); ++y)
+    std::memcpy(out.row(y), whole.row(y + margin) + 4 * margin, sizeof(float) * 4 * static_cast<std::size_t>(camera.width()));
+  return out;
+}
+
+image::Image render_thin_lens(const scene::Camera& camera, const Lens& lens, int samples,
+                              const std::function<image::Image(const scene::Camera&)>& view, bool accumulate) {
+  image::Image sum;
+  if (accumulate) sum = image::Image(camera.width(), camera.height());
+  for (int i = 0; i < samples; ++i) {
+    const auto [lx, ly] = lens_point(i, samples, lens.aperture);
+    const image::Image one = view(camera.through_lens(lx, ly, lens.focal_depth));
+    if (!accumulate) continue;
+    const image::Image full = one.rect() == one.full_rect() ? one : one.expanded();
+    std::span<float> s = sum.floats();
+    std::span<const float> o = full.floats();
+    for (std::size_t k = 0; k < s.size(); ++k) s[k] += o[k];
+  }
+  if (accumulate)
+    for (float& v : sum.floats()) v /= static_cast<float>(samples);
+  return sum;
 }
 
 std::pair<double, double> lens_point(int i, int n, double aperture) {

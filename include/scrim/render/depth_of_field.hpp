@@ -10,15 +10,17 @@
 // meet at the focal plane: image = front over back. Accumulating each part *toward* the focal
 // plane keeps sharp in-focus material from being smeared over the blurred material around it.
 //
-// Slabs: consecutive slices whose blur variances differ by at most a quantum (px²) are
-// composited first, then blended and blurred as one step with their mean variance. Quantum 0
-// is Schott's method slice by slice; a small quantum changes each slice's blur by less than
-// that and turns thousands of tiny blurs into tens of larger ones. A slab is also the unit that
+// Slabs: consecutive slices whose blur σ (px) differ by at most a quantum are composited first,
+// then blended and blurred as one step with their mean σ. Quantum 0 is Schott's method slice by
+// slice; a quantum q changes each slice's σ by less than q and turns hundreds of tiny blurs into
+// tens (σ grows linearly away from the focal plane, so slabs are evenly spread in blur, thin
+// where it changes fast). A slab is also the unit that
 // travels under MPI: each rank renders its brick's part of a slab, the compositor combines the
 // parts exactly (any compositor, visibility order), and the display rank blurs — so the
 // distributed image equals the single-process one up to float rounding.
 #pragma once
 
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -45,12 +47,12 @@ double blur_variance_px2(const scene::Camera& camera, const Lens& lens, double d
 struct Slab {
   Slices slices;
   bool front = false;     // in front of the focal plane
-  double variance = 0;    // px², the mean of its slices' blur variances
+  double variance = 0;    // px², the square of the mean of its slices' σ
   double blur_after = 0;  // px², applied to the accumulated part after this slab is added
 };
 
 // The slabs of planes `planes` (spacing world units apart), in processing order: the front part
-// front to back, then the back part back to front.
+// front to back, then the back part back to front; `quantum` in pixels of σ.
 std::vector<Slab> plan_slabs(const scene::Camera& camera, const Lens& lens, double spacing, Slices planes,
                              double quantum);
 
@@ -77,6 +79,20 @@ class DepthOfFieldAccumulator {
   Rect front_area_, back_area_;
   int threads_;
 };
+
+// The whole method for one frame. `layer(slab, canvas)` returns the slab's image on `canvas` (the
+// camera widened by the blur's reach) — the brick's own part alone, or the composite of every
+// rank's parts under MPI — and is called for every slab on every rank; `accumulate` is false on
+// ranks that only contribute (they get an empty image back). `planes`: the volume's planes.
+image::Image render_depth_of_field(const scene::Camera& camera, const Lens& lens, double spacing, Slices planes,
+                                   double quantum,
+                                   const std::function<image::Image(const Slab&, const scene::Camera&)>& layer,
+                                   bool accumulate = true, int threads = 0, int* slabs_used = nullptr);
+
+// The thin-lens reference: the average of `samples` views through lens points spread over the
+// aperture (`view(camera)` renders one, composited; called on every rank).
+image::Image render_thin_lens(const scene::Camera& camera, const Lens& lens, int samples,
+                              const std::function<image::Image(const scene::Camera&)>& view, bool accumulate = true);
 
 // Lens point i of n on the aperture disc (Vogel's spiral: evenly spread, deterministic), in
 // world units along the camera's right and up.
