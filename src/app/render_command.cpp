@@ -134,6 +134,7 @@ void run_render(const RenderFlags& f) {
   }
   scene::Camera camera = session.camera();
   image::Image image;
+  Stopwatch frame_clock;
   if (f.dof || f.dof_reference > 0) {
     const render::Lens lens = choose_lens(session, f, camera);
     if (f.dof_reference > 0) {
@@ -147,6 +148,7 @@ void run_render(const RenderFlags& f) {
   } else {
     image = session.render(camera, f.renderer == "slice");
   }
+  session.record().frame_s = frame_clock.seconds();
   session.write(f.output, image);
   session.report(f, f.output, total.seconds());
 }

@@ -182,6 +182,17 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
     comm::collectively(world_, render_brick);
   }
   record_.render_end_s = world_.wtime() - t0_;
+  if (P == 1 && background.a == 0) {
+    // Alone and over nothing, the partial image is the final one (a depth-of-field slab or lens
+    // sample): no compositor call, no full-screen copy.
+    record_.composites += 1;
+    record_.rays += frame.stats.rays;
+    record_.samples += frame.stats.samples;
+    record_.skipped += frame.stats.samples_skipped;
+    record_.terminated += frame.stats.rays_terminated;
+    record_.composite_end_s = record_.render_end_s;
+    return std::move(frame.image);
+  }
   if (!overlapped) make_ctx(frame.image.rect());
 
   image::Image final_image;
@@ -240,18 +251,30 @@ image::Image RenderSession::render_depth_of_field(const scene::Camera& camera, c
   const double step = scene_.render.step * min_component(grid.spacing);  // the casters' Δs
   const auto [near, far] = depth_range(camera);
   const Box3d world{grid.world(owned_.lo), grid.world(owned_.hi)};
-  // Each slab: every rank renders its brick's part, the compositor combines them exactly.
-  auto layer = [&](const render::Slab& slab, const scene::Camera& canvas) {
+  // Each slab: every rank renders its brick's part (leaving out what the display rank's
+  // accumulated front already hides), the compositor combines them exactly.
+  const double threshold = scene_.render.ert_threshold;
+  std::optional<render::RayTable> rays;  // the canvas's rays through the brick, set up once
+  auto layer = [&](const render::Slab& slab, const scene::Camera& canvas, const std::vector<uint8_t>& display_hidden) {
+    std::vector<uint8_t> hidden = display_hidden;
+    if (world_.size() > 1 && threshold < 1) {
+      std::string bytes = world_.broadcast(std::string(hidden.begin(), hidden.end()), kDisplayRank);
+      hidden.assign(bytes.begin(), bytes.end());
+    }
+    const uint8_t* mask = hidden.empty() ? nullptr : hidden.data();
     const double z0 = static_cast<double>(slab.slices.first) * step, z1 = static_cast<double>(slab.slices.last - 1) * step;
     PartRenderer part{[&] {
                         return intersect(render::expected_rect(grid, owned_, canvas),
                                          render::slab_screen_rect(canvas, world, z0, z1));
                       },
-                      [&](const std::function<void()>& progress) { return caster_->render(canvas, progress, slab.slices); }};
+                      [&](const std::function<void()>& progress) {
+                        if (!rays) rays = caster_->ray_table(canvas, true);
+                        return caster_->render(canvas, progress, slab.slices, mask, &*rays);
+                      }};
     return pass(canvas, part, image::Rgba{0, 0, 0, 0});
   };
   return render::render_depth_of_field(camera, lens, step, render::slices_between(near, far, step), quantum, layer,
-                                       display(), scene_.render.threads, slabs_used);
+                                       threshold, display(), scene_.render.threads, slabs_used);
 }
 
 image::Image RenderSession::render_thin_lens(const scene::Camera& camera, const render::Lens& lens, int samples) {
@@ -442,6 +465,7 @@ void RenderSession::report(const RenderFlags& f, const std::string& wrote, doubl
                         {"render_s", record_.render_s},
                         {"composite_s", record_.composite_s},
                         {"composite_after_slowest_render_s", after_slowest},
+                        {"frame_s", record_.frame_s},
                         {"write_s", record_.write_s},
                         {"total_s", total_s},
                         {"rays", rays},

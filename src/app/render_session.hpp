@@ -37,6 +37,7 @@ struct RankRecord {
   double render_end_s = 0, composite_end_s = 0;  // since the common start (after a barrier)
   int64_t bytes_sent = 0, bytes_received = 0, messages_sent = 0, rays = 0, samples = 0, skipped = 0, terminated = 0;
   int64_t voxels = 0;
+  double frame_s = 0;  // the frame from loaded data to the final image (set by the command)
   int64_t composites = 0;  // compositing passes (1; one per slab or lens sample with depth of field)
 };
 

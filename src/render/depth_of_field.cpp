@@ -150,15 +150,44 @@ void DepthOfFieldAccumulator::add(const Slab& slab, const image::Image& part) {
   if (!area.empty()) gaussian_blur(acc, area, slab.blur_after, threads_);
 }
 
+std::vector<uint8_t> DepthOfFieldAccumulator::hidden(bool front, double threshold, int reach) const {
+  if (!(threshold < 1)) return {};
+  const int w = front_.width(), h = front_.height();
+  std::vector<uint8_t> mask(static_cast<std::size_t>(w) * h, 0);
+  bool any = false;
+  for (int y = front_area_.y0; y < front_area_.y1; ++y) {
+    const float* p = front_.row(y);
+    for (int x = front_area_.x0; x < front_area_.x1; ++x)
+      if (p[4 * x + 3] >= threshold) mask[static_cast<std::size_t>(y) * w + x] = 1, any = true;
+  }
+  if (!any) return {};
+  if (front || reach <= 0) return mask;
+  // Erode by `reach` (a square): hidden only where every pixel within reach is. Separable: the
+  // distance along the row to the nearest open pixel, then the same over the column.
+  auto erode_line = [&](std::vector<uint8_t>& m, int n, int64_t stride, int64_t start) {
+    std::vector<int> open_before(static_cast<std::size_t>(n)), open_after(static_cast<std::size_t>(n));
+    int last = -1000000;
+    for (int i = 0; i < n; ++i) open_before[static_cast<std::size_t>(i)] = (m[static_cast<std::size_t>(start + i * stride)] ? last : (last = i));
+    last = 1000000;
+    for (int i = n - 1; i >= 0; --i) open_after[static_cast<std::size_t>(i)] = (m[static_cast<std::size_t>(start + i * stride)] ? last : (last = i));
+    for (int i = 0; i < n; ++i)
+      m[static_cast<std::size_t>(start + i * stride)] =
+          i - open_before[static_cast<std::size_t>(i)] > reach && open_after[static_cast<std::size_t>(i)] - i > reach;
+  };
+  // Beyond the canvas nothing is rendered, so the edge counts as hidden.
+  for (int y = 0; y < h; ++y) erode_line(mask, w, 1, int64_t{y} * w);
+  for (int x = 0; x < w; ++x) erode_line(mask, h, w, x);
+  return mask;
+}
+
 image::Image DepthOfFieldAccumulator::finish() {
   image::accumulate_under(front_, back_, threads_);
   return std::move(front_);
 }
 
 image::Image render_depth_of_field(const scene::Camera& camera, const Lens& lens, double spacing, Slices planes,
-                                   double quantum,
-                                   const std::function<image::Image(const Slab&, const scene::Camera&)>& layer,
-                                   bool accumulate, int threads, int* slabs_used) {
+                                   double quantum, const DofLayer& layer, double threshold, bool accumulate, int threads,
+                                   int* slabs_used) {
   if (!camera.orthographic()) planes.first = std::max<int64_t>(planes.first, 1);  // nothing at the eye
   const std::vector<Slab> slabs = plan_slabs(camera, lens, spacing, planes, quantum);
   if (slabs_used) *slabs_used = static_cast<int>(slabs.size());
@@ -168,8 +197,14 @@ image::Image render_depth_of_field(const scene::Camera& camera, const Lens& lens
   const scene::Camera canvas = camera.expanded(margin);
   std::optional<DepthOfFieldAccumulator> acc;
   if (accumulate) acc.emplace(canvas.width(), canvas.height(), threads);
+  std::vector<uint8_t> hidden;
+  bool back_started = false;
   for (const Slab& slab : slabs) {
-    const image::Image part = layer(slab, canvas);
+    // The front part's mask changes with every slab; the back part's is made once, from the
+    // finished front, eroded by the largest blur reach of the back.
+    if (acc && (slab.front || !back_started)) hidden = acc->hidden(slab.front, threshold, margin);
+    back_started = back_started || !slab.front;
+    const image::Image part = layer(slab, canvas, hidden);
     if (acc) acc->add(slab, part);
   }
   if (!acc) return {};

@@ -83,40 +83,60 @@ struct SimdMarcher {
 };
 #endif
 
+// Sets up pixel (x, y)'s ray through the owned box (c.lo, c.hi).
+PixelRay setup_ray(const MarchContext& c, const scene::Camera& camera, const volume::Grid& grid, double step,
+                   bool slices, int x, int y) {
+  scene::Ray ray = camera.pixel_ray(x, y);
+  Vec3d g0 = grid.index(ray.origin);
+  Vec3d dg = ray.direction * step / grid.spacing;
+  PixelRay p{};
+  p.exponent = 1;
+  if (slices) {
+    // Plane j at view depth j·Δs lies at t_j = (j·Δs − z_origin) / cos θ on this ray.
+    const double cos_theta = dot(ray.direction, camera.forward());
+    const double z_origin = dot(ray.origin - camera.eye(), camera.forward());
+    g0 = g0 - ray.direction * (z_origin / cos_theta) / grid.spacing;
+    dg = dg / cos_theta;
+    p.exponent = static_cast<float>(1 / cos_theta);
+  }
+  for (int a = 0; a < 3; ++a) {
+    p.g0[a] = static_cast<float>(g0[a]);
+    p.dg[a] = static_cast<float>(dg[a]);
+    p.light[a] = static_cast<float>(-ray.direction[a]);
+  }
+  const Lattice L{{p.g0[0], p.g0[1], p.g0[2]}, {p.dg[0], p.dg[1], p.dg[2]}};
+  if (!sample_range(c, L, ray.t_min == 0, p.first, p.last)) {
+    p.first = 1;
+    p.last = 0;
+  }
+  return p;
+}
+
 template <typename Marcher>
 void render_tile(const MarchContext& c, const Marcher& marcher, const scene::Camera& camera, const volume::Grid& grid,
-                 double step, const Slices* slices, image::Image& out, const Rect& tile, RenderStats& stats) {
+                 double step, const Slices* slices, const uint8_t* hidden, const RayTable* table, image::Image& out,
+                 const Rect& tile, RenderStats& stats) {
   for (int y = tile.y0; y < tile.y1; ++y) {
     float* px = out.row(y) + 4 * (tile.x0 - out.rect().x0);
     for (int x = tile.x0; x < tile.x1; ++x, px += 4) {
-      scene::Ray ray = camera.pixel_ray(x, y);
-      Vec3d g0 = grid.index(ray.origin);
-      Vec3d dg = ray.direction * step / grid.spacing;
-      float exponent = 1;
-      if (slices) {
-        // Plane j at view depth j·Δs lies at t_j = (j·Δs − z_origin) / cos θ on this ray.
-        const double cos_theta = dot(ray.direction, camera.forward());
-        const double z_origin = dot(ray.origin - camera.eye(), camera.forward());
-        g0 = g0 - ray.direction * (z_origin / cos_theta) / grid.spacing;
-        dg = dg / cos_theta;
-        exponent = static_cast<float>(1 / cos_theta);
+      if (hidden && hidden[int64_t{y} * out.width() + x]) {
+        px[0] = px[1] = px[2] = px[3] = 0;
+        continue;
       }
-      Lattice L{{static_cast<float>(g0.x), static_cast<float>(g0.y), static_cast<float>(g0.z)},
-                {static_cast<float>(dg.x), static_cast<float>(dg.y), static_cast<float>(dg.z)}};
+      const PixelRay p = table ? table->rays[static_cast<std::size_t>(int64_t{y - table->rect.y0} * table->rect.width() +
+                                                                      (x - table->rect.x0))]
+                               : setup_ray(c, camera, grid, step, slices != nullptr, x, y);
+      const Lattice L{{p.g0[0], p.g0[1], p.g0[2]}, {p.dg[0], p.dg[1], p.dg[2]}};
       RayState result;
-      int64_t first, last;
-      bool hit = sample_range(c, L, ray.t_min == 0, first, last);
-      if (hit && slices) {
+      int64_t first = p.first, last = p.last;
+      if (slices) {
         first = std::max(first, slices->first);
         last = std::min(last, slices->last - 1);
-        hit = first <= last;
       }
-      if (hit) {
+      if (first <= last) {
         ++stats.rays;
-        const float light[3] = {static_cast<float>(-ray.direction.x), static_cast<float>(-ray.direction.y),
-                                static_cast<float>(-ray.direction.z)};
         typename Marcher::State state;
-        const bool done = marcher.march(c, L, light, first, last, state, stats, exponent);
+        const bool done = marcher.march(c, L, p.light, first, last, state, stats, p.exponent);
         stats.rays_terminated += done;
         result = Marcher::finish(state);
       }
@@ -194,8 +214,31 @@ Rect expected_rect(const volume::Grid& grid, const Box3d& owned, const scene::Ca
   return camera.screen_rect(Box3d{grid.world(owned.lo), grid.world(owned.hi)});
 }
 
+RayTable RayCaster::ray_table(const scene::Camera& camera, bool slices) const {
+  const volume::Grid& grid = data_.grid();
+  RayTable table;
+  table.rect = expected_rect(grid, owned_, camera);
+  table.slices = slices;
+  table.rays.resize(static_cast<std::size_t>(table.rect.area()));
+  MarchContext c{};
+  for (int a = 0; a < 3; ++a) {
+    c.lo[a] = static_cast<float>(owned_.lo[a]);
+    c.hi[a] = static_cast<float>(owned_.hi[a]);
+  }
+  const Rect& r = table.rect;
+  const int threads = settings_.threads > 0 ? settings_.threads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 8) num_threads(threads)
+  for (int y = r.y0; y < r.y1; ++y)
+    for (int x = r.x0; x < r.x1; ++x)
+      table.rays[static_cast<std::size_t>(int64_t{y - r.y0} * r.width() + (x - r.x0))] =
+          setup_ray(c, camera, grid, step_world_, slices, x, y);
+  return table;
+}
+
 PartialImage RayCaster::render(const scene::Camera& camera, const std::function<void()>& progress,
-                               const std::optional<Slices>& slices) const {
+                               const std::optional<Slices>& slices, const uint8_t* hidden, const RayTable* ray_table) const {
+  if (ray_table && (ray_table->slices != slices.has_value() || ray_table->rect != expected_rect(data_.grid(), owned_, camera)))
+    throw InternalError("RayCaster::render given a ray table of another camera or mode");
   Stopwatch clock;
   const volume::Grid& grid = data_.grid();
   PartialImage out;
@@ -250,7 +293,7 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
       Rect tile{rect.x0 + tx * kTile, rect.y0 + ty * kTile, std::min(rect.x1, rect.x0 + (tx + 1) * kTile),
                 std::min(rect.y1, rect.y0 + (ty + 1) * kTile)};
       RenderStats s;
-      render_tile(c, marcher, camera, grid, step_world_, slice_ptr, out.image, tile, s);
+      render_tile(c, marcher, camera, grid, step_world_, slice_ptr, hidden, ray_table, out.image, tile, s);
       // The team's first thread is the calling thread (MPI_THREAD_FUNNELED allows it MPI).
       if (progress && omp_get_thread_num() == 0) progress();
       rays += s.rays;

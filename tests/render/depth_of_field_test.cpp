@@ -147,7 +147,7 @@ scene::RenderSettings exact_settings() {
 
 image::Image dof_render(const render::RayCaster& caster, const scene::Camera& cam, const Lens& lens, double quantum) {
   const auto [near, far] = cam.depth_range({{0, 0, 0}, {64, 64, 64}});
-  auto layer = [&](const render::Slab& slab, const scene::Camera& canvas) {
+  auto layer = [&](const render::Slab& slab, const scene::Camera& canvas, const std::vector<uint8_t>&) {
     return caster.render(canvas, {}, slab.slices).image;
   };
   return render::render_depth_of_field(cam, lens, caster.step_world(),
@@ -209,6 +209,32 @@ TEST(DepthOfField, SheetOnTheFocalPlaneStaysSharpOthersBlurWithTheirCircle) {
   }
 }
 
+TEST(DepthOfField, EarlyTerminationLeavesOutOnlyWhatIsHidden) {
+  // An opaque sheet in front of the focal plane hides most of one behind it.
+  const volume::Volume v = sheets({{40, 44}, {20, 21}}, 60);
+  scene::TransferFunction tf = white_where_one();
+  tf.opacities = {{0, 0}, {0.5, 0}, {1, 0.9}};
+  const scene::Camera cam = looking_down_z(200, 96);
+  const Lens lens{20.0, 200 - 30.0};
+  const auto [near, far] = cam.depth_range({{0, 0, 0}, {64, 64, 64}});
+  auto frame = [&](double threshold, int64_t& hidden_pixels) {
+    scene::RenderSettings settings = exact_settings();
+    settings.ert_threshold = threshold;
+    const render::RayCaster caster(v, render::whole_volume_box(v.grid()), tf, settings);
+    auto layer = [&](const render::Slab& slab, const scene::Camera& canvas, const std::vector<uint8_t>& hidden) {
+      for (uint8_t h : hidden) hidden_pixels += h;
+      return caster.render(canvas, {}, slab.slices, hidden.empty() ? nullptr : hidden.data()).image;
+    };
+    return render::render_depth_of_field(cam, lens, caster.step_world(),
+                                         render::slices_between(near, far, caster.step_world()), 0.25, layer, threshold);
+  };
+  int64_t none = 0, some = 0;
+  const image::Image exact = frame(1.0, none), early = frame(0.99, some);
+  EXPECT_EQ(none, 0);
+  EXPECT_GT(some, 1000);  // the back sheet's pixels behind the opaque front were left out
+  EXPECT_LE(image::max_abs_difference(exact, early), 0.011);  // early termination's own bound
+}
+
 double psnr(const image::Image& a, const image::Image& b) {
   double sum = 0;
   int64_t n = 0;
@@ -239,7 +265,7 @@ TEST(DepthOfField, ThinLensConvergesAndTheSliceMethodLiesCloseToIt) {
   const double p4 = psnr(thin(4), reference), p16 = psnr(thin(16), reference), p64 = psnr(thin(64), reference);
   EXPECT_LT(p4, p16);
   EXPECT_LT(p16, p64);
-  auto layer = [&](const render::Slab& slab, const scene::Camera& canvas) {
+  auto layer = [&](const render::Slab& slab, const scene::Camera& canvas, const std::vector<uint8_t>&) {
     return caster.render(canvas, {}, slab.slices).image;
   };
   const image::Image slice = render::render_depth_of_field(

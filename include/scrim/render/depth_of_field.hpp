@@ -20,6 +20,7 @@
 // distributed image equals the single-process one up to float rounding.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <utility>
 #include <vector>
@@ -72,6 +73,12 @@ class DepthOfFieldAccumulator {
  public:
   DepthOfFieldAccumulator(int width, int height, int threads = 0);
   void add(const Slab& slab, const image::Image& part);
+  // Pixels (width × height bytes) where a slab need not be rendered because what lies in front
+  // already hides it, to within 1 − threshold — the early ray termination of depth of field.
+  // Front part: the accumulated front is opaque there (later blurs only spread the error).
+  // Back part (after the whole front part): the finished front is opaque over the whole reach
+  // of the back's blur, `reach` pixels. Empty when nothing is hidden or threshold ≥ 1.
+  std::vector<uint8_t> hidden(bool front, double threshold, int reach) const;
   image::Image finish();  // front over back
 
  private:
@@ -84,10 +91,13 @@ class DepthOfFieldAccumulator {
 // camera widened by the blur's reach) — the brick's own part alone, or the composite of every
 // rank's parts under MPI — and is called for every slab on every rank; `accumulate` is false on
 // ranks that only contribute (they get an empty image back). `planes`: the volume's planes.
+// `hidden` (the accumulator's, or empty) tells `layer` which pixels it may leave out; under MPI
+// the caller broadcasts it from the display rank. `threshold`: early termination's opacity (1:
+// off).
+using DofLayer = std::function<image::Image(const Slab&, const scene::Camera& canvas, const std::vector<uint8_t>& hidden)>;
 image::Image render_depth_of_field(const scene::Camera& camera, const Lens& lens, double spacing, Slices planes,
-                                   double quantum,
-                                   const std::function<image::Image(const Slab&, const scene::Camera&)>& layer,
-                                   bool accumulate = true, int threads = 0, int* slabs_used = nullptr);
+                                   double quantum, const DofLayer& layer, double threshold = 1, bool accumulate = true,
+                                   int threads = 0, int* slabs_used = nullptr);
 
 // The thin-lens reference: the average of `samples` views through lens points spread over the
 // aperture (`view(camera)` renders one, composited; called on every rank).

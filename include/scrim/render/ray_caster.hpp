@@ -89,6 +89,19 @@ struct OpacitySample {
   float t, alpha;
 };
 
+// What a brick's ray through one pixel needs, computed once per camera: its sample lattice,
+// the samples inside the brick, the re-correction exponent of view-aligned slices, the light.
+struct PixelRay {
+  float g0[3], dg[3];
+  float exponent, light[3];
+  int64_t first, last;  // first > last: the ray misses the brick
+};
+struct RayTable {
+  Rect rect;  // the brick's footprint on the camera's screen
+  bool slices = false;
+  std::vector<PixelRay> rays;  // row-major over rect
+};
+
 class RayCaster {
  public:
   // `data` must hold required_region(owned, ...). `owned` is in global voxel coordinates.
@@ -98,9 +111,16 @@ class RayCaster {
   // `progress`, when given, is called now and then from the calling thread while the tiles are
   // rendered (DSRB's colocated scheduler serves other ranks from it).
   // With `slices`, samples the view-aligned planes instead (see Slices); the image's rect is
-  // then the slab's footprint (slab_screen_rect).
+  // then the slab's footprint (slab_screen_rect). `hidden`, when given (width × height bytes,
+  // row-major), marks pixels left transparent unrendered: ones that nearer material already
+  // hides (depth of field's early termination across slabs).
+  // `table`, when given, must be ray_table(camera, slices.has_value()): a depth-of-field frame
+  // renders the same rays once per slab, and setting each ray up costs as much as a slab's
+  // few samples.
   PartialImage render(const scene::Camera& camera, const std::function<void()>& progress = {},
-                      const std::optional<Slices>& slices = {}) const;
+                      const std::optional<Slices>& slices = {}, const uint8_t* hidden = nullptr,
+                      const RayTable* table = nullptr) const;
+  RayTable ray_table(const scene::Camera& camera, bool slices) const;
 
   // The samples with non-zero opacity of pixel (px, py)'s ray (continuous pixel coordinates)
   // inside the owned box, in order, without early termination: what "focus on the feature
