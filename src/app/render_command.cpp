@@ -141,9 +141,9 @@ void run_render(const RenderFlags& f) {
       image = session.render_thin_lens(camera, lens, f.dof_reference);
     } else {
       int slabs = 0;
-      image = session.render_depth_of_field(camera, lens, f.dof_slab_blur, &slabs);
+      image = session.render_depth_of_field(camera, lens, f.slab_blur(camera.height()), &slabs);
       if (display) std::printf("scrim: %d slabs (slices whose blur σ differs by ≤ %.3g px blurred together)\n", slabs,
-                               f.dof_slab_blur);
+                               f.slab_blur(camera.height()));
     }
   } else {
     image = session.render(camera, f.renderer == "slice");

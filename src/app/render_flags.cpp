@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+
 #include "cli_values.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/strings.hpp"
@@ -9,6 +11,10 @@
 namespace scrim::app {
 
 bool RenderFlags::given(const std::string& name) const { return opts.at(name)->count() > 0; }
+
+double RenderFlags::slab_blur(int height) const {
+  return given("--dof-slab-blur") ? dof_slab_blur : 0.25 * std::max(1.0, height / 512.0);
+}
 
 void add_render_options(CLI::App& app, RenderFlags& flags) {
   RenderFlags* f = &flags;
@@ -93,8 +99,8 @@ void add_render_options(CLI::App& app, RenderFlags& flags) {
   cmd->add_flag("--flip", f->flip,
                 "Turn the camera 180 degrees about the volume centre so that the focused feature comes to the front");
   add("--dof-slab-blur", f->dof_slab_blur,
-      "Slices whose blur σ differ by at most this (pixels) are blurred as one slab; 0: every slice alone")
-      ->capture_default_str();
+      "Slices whose blur σ differ by at most this (pixels) are blurred as one slab; 0: every slice alone "
+      "(default: 0.25 per 512 pixels of image height)");
 }
 
 

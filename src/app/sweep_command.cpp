@@ -115,7 +115,7 @@ void run_sweep(SweepFlags& f) {
     const double u = 1 - std::fabs(1 - 2.0 * i / (f.frames - 1));
     const render::Lens lens{aperture, near + (far - near) * u};
     const image::Image frame = r.dof_reference > 0 ? session.render_thin_lens(camera, lens, r.dof_reference)
-                                                   : session.render_depth_of_field(camera, lens, r.dof_slab_blur);
+                                                   : session.render_depth_of_field(camera, lens, r.slab_blur(camera.height()));
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.png", i);
     session.write(dir / name, frame);
