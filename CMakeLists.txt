@@ -12,6 +12,7 @@ option(SCRIM_NATIVE "Compile for the SIMD extensions of the build machine (-marc
 option(SCRIM_WERROR "Treat warnings as errors" OFF)
 option(SCRIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SCRIM_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(SCRIM_SMPI "Build for SimGrid SMPI (compile with smpicxx; the smpi preset)" OFF)
 set(SCRIM_WITH_ICET AUTO CACHE STRING "Build the IceT adapter: ON, OFF, or AUTO (when IceT is found)")
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -31,6 +32,10 @@ target_compile_options(scrim_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -
                        $<$<BOOL:${SCRIM_WERROR}>:-Werror>
                        $<$<BOOL:${SCRIM_NATIVE}>:-march=native>)
 target_include_directories(scrim_flags INTERFACE ${PROJECT_SOURCE_DIR}/include)
+if(SCRIM_SMPI)
+  target_compile_definitions(scrim_flags INTERFACE SCRIM_SMPI)
+  target_compile_options(scrim_flags INTERFACE -include ${PROJECT_SOURCE_DIR}/cmake/smpi_fixups.h)
+endif()
 
 # One library per part; target_link_libraries spells out the dependency direction of DESIGN.md:
 # app -> render -> scene/volume/image -> base.

@@ -44,6 +44,12 @@ add_dependencies(tod_tree_cli_test scrim)
 scrim_test(dof_cli_test SOURCES app/dof_cli_test.cpp DEPS scrim_image TIMEOUT 300)
 add_dependencies(dof_cli_test scrim)
 
+# The simulation build (cmake --preset smpi, which scripts/test builds first) on 64 simulated
+# ranks: exact images against the serial reference, and the timing-only mode completes.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME smpi_selftest COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/simulate selftest)
+set_tests_properties(smpi_selftest PROPERTIES TIMEOUT 120 LABELS mpi PROCESSORS 2)
+
 # MPI tests: one CTest entry per process count, each under a timeout so that a deadlock fails.
 add_library(scrim_mpi_test_main STATIC support/mpi_main.cpp)
 target_link_libraries(scrim_mpi_test_main PUBLIC scrim_comm GTest::gmock GTest::gtest)

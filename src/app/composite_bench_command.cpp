@@ -44,6 +44,7 @@
 #include "scrim/partition/kd_tree.hpp"
 #include "scrim/render/ray_caster.hpp"
 #include "render_delay.hpp"
+#include "scrim/base/simulation.hpp"
 #include "volume_loading.hpp"
 
 namespace scrim::app {
@@ -61,17 +62,21 @@ struct BenchFlags {
   CompositeFlags compositing;
   int frames = 10, threads = 0;
   unsigned seed = 1, delay_seed = 1;
+  bool timing_only = false;  // SMPI builds: shared pixel buffers, blending charged as γ per pixel
+  double gamma = -1;         // s/pixel for --timing-only (default: the machine's, --params)
 };
 
 struct Inputs {
   image::Image mine;
   std::vector<int> order;
   double render_s = -1;  // this rank's render time (render:VOLUME), −1 for generated images
+  double work = -1;      // this brick's visible voxels / the most of any brick (model:), −1 otherwise
 };
 
 // Premultiplied pixels with alpha up to 0.6 inside `rect`, the same on every run for a seed.
 image::Image random_image(int w, int h, const Rect& rect, unsigned seed) {
   image::Image im(w, h, rect, image::Image::Uninitialised{});
+  if (sim::timing_only()) return im;  // shared garbage pixels: only their number matters
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(0, 1);
   for (float* p = im.floats().data(), *end = p + im.floats().size(); p < end; p += 4) {
@@ -110,6 +115,67 @@ Inputs make_inputs(const BenchFlags& f, int w, int h, const comm::Communicator& 
       in.mine = random_image(w, h, camera.screen_rect({grid.world(b.lo), grid.world(b.hi)}), f.seed * 1000003u + static_cast<unsigned>(me));
     }
     in.order = tree.visibility_order(camera);
+    return finish(in);
+  }
+  if (f.source.rfind("model:", 0) == 0) {
+    // Partial images at scale, computed rather than rendered: each rank's rect is the screen
+    // footprint of the visible part of its brick (voxels above the data minimum, which the
+    // default opacity ramp shows) of a synthetic volume, and its work the count of those voxels.
+    const std::string name = f.source.substr(6);
+    const std::string base = name.substr(0, name.find(':'));
+    if (base != "box" && base != "sphere" && base != "combustion")
+      throw Error(cat("--source '", f.source, "': model: takes box, sphere or combustion (optionally :N voxels a side)"));
+    std::unique_ptr<volume::VolumeSource> source = volume::open_volume("synthetic:" + name);
+    const volume::Grid& grid = source->info().grid;
+    partition::KdTree tree(grid, P);
+    scene::Camera camera = scene::Camera::orbit(grid.world_bounds(), 30, 20, 1, {0, 1, 0}, w, h, 30, false);
+    in.order = tree.visibility_order(camera);
+    Box3d visible;  // in voxel coordinates, of this brick
+    int64_t count = 0;
+    double lo = std::numeric_limits<double>::infinity();
+    volume::Volume brick;
+    if (!idle) {
+      brick = source->read_region(render::required_region(tree.brick(me), grid, false));
+      volume::dispatch(brick.type(), [&](auto t) {
+        using T = decltype(t);
+        const T* v = brick.data<T>();
+        for (int64_t i = 0; i < brick.voxel_count(); ++i) lo = std::min(lo, static_cast<double>(v[i]));
+      });
+    }
+    lo = world.min(lo);
+    if (!idle) {
+      const Box3d owned = tree.brick(me);
+      const Box3i& region = brick.region();
+      const Vec3i n = brick.extent();
+      bool any = false;
+      volume::dispatch(brick.type(), [&](auto t) {
+        using T = decltype(t);
+        const T* v = brick.data<T>();
+        for (int64_t z = 0; z < n.z; ++z)
+          for (int64_t y = 0; y < n.y; ++y)
+            for (int64_t x = 0; x < n.x; ++x) {
+              const Vec3d g{static_cast<double>(region.lo.x + x), static_cast<double>(region.lo.y + y),
+                            static_cast<double>(region.lo.z + z)};
+              if (!(g.x >= owned.lo.x && g.x < owned.hi.x && g.y >= owned.lo.y && g.y < owned.hi.y && g.z >= owned.lo.z &&
+                    g.z < owned.hi.z))
+                continue;
+              if (!(static_cast<double>(v[(z * n.y + y) * n.x + x]) > lo)) continue;
+              ++count;
+              const Box3d cell{g - Vec3d{1, 1, 1}, g + Vec3d{1, 1, 1}};  // its interpolation reach
+              visible = any ? Box3d{min(visible.lo, cell.lo), max(visible.hi, cell.hi)} : cell;
+              any = true;
+            }
+      });
+      if (any) {
+        visible = intersect(visible, owned);
+        in.mine = random_image(w, h, camera.screen_rect({grid.world(visible.lo), grid.world(visible.hi)}),
+                               f.seed * 1000003u + static_cast<unsigned>(me));
+      } else {
+        in.mine = image::Image(w, h, Rect{});
+      }
+    }
+    const double most = world.max(static_cast<double>(count));
+    in.work = most > 0 ? static_cast<double>(count) / most : 0;
     return finish(in);
   }
   if (f.source.rfind("render:", 0) == 0) {
@@ -155,7 +221,7 @@ Inputs make_inputs(const BenchFlags& f, int w, int h, const comm::Communicator& 
     in.order = layout["order"].get<std::vector<int>>();
     return in;  // as dumped (a reserved rank's image must be empty there: the compositor checks)
   }
-  throw Error(cat("--source '", f.source, "' must be dense, brick, render:VOLUME or dump:DIR"));
+  throw Error(cat("--source '", f.source, "' must be dense, brick, model:box|sphere|combustion[:N], render:VOLUME or dump:DIR"));
 }
 
 // Every rank's partial image on the display rank, in visibility order (outside the timed frames).
@@ -223,8 +289,9 @@ void run_bench(const BenchFlags& f) {
     for (const std::string& n : names) reserved = std::max(reserved, composite::make_compositor(n)->reserved_rank(P, options));
     if (!f.dump.empty() && display && !fs::is_directory(f.dump))
       throw Error(cat("--dump '", f.dump, "' is not a directory; create it first"));
+    if (f.timing_only) sim::enable_timing_only(f.gamma >= 0 ? f.gamma : options.machine.gamma);
     in = make_inputs(f, w, h, world, reserved);
-    delay.emplace(f.render_delay, f.delay_seed, in.render_s);
+    delay.emplace(f.render_delay, f.delay_seed, in.render_s, in.work);
   });
   composite::Context ctx;
   comm::collectively(world, [&] {
@@ -234,9 +301,13 @@ void run_bench(const BenchFlags& f) {
                                               static_cast<float>(bg[3])},
                                   kDisplayRank, options, f.threads);
   });
-  const std::vector<image::Image> reference_inputs = gather_inputs(ctx, in.mine);
-  const image::Image reference =
-      display ? composite::serial_reference(reference_inputs, ctx.background, f.threads) : image::Image();
+  // The serial reference, for the error column (not in timing-only simulation: its pixels are
+  // garbage, and P full images on one rank would not fit).
+  const std::vector<image::Image> reference_inputs =
+      f.timing_only ? std::vector<image::Image>{} : gather_inputs(ctx, in.mine);
+  const image::Image reference = display && !f.timing_only
+                                     ? composite::serial_reference(reference_inputs, ctx.background, f.threads)
+                                     : image::Image();
   if (!f.dump.empty()) {
     comm::collectively(world, [&] { image::write_npy(fs::path(f.dump) / cat("rank_", me, ".npy"), in.mine); });
     if (display) {
@@ -289,9 +360,19 @@ void run_bench(const BenchFlags& f) {
       // "Rendering": this rank waits its delay; an overlapping compositor is served meanwhile.
       if (wait > 0) {
         TraceScope rendering(traced ? &trace : nullptr, "render (simulated)", "render");
-        while (world.wtime() - t0 < wait) {
-          if (overlaps) c->progress();
-          std::this_thread::sleep_for(std::chrono::microseconds(overlaps ? 20 : 200));
+        if (sim::available()) {
+          // Simulated time: busy in slices of 50 µs, serving an overlapping compositor between.
+          for (double left = wait; left > 0;) {
+            const double d = overlaps ? std::min(left, 50e-6) : left;
+            sim::compute(d);
+            left -= d;
+            if (overlaps) c->progress();
+          }
+        } else {
+          while (world.wtime() - t0 < wait) {
+            if (overlaps) c->progress();
+            std::this_thread::sleep_for(std::chrono::microseconds(overlaps ? 20 : 200));
+          }
         }
       }
       const double rendered = world.wtime() - t0;
@@ -311,7 +392,7 @@ void run_bench(const BenchFlags& f) {
     }
     const double sent_max = world.max(static_cast<double>(last.bytes_sent));
     const double sent_all = static_cast<double>(world.sum(last.bytes_sent));
-    const double error = display ? image::max_abs_difference(out, reference) : 0.0;
+    const double error = display && !f.timing_only ? image::max_abs_difference(out, reference) : 0.0;
     // Figures particular to the compositor (DSRB's scheduler), from whichever rank has them.
     nlohmann::json figures = nlohmann::json::object();
     for (const std::string& text : world.gather(nlohmann::json(last.figures).dump(), ctx.display_rank)) {
@@ -322,8 +403,10 @@ void run_bench(const BenchFlags& f) {
     if (!display) continue;
     const double med = median(times), frame_med = median(frames);
     const double lo = *std::min_element(times.begin(), times.end()), hi = *std::max_element(times.begin(), times.end());
-    std::printf("%-30s %10.3f %10.3f %10.3f %10.3f %12.2f %12.2f %10.2g  %s\n", name.c_str(), 1e3 * med, 1e3 * lo, 1e3 * hi,
-                1e3 * frame_med, sent_max / 1e6, sent_all / 1e6, error, c->parameters(ctx).c_str());
+    char error_cell[32] = "n/a";  // timing-only simulation: the pixels are garbage
+    if (!f.timing_only) std::snprintf(error_cell, sizeof error_cell, "%.2g", error);
+    std::printf("%-30s %10.3f %10.3f %10.3f %10.3f %12.2f %12.2f %10s  %s\n", name.c_str(), 1e3 * med, 1e3 * lo, 1e3 * hi,
+                1e3 * frame_med, sent_max / 1e6, sent_all / 1e6, error_cell, c->parameters(ctx).c_str());
     std::fflush(stdout);
     results.push_back({{"compositor", name},
                        {"parameters", c->parameters(ctx)},
@@ -341,7 +424,8 @@ void run_bench(const BenchFlags& f) {
                        {"times_s", times},
                        {"frame_median_s", frame_med},
                        {"frame_times_s", frames},
-                       {"max_abs_error", error},
+                       {"max_abs_error", f.timing_only ? nlohmann::json(nullptr) : nlohmann::json(error)},
+                       {"timing_only", f.timing_only},
                        {"bytes_sent_max", sent_max},
                        {"bytes_sent_total", sent_all},
                        {"figures", figures}});
@@ -364,8 +448,9 @@ Action add_composite_bench_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("composite-bench", "Time every compositor on the same partial images (under mpirun)");
   cmd->add_option("--size", f->size, "Image size WxH")->capture_default_str();
   cmd->add_option("--source", f->source,
-                  "Partial images: dense (every pixel), brick (k-d footprints of a cube), render:VOLUME (rendered), "
-                  "or dump:DIR (an earlier --dump)")
+                  "Partial images: dense (every pixel), brick (k-d footprints of a cube), model:box|sphere|combustion[:N] "
+                  "(footprints of the visible part of each brick, computed), render:VOLUME (rendered), or dump:DIR "
+                  "(an earlier --dump)")
       ->capture_default_str();
   cmd->add_option("--compositors", f->compositors, "Comma-separated names, or all (every ordered one)")->capture_default_str();
   cmd->add_option("--frames", f->frames, "Timed frames per compositor (after one warm-up)")->capture_default_str();
@@ -379,13 +464,18 @@ Action add_composite_bench_command(CLI::App& app) {
   cmd->add_option("--trace", f->trace, "Per-rank timeline of each compositor's last frame (Chrome trace JSON, for Perfetto)");
   cmd->add_option("--render-delay", f->render_delay,
                   "Simulated render imbalance: none, uniform:MIN_MS,MAX_MS, skewed:FRACTION,MS, file:DELAYS.json, or "
-                  "measured (each rank's render time of a render: source)")
+                  "measured (each rank's render time of a render: source), or model:MS (MS × the brick's share of "
+                  "visible voxels, model: sources)")
       ->capture_default_str();
   cmd->add_option("--delay-seed", f->delay_seed, "Seed of the random render delays")->capture_default_str();
   cmd->add_option("--start", f->start,
                   "When compositors that do not overlap rendering start: synchronous (after every rank rendered, as in "
                   "scrim render) or asynchronous (each rank as its render ends)")
       ->capture_default_str();
+  cmd->add_flag("--timing-only", f->timing_only,
+                "Simulation (the smpi build under smpirun): real message sizes, shared garbage pixels, blending charged "
+                "as --gamma per pixel of simulated time; no error column");
+  cmd->add_option("--gamma", f->gamma, "Blend seconds per pixel for --timing-only (default: --params', else built in)");
   return [f] { run_bench(*f); };
 }
 

@@ -15,7 +15,7 @@ namespace scrim::app {
 
 namespace {
 
-constexpr const char* kForms = "none, uniform:MIN_MS,MAX_MS, skewed:FRACTION,MS, file:DELAYS.json or measured";
+constexpr const char* kForms = "none, uniform:MIN_MS,MAX_MS, skewed:FRACTION,MS, file:DELAYS.json, measured or model:MS";
 
 std::pair<double, double> two_numbers(const std::string& spec, const std::string& text) {
   const std::vector<std::string> parts = split(text, ",");
@@ -36,8 +36,8 @@ std::pair<double, double> two_numbers(const std::string& spec, const std::string
 
 }  // namespace
 
-RenderDelay::RenderDelay(const std::string& spec, unsigned seed, double measured_s)
-    : spec_(spec), seed_(seed), measured_s_(measured_s) {
+RenderDelay::RenderDelay(const std::string& spec, unsigned seed, double measured_s, double work)
+    : spec_(spec), seed_(seed), measured_s_(measured_s), work_(work) {
   const std::size_t colon = spec.find(':');
   const std::string kind = spec.substr(0, colon), rest = colon == std::string::npos ? "" : spec.substr(colon + 1);
   if (spec == "none") return;
@@ -46,6 +46,15 @@ RenderDelay::RenderDelay(const std::string& spec, unsigned seed, double measured
       throw Error("--render-delay measured takes each rank's render time of the partial images: use it with --source "
                   "render:VOLUME");
     kind_ = Kind::kMeasured;
+    return;
+  }
+  if (kind == "model" && colon != std::string::npos) {
+    a_ = parse_double(rest, cat("--render-delay ", spec, ": MS"));
+    if (!(a_ >= 0)) throw Error(cat("--render-delay '", spec, "': MS must be a non-negative number of milliseconds"));
+    if (work < 0)
+      throw Error(cat("--render-delay ", spec, " takes each brick's work from the volume: use it with --source "
+                      "model:box|sphere|combustion"));
+    kind_ = Kind::kModel;
     return;
   }
   if (kind == "uniform" && colon != std::string::npos) {
@@ -94,6 +103,8 @@ double RenderDelay::seconds(int frame, int rank, int ranks) const {
       return 0;
     case Kind::kMeasured:
       return measured_s_;
+    case Kind::kModel:
+      return a_ * work_ / 1e3;
     case Kind::kUniform: {
       std::uniform_real_distribution<double> u(a_, b_);
       double mine = 0;

@@ -12,8 +12,8 @@ namespace scrim::app {
 
 bool RenderFlags::given(const std::string& name) const { return opts.at(name)->count() > 0; }
 
-double RenderFlags::slab_blur(int height) const {
-  return given("--dof-slab-blur") ? dof_slab_blur : 0.25 * std::max(1.0, height / 512.0);
+double RenderFlags::slab_blur(int image_height) const {
+  return given("--dof-slab-blur") ? dof_slab_blur : 0.25 * std::max(1.0, image_height / 512.0);
 }
 
 void add_render_options(CLI::App& app, RenderFlags& flags) {

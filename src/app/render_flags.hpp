@@ -46,7 +46,7 @@ struct RenderFlags {
   double aperture = 0, focus_depth = 0, dof_slab_blur = 0.25;
   // --dof-slab-blur as given, or 0.25 px per 512 pixels of image height: the same slabs, and
   // the same blur error relative to the image, at any resolution.
-  double slab_blur(int height) const;
+  double slab_blur(int image_height) const;
   std::string focus_point, focus_pixel;
   int dof_reference = 0;
 

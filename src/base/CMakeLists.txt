@@ -1,1 +1,1 @@
-scrim_part(base SOURCES aligned_buffer.cpp fault.cpp files.cpp memory.cpp strings.cpp trace.cpp)
+scrim_part(base SOURCES aligned_buffer.cpp fault.cpp files.cpp memory.cpp simulation.cpp strings.cpp trace.cpp)

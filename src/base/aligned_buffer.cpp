@@ -5,6 +5,8 @@
 #include <mutex>
 #include <new>
 
+#include "scrim/base/simulation.hpp"
+
 namespace scrim::detail {
 
 namespace {
@@ -26,8 +28,16 @@ Cache& cache() {
 
 }  // namespace
 
+// Blocks from SMPI's shared allocation (timing-only simulation) carry this bit in their
+// capacity (real capacities are multiples of 64).
+constexpr std::size_t kShared = 1;
+
 void* acquire_block(std::size_t bytes, std::size_t& capacity) {
   bytes = (bytes + kAlignment - 1) / kAlignment * kAlignment;
+  if (sim::timing_only() && bytes >= kLarge) {
+    capacity = bytes | kShared;
+    return sim::allocate_shared(bytes);
+  }
   if (bytes >= kLarge) {
     Cache& c = cache();
     std::lock_guard<std::mutex> lock(c.mutex);
@@ -53,6 +63,10 @@ void* acquire_block(std::size_t bytes, std::size_t& capacity) {
 
 void release_block(void* block, std::size_t capacity) noexcept {
   if (!block) return;
+  if (capacity & kShared) {
+    sim::free_shared(block);
+    return;
+  }
   if (capacity >= kLarge) {
     Cache& c = cache();
     std::lock_guard<std::mutex> lock(c.mutex);

@@ -1,5 +1,7 @@
 #include "scrim/comm/communicator.hpp"
 
+#include "scrim/base/simulation.hpp"
+
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -13,6 +15,7 @@ bool g_session_active = false;
 }
 
 bool launched_by_mpi() {
+  if (sim::available()) return true;  // under smpirun, always
   for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "MPI_LOCALNRANKS",
                           "MV2_COMM_WORLD_SIZE", "SMPI_RANK"})
     if (std::getenv(var)) return true;
@@ -63,15 +66,18 @@ int Communicator::size_cache() const {
 }
 
 void Communicator::barrier() const {
+  sim::flush();
   if (!local_) MPI_Barrier(comm_);
 }
 
 double Communicator::wtime() const {
+  sim::flush();
   if (!local_) return MPI_Wtime();
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 double Communicator::reduce(double v, MPI_Op op) const {
+  sim::flush();
   if (local_) return v;
   double out = v;
   MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, op, comm_);
@@ -79,6 +85,7 @@ double Communicator::reduce(double v, MPI_Op op) const {
 }
 
 int64_t Communicator::sum(int64_t v) const {
+  sim::flush();
   if (local_) return v;
   int64_t out = v;
   MPI_Allreduce(&v, &out, 1, MPI_INT64_T, MPI_SUM, comm_);
@@ -86,6 +93,7 @@ int64_t Communicator::sum(int64_t v) const {
 }
 
 std::string Communicator::broadcast(const std::string& text, int root) const {
+  sim::flush();
   if (local_) return text;
   int64_t n = static_cast<int64_t>(text.size());
   MPI_Bcast(&n, 1, MPI_INT64_T, root, comm_);
@@ -95,6 +103,7 @@ std::string Communicator::broadcast(const std::string& text, int root) const {
 }
 
 std::vector<std::string> Communicator::gather(const std::string& text, int root) const {
+  sim::flush();
   if (local_) return {text};
   const int n = static_cast<int>(text.size());
   std::vector<int> sizes(static_cast<std::size_t>(size()));

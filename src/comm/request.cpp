@@ -1,5 +1,7 @@
 #include "scrim/comm/request.hpp"
 
+#include "scrim/base/simulation.hpp"
+
 #include <exception>
 #include <limits>
 
@@ -48,6 +50,7 @@ Request& Request::operator=(Request&& o) noexcept {
 }
 
 Request Request::send(const Communicator& c, std::span<const float> data, int to, int tag) {
+  sim::flush();
   SCRIM_CHECK(!c.is_local());
   Request r;
   check(MPI_Isend(data.data(), count_of(data.size()), MPI_FLOAT, to, tag, c.raw(), &r.request_), "MPI_Isend");
@@ -55,6 +58,7 @@ Request Request::send(const Communicator& c, std::span<const float> data, int to
 }
 
 Request Request::send(const Communicator& c, std::span<const int> data, int to, int tag) {
+  sim::flush();
   SCRIM_CHECK(!c.is_local());
   Request r;
   check(MPI_Isend(data.data(), count_of(data.size()), MPI_INT, to, tag, c.raw(), &r.request_), "MPI_Isend");
@@ -62,6 +66,7 @@ Request Request::send(const Communicator& c, std::span<const int> data, int to, 
 }
 
 Request Request::receive(const Communicator& c, std::span<float> data, int from, int tag) {
+  sim::flush();
   SCRIM_CHECK(!c.is_local());
   Request r;
   r.receive_ = true;
@@ -70,6 +75,7 @@ Request Request::receive(const Communicator& c, std::span<float> data, int from,
 }
 
 Request Request::receive(const Communicator& c, float* base, const Datatype& type, int from, int tag) {
+  sim::flush();
   SCRIM_CHECK(!c.is_local());
   Request r;
   r.receive_ = true;
@@ -95,23 +101,26 @@ Datatype::~Datatype() {
 }
 
 void Request::wait() {
+  sim::flush();
   if (request_ != MPI_REQUEST_NULL) check(MPI_Wait(&request_, MPI_STATUS_IGNORE), "MPI_Wait");
 }
 
 bool Request::test(int64_t* floats) {
+  sim::flush();
   if (request_ == MPI_REQUEST_NULL) return true;
   int flag = 0;
   MPI_Status status;
   check(MPI_Test(&request_, &flag, &status), "MPI_Test");
   if (flag && floats) {
-    MPI_Count n = 0;
-    check(MPI_Get_elements_x(&status, MPI_FLOAT, &n), "MPI_Get_elements_x");
-    *floats = static_cast<int64_t>(n);
+    int n = 0;  // plain float receives (SMPI has no MPI_Get_elements)
+    check(MPI_Get_count(&status, MPI_FLOAT, &n), "MPI_Get_count");
+    *floats = n;
   }
   return flag != 0;
 }
 
 std::optional<Arrival> probe(const Communicator& c, int from, int tag) {
+  sim::flush();
   SCRIM_CHECK(!c.is_local());
   int flag = 0;
   MPI_Status status;
@@ -123,12 +132,14 @@ std::optional<Arrival> probe(const Communicator& c, int from, int tag) {
 }
 
 std::vector<int> receive_ints(const Communicator& c, const Arrival& a) {
+  sim::flush();
   std::vector<int> data(static_cast<std::size_t>(a.ints));
   check(MPI_Recv(data.data(), a.ints, MPI_INT, a.source, a.tag, c.raw(), MPI_STATUS_IGNORE), "MPI_Recv");
   return data;
 }
 
 int wait_any(std::vector<Request>& requests) {
+  sim::flush();
   std::vector<MPI_Request> raw;
   raw.reserve(requests.size());
   for (Request& r : requests) raw.push_back(*r.raw());
@@ -140,6 +151,7 @@ int wait_any(std::vector<Request>& requests) {
 }
 
 void wait_all(std::vector<Request>& requests) {
+  sim::flush();
   for (Request& r : requests) r.wait();
 }
 

@@ -1,5 +1,7 @@
 #include "scrim/image/blend.hpp"
 
+#include "scrim/base/simulation.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -53,6 +55,7 @@ void parallel_spans(int64_t n, int threads, Kernel kernel) {
 }  // namespace
 
 void blend_over(const float* front, const float* back, float* out, int64_t n, int threads) {
+  if (sim::timing_only()) return sim::charge_blend(n);  // simulation: the cost, not the pixels
   parallel_spans(n, threads, [=](int64_t begin, int64_t count) {
     // Aliasing out with an input is allowed: each pixel reads its inputs before writing.
     const float* f = front + 4 * begin;
@@ -70,6 +73,7 @@ void blend_over(const float* front, const float* back, float* out, int64_t n, in
 }
 
 void blend_under(float* acc, const float* back, int64_t n, int threads) {
+  if (sim::timing_only()) return sim::charge_blend(n);  // simulation: the cost, not the pixels
   parallel_spans(n, threads, [=](int64_t begin, int64_t count) {
     float* __restrict a = acc + 4 * begin;
     const float* __restrict b = back + 4 * begin;
@@ -85,6 +89,7 @@ void blend_under(float* acc, const float* back, int64_t n, int threads) {
 }
 
 void blend_in_front(float* acc, const float* front, int64_t n, int threads) {
+  if (sim::timing_only()) return sim::charge_blend(n);  // simulation: the cost, not the pixels
   parallel_spans(n, threads, [=](int64_t begin, int64_t count) {
     float* __restrict a = acc + 4 * begin;
     const float* __restrict f = front + 4 * begin;
@@ -100,6 +105,7 @@ void blend_in_front(float* acc, const float* front, int64_t n, int threads) {
 }
 
 void blend_background(float* px, int64_t n, Rgba bg, int threads) {
+  if (sim::timing_only()) return sim::charge_blend(n);  // simulation: the cost, not the pixels
   parallel_spans(n, threads, [=](int64_t begin, int64_t count) {
     float* __restrict p = px + 4 * begin;
 #pragma omp simd
@@ -131,6 +137,7 @@ void parallel_rows(const Rect& rect, int threads, Row row) {
 }  // namespace
 
 void accumulate_under(Image& acc, const Image& back, int threads) {
+  if (sim::timing_only()) return sim::charge_blend(back.rect().area());  // simulation: the cost, not the pixels
   SCRIM_CHECK_EQ(acc.width(), back.width());
   SCRIM_CHECK_EQ(acc.height(), back.height());
   const Rect& b = back.rect();
@@ -141,6 +148,7 @@ void accumulate_under(Image& acc, const Image& back, int threads) {
 }
 
 void accumulate_in_front(Image& acc, const Image& front, int threads) {
+  if (sim::timing_only()) return sim::charge_blend(front.rect().area());  // simulation: the cost, not the pixels
   SCRIM_CHECK_EQ(acc.width(), front.width());
   SCRIM_CHECK_EQ(acc.height(), front.height());
   const Rect& f = front.rect();
@@ -157,6 +165,10 @@ Image over_parts(const Image& front, const Rect& front_rect, const Image& back, 
   SCRIM_CHECK(back_rect.empty() || intersect(back.rect(), back_rect) == back_rect);
   const Rect u = bounding(front_rect, back_rect);
   Image out(front.width(), front.height(), u, Image::Uninitialised{});
+  if (sim::timing_only()) {  // simulation: the cost, not the pixels
+    sim::charge_blend(intersect(front_rect, back_rect).area());
+    return out;
+  }
   parallel_rows(u, threads, [&](int y, int t) {
     float* o = out.row(y);
     const bool f_row = y >= front_rect.y0 && y < front_rect.y1, b_row = y >= back_rect.y0 && y < back_rect.y1;

@@ -92,11 +92,14 @@ TEST(PlanSlabs, CoversEveryPlaneOnceInSchottsTwoDirections) {
       for (int64_t j = s.slices.first; j < s.slices.last; ++j) {
         ++seen[static_cast<std::size_t>(j - planes.first)];
         EXPECT_EQ(s.front, j * 0.5 < lens.focal_depth) << j;
-        if (quantum > 0)
+        if (quantum > 0) {
           EXPECT_LE(std::fabs(std::sqrt(render::blur_variance_px2(cam, lens, j * 0.5)) - std::sqrt(s.variance)),
                     quantum + 1e-12);
+        }
       }
-      if (quantum == 0) EXPECT_EQ(s.slices.last - s.slices.first, 1);
+      if (quantum == 0) {
+        EXPECT_EQ(s.slices.last - s.slices.first, 1);
+      }
       if (!s.front) {
         if (!in_back) previous = std::numeric_limits<int64_t>::max();
         in_back = true;

@@ -6,6 +6,8 @@
 
 #include <mpi.h>
 
+#include "scrim/base/simulation.hpp"
+
 #include <cstdint>
 #include <string>
 #include <type_traits>
@@ -51,6 +53,7 @@ class Communicator {
     if (local_) {
       all[0] = value;
     } else {
+      sim::flush();
       MPI_Allgather(&value, sizeof(T), MPI_BYTE, all.data(), sizeof(T), MPI_BYTE, comm_);
     }
     return all;
@@ -59,7 +62,10 @@ class Communicator {
   template <typename T>
   T broadcast(T value, int root) const {
     static_assert(std::is_trivially_copyable_v<T>);
-    if (!local_) MPI_Bcast(&value, sizeof(T), MPI_BYTE, root, comm_);
+    if (!local_) {
+      sim::flush();
+      MPI_Bcast(&value, sizeof(T), MPI_BYTE, root, comm_);
+    }
     return value;
   }
   std::string broadcast(const std::string& text, int root) const;

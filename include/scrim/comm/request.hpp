@@ -80,7 +80,8 @@ class Request {
 
   void wait();
   // Whether it has finished, without waiting; for a receive, `floats` (if given) is set to the
-  // number of floats that arrived (a sender may send less than the buffer holds, even nothing).
+  // number of floats that arrived (a sender may send less than the buffer holds, even nothing;
+  // plain float receives only, not derived datatypes).
   bool test(int64_t* floats = nullptr);
   bool done() const { return request_ == MPI_REQUEST_NULL; }
   MPI_Request* raw() { return &request_; }

@@ -1,0 +1,35 @@
+// Simulation at scale (SimGrid SMPI): what scrim does differently when the same MPI code runs
+// on thousands of simulated ranks — and nothing else does.
+//
+// In a build with SCRIM_SMPI (the `smpi` CMake preset, compiled with smpicxx) a timing-only mode
+// can be switched on: image buffers come from SMPI_SHARED_MALLOC (every message has its real
+// size, but all ranks' pixels share one block of real memory, so their values are garbage), and
+// the blend kernels do no arithmetic but charge their cost, γ seconds per pixel, as simulated
+// computation. The charge is booked when the next MPI call is made (flush), so that thousands of
+// row-sized blends cost one simulation event. Everything else — the compositors, their messages,
+// their schedules — runs as in a real run. In other builds timing_only() is always false.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace scrim::sim {
+
+// Built for SMPI (simulated ranks, simulated time).
+bool available();
+// Throws Error outside an SMPI build.
+void enable_timing_only(double gamma_s_per_pixel);
+bool timing_only();
+
+// SMPI_SHARED_MALLOC / SMPI_SHARED_FREE (timing-only mode).
+void* allocate_shared(std::size_t bytes);
+void free_shared(void* block);
+
+// `pixels` blended: γ·pixels of simulated computation, booked at the next flush().
+void charge_blend(int64_t pixels);
+// Books pending charges as simulated computation; every MPI wrapper calls it first.
+void flush();
+// `seconds` of simulated busy time now (a render delay); in a real build, a sleep.
+void compute(double seconds);
+
+}  // namespace scrim::sim
