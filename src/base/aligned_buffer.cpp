@@ -32,9 +32,13 @@ Cache& cache() {
 // capacity (real capacities are multiples of 64).
 constexpr std::size_t kShared = 1;
 
-void* acquire_block(std::size_t bytes, std::size_t& capacity) {
+// Pixel blocks from this size on are shared in the timing-only simulation: SMPI then skips
+// copying messages between them (a private receive buffer would be written for real).
+constexpr std::size_t kShareable = 4096;
+
+void* acquire_block(std::size_t bytes, std::size_t& capacity, bool pixels) {
   bytes = (bytes + kAlignment - 1) / kAlignment * kAlignment;
-  if (sim::timing_only() && bytes >= kLarge) {
+  if (pixels && sim::timing_only() && bytes >= kShareable) {
     capacity = bytes | kShared;
     return sim::allocate_shared(bytes);
   }

@@ -517,7 +517,7 @@ class Dsrb final : public Compositor {
       Stopwatch clock;
       std::span<const float> data;
       if (opaque_) {  // colour over the background, alpha dropped: a quarter less to send
-        finals_out_.emplace_back(static_cast<std::size_t>(3 * h.rect.area()));
+        finals_out_.emplace_back(static_cast<std::size_t>(3 * h.rect.area()), AlignedBuffer<float>::Pixels{});
         float* o = finals_out_.back().data();
         for (int y = h.rect.y0; y < h.rect.y1; ++y) {
           const float* px = h.base->row(y) + 4 * (h.rect.x0 - h.base->rect().x0);

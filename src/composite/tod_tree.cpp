@@ -365,7 +365,7 @@ class TodTree final : public Compositor {
       return out;
     }
     const int64_t n = out.rect.area();
-    out.rgb = AlignedBuffer<float>(static_cast<std::size_t>(3 * n));
+    out.rgb = AlignedBuffer<float>(static_cast<std::size_t>(3 * n), AlignedBuffer<float>::Pixels{});
     const float* c = out.rect.empty() ? nullptr : acc.floats().data();
     float* o = out.rgb.data();
 #pragma omp parallel for num_threads(ctx.threads > 0 ? ctx.threads : omp_get_max_threads()) schedule(static) if (n > 65536)

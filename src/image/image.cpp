@@ -12,7 +12,7 @@ Image::Image(int width, int height, Rect active, Uninitialised)
     : width_(width), height_(height), rect_(intersect(active, Rect{0, 0, width, height})) {
   if (width < 0 || height < 0)
     throw Error(cat("image size ", width, "x", height, " is negative; give a positive size"));
-  pixels_ = AlignedBuffer<float>(static_cast<std::size_t>(4 * rect_.area()));
+  pixels_ = AlignedBuffer<float>(static_cast<std::size_t>(4 * rect_.area()), AlignedBuffer<float>::Pixels{});
 }
 
 Image::Image(int width, int height, Rect active)

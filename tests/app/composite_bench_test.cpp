@@ -63,6 +63,25 @@ TEST(CompositeBench, RenderedPartialImagesAndDumpsRoundTrip) {
             1e-5f);
 }
 
+TEST(CompositeBench, ModelSourcesAreExactAndTheirWorkModelDelaysRanks) {
+  // Footprints of the visible part of each brick of a synthetic volume, computed; delays from
+  // each brick's visible voxels.
+  testing::TempDir dir;
+  for (const char* source : {"model:sphere:48", "model:combustion:48", "model:box:32"}) {
+    auto r = run_scrim_mpi(4, {"composite-bench", "--size", "128x128", "--source", source, "--compositors",
+                               "tod-tree,dsrb,radix-k", "--frames", "2", "--render-delay", "model:20", "--json",
+                               (dir / "m.json").string()},
+                           120);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    nlohmann::json j = nlohmann::json::parse(testing::read_file(dir / "m.json"));
+    ASSERT_EQ(j.size(), 3u);
+    for (const auto& row : j) {
+      EXPECT_LE(row["max_abs_error"].get<double>(), 1e-5) << source << " " << row["compositor"];
+      EXPECT_EQ(row["render_delay"], "model:20");
+    }
+  }
+}
+
 TEST(CompositeBench, BadInputEndsWithAMessage) {
   struct Case {
     std::vector<std::string> args;
@@ -70,7 +89,10 @@ TEST(CompositeBench, BadInputEndsWithAMessage) {
   };
   std::vector<Case> cases = {
       {{"--compositors", "radix-k,warp-speed"}, "unknown compositor 'warp-speed'"},
-      {{"--source", "sparkles"}, "--source 'sparkles' must be dense, brick, render:VOLUME or dump:DIR"},
+      {{"--source", "sparkles"}, "--source 'sparkles' must be dense, brick, model:box|sphere|combustion[:N], render:VOLUME or dump:DIR"},
+      {{"--source", "model:teapot"}, "model: takes box, sphere or combustion"},
+      {{"--render-delay", "model:10"}, "use it with --source model:box|sphere|combustion"},
+      {{"--timing-only"}, "the timing-only mode needs the simulation build"},
       {{"--size", "10"}, "--size '10' must be WxH"},
       {{"--radix", "4"}, "--radix 4 multiplies to 4, not to the 2 ranks"},
       {{"--frames", "0"}, "--frames must be at least 1"},

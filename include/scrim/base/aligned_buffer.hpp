@@ -19,8 +19,9 @@
 namespace scrim {
 
 namespace detail {
-// A block of at least `bytes` (64-byte aligned); `capacity` receives its real size.
-void* acquire_block(std::size_t bytes, std::size_t& capacity);
+// A block of at least `bytes` (64-byte aligned); `capacity` receives its real size. `pixels`:
+// it holds image pixels, which the timing-only simulation may share between ranks.
+void* acquire_block(std::size_t bytes, std::size_t& capacity, bool pixels = false);
 // Returns a block to the cache, or to the system when the cache is full.
 void release_block(void* block, std::size_t capacity) noexcept;
 // Frees every cached block (for memory measurements).
@@ -35,13 +36,11 @@ class AlignedBuffer {
   static constexpr std::size_t kAlignment = 64;
 
   AlignedBuffer() = default;
-  explicit AlignedBuffer(std::size_t n) : size_(n) {
-    if (n == 0) return;
-    std::size_t capacity = 0;
-    void* p = detail::acquire_block(n * sizeof(T), capacity);
-    data_ = std::unique_ptr<T, Free>(static_cast<T*>(p), Free{capacity});
-  }
-  AlignedBuffer(const AlignedBuffer& o) : AlignedBuffer(o.size_) {
+  explicit AlignedBuffer(std::size_t n) : AlignedBuffer(n, false) {}
+  // Pixels: values that only images hold (see sim::timing_only); anything else must not say so.
+  struct Pixels {};
+  AlignedBuffer(std::size_t n, Pixels) : AlignedBuffer(n, true) {}
+  AlignedBuffer(const AlignedBuffer& o) : AlignedBuffer(o.size_, o.data_.get_deleter().pixels) {
     if (size_) std::memcpy(data_.get(), o.data_.get(), size_ * sizeof(T));
   }
   AlignedBuffer& operator=(const AlignedBuffer& o) {
@@ -66,8 +65,15 @@ class AlignedBuffer {
   void fill(const T& v) { std::fill(data(), data() + size_, v); }
 
  private:
+  AlignedBuffer(std::size_t n, bool pixels) : size_(n) {
+    if (n == 0) return;
+    std::size_t capacity = 0;
+    void* p = detail::acquire_block(n * sizeof(T), capacity, pixels);
+    data_ = std::unique_ptr<T, Free>(static_cast<T*>(p), Free{capacity, pixels});
+  }
   struct Free {
     std::size_t capacity = 0;
+    bool pixels = false;
     void operator()(T* p) const { detail::release_block(p, capacity); }
   };
   std::unique_ptr<T, Free> data_;
