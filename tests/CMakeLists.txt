@@ -50,6 +50,13 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME smpi_selftest COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/simulate selftest)
 set_tests_properties(smpi_selftest PROPERTIES TIMEOUT 120 LABELS mpi PROCESSORS 2)
 
+# The depth-of-field study kit (study/): the stimuli generator (drives build/bin/scrim), the
+# statistics against statsmodels, and a whole session in headless chromium.
+add_test(NAME study_stimuli COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/study/tests/test_stimuli.py)
+add_test(NAME study_analysis COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/study/tests/test_analysis.py)
+add_test(NAME study_browser COMMAND node ${PROJECT_SOURCE_DIR}/study/tests/browser_test.mjs)
+set_tests_properties(study_stimuli study_analysis study_browser PROPERTIES TIMEOUT 180)
+
 # MPI tests: one CTest entry per process count, each under a timeout so that a deadlock fails.
 add_library(scrim_mpi_test_main STATIC support/mpi_main.cpp)
 target_link_libraries(scrim_mpi_test_main PUBLIC scrim_comm GTest::gmock GTest::gtest)
