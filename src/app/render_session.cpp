@@ -292,13 +292,15 @@ std::vector<render::OpacitySample> RenderSession::whole_ray(const scene::Camera&
   comm::collectively(world_, [&] {
     if (caster_) mine = caster_->opacity_samples(camera, px, py);
   });
-  std::string text(reinterpret_cast<const char*>(mine.data()), mine.size() * sizeof(render::OpacitySample));
+  const std::string text = mine.empty() ? std::string()
+                                        : std::string(reinterpret_cast<const char*>(mine.data()),
+                                                      mine.size() * sizeof(render::OpacitySample));
   const std::vector<std::string> parts = world_.gather(text, kDisplayRank);
   std::string merged;
   for (const std::string& p : parts) merged += p;
   merged = world_.broadcast(merged, kDisplayRank);
   std::vector<render::OpacitySample> all(merged.size() / sizeof(render::OpacitySample));
-  std::memcpy(all.data(), merged.data(), all.size() * sizeof(render::OpacitySample));
+  if (!all.empty()) std::memcpy(all.data(), merged.data(), all.size() * sizeof(render::OpacitySample));
   std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
   return all;
 }
