@@ -56,16 +56,11 @@ void check_dof_flags(const RenderFlags& f) {
                          f.given("--aperture") || f.flip;
   if (f.dof && f.dof_reference > 0)
     throw Error("give --dof (slice-based depth of field) or --dof-reference N (the thin-lens reference), not both");
-  if (f.given("--dof-reference") && f.dof_reference < 1)
-    throw Error(cat("--dof-reference ", f.dof_reference, " must be at least 1 lens sample (e.g. 64)"));
   if (any_focus && !f.dof && f.dof_reference == 0)
     throw Error("--aperture, --focus-depth, --focus-point, --focus-pixel and --flip need --dof (or --dof-reference N)");
   if (f.dof && f.given("--renderer") && f.renderer != "slice")
     throw Error(cat("--dof renders view-aligned slices; it cannot use --renderer ", f.renderer, " (drop --renderer)"));
-  if (f.given("--aperture") && !(f.aperture >= 0 && std::isfinite(f.aperture)))
-    throw Error(cat("--aperture ", f.aperture, " must be a lens diameter ≥ 0 in world units"));
-  if (!(f.dof_slab_blur >= 0 && std::isfinite(f.dof_slab_blur)))
-    throw Error(cat("--dof-slab-blur ", f.dof_slab_blur, " must be ≥ 0 (pixels; 0 blurs after every slice)"));
+  f.check_lens_values();
 }
 
 // Focus, flip, aperture and the chapter's guideline for one depth-of-field frame; prints what

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cmath>
 
 #include "cli_values.hpp"
 #include "scrim/base/error.hpp"
@@ -11,6 +12,15 @@
 namespace scrim::app {
 
 bool RenderFlags::given(const std::string& name) const { return opts.at(name)->count() > 0; }
+
+void RenderFlags::check_lens_values() const {
+  if (given("--dof-reference") && dof_reference < 1)
+    throw Error(cat("--dof-reference ", dof_reference, " must be at least 1 lens sample (e.g. 64)"));
+  if (given("--aperture") && !(aperture >= 0 && std::isfinite(aperture)))
+    throw Error(cat("--aperture ", aperture, " must be a lens diameter ≥ 0 in world units"));
+  if (!(dof_slab_blur >= 0 && std::isfinite(dof_slab_blur)))
+    throw Error(cat("--dof-slab-blur ", dof_slab_blur, " must be ≥ 0 (pixels; 0 blurs after every slice)"));
+}
 
 double RenderFlags::slab_blur(int image_height) const {
   return given("--dof-slab-blur") ? dof_slab_blur : 0.25 * std::max(1.0, image_height / 512.0);

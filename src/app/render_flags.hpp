@@ -47,6 +47,8 @@ struct RenderFlags {
   // --dof-slab-blur as given, or 0.25 px per 512 pixels of image height: the same slabs, and
   // the same blur error relative to the image, at any resolution.
   double slab_blur(int image_height) const;
+  // Throws Error for a bad --dof-reference, --aperture or --dof-slab-blur (render and sweep).
+  void check_lens_values() const;
   std::string focus_point, focus_pixel;
   int dof_reference = 0;
 

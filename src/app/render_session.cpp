@@ -182,14 +182,14 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
     comm::collectively(world_, render_brick);
   }
   record_.render_end_s = world_.wtime() - t0_;
+  record_.composites += 1;
+  record_.rays += frame.stats.rays;
+  record_.samples += frame.stats.samples;
+  record_.skipped += frame.stats.samples_skipped;
+  record_.terminated += frame.stats.rays_terminated;
   if (P == 1 && background.a == 0) {
     // Alone and over nothing, the partial image is the final one (a depth-of-field slab or lens
     // sample): no compositor call, no full-screen copy.
-    record_.composites += 1;
-    record_.rays += frame.stats.rays;
-    record_.samples += frame.stats.samples;
-    record_.skipped += frame.stats.samples_skipped;
-    record_.terminated += frame.stats.rays_terminated;
     record_.composite_end_s = record_.render_end_s;
     return std::move(frame.image);
   }
@@ -208,14 +208,9 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
     if (P == 1) throw;
     comm::abort_job(world_, cat("compositing with ", compositor_->name(), " failed: ", e.what()));
   }
-  record_.composites += 1;
   record_.bytes_sent += cstats.bytes_sent;
   record_.bytes_received += cstats.bytes_received;
   record_.messages_sent += cstats.messages_sent;
-  record_.rays += frame.stats.rays;
-  record_.samples += frame.stats.samples;
-  record_.skipped += frame.stats.samples_skipped;
-  record_.terminated += frame.stats.rays_terminated;
   return final_image;
 }
 

@@ -74,10 +74,7 @@ void run_sweep(SweepFlags& f) {
     if (!(f.fps > 0) || !std::isfinite(f.fps)) throw Error(cat("--fps ", f.fps, " must be positive"));
     if (r.given("--focus-depth") || r.given("--focus-point") || r.given("--focus-pixel") || r.flip)
       throw Error("scrim sweep moves the focal plane itself; drop --focus-depth/--focus-point/--focus-pixel/--flip");
-    if (r.given("--dof-reference") && r.dof_reference < 1)
-      throw Error(cat("--dof-reference ", r.dof_reference, " must be at least 1 lens sample"));
-    if (r.given("--aperture") && !(r.aperture >= 0 && std::isfinite(r.aperture)))
-      throw Error(cat("--aperture ", r.aperture, " must be a lens diameter ≥ 0 in world units"));
+    r.check_lens_values();
     if (mp4 && display && !have_program("ffmpeg"))
       throw Error(cat("--out ", f.out, ": making an MP4 needs ffmpeg, which is not installed (scripts/setup installs "
                       "it); or give a directory for PNG frames"));

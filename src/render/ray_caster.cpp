@@ -366,23 +366,7 @@ Rect slab_screen_rect(const scene::Camera& camera, const Box3d& box, double near
       for (double plane : {near, far})
         if ((dp - plane) * (dq - plane) < 0) points.push_back(p + (q - p) * ((plane - dp) / (dq - dp)));
     }
-  if (points.empty()) return {};
-  double lo_x = std::numeric_limits<double>::infinity(), hi_x = -lo_x, lo_y = lo_x, hi_y = -lo_x;
-  for (const Vec3d& p : points) {
-    // A point at or behind the eye: the piece may cover any pixel.
-    if (!camera.orthographic() && depth(p) <= 1e-9 * std::max(1.0, length(p - camera.eye())))
-      return {0, 0, camera.width(), camera.height()};
-    const Vec3d q = camera.project(p);
-    lo_x = std::min(lo_x, q.x);
-    hi_x = std::max(hi_x, q.x);
-    lo_y = std::min(lo_y, q.y);
-    hi_y = std::max(hi_y, q.y);
-  }
-  // As Camera::screen_rect: pixel x is hit when x + 0.5 lies in [lo_x, hi_x], plus one pixel.
-  auto clamp_int = [](double v, int hi) { return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(hi))); };
-  const Rect r{clamp_int(std::floor(lo_x - 0.5), camera.width()), clamp_int(std::floor(lo_y - 0.5), camera.height()),
-               clamp_int(std::floor(hi_x - 0.5) + 2, camera.width()), clamp_int(std::floor(hi_y - 0.5) + 2, camera.height())};
-  return r.empty() ? Rect{} : r;
+  return camera.screen_rect(std::span<const Vec3d>(points));
 }
 
 std::vector<OpacitySample> RayCaster::opacity_samples(const scene::Camera& camera, double px, double py) const {

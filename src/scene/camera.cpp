@@ -147,14 +147,20 @@ Vec3d Camera::unproject(const Vec3d& p) const {
 }
 
 Rect Camera::screen_rect(const Box3d& box) const {
-  Rect full{0, 0, width_, height_};
   if (box.empty()) return {};
+  Vec3d corners[8];
+  for (int c = 0; c < 8; ++c) corners[c] = box.corner(c);
+  return screen_rect(std::span<const Vec3d>(corners, 8));
+}
+
+Rect Camera::screen_rect(std::span<const Vec3d> points) const {
+  Rect full{0, 0, width_, height_};
+  if (points.empty()) return {};
   double lo_x = std::numeric_limits<double>::infinity(), hi_x = -lo_x, lo_y = lo_x, hi_y = -lo_x;
-  for (int c = 0; c < 8; ++c) {
-    Vec3d corner = box.corner(c);
-    if (!ortho_ && dot(corner - eye_, w_) <= 1e-9 * std::max(1.0, length(corner - eye_)))
-      return full;  // a corner at or behind the eye: the box may cover any pixel
-    Vec3d p = project(corner);
+  for (const Vec3d& point : points) {
+    if (!ortho_ && dot(point - eye_, w_) <= 1e-9 * std::max(1.0, length(point - eye_)))
+      return full;  // a point at or behind the eye: the hull may cover any pixel
+    Vec3d p = project(point);
     lo_x = std::min(lo_x, p.x);
     hi_x = std::max(hi_x, p.x);
     lo_y = std::min(lo_y, p.y);

@@ -7,6 +7,7 @@
 // (orthographic) — which is what makes the global sample lattice t = k·Δs possible.
 #pragma once
 
+#include <span>
 #include <utility>
 
 #include "scrim/base/box.hpp"
@@ -47,6 +48,8 @@ class Camera {
 
   // Pixels whose rays can meet `box`, clipped to the image (conservative by one pixel).
   Rect screen_rect(const Box3d& box) const;
+  // Pixels whose rays can meet the convex hull of `points` (the same rule; empty for none).
+  Rect screen_rect(std::span<const Vec3d> points) const;
   // Near and far depth (along the view axis) of `box`; near is ≥ 0 for perspective.
   std::pair<double, double> depth_range(const Box3d& box) const;
 
