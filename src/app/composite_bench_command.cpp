@@ -60,6 +60,7 @@ constexpr int kReferenceTag = 900;
 struct BenchFlags {
   std::string size = "1024x1024", source = "dense", compositors = "all", json, dump, background = "0,0,0,0", trace;
   std::string render_delay = "none", start = "synchronous";
+  std::string encodings;  // several --encoding values, each compositor run with each, in one run
   CompositeFlags compositing;
   int frames = 10, threads = 0;
   unsigned seed = 1, delay_seed = 1;
@@ -334,10 +335,30 @@ void run_bench(const BenchFlags& f) {
                   f.render_delay.c_str(), f.delay_seed, f.start.c_str());
     else
       std::printf("; times are the slowest rank's");
-    std::printf("\n%-30s %10s %10s %10s %10s %12s %12s %10s  %s\n", "compositor", "median ms", "min ms", "max ms", "frame ms",
-                "sent max MB", "sent all MB", "max error", "parameters");
+    std::printf("\n%-30s %10s %10s %10s %10s %12s %12s %10s %9s %9s %9s %10s  %s\n", "compositor", "median ms", "min ms", "max ms",
+                "frame ms", "sent max MB", "sent all MB", "wire/dense", "encode ms", "blend ms", "comm ms", "max error", "parameters");
   }
+  // Each compositor with each encoding of --encodings (or just --encoding).
+  std::vector<std::pair<std::string, composite::Encoding>> runs;
   for (const std::string& name : names) {
+    if (f.encodings.empty() || name.starts_with("icet:")) {  // IceT sends its own run-length images
+      runs.emplace_back(name, options.wire.encoding);
+      continue;
+    }
+    for (const std::string& e : split(f.encodings, ",")) {
+      CompositeFlags one = f.compositing;
+      one.encoding = e;
+      runs.emplace_back(name, one.options().wire.encoding);
+    }
+  }
+  for (const auto& [name, encoding] : runs) {
+    ctx.options.wire.encoding = encoding;
+    const std::string label = (encoding == composite::Encoding::dense && f.encodings.empty()) || name.starts_with("icet:")
+                                  ? name
+                                  : cat(name, " [", encoding == composite::Encoding::dense    ? "dense"
+                                                    : encoding == composite::Encoding::sparse ? "sparse"
+                                                                                              : "auto",
+                                        "]");
     std::unique_ptr<gpu::Device> device;  // --device: TOD-Tree on device buffers
     std::unique_ptr<composite::Compositor> c;
     comm::collectively(world, [&] {
@@ -345,7 +366,7 @@ void run_bench(const BenchFlags& f) {
     });
     comm::collectively(world, [&] { c->validate(ctx); });
     const bool overlaps = c->overlaps_rendering();
-    std::vector<double> times, frames;
+    std::vector<double> times, frames, encodes, blends;
     composite::Stats last;
     image::Image out;
     for (int frame = 0; frame <= f.frames; ++frame) {
@@ -392,11 +413,14 @@ void run_bench(const BenchFlags& f) {
       if (frame > 0) {  // frame 0 warms up
         times.push_back(delay->none() ? frame_time : final_image - slowest_render);
         frames.push_back(frame_time);
+        encodes.push_back(world.max(stats.encode_seconds));
+        blends.push_back(world.max(stats.blend_seconds));
       }
       last = stats;
     }
     const double sent_max = world.max(static_cast<double>(last.bytes_sent));
     const double sent_all = static_cast<double>(world.sum(last.bytes_sent));
+    const double dense_all = static_cast<double>(world.sum(last.dense_bytes_sent));
     const double error = display && !f.timing_only ? image::max_abs_difference(out, reference) : 0.0;
     // Figures particular to the compositor (DSRB's scheduler), from whichever rank has them.
     nlohmann::json figures = nlohmann::json::object();
@@ -410,10 +434,21 @@ void run_bench(const BenchFlags& f) {
     const double lo = *std::min_element(times.begin(), times.end()), hi = *std::max_element(times.begin(), times.end());
     char error_cell[32] = "n/a";  // timing-only simulation: the pixels are garbage
     if (!f.timing_only) std::snprintf(error_cell, sizeof error_cell, "%.2g", error);
-    std::printf("%-30s %10.3f %10.3f %10.3f %10.3f %12.2f %12.2f %10s  %s\n", c->name().c_str(), 1e3 * med, 1e3 * lo, 1e3 * hi,
-                1e3 * frame_med, sent_max / 1e6, sent_all / 1e6, error_cell, c->parameters(ctx).c_str());
+    const double encode_med = median(encodes), blend_med = median(blends);
+    const double ratio = dense_all > 0 ? sent_all / dense_all : 1.0;
+    std::printf("%-30s %10.3f %10.3f %10.3f %10.3f %12.2f %12.2f %10.3f %9.3f %9.3f %9.3f %10s  %s\n", label.c_str(), 1e3 * med,
+                1e3 * lo, 1e3 * hi, 1e3 * frame_med, sent_max / 1e6, sent_all / 1e6, ratio, 1e3 * encode_med, 1e3 * blend_med,
+                1e3 * std::max(0.0, med - encode_med - blend_med), error_cell, c->parameters(ctx).c_str());
     std::fflush(stdout);
     results.push_back({{"compositor", c->name()},
+                       {"label", label},
+                       {"encoding", label == name ? "dense" : label.substr(name.size() + 2, label.size() - name.size() - 3)},
+                       {"pixel_format", f.compositing.pixel_format},
+                       {"compression", f.compositing.compress},
+                       {"wire_over_dense", ratio},
+                       {"dense_bytes_total", dense_all},
+                       {"encode_median_s", encode_med},
+                       {"blend_median_s", blend_med},
                        {"transport", compositor_transport(*c)},
                        {"parameters", c->parameters(ctx)},
                        {"ranks", P},
@@ -463,6 +498,8 @@ Action add_composite_bench_command(CLI::App& app) {
   cmd->add_option("--json", f->json, "Write the results as JSON");
   cmd->add_option("--dump", f->dump, "Write each rank's partial image and each final image as .npy into DIR");
   f->compositing.add_to(*cmd);
+  cmd->add_option("--encodings", f->encodings,
+                  "Run every compositor with each of these encodings (e.g. dense,sparse,auto), in one run");
   cmd->add_option("--background", f->background, "Background r,g,b,a (premultiplied) blended once, at the end")
       ->capture_default_str();
   cmd->add_option("--threads", f->threads, "OpenMP threads for blending (default: all)");

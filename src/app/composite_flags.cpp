@@ -27,6 +27,16 @@ void CompositeFlags::add_to(CLI::App& cmd) {
   cmd.add_option("--params", params, "α, β, γ from scrim calibrate (JSON) for choosing TOD-Tree's r and k");
   cmd.add_flag("--keep-alpha", keep_alpha, "TOD-Tree: keep alpha in the final image for further compositing");
   cmd.add_flag("--tod-dense", tod_dense, "TOD-Tree: send whole regions, as published (to measure what sparsity saves)");
+  cmd.add_option("--encoding", encoding,
+                 "How pieces travel: dense (every pixel of the rect), sparse (run lengths of active pixels) or auto "
+                 "(sparse where the piece is mostly transparent)")
+      ->capture_default_str();
+  cmd.add_option("--pixel-format", pixel_format, "Pixels on the wire: f32 (exact) or f16 (half the bytes, error ≤ 2^-11 a hop)")
+      ->capture_default_str();
+  cmd.add_option("--compress", compress, "Lossless compression of the pieces that travel: none, lz4 or zstd")
+      ->capture_default_str();
+  cmd.add_option("--sparse-below", sparse_below, "--encoding auto: sparse when less than this fraction of a piece is active")
+      ->capture_default_str();
   cmd.add_option("--regions", regions, "DSRB: regions of the image, each with its own depth chain")->capture_default_str();
   cmd.add_option("--scheduler", scheduler, "DSRB: dedicated (a rank set aside, as published) or colocated (on a compositing rank)")
       ->capture_default_str();
@@ -58,6 +68,32 @@ composite::Options CompositeFlags::options() const {
   if (collectors != "spread" && collectors != "published")
     throw Error(cat("--collectors '", collectors, "' must be spread (rank i mod length) or published (the last rank)"));
   o.dsrb_collectors = collectors;
+  if (encoding == "dense")
+    o.wire.encoding = composite::Encoding::dense;
+  else if (encoding == "sparse")
+    o.wire.encoding = composite::Encoding::sparse;
+  else if (encoding == "auto")
+    o.wire.encoding = composite::Encoding::automatic;
+  else
+    throw Error(cat("--encoding '", encoding, "' must be dense, sparse or auto"));
+  if (pixel_format == "f32" || pixel_format == "f16")
+    o.wire.pixels = pixel_format == "f32" ? image::PixelFormat::f32 : image::PixelFormat::f16;
+  else
+    throw Error(cat("--pixel-format '", pixel_format, "' must be f32 (exact) or f16 (half-float transport)"));
+  if (compress == "none")
+    o.wire.compression = composite::Compression::none;
+  else if (compress == "lz4")
+    o.wire.compression = composite::Compression::lz4;
+  else if (compress == "zstd")
+    o.wire.compression = composite::Compression::zstd;
+  else
+    throw Error(cat("--compress '", compress, "' must be none, lz4 or zstd"));
+  if (!composite::compression_available(o.wire.compression))
+    throw Error(cat("--compress ", compress, ": this scrim was built without it; install liblz4-dev and libzstd-dev "
+                    "(scripts/setup does) and rebuild"));
+  if (!(sparse_below >= 0 && sparse_below <= 1))
+    throw Error(cat("--sparse-below ", sparse_below, " must be a fraction between 0 and 1"));
+  o.wire.sparse_below = sparse_below;
   o.dsrb_regions = regions;
   o.dsrb_scheduler = scheduler;
   o.dsrb_group = group;
@@ -84,7 +120,13 @@ model::Machine read_machine(const std::string& path) {
 
 std::unique_ptr<composite::Compositor> make_compositor_on_device(const std::string& name, const CompositeFlags& flags,
                                                                  std::unique_ptr<gpu::Device>& device) {
+  const composite::Options o = flags.options();
+  if (!o.wire.plain() && name.starts_with("icet:"))
+    throw Error(cat(name, " sends IceT's own run-length images: --encoding, --pixel-format and --compress apply to "
+                    "scrim's compositors; drop them for ", name));
   if (flags.device == "cpu") return composite::make_compositor(name);
+  if (!o.wire.plain())
+    throw Error(cat("--device ", flags.device, " sends dense float32 pieces: drop --encoding, --pixel-format and --compress"));
   if (name != "tod-tree")
     throw Error(cat("--device ", flags.device, " composites with tod-tree only (ch. 5); use --compositor tod-tree, or "
                     "drop --device for ", name));

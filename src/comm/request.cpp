@@ -105,6 +105,17 @@ void Request::wait() {
   if (request_ != MPI_REQUEST_NULL) check(MPI_Wait(&request_, MPI_STATUS_IGNORE), "MPI_Wait");
 }
 
+void Request::wait(int64_t* floats) {
+  sim::flush();
+  *floats = 0;
+  if (request_ == MPI_REQUEST_NULL) return;
+  MPI_Status status;
+  check(MPI_Wait(&request_, &status), "MPI_Wait");
+  int n = 0;
+  check(MPI_Get_count(&status, MPI_FLOAT, &n), "MPI_Get_count");
+  *floats = n;
+}
+
 bool Request::test(int64_t* floats) {
   sim::flush();
   if (request_ == MPI_REQUEST_NULL) return true;
@@ -138,14 +149,22 @@ std::vector<int> receive_ints(const Communicator& c, const Arrival& a) {
   return data;
 }
 
-int wait_any(std::vector<Request>& requests) {
+int wait_any(std::vector<Request>& requests) { return wait_any(requests, nullptr); }
+
+int wait_any(std::vector<Request>& requests, int64_t* floats) {
   sim::flush();
   std::vector<MPI_Request> raw;
   raw.reserve(requests.size());
   for (Request& r : requests) raw.push_back(*r.raw());
   int index = MPI_UNDEFINED;
-  check(MPI_Waitany(static_cast<int>(raw.size()), raw.data(), &index, MPI_STATUS_IGNORE), "MPI_Waitany");
+  MPI_Status status;
+  check(MPI_Waitany(static_cast<int>(raw.size()), raw.data(), &index, &status), "MPI_Waitany");
   if (index == MPI_UNDEFINED) return -1;
+  if (floats) {
+    int n = 0;
+    check(MPI_Get_count(&status, MPI_FLOAT, &n), "MPI_Get_count");
+    *floats = n;
+  }
   *requests[static_cast<std::size_t>(index)].raw() = MPI_REQUEST_NULL;
   return index;
 }

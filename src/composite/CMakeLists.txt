@@ -1,4 +1,4 @@
-scrim_part(composite SOURCES context.cpp exchange.cpp serial_direct_send.cpp direct_send.cpp binary_tree.cpp
+scrim_part(composite SOURCES context.cpp exchange.cpp wire.cpp compression.cpp serial_direct_send.cpp direct_send.cpp binary_tree.cpp
            binary_swap.cpp radix_k.cpp tod_tree.cpp tod_tree_plan.cpp dsrb.cpp registry.cpp
            DEPS scrim_comm scrim_image scrim_model)
 
@@ -21,4 +21,23 @@ if(NOT SCRIM_WITH_ICET STREQUAL "OFF")
   else()
     message(STATUS "IceT adapter: IceT not found, the icet:* compositors are left out")
   endif()
+endif()
+
+# --compress lz4|zstd (Debian liblz4-dev, libzstd-dev; scripts/setup installs them). Without
+# them scrim builds and says so when --compress asks for one.
+find_path(LZ4_INCLUDE_DIR lz4.h NO_CACHE)
+find_library(LZ4_LIBRARY lz4 NO_CACHE)
+if(LZ4_INCLUDE_DIR AND LZ4_LIBRARY)
+  target_link_libraries(scrim_composite PRIVATE ${LZ4_LIBRARY})
+  target_compile_definitions(scrim_composite PRIVATE SCRIM_HAVE_LZ4)
+else()
+  message(STATUS "lz4 not found: --compress lz4 is left out (install liblz4-dev)")
+endif()
+find_path(ZSTD_INCLUDE_DIR zstd.h NO_CACHE)
+find_library(ZSTD_LIBRARY zstd NO_CACHE)
+if(ZSTD_INCLUDE_DIR AND ZSTD_LIBRARY)
+  target_link_libraries(scrim_composite PRIVATE ${ZSTD_LIBRARY})
+  target_compile_definitions(scrim_composite PRIVATE SCRIM_HAVE_ZSTD)
+else()
+  message(STATUS "zstd not found: --compress zstd is left out (install libzstd-dev)")
 endif()

@@ -44,23 +44,24 @@ class BinarySwap final : public Compositor {
     image::Image folded;  // the image after folding, where this rank received one
     if (v < 2 * extra) {
       if (v % 2 == 1) {  // folded into the rank in front of it: done after sending
-        if (!mine.rect().empty()) {
-          comm::Request r = comm::Request::send(comm, mine.floats(), ctx.order[static_cast<std::size_t>(v - 1)], comm::kFold);
-          stats.bytes_sent += static_cast<int64_t>(mine.floats().size_bytes());
-          ++stats.messages_sent;
-          r.wait();
-        }
+        Outbox outbox(ctx, stats);
+        outbox.send(mine, mine.rect(), ctx.order[static_cast<std::size_t>(v - 1)], comm::kFold);
+        outbox.wait_all();
         // It may still be the display rank: it knows where the strips will end up.
         return gather_to_display(ctx, ranks, image::Image(), radix_layout(ctx, schedule, rects).rects, false, stats);
       }
       const Rect behind = rect_at(v + 1);
       if (!behind.empty()) {
-        image::Image incoming(ctx.width, ctx.height, behind, image::Image::Uninitialised{});
-        comm::Request r = comm::Request::receive(comm, incoming.floats(), ctx.order[static_cast<std::size_t>(v + 1)], comm::kFold);
-        stats.bytes_received += static_cast<int64_t>(incoming.floats().size_bytes());
-        ++stats.messages_received;
-        r.wait();
-        folded = image::over(mine, incoming, ctx.threads);
+        IncomingPiece in(ctx, behind);
+        comm::Request r = in.receive(ctx.order[static_cast<std::size_t>(v + 1)], comm::kFold, ctx, stats);
+        Piece back = wait_and_take(r, in, stats);
+        if (!back.is_sparse) {
+          folded = image::over(mine, back.dense, ctx.threads);
+        } else {
+          folded = image::Image(ctx.width, ctx.height, bounding(mine.rect(), behind));
+          image::copy_into(folded, mine);
+          accumulate_under(folded, back, ctx.threads);
+        }
       }
     }
     const image::Image& current = folded.width() ? folded : mine;

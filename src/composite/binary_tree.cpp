@@ -4,6 +4,7 @@
 // rank. Whole images travel (their active rects), so late rounds move more data: the baseline
 // for tree-shaped reduction. Ordered, any P, sparse.
 #include "exchange.hpp"
+#include "wire.hpp"
 #include "scrim/base/fault.hpp"
 #include "scrim/composite/compositor.hpp"
 #include "scrim/base/timer.hpp"
@@ -28,40 +29,63 @@ class BinaryTree final : public Compositor {
       for (int w = u; w < std::min(P, u + span); ++w) r = bounding(r, ctx.rects[static_cast<std::size_t>(ctx.order[static_cast<std::size_t>(w)])]);
       return r;
     };
-    image::Image merged;  // what this rank holds once it has merged an image behind its own
-    const image::Image* held = &mine;
+    // What this rank holds: its own image, or what it merged. With a sparse encoding the own
+    // image starts as runs (where the rule picks sparse) and two sparse images merge
+    // sparse-over-sparse, as IceT does, so that a sparse result is forwarded without re-encoding.
+    Piece merged;
+    bool own = true;
+    if (choose_sparse(mine, mine.rect(), ctx.options.wire)) {
+      Stopwatch clock;
+      if (auto runs = image::SparseImage::encode(mine, mine.rect(), image::PixelFormat::f32)) {
+        merged.sparse = std::move(*runs);
+        merged.is_sparse = true;
+        own = false;
+      }
+      stats.encode_seconds += clock.seconds();
+    }
     for (int step = 1, round = 1; step < P; step *= 2, ++round) {
       fault_point_round(round, comm.rank());
       const int tag = comm::kRound + step;
       if (v % (2 * step) == step) {  // hand everything to the partner in front, then stop
-        if (!held->rect().empty()) {
-          comm::Request r = comm::Request::send(comm, held->floats(), ctx.order[static_cast<std::size_t>(v - step)], tag);
-          stats.bytes_sent += static_cast<int64_t>(held->floats().size_bytes());
-          ++stats.messages_sent;
-          r.wait();
-        }
-        merged = image::Image();
-        held = &merged;
+        Outbox outbox(ctx, stats);
+        const int to = ctx.order[static_cast<std::size_t>(v - step)];
+        if (own)
+          outbox.send(mine, mine.rect(), to, tag);
+        else if (merged.is_sparse)
+          outbox.send(merged.sparse, to, tag);
+        else
+          outbox.send(merged.dense, merged.dense.rect(), to, tag);
+        outbox.wait_all();
+        merged = Piece();
+        own = false;
         break;
       }
       if (v % (2 * step) == 0 && v + step < P) {
         const Rect behind = held_rect(v + step, step);
         if (behind.empty()) continue;
-        image::Image incoming(ctx.width, ctx.height, behind, image::Image::Uninitialised{});
-        comm::Request r = comm::Request::receive(comm, incoming.floats(), ctx.order[static_cast<std::size_t>(v + step)], tag);
-        stats.bytes_received += static_cast<int64_t>(incoming.floats().size_bytes());
-        ++stats.messages_received;
-        r.wait();
+        IncomingPiece in(ctx, behind);
+        comm::Request r = in.receive(ctx.order[static_cast<std::size_t>(v + step)], tag, ctx, stats);
+        Piece back = wait_and_take(r, in, stats);
         Stopwatch clock;
-        merged = image::over(*held, incoming, ctx.threads);
-        held = &merged;
+        if (!own && merged.is_sparse && back.is_sparse) {
+          merged.sparse = image::over(merged.sparse, back.sparse);
+        } else {
+          const image::Image front = own ? image::Image() : (merged.is_sparse ? merged.sparse.to_dense() : std::move(merged.dense));
+          const image::Image& f = own ? mine : front;
+          const image::Image b = back.is_sparse ? back.sparse.to_dense() : std::move(back.dense);
+          merged.dense = image::over(f, b, ctx.threads);
+          merged.sparse = image::SparseImage();
+          merged.is_sparse = false;
+        }
+        own = false;
         stats.blend_seconds += clock.seconds();
       }
     }
+    const image::Image held = own ? image::Image() : (merged.is_sparse ? merged.sparse.to_dense() : std::move(merged.dense));
     // Position 0 holds the whole image; the display rank gets it.
     std::vector<int> ranks = {ctx.order[0]};
     std::vector<Rect> rects = {held_rect(0, P)};
-    return gather_to_display(ctx, ranks, *held, rects, v == 0, stats);
+    return gather_to_display(ctx, ranks, own ? mine : held, rects, v == 0, stats);
   }
 };
 

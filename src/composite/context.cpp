@@ -50,7 +50,10 @@ Context make_context(const comm::Communicator& comm, const std::vector<int>& ord
                        hash_ints([&] {
                          std::vector<int> all = options.radix;
                          all.insert(all.end(), {-1, options.tod_r, options.tod_k, options.tod_sparse, options.keep_alpha,
-                                                static_cast<int>(std::hash<std::string>{}(options.tod_preset))});
+                                                static_cast<int>(std::hash<std::string>{}(options.tod_preset)),
+                                                static_cast<int>(options.wire.encoding), static_cast<int>(options.wire.pixels),
+                                                static_cast<int>(options.wire.compression),
+                                                static_cast<int>(options.wire.sparse_below * 1e6)});
                          return all;
                        }()),
                        {background.r, background.g, background.b, background.a},
@@ -80,7 +83,7 @@ Context make_context(const comm::Communicator& comm, const std::vector<int>& ord
   else if (failure.empty() && first.order_hash != mine.order_hash)
     failure = "this rank's visibility order differs from rank 0's; every rank must use the same camera and decomposition";
   else if (failure.empty() && first.options_hash != mine.options_hash)
-    failure = "this rank's compositing options (--radix, --r, --k, ...) differ from rank 0's; give every rank the same options";
+    failure = "this rank's compositing options (--radix, --r, --k, --encoding, ...) differ from rank 0's; give every rank the same options";
   else if (failure.empty() && !std::equal(first.background, first.background + 4, mine.background))
     failure = "this rank's background differs from rank 0's; give every rank the same --background";
   comm::agree(comm, failure);

@@ -35,6 +35,7 @@
 #include <thread>
 
 #include "exchange.hpp"
+#include "wire.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/fault.hpp"
 #include "scrim/base/timer.hpp"
@@ -302,6 +303,7 @@ class Dsrb final : public Compositor {
       {
         TraceScope waiting(stats_.trace, "send completion");
         for (Pending& s : sends_) s.request.wait();
+        outbox_.wait_all();
         if (d_.host_) d_.host_->finish();
       }
     }
@@ -316,9 +318,9 @@ class Dsrb final : public Compositor {
     };
     // A receive in flight and what to do when it lands.
     struct Arrival {
-      Image piece;
+      IncomingPiece piece;
       comm::Request request;
-      std::function<void(Image)> then;
+      std::function<void(Piece)> then;
     };
     struct Pending {
       comm::Request request;
@@ -382,14 +384,14 @@ class Dsrb final : public Compositor {
       }
       if (m.mode == DsrbMerge::kToReceiver) {
         if (j != m.receiver) {
-          send(h.floats(), m.members[static_cast<std::size_t>(m.receiver)].rank, exchange_tag(m.region, 0));
+          outbox_.send(*h.base, h.rect, m.members[static_cast<std::size_t>(m.receiver)].rank, exchange_tag(m.region, 0));
           --active_;
           return;
         }
         if (m_count == 2) {  // a pair: one pass, in place where this rank's own image can hold the result
           const int t = 1 - j;
           receive(m.members[static_cast<std::size_t>(t)].rect, m.members[static_cast<std::size_t>(t)].rank, exchange_tag(m.region, 0),
-                  [this, m, t](Image piece) {
+                  [this, m, t](Piece piece) {
                     pair_blend(m.region, std::move(piece), t == 1);
                     merged(m);
                   });
@@ -404,7 +406,7 @@ class Dsrb final : public Compositor {
         for (int t = 0; t < m_count; ++t) {
           if (t == j) continue;
           receive(m.members[static_cast<std::size_t>(t)].rect, m.members[static_cast<std::size_t>(t)].rank, exchange_tag(m.region, 0),
-                  [this, acc, t, done](Image piece) {
+                  [this, acc, t, done](Piece piece) {
                     acc->acc.arrive(t, std::move(piece), stats_);
                     done();
                   });
@@ -415,8 +417,8 @@ class Dsrb final : public Compositor {
       // The hybrid's grouped direct send: member t blends strip t of the merged rect.
       const std::vector<Rect> strips = comm::split_rows(all, m_count);
       for (int t = 0; t < m_count; ++t)
-        if (t != j) send(piece_floats(*h.base, intersect(h.rect, strips[static_cast<std::size_t>(t)])), m.members[static_cast<std::size_t>(t)].rank,
-                         exchange_tag(m.region, 0));
+        if (t != j) outbox_.send(*h.base, intersect(h.rect, strips[static_cast<std::size_t>(t)]), m.members[static_cast<std::size_t>(t)].rank,
+                                 exchange_tag(m.region, 0));
       std::vector<Rect> blended(static_cast<std::size_t>(m_count));  // what member t holds after blending strip t
       for (int t = 0; t < m_count; ++t)
         for (const DsrbMerge::Member& mb : m.members)
@@ -431,8 +433,8 @@ class Dsrb final : public Compositor {
         for (const Rect& b : blended) result = bounding(result, b);
         gathered = std::make_shared<Image>(ctx_.width, ctx_.height, result);
       }
-      auto gathered_one = [this, gathered, gathering, m](const Image& part) {
-        if (!part.rect().empty()) image::copy_into(*gathered, part);
+      auto gathered_one = [this, gathered, gathering, m](const Piece& part) {
+        copy_into(*gathered, part);
         if (--*gathering > 0) return;
         adopt(m.region, std::move(*gathered));
         merged(m);
@@ -440,12 +442,14 @@ class Dsrb final : public Compositor {
       const int to = m.members[static_cast<std::size_t>(m.receiver)].rank;
       auto own_strip_done = [this, receiver, to, m, gathered_one](Image part) {
         if (receiver) {
-          gathered_one(part);
+          Piece own;
+          own.dense = std::move(part);
+          gathered_one(own);
           return;
         }
         if (!part.rect().empty()) {
           kept_.push_back(std::move(part));
-          send(kept_.back().floats(), to, exchange_tag(m.region, 1));
+          outbox_.send(kept_.back(), kept_.back().rect(), to, exchange_tag(m.region, 1));
         }
         --active_;
       };
@@ -460,7 +464,7 @@ class Dsrb final : public Compositor {
         for (int t = 0; t < m_count; ++t) {
           if (t == j) continue;
           receive(intersect(m.members[static_cast<std::size_t>(t)].rect, strip), m.members[static_cast<std::size_t>(t)].rank,
-                  exchange_tag(m.region, 0), [this, acc, t, check](Image piece) {
+                  exchange_tag(m.region, 0), [this, acc, t, check](Piece piece) {
                     acc->acc.arrive(t, std::move(piece), stats_);
                     check();
                   });
@@ -471,23 +475,25 @@ class Dsrb final : public Compositor {
         for (int t = 0; t < m_count; ++t)
           if (t != j)
             receive(blended[static_cast<std::size_t>(t)], m.members[static_cast<std::size_t>(t)].rank, exchange_tag(m.region, 1),
-                    [gathered_one](Image part) { gathered_one(part); });
+                    [gathered_one](Piece part) { gathered_one(part); });
     }
 
     // This rank's image of `region` and `piece`, its neighbour's (behind it, or in front): the
     // two blended in one pass. In place when this rank's image is its own (a merge made it) and
     // holds the piece's rect — no send reads it any more — else into a new image.
-    void pair_blend(int region, Image piece, bool behind) {
+    void pair_blend(int region, Piece arrived, bool behind) {
       TraceScope scope(stats_.trace, "blend");
       Stopwatch clock;
       Held& h = held_[static_cast<std::size_t>(region)];
-      if (piece.rect().empty()) {
-      } else if (h.owned && intersect(h.rect, piece.rect()) == piece.rect()) {
+      if (arrived.empty()) {
+      } else if (h.owned && intersect(h.rect, arrived.rect()) == arrived.rect()) {
         if (behind)
-          image::accumulate_under(*h.owned, piece, ctx_.threads);
+          accumulate_under(*h.owned, arrived, ctx_.threads);
         else
-          image::accumulate_in_front(*h.owned, piece, ctx_.threads);
+          accumulate_in_front(*h.owned, arrived, ctx_.threads);
       } else {
+        // A new image over both rects: sparse runs are laid out dense for the one-pass blend.
+        const Image piece = arrived.is_sparse ? arrived.sparse.to_dense() : std::move(arrived.dense);
         adopt(region, behind ? image::over_parts(*h.base, h.rect, piece, piece.rect(), ctx_.threads)
                              : image::over_parts(piece, piece.rect(), *h.base, h.rect, ctx_.threads));
       }
@@ -556,34 +562,35 @@ class Dsrb final : public Compositor {
       if (data.empty()) return;
       sends_.push_back({comm::Request::send(comm_, data, to, tag)});
       stats_.bytes_sent += static_cast<int64_t>(data.size_bytes());
+      stats_.dense_bytes_sent += static_cast<int64_t>(data.size_bytes());  // final regions travel as they are
       ++stats_.messages_sent;
     }
 
     // A piece of `rect` from `from`; `then` gets it when it lands (an empty image at once when
     // the rect is empty: the member sends nothing).
-    void receive(const Rect& rect, int from, int tag, std::function<void(Image)> then) {
+    void receive(const Rect& rect, int from, int tag, std::function<void(Piece)> then) {
       if (rect.empty()) {
-        then(Image());
+        then(Piece());
         return;
       }
       Arrival& a = arrivals_.emplace_back();
-      a.piece = Image(ctx_.width, ctx_.height, rect, Image::Uninitialised{});
-      a.request = comm::Request::receive(comm_, a.piece.floats(), from, tag);
+      a.piece = IncomingPiece(ctx_, rect);
+      a.request = a.piece.receive(from, tag, ctx_, stats_);
       a.then = std::move(then);
-      stats_.bytes_received += static_cast<int64_t>(a.piece.floats().size_bytes());
-      ++stats_.messages_received;
     }
 
     bool take_arrivals() {
       bool any = false;
       for (auto it = arrivals_.begin(); it != arrivals_.end();) {
-        if (!it->request.test()) {
+        int64_t words = 0;
+        if (!it->request.test(&words)) {
           ++it;
           continue;
         }
         Arrival a = std::move(*it);
         it = arrivals_.erase(it);
-        a.then(std::move(a.piece));  // may add arrivals (at the end: the iteration sees them next time)
+        a.piece.arrived(words);
+        a.then(a.piece.take(stats_));  // may add arrivals (at the end: the iteration sees them next time)
         any = true;
       }
       return any;
@@ -606,6 +613,7 @@ class Dsrb final : public Compositor {
     std::vector<int> ready_;  // regions whose merge completed since the last report
     std::list<Arrival> arrivals_;
     std::vector<Pending> sends_;
+    Outbox outbox_{ctx_, stats_};  // pieces of images, in the wire encoding
   };
 
   // A region's pixels on their way into the display's final image.

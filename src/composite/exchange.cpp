@@ -51,7 +51,7 @@ OrderedAccumulator::OrderedAccumulator(const Image& image, const Rect& piece, co
   }
 }
 
-void OrderedAccumulator::arrive(int position, Image piece, Stats& stats) {
+void OrderedAccumulator::arrive(int position, Piece piece, Stats& stats) {
   waiting_[static_cast<std::size_t>(position)] = std::move(piece);
   arrived_[static_cast<std::size_t>(position)] = true;
   drain(stats);
@@ -67,14 +67,14 @@ void OrderedAccumulator::drain(Stats& stats) {
   // front of the accumulation, back pieces behind it. Over is associative, so any interleaving
   // of the two sides gives the same image.
   while (front_ > 0 && arrived_[static_cast<std::size_t>(front_ - 1)]) {
-    Image& piece = waiting_[static_cast<std::size_t>(--front_)];
-    if (!piece.rect().empty()) image::accumulate_in_front(acc_, piece, threads_);
-    piece = Image();
+    Piece& piece = waiting_[static_cast<std::size_t>(--front_)];
+    accumulate_in_front(acc_, piece, threads_);
+    piece = Piece();
   }
   while (back_ < members_ - 1 && arrived_[static_cast<std::size_t>(back_ + 1)]) {
-    Image& piece = waiting_[static_cast<std::size_t>(++back_)];
-    if (!piece.rect().empty()) image::accumulate_under(acc_, piece, threads_);
-    piece = Image();
+    Piece& piece = waiting_[static_cast<std::size_t>(++back_)];
+    accumulate_under(acc_, piece, threads_);
+    piece = Piece();
   }
   stats.blend_seconds += clock.seconds();
 }
@@ -146,51 +146,47 @@ RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const co
                            ctx.threads);
     // Receives first, then sends.
     std::vector<comm::Request> receives;
-    std::vector<Image> buffers;
+    std::vector<IncomingPiece> buffers;
     std::vector<int> from;
     for (int m : group) {
       if (m == v) continue;
       Rect piece = intersect(rects[static_cast<std::size_t>(m)], my_part);
       if (piece.empty()) {
-        acc.arrive(schedule.digit(j, m), Image(), stats);
+        acc.arrive(schedule.digit(j, m), Piece(), stats);
         continue;
       }
-      buffers.emplace_back(ctx.width, ctx.height, piece, Image::Uninitialised{});
+      buffers.emplace_back(ctx, piece);
       from.push_back(schedule.digit(j, m));
     }
     for (std::size_t i = 0, b = 0; i < group.size(); ++i) {
       const int m = group[i];
       if (m == v || intersect(rects[static_cast<std::size_t>(m)], my_part).empty()) continue;
-      Image& buffer = buffers[b++];
-      receives.push_back(comm::Request::receive(comm, buffer.floats(), ranks[static_cast<std::size_t>(m)], tag));
-      stats.bytes_received += static_cast<int64_t>(buffer.floats().size_bytes());
-      ++stats.messages_received;
+      receives.push_back(buffers[b++].receive(ranks[static_cast<std::size_t>(m)], tag, ctx, stats));
     }
     setup.reset();
     std::optional<TraceScope> sending(std::in_place, stats.trace, "send");
-    std::vector<comm::Request> sends;
+    Outbox sends(ctx, stats);
     for (int m : group) {
       if (m == v) continue;
-      Rect piece = piece_rect(mine, parts[static_cast<std::size_t>(schedule.digit(j, m))]);
-      if (piece.empty()) continue;
-      std::span<const float> data = piece_floats(mine, piece);
-      sends.push_back(comm::Request::send(comm, data, ranks[static_cast<std::size_t>(m)], tag));
-      stats.bytes_sent += static_cast<int64_t>(data.size_bytes());
-      ++stats.messages_sent;
+      sends.send(mine, piece_rect(mine, parts[static_cast<std::size_t>(schedule.digit(j, m))]),
+                 ranks[static_cast<std::size_t>(m)], tag);
     }
     sending.reset();
     while (true) {
       int done;
+      int64_t words = 0;
       {
         TraceScope waiting(stats.trace, "receive / wait");
-        done = comm::wait_any(receives);
+        done = comm::wait_any(receives, &words);
       }
       if (done < 0) break;
-      acc.arrive(from[static_cast<std::size_t>(done)], std::move(buffers[static_cast<std::size_t>(done)]), stats);
+      IncomingPiece& in = buffers[static_cast<std::size_t>(done)];
+      in.arrived(words);
+      acc.arrive(from[static_cast<std::size_t>(done)], in.take(stats), stats);
     }
     {
       TraceScope waiting(stats.trace, "send completion");
-      comm::wait_all(sends);
+      sends.wait_all();
     }
     held = acc.take();
     strips = std::move(next_strips);
@@ -206,11 +202,10 @@ Image gather_to_display(const Context& ctx, const std::vector<int>& ranks, const
   TraceScope scope(stats.trace, "final gather");
   fault_point("gather", comm.rank());
   if (comm.rank() != ctx.display_rank) {
-    if (participant && !mine.rect().empty()) {
-      comm::Request r = comm::Request::send(comm, mine.floats(), ctx.display_rank, comm::kGather);
-      stats.bytes_sent += static_cast<int64_t>(mine.floats().size_bytes());
-      ++stats.messages_sent;
-      r.wait();
+    if (participant) {
+      Outbox outbox(ctx, stats);
+      outbox.send(mine, mine.rect(), ctx.display_rank, comm::kGather);
+      outbox.wait_all();
     }
     return Image();
   }
@@ -218,24 +213,24 @@ Image gather_to_display(const Context& ctx, const std::vector<int>& ranks, const
   Image out(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, Image::Uninitialised{});
   fill_uncovered(out, rects, image::Rgba{0, 0, 0, 0});
   std::vector<comm::Request> receives;
-  std::vector<Image> buffers;
+  std::vector<IncomingPiece> buffers;
   for (std::size_t u = 0; u < ranks.size(); ++u) {
     if (rects[u].empty()) continue;
     if (ranks[u] == comm.rank()) {
       image::copy_into(out, mine);
       continue;
     }
-    buffers.emplace_back(ctx.width, ctx.height, rects[u], Image::Uninitialised{});
+    buffers.emplace_back(ctx, rects[u]);
+    receives.push_back(buffers.back().receive(ranks[u], comm::kGather, ctx, stats));
   }
-  for (std::size_t u = 0, b = 0; u < ranks.size(); ++u) {
-    if (rects[u].empty() || ranks[u] == comm.rank()) continue;
-    receives.push_back(comm::Request::receive(comm, buffers[b].floats(), ranks[u], comm::kGather));
-    stats.bytes_received += static_cast<int64_t>(buffers[b].floats().size_bytes());
-    ++stats.messages_received;
-    ++b;
+  while (true) {
+    int64_t words = 0;
+    const int done = comm::wait_any(receives, &words);
+    if (done < 0) break;
+    IncomingPiece& in = buffers[static_cast<std::size_t>(done)];
+    in.arrived(words);
+    copy_into(out, in.take(stats));
   }
-  for (int done = comm::wait_any(receives); done >= 0; done = comm::wait_any(receives))
-    image::copy_into(out, buffers[static_cast<std::size_t>(done)]);
   blend_background(out, ctx, stats);
   return out;
 }

@@ -8,6 +8,7 @@
 #include "scrim/comm/request.hpp"
 #include "scrim/comm/schedule.hpp"
 #include "scrim/composite/compositor.hpp"
+#include "wire.hpp"
 
 namespace scrim::composite {
 
@@ -26,15 +27,15 @@ class OrderedAccumulator {
   // `own` is this rank's contribution: the part of `image` inside `piece` (piece ⊆ rect). When it
   // covers the whole rect it initialises the accumulation directly; otherwise the rest is zeroed.
   OrderedAccumulator(const image::Image& image, const Rect& piece, const Rect& rect, int self, int members, int threads);
-  // The piece of member `position` arrived (an empty image when the member sends nothing).
-  void arrive(int position, image::Image piece, Stats& stats);
+  // The piece of member `position` arrived (an empty piece when the member sends nothing).
+  void arrive(int position, Piece piece, Stats& stats);
   bool complete() const { return front_ == 0 && back_ == members_ - 1; }
   image::Image take();
 
  private:
   void drain(Stats& stats);
   image::Image acc_;
-  std::vector<image::Image> waiting_;
+  std::vector<Piece> waiting_;
   std::vector<bool> arrived_;
   int front_, back_, members_, threads_;
 };

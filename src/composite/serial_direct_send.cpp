@@ -18,45 +18,43 @@ class SerialDirectSend final : public Compositor {
     if (ctx.size() == 1) return finish_alone(mine, ctx);
     fault_point_round(1, comm.rank());
     if (comm.rank() != ctx.display_rank) {
-      if (!mine.rect().empty()) {
-        comm::Request r = comm::Request::send(comm, mine.floats(), ctx.display_rank, comm::kSerial);
-        stats.bytes_sent += static_cast<int64_t>(mine.floats().size_bytes());
-        ++stats.messages_sent;
-        r.wait();
-      }
+      Outbox outbox(ctx, stats);
+      outbox.send(mine, mine.rect(), ctx.display_rank, comm::kSerial);
+      outbox.wait_all();
       return image::Image();
     }
     const int P = ctx.size();
     OrderedAccumulator acc(mine, mine.rect(), Rect{0, 0, ctx.width, ctx.height}, ctx.position(comm.rank()), P,
                            ctx.threads);
     std::vector<comm::Request> receives;
-    std::vector<image::Image> buffers;
+    std::vector<IncomingPiece> buffers;
     std::vector<int> positions;
     for (int v = 0; v < P; ++v) {
       const int r = ctx.order[static_cast<std::size_t>(v)];
       if (r == comm.rank()) continue;
       const Rect& rect = ctx.rects[static_cast<std::size_t>(r)];
       if (rect.empty()) {
-        acc.arrive(v, image::Image(), stats);
+        acc.arrive(v, Piece(), stats);
         continue;
       }
-      buffers.emplace_back(ctx.width, ctx.height, rect, image::Image::Uninitialised{});
+      buffers.emplace_back(ctx, rect);
       positions.push_back(v);
     }
     for (std::size_t i = 0; i < buffers.size(); ++i) {
       const int r = ctx.order[static_cast<std::size_t>(positions[i])];
-      receives.push_back(comm::Request::receive(comm, buffers[i].floats(), r, comm::kSerial));
-      stats.bytes_received += static_cast<int64_t>(buffers[i].floats().size_bytes());
-      ++stats.messages_received;
+      receives.push_back(buffers[i].receive(r, comm::kSerial, ctx, stats));
     }
     while (true) {
       int done;
+      int64_t words = 0;
       {
         TraceScope waiting(stats.trace, "receive / wait");
-        done = comm::wait_any(receives);
+        done = comm::wait_any(receives, &words);
       }
       if (done < 0) break;
-      acc.arrive(positions[static_cast<std::size_t>(done)], std::move(buffers[static_cast<std::size_t>(done)]), stats);
+      IncomingPiece& in = buffers[static_cast<std::size_t>(done)];
+      in.arrived(words);
+      acc.arrive(positions[static_cast<std::size_t>(done)], in.take(stats), stats);
     }
     return finish_alone(acc.take(), ctx);
   }

@@ -35,6 +35,7 @@
 #include <optional>
 
 #include "exchange.hpp"
+#include "wire.hpp"
 #include "scrim/base/fault.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/timer.hpp"
@@ -103,11 +104,16 @@ class TodTree final : public Compositor {
     const comm::Locality& L = localities[static_cast<std::size_t>(l)];
     const std::vector<int> my_regions = plan.layout.regions_of(v);
     const bool opaque = ctx.background.a == 1.0f && !ctx.options.keep_alpha;
-    std::vector<comm::Request> sends;
+    Outbox pieces(ctx, stats);  // stage 1 and 2: pieces in the wire encoding
+    auto send_piece = [&](const Image& image, const Rect& piece, int to_position, int tag) {
+      pieces.send(image, piece, ctx.order[static_cast<std::size_t>(to_position)], tag);
+    };
+    std::vector<comm::Request> sends;  // stage 3: finished regions, dense
     auto send = [&](std::span<const float> data, int to_position, int tag) {
       if (data.empty()) return;
       sends.push_back(comm::Request::send(comm, data, ctx.order[static_cast<std::size_t>(to_position)], tag));
       stats.bytes_sent += static_cast<int64_t>(data.size_bytes());
+      stats.dense_bytes_sent += static_cast<int64_t>(data.size_bytes());  // final regions travel as they are
       ++stats.messages_sent;
     };
 
@@ -117,8 +123,9 @@ class TodTree final : public Compositor {
     // member of the locality.
     std::optional<TraceScope> phase(std::in_place, stats.trace, "stage 1: buffer setup");
     struct Incoming {
-      Image piece;
+      IncomingPiece in;
       comm::Request request;
+      Piece take(Stats& st) { return wait_and_take(request, in, st); }
     };
     std::vector<std::vector<Incoming>> incoming(my_regions.size());  // [my region][member]
     for (std::size_t m = 0; m < my_regions.size(); ++m) {
@@ -129,10 +136,8 @@ class TodTree final : public Compositor {
         Rect piece = intersect(plan.rects[static_cast<std::size_t>(u)], plan.strips[static_cast<std::size_t>(region)]);
         if (piece.empty()) continue;
         Incoming& in = incoming[m][static_cast<std::size_t>(u - L.first)];
-        in.piece = Image(ctx.width, ctx.height, piece, Image::Uninitialised{});
-        in.request = comm::Request::receive(comm, in.piece.floats(), ctx.order[static_cast<std::size_t>(u)], stage1_tag(region));
-        stats.bytes_received += static_cast<int64_t>(in.piece.floats().size_bytes());
-        ++stats.messages_received;
+        in.in = IncomingPiece(ctx, piece);
+        in.request = in.in.receive(ctx.order[static_cast<std::size_t>(u)], stage1_tag(region), ctx, stats);
       }
     }
     // Send: the first half of the locality front to back, the second half back to front.
@@ -143,7 +148,7 @@ class TodTree final : public Compositor {
       const int u = first_half ? L.first + step : L.first + L.size - 1 - step;
       if (u == v) continue;
       for (int region : plan.layout.regions_of(u))
-        send(piece_floats(mine, piece_rect(mine, plan.strips[static_cast<std::size_t>(region)])), u, stage1_tag(region));
+        send_piece(mine, piece_rect(mine, plan.strips[static_cast<std::size_t>(region)]), u, stage1_tag(region));
     }
     // One blend buffer per owned region, covering everything the tree will merge into it.
     phase.emplace(stats.trace, "stage 1: blend buffer");
@@ -164,22 +169,31 @@ class TodTree final : public Compositor {
         for (int step = 0; step < L.size; ++step) {
           const int u = first_half ? L.first + step : L.first + L.size - 1 - step;
           Incoming& in = incoming[m][static_cast<std::size_t>(u - L.first)];
-          const Image& source = u == v ? mine : in.piece;
-          if (u != v) {
-            TraceScope waiting(stats.trace, "stage 1: receive / wait");
-            in.request.wait();
-          }
-          const Rect piece = u == v ? piece_rect(mine, strip) : in.piece.rect();
-          TraceScope blending(stats.trace, "stage 1: blend");
-          if (!started) {
-            start_from(acc[m], source, piece);
+          if (u == v) {
+            const Rect piece = piece_rect(mine, strip);
+            TraceScope blending(stats.trace, "stage 1: blend");
+            if (!started)
+              start_from(acc[m], mine, piece);
+            else  // front to back (first half): the piece lies behind what is blended; back to front: in front
+              blend_piece(acc[m], mine, piece, first_half, ctx.threads);
             started = true;
             continue;
           }
-          // Front to back (first half): the piece lies behind what is blended; back to front: in front.
-          blend_piece(acc[m], source, piece, first_half, ctx.threads);
+          Piece piece;
+          {
+            TraceScope waiting(stats.trace, "stage 1: receive / wait");
+            piece = in.take(stats);
+          }
+          TraceScope blending(stats.trace, "stage 1: blend");
+          if (!started)
+            start_from(acc[m], piece);
+          else if (first_half)
+            accumulate_under(acc[m], piece, ctx.threads);
+          else
+            accumulate_in_front(acc[m], piece, ctx.threads);
+          started = true;
         }
-        if (!started) start_from(acc[m], mine, Rect{});
+        if (!started) zero_outside(acc[m], Rect{});
         incoming[m].clear();  // deallocate the receive buffers
       }
       stats.blend_seconds += clock.seconds();
@@ -196,7 +210,7 @@ class TodTree final : public Compositor {
         fault_point_round(2 + j, comm.rank());
         if (l % (step * k) != 0) {  // a sender this round: hand everything to the receiver in front
           TraceScope sending(stats.trace, "stage 2: send");
-          send(acc[m].floats(), plan.layout.owner(static_cast<int>(l - l % (step * k)), region), stage2_tag(region, j));
+          send_piece(acc[m], acc[m].rect(), plan.layout.owner(static_cast<int>(l - l % (step * k)), region), stage2_tag(region, j));
           sent = true;
           break;
         }
@@ -204,13 +218,8 @@ class TodTree final : public Compositor {
         for (int c = 1; c < k && l + c * step < localities_count; ++c) {
           const int t = static_cast<int>(l + c * step);
           Incoming in;
-          in.piece = Image(ctx.width, ctx.height, plan.merged(region, t, step), Image::Uninitialised{});
-          if (!in.piece.rect().empty()) {
-            in.request = comm::Request::receive(comm, in.piece.floats(), ctx.order[static_cast<std::size_t>(plan.layout.owner(t, region))],
-                                                stage2_tag(region, j));
-            stats.bytes_received += static_cast<int64_t>(in.piece.floats().size_bytes());
-            ++stats.messages_received;
-          }
+          in.in = IncomingPiece(ctx, plan.merged(region, t, step));
+          in.request = in.in.receive(ctx.order[static_cast<std::size_t>(plan.layout.owner(t, region))], stage2_tag(region, j), ctx, stats);
           from.push_back(std::move(in));
         }
         const bool last = j == rounds - 1;
@@ -218,13 +227,14 @@ class TodTree final : public Compositor {
           finals.push_back(finish_region(acc[m], from, region, ctx, opaque, stats));
         } else {
           for (Incoming& in : from) {
+            Piece piece;
             {
               TraceScope waiting(stats.trace, "stage 2: receive / wait");
-              in.request.wait();
+              piece = in.take(stats);
             }
             TraceScope blending(stats.trace, "stage 2: blend");
             Stopwatch clock;
-            if (!in.piece.rect().empty()) image::accumulate_under(acc[m], in.piece, ctx.threads);
+            accumulate_under(acc[m], piece, ctx.threads);
             stats.blend_seconds += clock.seconds();
           }
         }
@@ -276,7 +286,8 @@ class TodTree final : public Compositor {
     gather.reset();
     {
       TraceScope waiting(stats.trace, "send completion");
-      comm::wait_all(sends);  // then the stage-1 buffers go
+      comm::wait_all(sends);
+      pieces.wait_all();  // then the stage-1 buffers go
     }
     return out;
   }
@@ -290,14 +301,15 @@ class TodTree final : public Compositor {
   static FinalRegion finish_region(Image& acc, Incomings& from, int region, const Context& ctx, bool opaque,
                                    Stats& stats) {
     for (auto& in : from) {
+      Piece piece;
       {
         TraceScope waiting(stats.trace, "stage 2: receive / wait");
-        in.request.wait();
+        piece = in.take(stats);
       }
-      if (in.piece.rect().empty()) continue;
+      if (piece.empty()) continue;
       TraceScope blending(stats.trace, "stage 2: blend");
       Stopwatch clock;
-      image::accumulate_under(acc, in.piece, ctx.threads);
+      accumulate_under(acc, piece, ctx.threads);
       stats.blend_seconds += clock.seconds();
     }
     TraceScope background(stats.trace, "stage 2: background, strip alpha");
@@ -339,6 +351,17 @@ class TodTree final : public Compositor {
 
   // acc = the part of `image` inside `piece`, and transparent wherever that does not reach.
   static void start_from(Image& acc, const Image& image, const Rect& piece) {
+    zero_outside(acc, piece);
+    for (int y = piece.y0; y < piece.y1; ++y)
+      std::copy_n(image.row(y) + 4 * (piece.x0 - image.rect().x0), 4 * piece.width(), acc.row(y) + 4 * (piece.x0 - acc.rect().x0));
+  }
+  static void start_from(Image& acc, const Piece& piece) {
+    if (!piece.is_sparse) return start_from(acc, piece.dense, piece.rect());
+    zero_outside(acc, piece.rect());
+    copy_into(acc, piece);
+  }
+  // Every pixel of acc outside `piece` transparent.
+  static void zero_outside(Image& acc, const Rect& piece) {
     const Rect& r = acc.rect();
     for (int y = r.y0; y < r.y1; ++y) {
       float* row = acc.row(y);
@@ -347,7 +370,6 @@ class TodTree final : public Compositor {
         continue;
       }
       std::fill_n(row, 4 * (piece.x0 - r.x0), 0.0f);
-      std::copy_n(image.row(y) + 4 * (piece.x0 - image.rect().x0), 4 * piece.width(), row + 4 * (piece.x0 - r.x0));
       std::fill_n(row + 4 * (piece.x1 - r.x0), 4 * (r.x1 - piece.x1), 0.0f);
     }
   }

@@ -15,6 +15,11 @@ Image::Image(int width, int height, Rect active, Uninitialised)
   pixels_ = AlignedBuffer<float>(static_cast<std::size_t>(4 * rect_.area()), AlignedBuffer<float>::Pixels{});
 }
 
+Image::Image(int width, int height, Rect active, AlignedBuffer<float> pixels)
+    : width_(width), height_(height), rect_(intersect(active, Rect{0, 0, width, height})), pixels_(std::move(pixels)) {
+  SCRIM_CHECK(rect_ == active && pixels_.size() >= static_cast<std::size_t>(4 * rect_.area()));
+}
+
 Image::Image(int width, int height, Rect active)
     : Image(width, height, active, Uninitialised{}) {
   pixels_.fill(0.0f);

@@ -5,6 +5,7 @@
 // background; radix-k also with every factorisation of P it accepts.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "scrim/base/error.hpp"
@@ -30,6 +31,55 @@ TEST(Compositors, EqualTheSerialReference) {
       EXPECT_LE(error, 1e-5f) << info.name << " on " << s.name << " with " << world.size() << " ranks";
     }
   }
+}
+
+// Every encoding, compression and (f32) pixel format is exact, on images with transparent holes
+// (so that pieces do go sparse) and without (so that they fall back to dense).
+TEST(Compositors, EveryWireEncodingEqualsTheSerialReference) {
+  comm::Communicator world = comm::Communicator::world();
+  using composite::Compression;
+  using composite::Encoding;
+  for (Encoding encoding : {Encoding::sparse, Encoding::automatic})
+    for (Compression compression : {Compression::none, Compression::lz4, Compression::zstd}) {
+      composite::Options options;
+      options.wire.encoding = encoding;
+      options.wire.compression = compression;
+      for (const composite::CompositorInfo& info : composite::registry()) {
+        if (!info.ordered || info.name.starts_with("icet:")) continue;
+        for (bool holes : {true, false})
+          for (const Scenario& s : kScenarios) {
+            std::unique_ptr<composite::Compositor> c = info.make();
+            const float error = compose_error(*c, s, options, world, holes);
+            EXPECT_LE(error, 1e-5f) << info.name << " on " << s.name << (holes ? " with holes" : "") << ", encoding "
+                                    << static_cast<int>(encoding) << ", compression " << static_cast<int>(compression)
+                                    << ", " << world.size() << " ranks";
+          }
+      }
+    }
+}
+
+// Half-float transport stays within the bound docs/wire.md states: 2^-11 per channel for every
+// time a piece travels, and a piece travels at most once per round plus the final gather.
+TEST(Compositors, HalfFloatTransportStaysWithinItsBound) {
+  comm::Communicator world = comm::Communicator::world();
+  composite::Options options;
+  options.wire.pixels = image::PixelFormat::f16;
+  float largest = 0;
+  for (composite::Encoding encoding : {composite::Encoding::dense, composite::Encoding::sparse}) {
+    options.wire.encoding = encoding;
+    for (const composite::CompositorInfo& info : composite::registry()) {
+      if (!info.ordered || info.name.starts_with("icet:")) continue;
+      for (const Scenario& s : kScenarios) {
+        std::unique_ptr<composite::Compositor> c = info.make();
+        const float error = compose_error(*c, s, options, world, true);
+        // At most P hops (DSRB's longest chain), at most 2^-11 each: 2^-11 · P.
+        EXPECT_LE(error, std::ldexp(1.0f, -11) * static_cast<float>(std::max(2, world.size())))
+            << info.name << " on " << s.name << ", " << world.size() << " ranks";
+        largest = std::max(largest, error);
+      }
+    }
+  }
+  if (world.size() > 1) EXPECT_GT(largest, 0.0f) << "f16 changed nothing, so it was not used";
 }
 
 TEST(Compositors, UnorderedOnesAreRefusedBeforeAnyImageIsSent) {

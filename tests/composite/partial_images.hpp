@@ -86,10 +86,20 @@ inline const Scenario kScenarios[] = {
     {"dense_shuffled_display_last", 33, 70, 6, Scenario::Full, true, -1, {0, 0, 0, 0}},
 };
 
+// Transparent holes inside every active rect, as real renders have: whole transparent rows,
+// runs of several pixels, single pixels, so that sparse encodings have every kind of run.
+inline void punch_holes(std::vector<Image>& images) {
+  for (Image& im : images)
+    for (int y = im.rect().y0; y < im.rect().y1; ++y)
+      for (int x = im.rect().x0; x < im.rect().x1; ++x)
+        if (y % 5 == 2 || (x * 7 + y * 3) % 11 < 4 || (x + y) % 13 == 0) std::fill_n(im.row(y) + 4 * (x - im.rect().x0), 4, 0.0f);
+}
+
 inline float compose_error(composite::Compositor& c, const Scenario& s, const composite::Options& options,
-                    const comm::Communicator& world) {
+                           const comm::Communicator& world, bool holes = false) {
   const int P = world.size(), me = world.rank();
   std::vector<Image> images = make_images(s, P);
+  if (holes) punch_holes(images);
   // A rank the compositor sets aside (DSRB's dedicated scheduler) holds no image.
   const int reserved = c.reserved_rank(P, options);
   if (reserved >= 0) images[static_cast<std::size_t>(reserved)] = Image(s.width, s.height, Rect{});

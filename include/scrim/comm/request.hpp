@@ -79,6 +79,8 @@ class Request {
   static Request receive(const Communicator& c, float* base, const Datatype& type, int from, int tag);
 
   void wait();
+  // Waits; for a plain float receive, `floats` is set to the number of floats that arrived.
+  void wait(int64_t* floats);
   // Whether it has finished, without waiting; for a receive, `floats` (if given) is set to the
   // number of floats that arrived (a sender may send less than the buffer holds, even nothing;
   // plain float receives only, not derived datatypes).
@@ -93,6 +95,8 @@ class Request {
 
 // Waits for any of `requests` to finish; returns its index, or −1 when none is pending.
 int wait_any(std::vector<Request>& requests);
+// Same, and for a float receive sets `floats` to the number of floats that arrived.
+int wait_any(std::vector<Request>& requests, int64_t* floats);
 void wait_all(std::vector<Request>& requests);
 
 }  // namespace scrim::comm

@@ -13,10 +13,32 @@
 #include "scrim/base/rect.hpp"
 #include "scrim/base/trace.hpp"
 #include "scrim/comm/communicator.hpp"
+#include "scrim/image/half.hpp"
 #include "scrim/image/image.hpp"
 #include "scrim/model/cost_model.hpp"
 
 namespace scrim::composite {
+
+// How pieces of images travel between ranks (issue 12; docs/wire.md). Whatever the choice,
+// blending is float32 and, with f32 pixels, exact.
+enum class Encoding {
+  dense,      // every pixel of the piece's rect, sent in place
+  sparse,     // run lengths of active pixels (image/sparse_image.hpp), unless that is not smaller
+  automatic,  // sparse where a sample of the piece's rows is mostly transparent, else dense
+};
+enum class Compression { none, lz4, zstd };
+struct WireOptions {
+  Encoding encoding = Encoding::dense;
+  image::PixelFormat pixels = image::PixelFormat::f32;  // f16: halves on the wire (lossy, bounded)
+  Compression compression = Compression::none;          // lossless, of what the encoding gives
+  double sparse_below = 0.5;  // automatic: sparse when the sampled active fraction is below this
+  bool plain() const {
+    return encoding == Encoding::dense && pixels == image::PixelFormat::f32 && compression == Compression::none;
+  }
+};
+
+// Whether this build has the codec (lz4 and zstd are found at configure time).
+bool compression_available(Compression codec);
 
 struct Options {
   std::vector<int> radix;  // radix-k factors; empty: IceT's choice (target k = 8)
@@ -31,6 +53,7 @@ struct Options {
   std::string dsrb_scheduler = "dedicated";  // dedicated: a rank set aside; colocated: on a compositing rank
   int dsrb_group = 4;                        // dsrb-tod only (dsrb merges pairs)
   std::string dsrb_collectors = "spread";    // chains shorter than r: spread (i mod length) or published (last rank)
+  WireOptions wire;
 };
 
 // What one rank did while compositing.
@@ -39,6 +62,8 @@ struct Stats {
   int64_t messages_sent = 0, messages_received = 0;
   double seconds = 0;        // the whole compose call
   double blend_seconds = 0;  // blending
+  double encode_seconds = 0;  // encoding, compressing, decompressing and decoding pieces (not plain dense)
+  int64_t dense_bytes_sent = 0;  // what the pieces sent would have taken as dense float32 rects
   Trace* trace = nullptr;    // when set, the phases of compose() are recorded in it
   // Figures particular to one compositor (DSRB's scheduler: build time, decisions, response
   // times), by name, for reports.

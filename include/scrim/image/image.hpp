@@ -27,6 +27,8 @@ class Image {
   // Same, pixels left uninitialised for callers that overwrite every one (renderers, blends).
   struct Uninitialised {};
   Image(int width, int height, Rect active, Uninitialised);
+  // Over `pixels`, which holds at least 4 floats for every pixel of `active` (a received piece).
+  Image(int width, int height, Rect active, AlignedBuffer<float> pixels);
 
   int width() const { return width_; }
   int height() const { return height_; }

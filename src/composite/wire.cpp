@@ -1,0 +1,278 @@
+#include "wire.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include "compression.hpp"
+#include "scrim/base/error.hpp"
+#include "scrim/base/simulation.hpp"
+#include "scrim/base/timer.hpp"
+#include "scrim/image/blend.hpp"
+
+namespace scrim::composite {
+
+using image::Image;
+using image::PixelFormat;
+using image::SparseImage;
+
+namespace {
+
+constexpr std::size_t kHeaderWords = 4;  // compressed messages: codec | padding bytes << 8, kind, raw words (2)
+enum Kind : uint32_t { kDense = 0, kSparse = 1 };
+
+int pixel_words(PixelFormat f) { return f == PixelFormat::f32 ? 4 : 2; }
+std::size_t dense_words(const Rect& r, PixelFormat f) { return static_cast<std::size_t>(r.area()) * pixel_words(f); }
+
+// The simulation's timing-only mode has no pixel values to encode: pieces travel dense.
+WireOptions effective(const WireOptions& wire) { return sim::timing_only() ? WireOptions{} : wire; }
+
+bool transparent(const float* p) { return ((std::bit_cast<uint32_t>(p[0]) | std::bit_cast<uint32_t>(p[1]) |
+                                            std::bit_cast<uint32_t>(p[2]) | std::bit_cast<uint32_t>(p[3])) << 1) == 0; }
+
+// The active fraction of `piece` from every 8th of its rows (all of them when it has few).
+double sampled_active_fraction(const Image& image, const Rect& piece) {
+  const int step = piece.height() >= 64 ? 8 : 1;
+  int64_t active = 0, seen = 0;
+  for (int y = piece.y0; y < piece.y1; y += step) {
+    const float* row = image.row(y) + 4 * (piece.x0 - image.rect().x0);
+    for (int x = 0; x < piece.width(); ++x) active += !transparent(row + 4 * x);
+    seen += piece.width();
+  }
+  return seen ? static_cast<double>(active) / static_cast<double>(seen) : 0.0;
+}
+
+// The piece's rows as dense words in `format`, into `to`.
+void put_dense(const Image& image, const Rect& piece, PixelFormat format, float* to) {
+  const int w = piece.width();
+  for (int y = piece.y0; y < piece.y1; ++y) {
+    const float* row = image.row(y) + 4 * (piece.x0 - image.rect().x0);
+    if (format == PixelFormat::f32) {
+      std::copy_n(row, 4 * w, to);
+      to += 4 * w;
+      continue;
+    }
+    for (int i = 0; i < 2 * w; ++i)
+      *to++ = std::bit_cast<float>(uint32_t{image::float_to_half(row[2 * i])} |
+                                   (uint32_t{image::float_to_half(row[2 * i + 1])} << 16));
+  }
+}
+
+}  // namespace
+
+bool choose_sparse(const Image& image, const Rect& piece, const WireOptions& requested) {
+  const WireOptions wire = effective(requested);
+  return !piece.empty() && (wire.encoding == Encoding::sparse ||
+                            (wire.encoding == Encoding::automatic && sampled_active_fraction(image, piece) < wire.sparse_below));
+}
+
+OutgoingPiece encode_piece(const Image& image, const Rect& piece, const WireOptions& requested, Stats& stats) {
+  const WireOptions wire = effective(requested);
+  OutgoingPiece out;
+  const bool whole_rows = piece.empty() || (piece.x0 == image.rect().x0 && piece.x1 == image.rect().x1);
+  if (wire.plain() && whole_rows) {  // in place, as always
+    out.view_ = piece.empty() ? std::span<const float>() : std::span<const float>(image.row(piece.y0), dense_words(piece, PixelFormat::f32));
+    return out;
+  }
+  Stopwatch clock;
+  const std::size_t dense = dense_words(piece, wire.pixels);
+  std::optional<SparseImage> sparse;
+  if (choose_sparse(image, piece, wire))
+    sparse = SparseImage::encode(image, piece, wire.pixels, dense - 1);  // strictly smaller, or dense
+  const std::size_t raw_words = sparse ? sparse->words().size() : dense;
+  if (wire.compression == Compression::none) {
+    if (sparse) {
+      out.owned_ = AlignedBuffer<float>(raw_words);
+      std::copy_n(sparse->words().data(), raw_words, out.owned_.data());
+    } else if (wire.pixels == PixelFormat::f32 && whole_rows) {
+      out.view_ = std::span<const float>(image.row(piece.y0), dense);
+      stats.encode_seconds += clock.seconds();
+      return out;
+    } else {
+      out.owned_ = AlignedBuffer<float>(std::max<std::size_t>(dense, 1));
+      put_dense(image, piece, wire.pixels, out.owned_.data());
+    }
+    out.used_ = raw_words;
+    stats.encode_seconds += clock.seconds();
+    return out;
+  }
+  // Compressed: the raw words (sparse runs, or the dense rect packed), then the codec over them;
+  // stored as they are when the codec does not make them smaller.
+  AlignedBuffer<float> dense_copy;
+  std::span<const float> raw;
+  if (sparse) {
+    raw = sparse->words();
+  } else if (wire.pixels == PixelFormat::f32 && whole_rows) {
+    raw = std::span<const float>(image.row(piece.y0), dense);
+  } else {
+    dense_copy = AlignedBuffer<float>(std::max<std::size_t>(dense, 1));
+    put_dense(image, piece, wire.pixels, dense_copy.data());
+    raw = std::span<const float>(dense_copy.data(), dense);
+  }
+  const std::size_t raw_bytes = raw.size_bytes();
+  const std::size_t bound = std::max(compress_bound(wire.compression, raw_bytes), raw_bytes);
+  out.owned_ = AlignedBuffer<float>(kHeaderWords + (bound + 3) / 4);
+  std::span<std::byte> payload(reinterpret_cast<std::byte*>(out.owned_.data() + kHeaderWords), bound);
+  std::size_t written = compress(wire.compression, std::as_bytes(raw), payload);
+  uint32_t codec = static_cast<uint32_t>(wire.compression);
+  if (written >= raw_bytes) {  // incompressible: stored
+    std::memcpy(payload.data(), raw.data(), raw_bytes);
+    written = raw_bytes;
+    codec = static_cast<uint32_t>(Compression::none);
+  }
+  const uint64_t words = raw.size();
+  const uint32_t padding = static_cast<uint32_t>((4 - written % 4) % 4);  // bytes after the payload in its last word
+  out.owned_[0] = std::bit_cast<float>(codec | (padding << 8));
+  out.owned_[1] = std::bit_cast<float>(sparse ? kSparse : kDense);
+  out.owned_[2] = std::bit_cast<float>(static_cast<uint32_t>(words & 0xffffffffu));
+  out.owned_[3] = std::bit_cast<float>(static_cast<uint32_t>(words >> 32));
+  out.used_ = kHeaderWords + (written + 3) / 4;
+  stats.encode_seconds += clock.seconds();
+  return out;
+}
+
+void Outbox::send(const Image& image, const Rect& piece, int to, int tag) {
+  if (piece.empty()) return;
+  pieces_.push_back(encode_piece(image, piece, ctx_.options.wire, stats_));
+  const std::span<const float> words = pieces_.back().words();
+  requests_.push_back(comm::Request::send(*ctx_.comm, words, to, tag));
+  stats_.bytes_sent += static_cast<int64_t>(words.size_bytes());
+  stats_.dense_bytes_sent += 16 * piece.area();
+  ++stats_.messages_sent;
+}
+
+void Outbox::send(const SparseImage& sparse, int to, int tag) {
+  if (sparse.rect().empty()) return;
+  const WireOptions& wire = ctx_.options.wire;
+  const bool as_is = sparse.format() == PixelFormat::f32 && wire.pixels == PixelFormat::f32 &&
+                     wire.compression == Compression::none && wire.encoding != Encoding::dense &&
+                     sparse.words().size() < dense_words(sparse.rect(), PixelFormat::f32);
+  if (!as_is) {
+    Stopwatch clock;
+    keep_.push_back(sparse.to_dense());
+    stats_.encode_seconds += clock.seconds();
+    return send(keep_.back(), keep_.back().rect(), to, tag);
+  }
+  OutgoingPiece out;
+  out.view_ = sparse.words();
+  pieces_.push_back(std::move(out));
+  requests_.push_back(comm::Request::send(*ctx_.comm, sparse.words(), to, tag));
+  stats_.bytes_sent += static_cast<int64_t>(sparse.words().size_bytes());
+  stats_.dense_bytes_sent += 16 * sparse.rect().area();
+  ++stats_.messages_sent;
+}
+
+void Outbox::wait_all() {
+  comm::wait_all(requests_);
+  requests_.clear();
+  pieces_.clear();
+  keep_.clear();
+}
+
+IncomingPiece::IncomingPiece(const Context& ctx, const Rect& rect)
+    : width_(ctx.width), height_(ctx.height), rect_(rect), wire_(effective(ctx.options.wire)) {
+  if (rect.empty()) return;
+  std::size_t capacity = dense_words(rect, wire_.pixels);
+  if (wire_.compression != Compression::none) capacity += kHeaderWords;
+  buffer_ = AlignedBuffer<float>(capacity, AlignedBuffer<float>::Pixels{});
+}
+
+comm::Request IncomingPiece::receive(int from, int tag, const Context& ctx, Stats& stats) {
+  if (rect_.empty()) return {};
+  ++stats.messages_received;
+  return comm::Request::receive(*ctx.comm, buffer_.span(), from, tag);
+}
+
+Piece IncomingPiece::take(Stats& stats) {
+  Piece piece;
+  if (rect_.empty()) {
+    piece.dense = Image(width_, height_, Rect{}, Image::Uninitialised{});
+    return piece;
+  }
+  if (wire_.plain()) {
+    stats.bytes_received += static_cast<int64_t>(buffer_.span().size_bytes());
+    piece.dense = Image(width_, height_, rect_, std::move(buffer_));
+    return piece;
+  }
+  SCRIM_CHECK(words_ >= 0);
+  stats.bytes_received += 4 * words_;
+  Stopwatch clock;
+  const std::size_t dense = dense_words(rect_, wire_.pixels);
+  AlignedBuffer<float> raw;
+  std::size_t raw_words = static_cast<std::size_t>(words_);
+  bool sparse = raw_words < dense;
+  if (wire_.compression == Compression::none) {
+    raw = std::move(buffer_);
+  } else {
+    if (raw_words < kHeaderWords) throw InternalError(cat("a compressed piece for ", rect_, " has no header"));
+    const uint32_t first = std::bit_cast<uint32_t>(buffer_[0]);
+    const auto codec = static_cast<Compression>(first & 0xffu);
+    const std::size_t padding = first >> 8;
+    sparse = std::bit_cast<uint32_t>(buffer_[1]) == kSparse;
+    raw_words = std::bit_cast<uint32_t>(buffer_[2]) | (uint64_t{std::bit_cast<uint32_t>(buffer_[3])} << 32);
+    if (raw_words > dense || (!sparse && raw_words != dense))
+      throw InternalError(cat("a compressed piece for ", rect_, " says it holds ", raw_words, " words"));
+    raw = AlignedBuffer<float>(std::max<std::size_t>(raw_words, 1), AlignedBuffer<float>::Pixels{});
+    const std::size_t payload_bytes = 4 * (static_cast<std::size_t>(words_) - kHeaderWords);
+    if (padding > 3 || padding > payload_bytes) throw InternalError(cat("a compressed piece for ", rect_, " has a bad header"));
+    const std::span<const std::byte> payload =
+        std::as_bytes(buffer_.span().subspan(kHeaderWords)).first(payload_bytes - padding);
+    const std::span<std::byte> into = std::as_writable_bytes(raw.span().first(raw_words));
+    if (codec == Compression::none) {
+      if (payload.size() != into.size()) throw InternalError(cat("a stored piece for ", rect_, " has the wrong size"));
+      std::memcpy(into.data(), payload.data(), into.size());
+    } else {
+      decompress(codec, payload, into);
+    }
+    buffer_ = AlignedBuffer<float>();
+  }
+  if (sparse) {
+    piece.is_sparse = true;
+    piece.sparse = SparseImage::from_words(width_, height_, rect_, wire_.pixels, std::move(raw), raw_words);
+    if (wire_.pixels != PixelFormat::f32) piece.sparse = piece.sparse.to_f32();
+  } else if (wire_.pixels == PixelFormat::f32) {
+    piece.dense = Image(width_, height_, rect_, std::move(raw));
+  } else {
+    piece.dense = Image(width_, height_, rect_, Image::Uninitialised{});
+    float* to = piece.dense.floats().data();
+    for (std::size_t i = 0; i < dense; ++i) {
+      const uint32_t both = std::bit_cast<uint32_t>(raw[i]);
+      to[2 * i] = image::half_to_float(static_cast<uint16_t>(both & 0xffffu));
+      to[2 * i + 1] = image::half_to_float(static_cast<uint16_t>(both >> 16));
+    }
+  }
+  stats.encode_seconds += clock.seconds();
+  return piece;
+}
+
+Piece wait_and_take(comm::Request& request, IncomingPiece& piece, Stats& stats) {
+  int64_t words = 0;
+  request.wait(&words);
+  piece.arrived(words);
+  return piece.take(stats);
+}
+
+void accumulate_under(Image& acc, const Piece& back, int threads) {
+  if (back.empty()) return;
+  if (back.is_sparse)
+    image::accumulate_under(acc, back.sparse, threads);
+  else
+    image::accumulate_under(acc, back.dense, threads);
+}
+
+void accumulate_in_front(Image& acc, const Piece& front, int threads) {
+  if (front.empty()) return;
+  if (front.is_sparse)
+    image::accumulate_in_front(acc, front.sparse, threads);
+  else
+    image::accumulate_in_front(acc, front.dense, threads);
+}
+
+void copy_into(Image& acc, const Piece& piece) {
+  if (piece.empty()) return;
+  if (piece.is_sparse)
+    image::copy_into(acc, piece.sparse);
+  else
+    image::copy_into(acc, piece.dense);
+}
+
+}  // namespace scrim::composite

@@ -1,0 +1,95 @@
+// How pieces of images travel (composite-internal; docs/wire.md): every compositor sends the part
+// of an image inside a rect through an Outbox and receives it into an IncomingPiece, so that the
+// encoding (dense rect, run-length sparse, chosen per piece), the pixel format (f32, f16) and the
+// compression (none, lz4, zstd) are one choice for all of them.
+//
+// Messages carry no header unless compressed: every receiver knows the rect of each piece it
+// gets, so a message of exactly the dense size is the dense rect and a shorter one is its runs
+// (sparse is sent only when strictly smaller). The plain case — dense float32, uncompressed — is
+// what the compositors always did: the image's rows are sent in place and received in place.
+// Compressed messages start with a 4-word header: codec, kind (dense or sparse), raw words.
+#pragma once
+
+#include <deque>
+#include <span>
+#include <vector>
+
+#include "scrim/comm/request.hpp"
+#include "scrim/composite/compositor.hpp"
+#include "scrim/image/sparse_image.hpp"
+
+namespace scrim::composite {
+
+// A piece after it arrived and was decoded: float32, dense or sparse.
+struct Piece {
+  image::Image dense;
+  image::SparseImage sparse;
+  bool is_sparse = false;
+  const Rect& rect() const { return is_sparse ? sparse.rect() : dense.rect(); }
+  bool empty() const { return rect().empty(); }
+};
+// The accumulator's rect contains the piece's.
+void accumulate_under(image::Image& acc, const Piece& back, int threads);     // acc = acc over back
+void accumulate_in_front(image::Image& acc, const Piece& front, int threads);  // acc = front over acc
+void copy_into(image::Image& acc, const Piece& piece);
+
+// One encoded piece ready to send: a view of the image's rows, or words of its own.
+class OutgoingPiece {
+ public:
+  std::span<const float> words() const { return owned_.size() ? std::span<const float>(owned_.data(), used_) : view_; }
+
+ private:
+  friend OutgoingPiece encode_piece(const image::Image&, const Rect&, const WireOptions&, Stats&);
+  friend class Outbox;
+  std::span<const float> view_;
+  AlignedBuffer<float> owned_;
+  std::size_t used_ = 0;
+};
+// Whether `piece` of `image` goes sparse under `wire` (the rule of Encoding::automatic).
+bool choose_sparse(const image::Image& image, const Rect& piece, const WireOptions& wire);
+// The part of `image` inside `piece` (rows of the image's rect, or any sub-rect of whole rows).
+OutgoingPiece encode_piece(const image::Image& image, const Rect& piece, const WireOptions& wire, Stats& stats);
+
+// Sends pieces and keeps what they send alive until every send has finished.
+class Outbox {
+ public:
+  Outbox(const Context& ctx, Stats& stats) : ctx_(ctx), stats_(stats) {}
+  // Encodes the part of `image` inside `piece` and sends it to rank `to`; an empty piece is not sent.
+  void send(const image::Image& image, const Rect& piece, int to, int tag);
+  // A sparse image as it is (f32 runs, uncompressed, smaller than dense), else re-encoded; it must
+  // outlive the send.
+  void send(const image::SparseImage& sparse, int to, int tag);
+  void wait_all();
+
+ private:
+  const Context& ctx_;
+  Stats& stats_;
+  std::vector<OutgoingPiece> pieces_;
+  std::vector<comm::Request> requests_;
+  std::deque<image::Image> keep_;  // dense copies of sparse images re-encoded for sending
+};
+
+// The receiving end of one piece of known rect: post receive(), wait, then take().
+class IncomingPiece {
+ public:
+  IncomingPiece() = default;
+  IncomingPiece(const Context& ctx, const Rect& rect);
+  const Rect& rect() const { return rect_; }
+  // Posts the receive (nothing for an empty rect) and counts what may arrive in `stats`.
+  comm::Request receive(int from, int tag, const Context& ctx, Stats& stats);
+  // The piece, once `words` words arrived (IncomingPiece::arrived records them from a wait).
+  Piece take(Stats& stats);
+  void arrived(int64_t words) { words_ = words; }
+
+ private:
+  int width_ = 0, height_ = 0;
+  Rect rect_;
+  WireOptions wire_;
+  AlignedBuffer<float> buffer_;
+  int64_t words_ = -1;
+};
+
+// Waits for one piece's request and takes it.
+Piece wait_and_take(comm::Request& request, IncomingPiece& piece, Stats& stats);
+
+}  // namespace scrim::composite
