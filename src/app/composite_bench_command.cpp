@@ -355,10 +355,7 @@ void run_bench(const BenchFlags& f) {
     ctx.options.wire.encoding = encoding;
     const std::string label = (encoding == composite::Encoding::dense && f.encodings.empty()) || name.starts_with("icet:")
                                   ? name
-                                  : cat(name, " [", encoding == composite::Encoding::dense    ? "dense"
-                                                    : encoding == composite::Encoding::sparse ? "sparse"
-                                                                                              : "auto",
-                                        "]");
+                                  : cat(name, " [", composite::name_of(encoding), "]");
     std::unique_ptr<gpu::Device> device;  // --device: TOD-Tree on device buffers
     std::unique_ptr<composite::Compositor> c;
     comm::collectively(world, [&] {
@@ -442,7 +439,7 @@ void run_bench(const BenchFlags& f) {
     std::fflush(stdout);
     results.push_back({{"compositor", c->name()},
                        {"label", label},
-                       {"encoding", label == name ? "dense" : label.substr(name.size() + 2, label.size() - name.size() - 3)},
+                       {"encoding", name.starts_with("icet:") ? "icet" : composite::name_of(encoding)},
                        {"pixel_format", f.compositing.pixel_format},
                        {"compression", f.compositing.compress},
                        {"wire_over_dense", ratio},

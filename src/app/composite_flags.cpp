@@ -3,6 +3,7 @@
 #include "../gpu/device_tod_tree.hpp"
 
 #include <CLI/CLI.hpp>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "scrim/base/error.hpp"
@@ -11,6 +12,18 @@
 #include "scrim/comm/schedule.hpp"
 
 namespace scrim::app {
+
+namespace {
+
+// The choice whose command-line name is `value`.
+template <typename E>
+std::optional<E> by_name(const std::string& value, std::initializer_list<E> choices) {
+  for (E c : choices)
+    if (value == composite::name_of(c)) return c;
+  return std::nullopt;
+}
+
+}  // namespace
 
 void CompositeFlags::add_to(CLI::App& cmd) {
   cmd.add_option("--device", device,
@@ -68,26 +81,16 @@ composite::Options CompositeFlags::options() const {
   if (collectors != "spread" && collectors != "published")
     throw Error(cat("--collectors '", collectors, "' must be spread (rank i mod length) or published (the last rank)"));
   o.dsrb_collectors = collectors;
-  if (encoding == "dense")
-    o.wire.encoding = composite::Encoding::dense;
-  else if (encoding == "sparse")
-    o.wire.encoding = composite::Encoding::sparse;
-  else if (encoding == "auto")
-    o.wire.encoding = composite::Encoding::automatic;
-  else
-    throw Error(cat("--encoding '", encoding, "' must be dense, sparse or auto"));
+  const auto e = by_name(encoding, {composite::Encoding::dense, composite::Encoding::sparse, composite::Encoding::automatic});
+  if (!e) throw Error(cat("--encoding '", encoding, "' must be dense, sparse or auto"));
+  o.wire.encoding = *e;
   if (pixel_format == "f32" || pixel_format == "f16")
     o.wire.pixels = pixel_format == "f32" ? image::PixelFormat::f32 : image::PixelFormat::f16;
   else
     throw Error(cat("--pixel-format '", pixel_format, "' must be f32 (exact) or f16 (half-float transport)"));
-  if (compress == "none")
-    o.wire.compression = composite::Compression::none;
-  else if (compress == "lz4")
-    o.wire.compression = composite::Compression::lz4;
-  else if (compress == "zstd")
-    o.wire.compression = composite::Compression::zstd;
-  else
-    throw Error(cat("--compress '", compress, "' must be none, lz4 or zstd"));
+  const auto c = by_name(compress, {composite::Compression::none, composite::Compression::lz4, composite::Compression::zstd});
+  if (!c) throw Error(cat("--compress '", compress, "' must be none, lz4 or zstd"));
+  o.wire.compression = *c;
   if (!composite::compression_available(o.wire.compression))
     throw Error(cat("--compress ", compress, ": this scrim was built without it; install liblz4-dev and libzstd-dev "
                     "(scripts/setup does) and rebuild"));

@@ -70,10 +70,8 @@ class BinaryTree final : public Compositor {
         if (!own && merged.is_sparse && back.is_sparse) {
           merged.sparse = image::over(merged.sparse, back.sparse);
         } else {
-          const image::Image front = own ? image::Image() : (merged.is_sparse ? merged.sparse.to_dense() : std::move(merged.dense));
-          const image::Image& f = own ? mine : front;
-          const image::Image b = back.is_sparse ? back.sparse.to_dense() : std::move(back.dense);
-          merged.dense = image::over(f, b, ctx.threads);
+          const image::Image front = own ? image::Image() : merged.take_dense();
+          merged.dense = image::over(own ? mine : front, back.take_dense(), ctx.threads);
           merged.sparse = image::SparseImage();
           merged.is_sparse = false;
         }
@@ -81,7 +79,7 @@ class BinaryTree final : public Compositor {
         stats.blend_seconds += clock.seconds();
       }
     }
-    const image::Image held = own ? image::Image() : (merged.is_sparse ? merged.sparse.to_dense() : std::move(merged.dense));
+    const image::Image held = own ? image::Image() : merged.take_dense();
     // Position 0 holds the whole image; the display rank gets it.
     std::vector<int> ranks = {ctx.order[0]};
     std::vector<Rect> rects = {held_rect(0, P)};

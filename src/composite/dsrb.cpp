@@ -493,7 +493,7 @@ class Dsrb final : public Compositor {
           accumulate_in_front(*h.owned, arrived, ctx_.threads);
       } else {
         // A new image over both rects: sparse runs are laid out dense for the one-pass blend.
-        const Image piece = arrived.is_sparse ? arrived.sparse.to_dense() : std::move(arrived.dense);
+        const Image piece = arrived.take_dense();
         adopt(region, behind ? image::over_parts(*h.base, h.rect, piece, piece.rect(), ctx_.threads)
                              : image::over_parts(piece, piece.rect(), *h.base, h.rect, ctx_.threads));
       }

@@ -36,19 +36,32 @@ OrderedAccumulator::OrderedAccumulator(const Image& image, const Rect& piece, co
       members_(members),
       threads_(threads) {
   arrived_[static_cast<std::size_t>(self)] = true;
-  // Zero what the own piece leaves uncovered (nothing, when it covers the whole rect: the
-  // dense case), then copy it in.
-  const Rect& r = acc_.rect();
+  start_from(acc_, image, piece);
+}
+
+void zero_outside(Image& acc, const Rect& piece) {
+  const Rect& r = acc.rect();
   for (int y = r.y0; y < r.y1; ++y) {
-    float* row = acc_.row(y);
-    if (y < piece.y0 || y >= piece.y1) {
+    float* row = acc.row(y);
+    if (y < piece.y0 || y >= piece.y1 || piece.empty()) {
       std::fill_n(row, 4 * r.width(), 0.0f);
       continue;
     }
     std::fill_n(row, 4 * (piece.x0 - r.x0), 0.0f);
-    std::copy_n(image.row(y) + 4 * (piece.x0 - image.rect().x0), 4 * piece.width(), row + 4 * (piece.x0 - r.x0));
     std::fill_n(row + 4 * (piece.x1 - r.x0), 4 * (r.x1 - piece.x1), 0.0f);
   }
+}
+
+void start_from(Image& acc, const Image& image, const Rect& piece) {
+  zero_outside(acc, piece);
+  for (int y = piece.y0; y < piece.y1; ++y)
+    std::copy_n(image.row(y) + 4 * (piece.x0 - image.rect().x0), 4 * piece.width(), acc.row(y) + 4 * (piece.x0 - acc.rect().x0));
+}
+
+void start_from(Image& acc, const Piece& piece) {
+  if (!piece.is_sparse) return start_from(acc, piece.dense, piece.rect());
+  zero_outside(acc, piece.rect());
+  copy_into(acc, piece);
 }
 
 void OrderedAccumulator::arrive(int position, Piece piece, Stats& stats) {

@@ -18,6 +18,13 @@ Rect piece_rect(const image::Image& image, const Rect& strip);
 std::span<const float> piece_floats(const image::Image& image, const Rect& piece);
 std::span<float> piece_floats(image::Image& image, const Rect& piece);
 
+// A blend buffer's start: acc = the part of `image` (or the piece) inside `piece`, transparent
+// wherever that does not reach — only what it leaves uncovered is zeroed.
+void start_from(image::Image& acc, const image::Image& image, const Rect& piece);
+void start_from(image::Image& acc, const Piece& piece);
+// Every pixel of acc outside `piece` transparent.
+void zero_outside(image::Image& acc, const Rect& piece);
+
 // Blends the contributions of one group into one image as they arrive, in visibility order:
 // the group's members are positions 0..k−1 and this rank is `self`. Whenever the piece just in
 // front of what has been blended so far, or just behind it, is there, it is blended; others

@@ -26,16 +26,13 @@ std::size_t dense_words(const Rect& r, PixelFormat f) { return static_cast<std::
 // The simulation's timing-only mode has no pixel values to encode: pieces travel dense.
 WireOptions effective(const WireOptions& wire) { return sim::timing_only() ? WireOptions{} : wire; }
 
-bool transparent(const float* p) { return ((std::bit_cast<uint32_t>(p[0]) | std::bit_cast<uint32_t>(p[1]) |
-                                            std::bit_cast<uint32_t>(p[2]) | std::bit_cast<uint32_t>(p[3])) << 1) == 0; }
-
 // The active fraction of `piece` from every 8th of its rows (all of them when it has few).
 double sampled_active_fraction(const Image& image, const Rect& piece) {
   const int step = piece.height() >= 64 ? 8 : 1;
   int64_t active = 0, seen = 0;
   for (int y = piece.y0; y < piece.y1; y += step) {
     const float* row = image.row(y) + 4 * (piece.x0 - image.rect().x0);
-    for (int x = 0; x < piece.width(); ++x) active += !transparent(row + 4 * x);
+    for (int x = 0; x < piece.width(); ++x) active += !image::is_transparent(row + 4 * x);
     seen += piece.width();
   }
   return seen ? static_cast<double>(active) / static_cast<double>(seen) : 0.0;
@@ -46,14 +43,11 @@ void put_dense(const Image& image, const Rect& piece, PixelFormat format, float*
   const int w = piece.width();
   for (int y = piece.y0; y < piece.y1; ++y) {
     const float* row = image.row(y) + 4 * (piece.x0 - image.rect().x0);
-    if (format == PixelFormat::f32) {
+    if (format == PixelFormat::f32)
       std::copy_n(row, 4 * w, to);
-      to += 4 * w;
-      continue;
-    }
-    for (int i = 0; i < 2 * w; ++i)
-      *to++ = std::bit_cast<float>(uint32_t{image::float_to_half(row[2 * i])} |
-                                   (uint32_t{image::float_to_half(row[2 * i + 1])} << 16));
+    else
+      image::pack_halves(row, 4 * int64_t{w}, to);
+    to += pixel_words(format) * w;
   }
 }
 
@@ -233,12 +227,7 @@ Piece IncomingPiece::take(Stats& stats) {
     piece.dense = Image(width_, height_, rect_, std::move(raw));
   } else {
     piece.dense = Image(width_, height_, rect_, Image::Uninitialised{});
-    float* to = piece.dense.floats().data();
-    for (std::size_t i = 0; i < dense; ++i) {
-      const uint32_t both = std::bit_cast<uint32_t>(raw[i]);
-      to[2 * i] = image::half_to_float(static_cast<uint16_t>(both & 0xffffu));
-      to[2 * i + 1] = image::half_to_float(static_cast<uint16_t>(both >> 16));
-    }
+    image::unpack_halves(raw.data(), 2 * static_cast<int64_t>(dense), piece.dense.floats().data());
   }
   stats.encode_seconds += clock.seconds();
   return piece;

@@ -27,6 +27,8 @@ struct Piece {
   bool is_sparse = false;
   const Rect& rect() const { return is_sparse ? sparse.rect() : dense.rect(); }
   bool empty() const { return rect().empty(); }
+  // The pixels as a dense image (runs laid out; a dense piece is moved out).
+  image::Image take_dense() { return is_sparse ? sparse.to_dense() : std::move(dense); }
 };
 // The accumulator's rect contains the piece's.
 void accumulate_under(image::Image& acc, const Piece& back, int threads);     // acc = acc over back

@@ -12,35 +12,20 @@ namespace scrim::image {
 
 namespace {
 
-bool transparent(const float* p) {
-  uint32_t w[4];
-  std::memcpy(w, p, sizeof w);
-  return ((w[0] | w[1] | w[2] | w[3]) << 1) == 0;  // every channel +0 or −0
-}
-
 int pixel_words(PixelFormat f) { return f == PixelFormat::f32 ? 4 : 2; }
 
 void put_pixels(const float* from, int count, PixelFormat format, float* to) {
-  if (format == PixelFormat::f32) {
+  if (format == PixelFormat::f32)
     std::copy_n(from, 4 * count, to);
-    return;
-  }
-  for (int i = 0; i < 2 * count; ++i) {
-    const uint32_t lo = float_to_half(from[2 * i]), hi = float_to_half(from[2 * i + 1]);
-    to[i] = std::bit_cast<float>(lo | (hi << 16));
-  }
+  else
+    pack_halves(from, 4 * int64_t{count}, to);
 }
 
 void get_pixels(const float* from, int count, PixelFormat format, float* to) {
-  if (format == PixelFormat::f32) {
+  if (format == PixelFormat::f32)
     std::copy_n(from, 4 * count, to);
-    return;
-  }
-  for (int i = 0; i < 2 * count; ++i) {
-    const uint32_t both = std::bit_cast<uint32_t>(from[i]);
-    to[2 * i] = half_to_float(static_cast<uint16_t>(both & 0xffffu));
-    to[2 * i + 1] = half_to_float(static_cast<uint16_t>(both >> 16));
-  }
+  else
+    unpack_halves(from, 4 * int64_t{count}, to);
 }
 
 // Whether row parallelism pays for `pixels` pixels (as the dense kernels decide).
@@ -121,10 +106,10 @@ std::optional<SparseImage> SparseImage::encode(const Image& image, const Rect& p
     const float* row = image.row(y) + 4 * (piece.x0 - image.rect().x0);
     for (int x = 0; x < w;) {
       const int s = x;
-      while (x < w && transparent(row + 4 * x)) ++x;
+      while (x < w && is_transparent(row + 4 * x)) ++x;
       if (x > s && !writer.transparent(x - s)) return std::nullopt;
       const int a = x;
-      while (x < w && !transparent(row + 4 * x)) ++x;
+      while (x < w && !is_transparent(row + 4 * x)) ++x;
       if (x == a) continue;
       float* to = writer.active(x - a);
       if (!to) return std::nullopt;

@@ -79,7 +79,9 @@ TEST(Compositors, HalfFloatTransportStaysWithinItsBound) {
       }
     }
   }
-  if (world.size() > 1) EXPECT_GT(largest, 0.0f) << "f16 changed nothing, so it was not used";
+  if (world.size() > 1) {
+    EXPECT_GT(largest, 0.0f) << "f16 changed nothing, so it was not used";
+  }
 }
 
 TEST(Compositors, UnorderedOnesAreRefusedBeforeAnyImageIsSent) {

@@ -106,12 +106,11 @@ TEST(SparseImage, BlendsEqualTheDenseBlendExactly) {
       const SparseImage sf = *SparseImage::encode(front, front.rect(), PixelFormat::f32);
       const SparseImage sb = *SparseImage::encode(back, back.rect(), PixelFormat::f32);
       EXPECT_EQ(max_abs_difference(over(sf, sb).to_dense(), expected), 0.0f) << f.name << " over " << b.name;
-      Image acc = expected.expanded();  // any accumulator whose rect holds both
-      acc = Image(f.w, f.h, acc.rect());
+      Image acc(f.w, f.h);  // an accumulator whose rect holds both
       copy_into(acc, front);
       accumulate_under(acc, sb);  // dense over sparse
       EXPECT_EQ(max_abs_difference(acc, expected), 0.0f) << f.name << " over sparse " << b.name;
-      Image acc2(f.w, f.h, acc.rect());
+      Image acc2(f.w, f.h);
       copy_into(acc2, back);
       accumulate_in_front(acc2, sf);  // sparse over dense
       EXPECT_EQ(max_abs_difference(acc2, expected), 0.0f) << "sparse " << f.name << " over " << b.name;

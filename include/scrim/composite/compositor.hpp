@@ -27,6 +27,13 @@ enum class Encoding {
   automatic,  // sparse where a sample of the piece's rows is mostly transparent, else dense
 };
 enum class Compression { none, lz4, zstd };
+// The names the command line uses (--encoding, --compress).
+constexpr const char* name_of(Encoding e) {
+  return e == Encoding::dense ? "dense" : e == Encoding::sparse ? "sparse" : "auto";
+}
+constexpr const char* name_of(Compression c) {
+  return c == Compression::none ? "none" : c == Compression::lz4 ? "lz4" : "zstd";
+}
 struct WireOptions {
   Encoding encoding = Encoding::dense;
   image::PixelFormat pixels = image::PixelFormat::f32;  // f16: halves on the wire (lossy, bounded)

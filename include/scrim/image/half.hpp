@@ -42,4 +42,18 @@ constexpr float half_to_float(uint16_t h) {
   return sign ? -magnitude : magnitude;
 }
 
+// `n` floats (n even) as halves, two to a 32-bit word, into n / 2 words of `out`.
+inline void pack_halves(const float* in, int64_t n, float* out) {
+  for (int64_t i = 0; i < n / 2; ++i)
+    out[i] = std::bit_cast<float>(uint32_t{float_to_half(in[2 * i])} | (uint32_t{float_to_half(in[2 * i + 1])} << 16));
+}
+// The inverse: n / 2 words of two halves into n floats.
+inline void unpack_halves(const float* in, int64_t n, float* out) {
+  for (int64_t i = 0; i < n / 2; ++i) {
+    const uint32_t both = std::bit_cast<uint32_t>(in[i]);
+    out[2 * i] = half_to_float(static_cast<uint16_t>(both & 0xffffu));
+    out[2 * i + 1] = half_to_float(static_cast<uint16_t>(both >> 16));
+  }
+}
+
 }  // namespace scrim::image

@@ -9,6 +9,7 @@
 // (f16). A row with nothing in it is the one run { width, 0 }.
 #pragma once
 
+#include <bit>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -19,6 +20,12 @@
 #include "scrim/image/image.hpp"
 
 namespace scrim::image {
+
+// Whether a pixel (4 floats) is transparent: every channel +0 or −0. Blending it changes nothing.
+inline bool is_transparent(const float* p) {
+  return ((std::bit_cast<uint32_t>(p[0]) | std::bit_cast<uint32_t>(p[1]) | std::bit_cast<uint32_t>(p[2]) |
+           std::bit_cast<uint32_t>(p[3])) << 1) == 0;
+}
 
 class SparseImage {
  public:
