@@ -14,6 +14,28 @@ namespace {
 
 int pixel_words(PixelFormat f) { return f == PixelFormat::f32 ? 4 : 2; }
 
+// active[x] = 1 where pixel x of the row is not transparent, else 0.
+void mark_active(const float* row, int w, uint8_t* active) {
+  using Bits = uint32_t __attribute__((may_alias));  // the floats' bits, read in place
+  const Bits* bits = reinterpret_cast<const Bits*>(row);
+#pragma omp simd
+  for (int x = 0; x < w; ++x)
+    active[x] = ((bits[4 * x] | bits[4 * x + 1] | bits[4 * x + 2] | bits[4 * x + 3]) << 1) != 0;
+}
+
+// The first x' ≥ x (or w) whose mask byte is not `state`.
+int next_change(const uint8_t* active, int x, int w, uint8_t state) {
+  const uint64_t all = state ? 0x0101010101010101ull : 0;
+  while (x + 8 <= w) {
+    uint64_t eight;
+    std::memcpy(&eight, active + x, 8);
+    if (eight != all) break;
+    x += 8;
+  }
+  while (x < w && active[x] == state) ++x;
+  return x;
+}
+
 void put_pixels(const float* from, int count, PixelFormat format, float* to) {
   if (format == PixelFormat::f32)
     std::copy_n(from, 4 * count, to);
@@ -101,15 +123,19 @@ std::optional<SparseImage> SparseImage::encode(const Image& image, const Rect& p
   SparseWriter writer(out, std::min(bound, max_words));
   out.row_start_.reserve(static_cast<std::size_t>(piece.height()));
   const int w = piece.width();
+  // Per row, first which pixels are active (a loop the compiler vectorises), then the runs, found
+  // eight mask bytes at a time.
+  std::vector<uint8_t> active(static_cast<std::size_t>(w) + 8);
   for (int y = out.rect_.y0; y < out.rect_.y1; ++y) {
     if (!writer.start_row()) return std::nullopt;
     const float* row = image.row(y) + 4 * (piece.x0 - image.rect().x0);
+    mark_active(row, w, active.data());
     for (int x = 0; x < w;) {
       const int s = x;
-      while (x < w && is_transparent(row + 4 * x)) ++x;
+      x = next_change(active.data(), x, w, 0);
       if (x > s && !writer.transparent(x - s)) return std::nullopt;
       const int a = x;
-      while (x < w && !is_transparent(row + 4 * x)) ++x;
+      x = next_change(active.data(), x, w, 1);
       if (x == a) continue;
       float* to = writer.active(x - a);
       if (!to) return std::nullopt;
