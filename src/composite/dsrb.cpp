@@ -168,7 +168,7 @@ class SchedulerHost {
     }
     for (int region : d.empty_regions) {  // an empty rect: the display fills the background
       Outgoing& o = outgoing_.emplace_back();
-      o.data = {region, 0, 0, 0, 0};
+      o.data = {region, 0, 0, 0, 0, 0};  // region, rect, finished pixels (see finish_region)
       o.request = comm::Request::send(*ctx_.comm, std::span<const int>(o.data), ctx_.display_rank, header_tag(frame_));
     }
   }
@@ -521,11 +521,22 @@ class Dsrb final : public Compositor {
       TraceScope scope(stats_.trace, "dsrb: background, to display");
       Held& h = held_[static_cast<std::size_t>(region)];
       const image::Rgba bg = ctx_.background;
-      std::vector<int>& header = headers_.emplace_back(std::vector<int>{region, h.rect.x0, h.rect.y0, h.rect.x1, h.rect.y1});
-      sends_.push_back({comm::Request::send(comm_, std::span<const int>(header), ctx_.display_rank, header_tag(d_.frame_))});
       Stopwatch clock;
+      // With a sparse encoding, a mostly transparent region travels as the wire's pieces before
+      // the background, when they are smaller than the finished pixels; the display blends it.
+      std::optional<OutgoingPiece> runs;
+      if (comm_.rank() != ctx_.display_rank && !h.rect.empty() && choose_sparse(*h.base, h.rect, ctx_.options.wire)) {
+        runs = encode_piece(*h.base, h.rect, ctx_.options.wire, stats_);
+        if (static_cast<int64_t>(runs->words().size()) >= int64_t{opaque_ ? 3 : 4} * h.rect.area()) runs.reset();
+      }
+      std::vector<int>& header =
+          headers_.emplace_back(std::vector<int>{region, h.rect.x0, h.rect.y0, h.rect.x1, h.rect.y1, runs ? 1 : 0});
+      sends_.push_back({comm::Request::send(comm_, std::span<const int>(header), ctx_.display_rank, header_tag(d_.frame_))});
       std::span<const float> data;
-      if (opaque_) {  // colour over the background, alpha dropped: a quarter less to send
+      if (runs) {
+        data = final_runs_.emplace_back(std::move(*runs)).words();
+        stats_.dense_bytes_sent += int64_t{4} * (opaque_ ? 3 : 4) * h.rect.area() - static_cast<int64_t>(data.size_bytes());
+      } else if (opaque_) {  // colour over the background, alpha dropped: a quarter less to send
         finals_out_.emplace_back(static_cast<std::size_t>(3 * h.rect.area()), AlignedBuffer<float>::Pixels{});
         float* o = finals_out_.back().data();
         for (int y = h.rect.y0; y < h.rect.y1; ++y) {
@@ -608,6 +619,7 @@ class Dsrb final : public Compositor {
     std::vector<Held> held_;
     std::list<Image> kept_;  // merged images and blended strips, alive until their sends are done
     std::list<AlignedBuffer<float>> finals_out_;
+    std::list<OutgoingPiece> final_runs_;  // final regions sent as runs, alive until sent
     std::list<std::vector<int>> ready_messages_, headers_;
     std::vector<int> first_contact_;
     std::vector<int> ready_;  // regions whose merge completed since the last report
@@ -617,9 +629,12 @@ class Dsrb final : public Compositor {
   };
 
   // A region's pixels on their way into the display's final image.
+  // A final region in flight to the display: finished pixels landing in place (type), or the
+  // wire's pieces of the blend buffer before the background (piece), blended over it on arrival.
   struct Landing {
-    comm::Datatype type;
+    std::optional<comm::Datatype> type;
     comm::Request request;
+    std::optional<IncomingPiece> piece;
   };
 
   Plan make_plan(const Context& ctx) const {
@@ -659,14 +674,22 @@ class Dsrb final : public Compositor {
     bool any = false;
     while (std::optional<comm::Arrival> a = comm::probe(comm, comm::kAnySource, header_tag(frame_))) {
       const std::vector<int> h = comm::receive_ints(comm, *a);
-      if (h.size() != 5) throw InternalError(cat("DSRB: a region header of ", h.size(), " ints"));
-      land_region(h[0], Rect{h[1], h[2], h[3], h[4]}, a->source, *stats_);
+      if (h.size() != 6) throw InternalError(cat("DSRB: a region header of ", h.size(), " ints"));
+      land_region(h[0], Rect{h[1], h[2], h[3], h[4]}, h[5] == 1, a->source, *stats_);
       any = true;
     }
     for (auto it = landing_.begin(); it != landing_.end();) {
-      if (!it->request.test()) {
+      int64_t words = 0;
+      if (!it->request.test(it->piece ? &words : nullptr)) {
         ++it;
         continue;
+      }
+      if (it->piece) {  // over the background, which the region's rect already holds
+        it->piece->arrived(words);
+        const Piece piece = it->piece->take(*stats_);
+        Stopwatch clock;
+        accumulate_in_front(out_, piece, ctx_->threads);
+        stats_->blend_seconds += clock.seconds();
       }
       it = landing_.erase(it);
       --regions_left_;
@@ -690,16 +713,16 @@ class Dsrb final : public Compositor {
 
   // Region `region`'s header arrived from `from`: its rect's pixels are received in place, the
   // rest of its strip is the background.
-  void land_region(int region, const Rect& rect, int from, Stats& stats) {
+  void land_region(int region, const Rect& rect, bool runs, int from, Stats& stats) {
     if (region < 0 || region >= static_cast<int>(plan_.regions.size()))
       throw InternalError(cat("DSRB: a header for region ", region));
     const Rect& strip = plan_.regions[static_cast<std::size_t>(region)];
     const bool rgb = opaque(*ctx_);
-    if (!rgb) {  // RGBA: background where the region's rect does not reach
+    if (!rgb) {  // RGBA: background where the region's rect does not reach (and inside it, under runs)
       for (int y = strip.y0; y < strip.y1; ++y) {
         float* row = out_.row(y);
         const bool in = !rect.empty() && y >= rect.y0 && y < rect.y1;
-        const int x0 = in ? rect.x0 : strip.x1, x1 = in ? rect.x1 : strip.x1;
+        const int x0 = in && !runs ? rect.x0 : strip.x1, x1 = in && !runs ? rect.x1 : strip.x1;
         fill_pixels(row + 4 * strip.x0, x0 - strip.x0, ctx_->background);
         fill_pixels(row + 4 * x1, strip.x1 - x1, ctx_->background);
       }
@@ -708,10 +731,16 @@ class Dsrb final : public Compositor {
       --regions_left_;
       return;
     }
+    if (runs) {
+      Landing& l = landing_.emplace_back();
+      l.piece.emplace(*ctx_, rect);
+      l.request = l.piece->receive(from, final_tag(region, frame_), *ctx_, stats);
+      return;
+    }
     const int channels = rgb ? 3 : 4;
-    Landing& l = landing_.emplace_back(
-        Landing{comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * out_.width()), {}});
-    l.request = comm::Request::receive(*ctx_->comm, out_.row(rect.y0) + 4 * rect.x0, l.type, from, final_tag(region, frame_));
+    Landing& l = landing_.emplace_back();
+    l.type.emplace(comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * out_.width()));
+    l.request = comm::Request::receive(*ctx_->comm, out_.row(rect.y0) + 4 * rect.x0, *l.type, from, final_tag(region, frame_));
     stats.bytes_received += int64_t{4} * channels * rect.area();
     ++stats.messages_received;
   }

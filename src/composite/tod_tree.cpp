@@ -32,7 +32,10 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <deque>
+#include <map>
 #include <optional>
+#include <thread>
 
 #include "exchange.hpp"
 #include "wire.hpp"
@@ -52,12 +55,18 @@ using image::Image;
 
 // A region's final pixels on its last holder: RGB packed from the blend buffer over an opaque
 // background, else the RGBA blend buffer itself.
+// With a sparse encoding, a region that is mostly transparent travels instead as its blend
+// buffer's runs, before the background, which the display blends (`wire`).
 struct FinalRegion {
   int region;
   Rect rect;
   AlignedBuffer<float> rgb;
   Image rgba;
-  std::span<const float> data() const { return rgba.rect().empty() ? std::span<const float>(rgb.span()) : rgba.floats(); }
+  std::optional<OutgoingPiece> wire;
+  std::span<const float> data() const {
+    if (wire) return wire->words();
+    return rgba.rect().empty() ? std::span<const float>(rgb.span()) : rgba.floats();
+  }
 };
 
 // acc = acc over (piece of `image` inside `rect`), or (piece) over acc: straight from the
@@ -202,6 +211,7 @@ class TodTree final : public Compositor {
     // ---- Stage 2: k-ary tree per region (Algorithm 2) -----------------------------------
     const int localities_count = static_cast<int>(localities.size());
     std::vector<FinalRegion> finals;
+    const bool displays = comm.rank() == ctx.display_rank;  // its own regions need not travel
     for (std::size_t m = 0; m < my_regions.size(); ++m) {
       const int region = my_regions[m];
       bool sent = false;
@@ -224,7 +234,7 @@ class TodTree final : public Compositor {
         }
         const bool last = j == rounds - 1;
         if (last) {
-          finals.push_back(finish_region(acc[m], from, region, ctx, opaque, stats));
+          finals.push_back(finish_region(acc[m], from, region, ctx, opaque, !displays, stats));
         } else {
           for (Incoming& in : from) {
             Piece piece;
@@ -241,7 +251,7 @@ class TodTree final : public Compositor {
       }
       if (rounds == 0) {  // one locality: its owners are the final holders
         std::vector<Incoming> none;
-        finals.push_back(finish_region(acc[m], none, region, ctx, opaque, stats));
+        finals.push_back(finish_region(acc[m], none, region, ctx, opaque, !displays, stats));
       }
     }
 
@@ -250,7 +260,10 @@ class TodTree final : public Compositor {
     fault_point("gather", comm.rank());
     const int channels = opaque ? 3 : 4;
     for (const FinalRegion& f : finals)
-      if (comm.rank() != ctx.display_rank) send(f.data(), ctx.position(ctx.display_rank), comm::kGather);
+      if (comm.rank() != ctx.display_rank) {
+        send(f.data(), ctx.position(ctx.display_rank), comm::kGather);
+        if (f.wire) stats.dense_bytes_sent += int64_t{4} * channels * f.rect.area() - static_cast<int64_t>(f.data().size_bytes());
+      }
     Image out;
     if (comm.rank() == ctx.display_rank) {
       // The final image is the receive buffer: background where no rect reaches, each region's
@@ -264,6 +277,9 @@ class TodTree final : public Compositor {
       if (!opaque)
         for (int region = 0; region < r; ++region) finished.push_back(plan.merged(region, 0, localities_count));
       fill_uncovered(out, finished, ctx.background);
+      if (!ctx.options.wire.plain()) {
+        receive_finals(out, plan, finals, channels, opaque, ctx, stats);
+      } else {
       std::vector<comm::Request> receives;
       std::vector<comm::Datatype> types;
       for (int region = 0; region < r; ++region) {
@@ -282,6 +298,7 @@ class TodTree final : public Compositor {
         ++stats.messages_received;
       }
       comm::wait_all(receives);
+      }
     }
     gather.reset();
     {
@@ -299,7 +316,7 @@ class TodTree final : public Compositor {
   // alpha dropped (over an opaque background) — the region's final pixels.
   template <typename Incomings>
   static FinalRegion finish_region(Image& acc, Incomings& from, int region, const Context& ctx, bool opaque,
-                                   Stats& stats) {
+                                   bool send_runs, Stats& stats) {
     for (auto& in : from) {
       Piece piece;
       {
@@ -315,7 +332,18 @@ class TodTree final : public Compositor {
     TraceScope background(stats.trace, "stage 2: background, strip alpha");
     Stopwatch clock;
     const image::Rgba bg = ctx.background;
-    FinalRegion out{region, acc.rect(), {}, {}};
+    FinalRegion out{region, acc.rect(), {}, {}, {}};
+    const int channels = opaque ? 3 : 4;
+    if (send_runs && !acc.rect().empty() && choose_sparse(acc, acc.rect(), ctx.options.wire)) {
+      // Runs before the background when they are smaller than the finished pixels.
+      OutgoingPiece piece = encode_piece(acc, acc.rect(), ctx.options.wire, stats);
+      if (static_cast<int64_t>(piece.words().size()) < int64_t{channels} * out.rect.area()) {
+        out.wire = std::move(piece);
+        out.rgba = std::move(acc);  // what the runs were cut from
+        stats.blend_seconds += clock.seconds();
+        return out;
+      }
+    }
     if (!opaque) {  // RGBA travels: the blend buffer itself, over the background in place
       blend_background(acc, ctx, stats);
       out.rgba = std::move(acc);
@@ -334,6 +362,63 @@ class TodTree final : public Compositor {
     }
     stats.blend_seconds += clock.seconds();
     return out;
+  }
+
+  // The display, under an encoding other than plain dense: each holder's regions arrive in region
+  // order, as finished pixels (`channels` floats a pixel, landing in place) or — a message shorter
+  // than that — as the wire's pieces of the blend buffer before the background, blended over it here.
+  static void receive_finals(Image& out, const TodTreePlan& plan, const std::vector<FinalRegion>& finals, int channels,
+                             bool opaque, const Context& ctx, Stats& stats) {
+    const comm::Communicator& comm = *ctx.comm;
+    const int localities = static_cast<int>(plan.layout.localities().size());
+    std::map<int, std::deque<int>> waiting;  // holder rank → its regions still to come, in order
+    for (int region = 0; region < plan.layout.regions(); ++region) {
+      const Rect rect = plan.merged(region, 0, localities);
+      if (rect.empty()) continue;
+      const int holder = ctx.order[static_cast<std::size_t>(plan.layout.owner(0, region))];
+      if (holder == comm.rank()) {
+        for (const FinalRegion& f : finals)
+          if (f.region == region) place_rows(f.data().data(), rect, channels, out.row(rect.y0) + 4 * rect.x0, ctx.width);
+        continue;
+      }
+      waiting[holder].push_back(region);
+    }
+    while (!waiting.empty()) {
+      bool progressed = false;
+      for (auto it = waiting.begin(); it != waiting.end();) {
+        const std::optional<comm::Arrival> a = comm::probe(comm, it->first, comm::kGather);
+        if (!a) {
+          ++it;
+          continue;
+        }
+        progressed = true;
+        const int region = it->second.front();
+        const Rect rect = plan.merged(region, 0, localities);
+        if (a->ints == int64_t{channels} * rect.area()) {  // finished pixels
+          const comm::Datatype type = comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * ctx.width);
+          comm::Request::receive(comm, out.row(rect.y0) + 4 * rect.x0, type, it->first, comm::kGather).wait();
+          stats.bytes_received += int64_t{4} * channels * rect.area();
+          ++stats.messages_received;
+        } else {  // the blend buffer's pieces: over the background here
+          IncomingPiece in(ctx, rect);
+          comm::Request request = in.receive(it->first, comm::kGather, ctx, stats);
+          const Piece piece = wait_and_take(request, in, stats);
+          Stopwatch clock;
+          if (!opaque) fill_rect(out, rect, ctx.background);
+          accumulate_in_front(out, piece, ctx.threads);
+          stats.blend_seconds += clock.seconds();
+        }
+        it->second.pop_front();
+        it = it->second.empty() ? waiting.erase(it) : std::next(it);
+      }
+      if (!progressed) std::this_thread::yield();
+    }
+  }
+
+  static void fill_rect(Image& image, const Rect& rect, image::Rgba value) {
+    const float v[4] = {value.r, value.g, value.b, value.a};
+    for (int y = rect.y0; y < rect.y1; ++y)
+      for (float* p = image.row(y) + 4 * (rect.x0 - image.rect().x0), *end = p + 4 * rect.width(); p < end; p += 4) std::copy_n(v, 4, p);
   }
 
   // The display's own region: `channels` floats a pixel, packed, into the RGBA rows at `base`.
