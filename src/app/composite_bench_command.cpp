@@ -362,7 +362,6 @@ void run_bench(const BenchFlags& f) {
       c = name == "tod-tree" ? make_compositor_on_device(name, f.compositing, device) : composite::make_compositor(name);
     });
     comm::collectively(world, [&] { c->validate(ctx); });
-    const bool overlaps = c->overlaps_rendering();
     std::vector<double> times, frames, encodes, blends;
     composite::Stats last;
     image::Image out;
@@ -373,6 +372,7 @@ void run_bench(const BenchFlags& f) {
         trace.set_category(name);
         stats.trace = &trace;
       }
+      const bool overlaps = c->overlaps_rendering();  // auto may change its mind between frames
       c->prepare(in.mine, ctx);
       const double wait = me == reserved ? 0.0 : delay->seconds(frame, me, P);  // the reserved rank renders nothing
       world.barrier();
@@ -399,6 +399,7 @@ void run_bench(const BenchFlags& f) {
         }
       }
       const double rendered = world.wtime() - t0;
+      ctx.render_seconds = rendered;
       if (!overlaps && f.start == "synchronous") world.barrier();
       out = c->compose(in.mine, ctx, stats);
       whole.reset();
@@ -454,7 +455,8 @@ void run_bench(const BenchFlags& f) {
                        {"source", f.source},
                        {"render_delay", f.render_delay},
                        {"delay_seed", f.delay_seed},
-                       {"start", overlaps ? "overlapped" : f.start},
+                       {"start", c->overlaps_rendering() ? "overlapped" : f.start},
+                       {"decision", last.decision},
                        {"frames", f.frames},
                        {"median_s", med},
                        {"min_s", lo},

@@ -48,6 +48,7 @@ void CompositeFlags::add_to(CLI::App& cmd) {
       ->capture_default_str();
   cmd.add_option("--compress", compress, "Lossless compression of the pieces that travel: none, lz4 or zstd")
       ->capture_default_str();
+  cmd.add_flag("--explain", explain, "--compositor auto: print each frame's choice, its predicted time and why");
   cmd.add_option("--sparse-below", sparse_below, "--encoding auto: sparse when less than this fraction of a piece is active")
       ->capture_default_str();
   cmd.add_option("--regions", regions, "DSRB: regions of the image, each with its own depth chain")->capture_default_str();
@@ -97,6 +98,7 @@ composite::Options CompositeFlags::options() const {
   if (!(sparse_below >= 0 && sparse_below <= 1))
     throw Error(cat("--sparse-below ", sparse_below, " must be a fraction between 0 and 1"));
   o.wire.sparse_below = sparse_below;
+  o.explain = explain;
   o.dsrb_regions = regions;
   o.dsrb_scheduler = scheduler;
   o.dsrb_group = group;

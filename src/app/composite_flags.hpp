@@ -24,7 +24,7 @@ struct CompositeFlags {
   std::string encoding = "dense", pixel_format = "f32", compress = "none";  // how pieces travel
   double sparse_below = 0.5;
   int r = 0, k = 0, regions = 16, group = 4;
-  bool keep_alpha = false, tod_dense = false;
+  bool keep_alpha = false, tod_dense = false, explain = false;
   CLI::Option* r_option = nullptr;
   CLI::Option* k_option = nullptr;
 

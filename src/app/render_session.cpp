@@ -227,6 +227,7 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
     return std::move(frame.image);
   }
   if (!overlapped) make_ctx(frame.image.rect());
+  ctx.render_seconds = frame.stats.seconds;  // auto learns the imbalance from it
 
   image::Image final_image;
   trace_.set_category(compositor_->name());
@@ -241,6 +242,7 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
     if (P == 1) throw;
     comm::abort_job(world_, cat("compositing with ", compositor_->name(), " failed: ", e.what()));
   }
+  if (!cstats.decision.empty()) decisions_.push_back(cstats.decision);
   record_.bytes_sent += cstats.bytes_sent;
   record_.bytes_received += cstats.bytes_received;
   record_.messages_sent += cstats.messages_sent;
@@ -522,6 +524,7 @@ void RenderSession::report(const RenderFlags& f, const std::string& wrote, doubl
                         {"samples_skipped", skipped},
                         {"rays_terminated", terminated},
                         {"non_finite_voxels", non_finite_}};
+    if (!decisions_.empty()) j["compositor_decisions"] = decisions_;  // auto: the same on every rank
     j.update(timings_json(all));
     AtomicFile file(f.timings);
     std::string text = j.dump(2) + "\n";

@@ -127,6 +127,7 @@ class RenderSession {
   std::string gl_device_;
   image::Rgba background_{0, 0, 0, 0};  // what the compositor blends for an opaque PNG
   RankRecord record_;
+  std::vector<std::string> decisions_;  // --compositor auto: its choice and why, per composite
   Trace trace_;
   Trace* tracing_ = nullptr;
   double t0_ = 0;

@@ -13,6 +13,7 @@ std::unique_ptr<Compositor> make_radix_k();
 std::unique_ptr<Compositor> make_tod_tree();
 std::unique_ptr<Compositor> make_dsrb();
 std::unique_ptr<Compositor> make_dsrb_tod();
+std::unique_ptr<Compositor> make_auto();
 #ifdef SCRIM_HAVE_ICET
 void add_icet_compositors(std::vector<CompositorInfo>& list);
 #endif
@@ -36,6 +37,8 @@ const std::vector<CompositorInfo>& registry() {
        "dsrb.cpp, ch. 6, Alg. 4-6", make_dsrb},
       {"dsrb-tod", "DSRB whose ready runs merge by TOD-Tree's grouped direct send (--group)",
        "dsrb.cpp, ch. 7's hybrid; docs/dsrb.md", make_dsrb_tod},
+      {"auto", "chooses the compositor, its parameters and the encoding per frame from the cost model, the rects and the render imbalance (--explain)",
+       "auto_compositor.cpp, ch. 7's general solution; docs/auto.md", make_auto},
     };
 #ifdef SCRIM_HAVE_ICET
     add_icet_compositors(list);

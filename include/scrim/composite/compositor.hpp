@@ -61,6 +61,7 @@ struct Options {
   int dsrb_group = 4;                        // dsrb-tod only (dsrb merges pairs)
   std::string dsrb_collectors = "spread";    // chains shorter than r: spread (i mod length) or published (last rank)
   WireOptions wire;
+  bool explain = false;  // auto: print each frame's choice and why (display rank, stderr)
 };
 
 // What one rank did while compositing.
@@ -75,6 +76,7 @@ struct Stats {
   // Figures particular to one compositor (DSRB's scheduler: build time, decisions, response
   // times), by name, for reports.
   std::map<std::string, double> figures;
+  std::string decision;  // auto: what it chose this frame and why
 };
 
 struct Context {
@@ -86,6 +88,9 @@ struct Context {
   int display_rank = 0;
   Options options;
   int threads = 0;  // OpenMP threads for blending (0: the default)
+  // This rank's render time for the frame, where the caller knows it (auto learns the imbalance
+  // from it); −1: not known. Set after make_context.
+  double render_seconds = -1;
 
   int rank() const { return comm->rank(); }
   int size() const { return comm->size(); }

@@ -1,0 +1,74 @@
+// The choice of `--compositor auto` (ch. 7's general solution): from the machine's α, β, γ, the
+// number of ranks, the all-gathered active rects, the render times and active fraction measured
+// last frame, and what it has learned, which compositor, with which parameters and encoding, is
+// predicted to finish first. A pure function: identical inputs give the identical choice on every
+// rank, so the ranks agree without a message.
+//
+// The predictions (n = the mean active-rect area, every rank's share of the work):
+//   tod-tree     eq. 4.1–4.2 with whole rounds, at the cost model's best r, k
+//   radix-k      eq. 4.7 with IceT's factors (target k = 8)
+//   binary-swap  eq. 4.6, plus one whole-image fold when P is not a power of two
+//   dsrb         1.25 × binary swap's figure (it pairs whole held regions, not halves; an
+//                assumption) plus a scheduler round trip (2α) per level, less what it can
+//                do while the slowest rank still renders (its render time over the median's),
+//                but never less than merging the slowest rank's image: 3α + β·its rect + γ·its
+//                rect / regions (its regions' holders blend side by side)
+// plus, for each, the final gather: (h − 1)α + β·F·(h − 1)/h for h final holders (r, P, the
+// regions) and F the pixels of the finished image (the bounds of every rect).
+// Every other compositor starts once the last rank has rendered, so render imbalance adds
+// nothing to its time after the slowest render. The encoding follows the active fraction f
+// measured last frame: sparse below 0.35, dense above 0.75, else (and before any measurement)
+// auto, each piece deciding by sampling; sparse scales the β and γ terms by f and adds a scan of
+// every pixel (β/2 a pixel: reading it once).
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "scrim/base/rect.hpp"
+#include "scrim/model/cost_model.hpp"
+
+namespace scrim::model {
+
+struct ChoiceInputs {
+  Machine machine;
+  int width = 0, height = 0;
+  std::vector<Rect> rects;             // every rank's active rect, by rank
+  std::vector<double> render_seconds;  // every rank's render time (empty, or negative: not known)
+  double active_fraction = -1;         // active pixels over rect pixels, last frame (−1: not known)
+  // Measured over predicted time, per candidate key, from earlier frames; candidates without
+  // their own use `default_correction` (the model's error on this machine so far), so that
+  // one that was never tried is neither favoured nor punished.
+  std::map<std::string, double> correction;
+  double default_correction = 1;
+  // The candidate chosen last frame (a key): it stays unless another is predicted to be faster
+  // by more than `switch_margin` (a fraction), so that near ties do not flip every frame.
+  std::string incumbent;
+  double switch_margin = 0.05;
+  // Once something has been measured, a candidate predicted within this fraction of the best
+  // that has no measurement of its own is tried next (once each), so that learning sees it.
+  double explore_margin = 0.3;
+  bool allow_overlap = true;  // whether DSRB (which must start before rendering) may be chosen
+};
+
+struct Candidate {
+  std::string compositor;         // a registry name
+  std::string encoding;           // dense, sparse or auto
+  int r = 0, k = 0;               // TOD-Tree's
+  std::vector<int> radix;         // radix-k's factors
+  double model_s = 0;             // the model's prediction
+  double predicted_s = 0;         // after the learned correction
+  std::string key() const { return compositor + "/" + encoding; }
+  std::string describe() const;  // "tod-tree r=4 k=2, sparse"
+};
+
+struct Choice {
+  Candidate best;
+  std::vector<Candidate> candidates;  // every one priced, cheapest first
+  std::string reason;                 // why, in a sentence: the inputs that decided it
+};
+
+Choice choose_compositor(const ChoiceInputs& in);
+
+}  // namespace scrim::model

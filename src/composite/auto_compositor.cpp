@@ -1,0 +1,204 @@
+// `--compositor auto` (ch. 7's general solution): every frame, the compositor, its parameters and
+// the encoding that model::choose_compositor predicts to finish first, from the calibrated α, β,
+// γ, the all-gathered active rects, this frame's render times and last frame's active fraction —
+// then the frame is composited by that compositor. It behaves like TOD-Tree (or radix-k) when
+// renders are even and switches to DSRB, which starts while others still render, when they are not.
+//
+// Agreement: every rank's render time, compose time and active pixels of a frame are gathered by
+// a non-blocking all-gather posted at the end of its compose() and completed at the start of the
+// next (it travels while that frame renders, so it costs no wait); with the rects of the context,
+// every rank computes the same choice. The first frame has only the rects (encoding `auto`).
+// DSRB must start before rendering: the frame after the model picks it is overlapped (start());
+// a frame that was not started composites with the best of the others.
+//
+// Learning: after each frame the measured time (the slowest rank's compose call) over the model's
+// prediction for what ran is recorded per candidate (from its second frame on: the first warms
+// its buffers); the median of the last five ratios scales that candidate's later predictions, and
+// the median over all of them scales the ones not yet run. A candidate predicted within 30 % of the
+// best is tried (twice) before the choice settles, and a choice that keeps taking longer than
+// predicted loses to the next one. Deterministic: every rank sees the same measurements.
+#include <algorithm>
+#include <cstdio>
+#include <deque>
+#include <map>
+
+#include "exchange.hpp"
+#include "scrim/base/error.hpp"
+#include "scrim/base/timer.hpp"
+#include "scrim/composite/compositor.hpp"
+#include "scrim/image/sparse_image.hpp"
+#include "scrim/model/compositor_choice.hpp"
+
+namespace scrim::composite {
+
+namespace {
+
+using image::Image;
+
+// What each rank contributes to the choice, in one all-gather.
+struct Report {
+  double render_seconds;    // −1: not known
+  double compose_seconds;   // its compose call
+  int64_t active, sampled;  // active pixels among every 8th row of its image
+};
+
+constexpr std::size_t kLearnedFrames = 5;
+
+void count_active(const Image& image, int64_t& active, int64_t& sampled) {
+  active = sampled = 0;
+  const Rect& r = image.rect();
+  for (int y = r.y0; y < r.y1; y += 8) {
+    const float* row = image.row(y);
+    for (int x = 0; x < r.width(); ++x) active += !image::is_transparent(row + 4 * x);
+    sampled += r.width();
+  }
+}
+
+class AutoCompositor final : public Compositor {
+ public:
+  std::string name() const override { return "auto"; }
+  std::string parameters(const Context&) const override { return last_.empty() ? "" : "chose " + last_; }
+  bool overlaps_rendering() const override { return next_overlaps_; }
+
+  void start(const Context& ctx, Stats& stats) override {
+    started_ctx_ = configured(ctx, planned_);
+    started_as_ = planned_;
+    started_ = true;
+    delegate_for(planned_).start(started_ctx_, stats);
+  }
+  void progress() override {
+    if (started_) delegate_for(planned_).progress();
+  }
+
+  Image compose(const Image& mine, const Context& ctx, Stats& stats) override {
+    const bool overlapped = started_;
+    started_ = false;
+    if (ctx.size() == 1) return finish_alone(mine, ctx);
+    Stopwatch clock;
+    model::ChoiceInputs in;
+    in.machine = ctx.options.machine;
+    in.width = ctx.width;
+    in.height = ctx.height;
+    in.rects = ctx.rects;
+    if (reports_) {  // the last frame's, gathered while this one rendered
+      const std::vector<Report>& all = reports_->wait();
+      learn(all);
+      int64_t active = 0, sampled = 0;
+      for (const Report& r : all) {
+        in.render_seconds.push_back(r.render_seconds);
+        active += r.active;
+        sampled += r.sampled;
+      }
+      in.active_fraction = sampled > 0 ? static_cast<double>(active) / static_cast<double>(sampled) : -1;
+      reports_.reset();
+    }
+    in.correction = correction();
+    in.default_correction = overall_correction();
+    in.incumbent = ran_.compositor.empty() ? "" : ran_.key();
+    const model::Choice choice = model::choose_compositor(in);
+    // DSRB must have started before rendering: if it wins, it runs from the next frame on, and
+    // this frame (unless started as planned) takes the best of the others.
+    next_overlaps_ = choice.best.compositor == "dsrb";
+    if (next_overlaps_) planned_ = choice.best;
+    std::string why = choice.reason;
+    if (overlapped) {
+      ran_ = started_as_;
+      why = "started before rendering as planned; now: " + why;
+    } else if (choice.best.compositor != "dsrb") {
+      ran_ = choice.best;
+    } else {
+      ran_ = *std::find_if(choice.candidates.begin(), choice.candidates.end(),
+                           [](const model::Candidate& c) { return c.compositor != "dsrb"; });
+      why += "; until DSRB can start before rendering (next frame): " + ran_.describe();
+    }
+    last_ = ran_.describe();
+    stats.decision = last_ + " — " + why;
+    if (ctx.options.explain && ctx.rank() == ctx.display_rank)
+      std::fprintf(stderr, "scrim: auto, frame %d: %s\n", frame_, stats.decision.c_str());
+    ++frame_;
+    Image out;
+    if (overlapped) {
+      out = delegate_for(ran_).compose(mine, started_ctx_, stats);
+    } else {
+      const Context frame_ctx = configured(ctx, ran_);
+      Compositor& c = delegate_for(ran_);
+      c.validate(frame_ctx);
+      c.prepare(mine, frame_ctx);
+      out = c.compose(mine, frame_ctx, stats);
+    }
+    // What the next frame's choice learns from, gathered while it renders.
+    Report me{ctx.render_seconds, clock.seconds(), 0, 0};
+    count_active(mine, me.active, me.sampled);
+    reports_ = std::make_unique<comm::PendingAllgather<Report>>(*ctx.comm, me);
+    return out;
+  }
+
+ private:
+  // The context for `c`: the caller's, with the candidate's parameters and encoding, and DSRB's
+  // scheduler on a compositing rank (auto sets no rank aside).
+  static Context configured(const Context& ctx, const model::Candidate& c) {
+    Context into = ctx;
+    into.options.dsrb_scheduler = "colocated";
+    into.options.tod_r = c.r;
+    into.options.tod_k = c.k;
+    into.options.tod_preset.clear();
+    into.options.radix = c.radix;
+    into.options.wire.encoding = c.encoding == "sparse" ? Encoding::sparse
+                                 : c.encoding == "dense" ? Encoding::dense
+                                                         : Encoding::automatic;
+    return into;
+  }
+
+  Compositor& delegate_for(const model::Candidate& c) {
+    std::unique_ptr<Compositor>& d = delegates_[c.compositor];
+    if (!d) d = make_compositor(c.compositor);  // kept: DSRB counts frames for its tags
+    return *d;
+  }
+
+  // The previous frame's measured time against what was predicted for what ran.
+  void learn(const std::vector<Report>& all) {
+    if (ran_.compositor.empty() || ran_.model_s <= 0) return;
+    double measured = 0;
+    for (const Report& r : all) measured = std::max(measured, r.compose_seconds);
+    // A candidate's first frame warms its buffers (fresh pages, cold caches): not a measurement.
+    if (measured <= 0 || ++runs_[ran_.key()] < 2) return;
+    std::deque<double>& h = history_[ran_.key()];
+    h.push_back(measured / ran_.model_s);
+    if (h.size() > kLearnedFrames) h.pop_front();
+  }
+
+  // The median ratio over every candidate's recent frames: how far off the model is here.
+  double overall_correction() const {
+    std::vector<double> v;
+    for (const auto& [key, ratios] : history_) v.insert(v.end(), ratios.begin(), ratios.end());
+    if (v.empty()) return 1;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  }
+
+  std::map<std::string, double> correction() const {
+    std::map<std::string, double> out;
+    for (const auto& [key, ratios] : history_) {
+      std::vector<double> v(ratios.begin(), ratios.end());
+      std::sort(v.begin(), v.end());
+      out[key] = v[v.size() / 2];
+    }
+    return out;
+  }
+
+  std::map<std::string, std::unique_ptr<Compositor>> delegates_;
+  std::map<std::string, std::deque<double>> history_;
+  std::map<std::string, int> runs_;  // frames each candidate has run
+  model::Candidate planned_, started_as_, ran_;
+  std::unique_ptr<comm::PendingAllgather<Report>> reports_;
+  Context started_ctx_;
+  bool started_ = false, next_overlaps_ = false;
+  int frame_ = 0;
+  std::string last_;
+};
+
+}  // namespace
+
+std::unique_ptr<Compositor> make_auto() { return std::make_unique<AutoCompositor>(); }
+
+}  // namespace scrim::composite

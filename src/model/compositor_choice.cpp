@@ -1,0 +1,164 @@
+#include "scrim/model/compositor_choice.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdio>
+
+#include "scrim/base/error.hpp"
+#include "scrim/comm/schedule.hpp"
+
+namespace scrim::model {
+
+namespace {
+
+// Below this active fraction the runs are worth their scan, above the other the dense rect is
+// (the per-piece `auto` rule decides in between, by sampling).
+constexpr double kSparseBelow = 0.35, kDenseAbove = 0.75;
+
+std::string ms(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f ms", 1e3 * s);
+  return text;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+Candidate candidate(const std::string& compositor, const std::string& encoding) {
+  Candidate c;
+  c.compositor = compositor;
+  c.encoding = encoding;
+  return c;
+}
+
+}  // namespace
+
+std::string Candidate::describe() const {
+  std::string s = compositor;
+  if (compositor == "tod-tree") s += " r=" + std::to_string(r) + " k=" + std::to_string(k);
+  if (compositor == "radix-k") {
+    s += " k=";
+    for (std::size_t i = 0; i < radix.size(); ++i) {
+      if (i) s += 'x';
+      s += std::to_string(radix[i]);
+    }
+  }
+  return s + ", " + encoding;
+}
+
+Choice choose_compositor(const ChoiceInputs& in) {
+  const int P = static_cast<int>(in.rects.size());
+  if (P < 2) throw InternalError("choose_compositor: fewer than 2 ranks");
+  const Machine& m = in.machine;
+  double sum = 0;
+  for (const Rect& r : in.rects) sum += static_cast<double>(r.area());
+  const double n = std::max(1.0, sum / P);  // the mean rect: each rank's share
+  const bool known_renders = !in.render_seconds.empty() &&
+                             *std::min_element(in.render_seconds.begin(), in.render_seconds.end()) >= 0;
+  // Time the others can overlap with the slowest render (DSRB only), and the slowest rank's rect.
+  double overlap = 0, slowest_area = n;
+  if (known_renders) {
+    const auto slowest = std::max_element(in.render_seconds.begin(), in.render_seconds.end());
+    overlap = *slowest - median(in.render_seconds);
+    slowest_area = static_cast<double>(in.rects[static_cast<std::size_t>(slowest - in.render_seconds.begin())].area());
+  }
+  const double f = in.active_fraction;
+  // The encoding, by the measured active fraction: not known yet, or in between, each piece
+  // decides by sampling (auto).
+  const std::vector<std::string> encodings = {f < 0 ? "auto" : f < kSparseBelow ? "sparse" : f > kDenseAbove ? "dense" : "auto"};
+
+  // A copy of the machine whose β and γ are scaled for an encoding: what it sends and blends.
+  auto scaled = [&](const std::string& encoding) {
+    Machine s = m;
+    if (encoding == "sparse" && f >= 0) {
+      s.beta *= f;
+      s.gamma *= f;
+    }
+    return s;
+  };
+  auto scan = [&](const std::string& encoding) { return encoding == "sparse" ? 0.5 * m.beta * n : 0.0; };
+  // The final gather: `holders` messages into the display, which receives the finished image
+  // (the bounds of every rect) less its own share.
+  Rect covered;
+  for (const Rect& r : in.rects) covered = bounding(covered, r);
+  const double final_pixels = static_cast<double>(covered.area());
+  auto gather = [&](int holders) { return (holders - 1) * m.alpha + m.beta * final_pixels * (holders - 1) / holders; };
+
+  std::vector<Candidate> all;
+  for (const std::string& e : encodings) {
+    const Machine s = scaled(e);
+    Candidate tod = candidate("tod-tree", e);
+    const TodParameters best = best_tod_parameters(P, n, s, P);
+    tod.r = best.r;
+    tod.k = best.k;
+    const Cost tod_cost = tod_tree(P, n, best.r, best.k, s, Rounds::Integer);
+    // Stages 1 and 2 as modelled; stage 3 (eq. 4.3) priced as the others' gather, of r regions.
+    tod.model_s = tod_cost.stages_total - tod_cost.terms.back().seconds + gather(best.r) + scan(e);
+    all.push_back(tod);
+
+    Candidate rk = candidate("radix-k", e);
+    rk.radix = comm::default_radix_factors(P);
+    rk.model_s = radix_k(P, n, rk.radix, s).total + gather(P) + scan(e);
+    all.push_back(rk);
+
+    Candidate bs = candidate("binary-swap", e);
+    const bool power_of_two = std::has_single_bit(static_cast<unsigned>(P));
+    const double bswap = binary_swap(static_cast<int>(std::bit_floor(static_cast<unsigned>(P))), n, s).total +
+                         (power_of_two ? 0.0 : s.alpha + (s.beta + s.gamma) * n);
+    bs.model_s = bswap + gather(static_cast<int>(std::bit_floor(static_cast<unsigned>(P)))) + scan(e);
+    all.push_back(bs);
+
+    if (in.allow_overlap) {
+      Candidate ds = candidate("dsrb", e);
+      const double levels = std::ceil(std::log2(P));
+      const int regions = std::min(16, P);  // DSRB's default regions, one final holder each
+      // Pairs of whole held regions rather than halves, and a scheduler round trip per level:
+      // priced as a quarter more than binary swap (an assumption that learning corrects).
+      const double balanced = 1.25 * bswap + 2 * m.alpha * levels;
+      // The slowest rank's image, sent once, blended by its regions' holders side by side.
+      const double tail = 3 * m.alpha + s.beta * slowest_area + s.gamma * slowest_area / regions;
+      ds.model_s = std::max(balanced - overlap, tail) + gather(regions) + scan(e);
+      all.push_back(ds);
+    }
+  }
+  for (Candidate& c : all) {
+    const auto it = in.correction.find(c.key());
+    c.predicted_s = c.model_s * (it == in.correction.end() ? in.default_correction : it->second);
+  }
+  // Cheapest first; ties keep the order above (TOD-Tree, radix-k, binary swap, DSRB).
+  std::stable_sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) { return a.predicted_s < b.predicted_s; });
+
+  Choice choice;
+  choice.best = all.front();
+  choice.candidates = all;
+  const auto kept = std::find_if(all.begin(), all.end(), [&](const Candidate& c) { return c.key() == in.incumbent; });
+  const bool stays = kept != all.end() && kept != all.begin() && kept->predicted_s <= all.front().predicted_s * (1 + in.switch_margin);
+  if (stays) choice.best = *kept;
+  // Learning needs a measurement of every close contender: the cheapest near the best that was
+  // never run is tried first.
+  const auto untried = std::find_if(all.begin(), all.end(), [&](const Candidate& c) {
+    return !in.correction.count(c.key()) && c.predicted_s <= all.front().predicted_s * (1 + in.explore_margin);
+  });
+  const bool trying = !in.correction.empty() && untried != all.end();
+  if (trying) choice.best = *untried;
+  std::string why = known_renders ? "slowest render " + ms(overlap) + " after the median one, " : "render times not known yet, ";
+  why += f < 0 ? "active fraction not known yet" : "active fraction " + std::to_string(static_cast<int>(std::lround(100 * f))) + "%";
+  why += ", mean rect " + std::to_string(static_cast<long long>(n)) + " px on " + std::to_string(P) + " ranks: " +
+         choice.best.describe() + " predicted " + ms(choice.best.predicted_s);
+  if (trying) why += " (trying it: within " + std::to_string(static_cast<int>(std::lround(100 * in.explore_margin))) + "% of the best and not measured yet)";
+  else if (stays) why += " (kept: within " + std::to_string(static_cast<int>(std::lround(100 * in.switch_margin))) + "% of " + all.front().describe() + ")";
+  else if (all.size() > 1) why += "; next " + all[1].describe() + " " + ms(all[1].predicted_s);
+  const auto learned = in.correction.find(choice.best.key());
+  if (learned != in.correction.end()) {
+    char factor[32];
+    std::snprintf(factor, sizeof factor, "%.2f", learned->second);
+    why += " (learned factor " + std::string(factor) + ")";
+  }
+  choice.reason = why;
+  return choice;
+}
+
+}  // namespace scrim::model

@@ -1,0 +1,87 @@
+// --compositor auto over several frames: every frame's image equals the serial reference
+// whatever it chose, every rank records the same choice, and strongly skewed render times make it
+// run DSRB overlapped with "rendering" (started before the frame, as the callers do).
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "partial_images.hpp"
+#include "scrim/composite/compositor.hpp"
+
+namespace scrim {
+namespace {
+
+using image::Image;
+using testing::kScenarios;
+using testing::Scenario;
+
+struct Frames {
+  float worst_error = 0;
+  std::vector<std::string> decisions;  // the display rank's, per frame
+};
+
+// `frames` frames of auto on scenario `s`, this rank "rendering" for render_s(rank) seconds.
+Frames run_frames(const Scenario& s, int frames, const std::function<double(int)>& render_s) {
+  comm::Communicator world = comm::Communicator::world();
+  const int P = world.size(), me = world.rank();
+  std::vector<Image> images = testing::make_images(s, P);
+  testing::punch_holes(images);
+  const std::vector<int> order = testing::make_order(s, P);
+  const int display = s.display < 0 ? P - 1 : s.display;
+  std::vector<Image> in_order;
+  for (int r : order) in_order.push_back(images[static_cast<std::size_t>(r)]);
+  const Image reference = composite::serial_reference(in_order, s.background);
+  std::unique_ptr<composite::Compositor> c = composite::make_compositor("auto");
+  Frames run;
+  for (int frame = 0; frame < frames; ++frame) {
+    composite::Context ctx = composite::make_context(world, order, images[static_cast<std::size_t>(me)].rect(), s.width,
+                                                     s.height, s.background, display, {}, 1);
+    ctx.render_seconds = render_s(me);
+    composite::Stats stats;
+    if (c->overlaps_rendering()) {
+      c->start(ctx, stats);
+      c->progress();
+    }
+    c->prepare(images[static_cast<std::size_t>(me)], ctx);
+    const Image out = c->compose(images[static_cast<std::size_t>(me)], ctx, stats);
+    float error = 0;
+    if (me == display) {
+      error = out.rect() == out.full_rect() ? image::max_abs_difference(out, reference) : 1.0f;
+      run.decisions.push_back(stats.decision);
+    }
+    run.worst_error = std::max(run.worst_error, static_cast<float>(world.max(error)));
+    // Every rank chose the same (the decision text names the choice and its inputs).
+    const uint64_t mine = std::hash<std::string>{}(stats.decision);
+    for (uint64_t h : world.allgather(mine)) EXPECT_EQ(h, mine) << "frame " << frame << ": ranks chose differently";
+  }
+  return run;
+}
+
+TEST(AutoCompositor, EveryFrameEqualsTheSerialReference) {
+  if (comm::Communicator::world().size() < 2) GTEST_SKIP() << "one rank composites nothing";
+  for (const Scenario& s : kScenarios) {
+    const Frames run = run_frames(s, 12, [](int) { return 0.01; });
+    EXPECT_LE(run.worst_error, 1e-5f) << s.name;
+  }
+}
+
+TEST(AutoCompositor, SkewedRendersRunDsrbOverlapped) {
+  // With 3 ranks DSRB's predicted gain is within the model's noise (it merges the slow rank's
+  // whole image where radix-k moves two thirds of one); from 4 on it is clear.
+  if (comm::Communicator::world().size() < 4) GTEST_SKIP() << "needs at least 4 ranks for DSRB to pay";
+  // Full 512² images: large enough that bandwidth, not latency, decides.
+  Scenario big = kScenarios[4];
+  big.width = big.height = 512;
+  const Frames run = run_frames(big, 6, [](int rank) { return rank == 1 ? 1.0 : 0.01; });
+  EXPECT_LE(run.worst_error, 1e-5f);
+  if (comm::Communicator::world().rank() != (big.display < 0 ? comm::Communicator::world().size() - 1 : big.display)) return;
+  ASSERT_EQ(run.decisions.size(), 6u);
+  EXPECT_EQ(run.decisions[0].rfind("dsrb", 0), std::string::npos) << "frame 0 has no render times: " << run.decisions[0];
+  bool overlapped = false;
+  for (const std::string& d : run.decisions)
+    overlapped |= d.rfind("dsrb", 0) == 0 && d.find("started before rendering") != std::string::npos;
+  EXPECT_TRUE(overlapped) << "never ran DSRB started before rendering; last: " << run.decisions.back();
+}
+
+}  // namespace
+}  // namespace scrim

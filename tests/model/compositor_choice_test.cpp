@@ -1,0 +1,114 @@
+// The choice of --compositor auto on constructed inputs: balanced full images choose a
+// compositor that starts after rendering, strongly skewed renders choose DSRB, very
+// sparse images a sparse encoding; identical inputs give identical choices; what it learns
+// moves the choice; close untried contenders are tried; near ties keep the incumbent.
+#include <gtest/gtest.h>
+
+#include "scrim/model/compositor_choice.hpp"
+
+namespace scrim::model {
+namespace {
+
+ChoiceInputs full_images(int P, int w, int h, const Machine& m) {
+  ChoiceInputs in;
+  in.machine = m;
+  in.width = w;
+  in.height = h;
+  in.rects.assign(static_cast<std::size_t>(P), Rect{0, 0, w, h});
+  return in;
+}
+
+// Even renders of full images: a compositor that starts after rendering (TOD-Tree, radix-k or
+// binary swap — their α-β figures are within a few per cent of each other), not DSRB.
+TEST(CompositorChoice, BalancedFullImagesChooseATreeOrSwapNotDsrb) {
+  ChoiceInputs in = full_images(64, 2048, 2048, edison());
+  in.render_seconds.assign(64, 0.1);
+  in.active_fraction = 1;
+  const Choice c = choose_compositor(in);
+  EXPECT_NE(c.best.compositor, "dsrb") << c.reason;
+  EXPECT_EQ(c.best.encoding, "dense");
+  EXPECT_EQ(c.best.predicted_s, c.candidates.front().predicted_s);
+  for (const Candidate& o : c.candidates) EXPECT_LE(c.best.predicted_s, o.predicted_s) << o.describe();
+}
+
+TEST(CompositorChoice, StronglySkewedRendersChooseDsrb) {
+  ChoiceInputs in = full_images(16, 1024, 1024, default_machine());
+  in.render_seconds.assign(16, 0.05);
+  in.render_seconds[5] = 0.5;  // one brick takes ten times as long
+  in.active_fraction = 0.9;
+  const Choice c = choose_compositor(in);
+  EXPECT_EQ(c.best.compositor, "dsrb") << c.reason;
+  // Without the imbalance it is not DSRB, and without overlap it cannot be.
+  in.render_seconds.assign(16, 0.05);
+  EXPECT_NE(choose_compositor(in).best.compositor, "dsrb");
+  in.render_seconds[5] = 0.5;
+  in.allow_overlap = false;
+  EXPECT_NE(choose_compositor(in).best.compositor, "dsrb");
+}
+
+TEST(CompositorChoice, VerySparseImagesChooseTheSparseEncoding) {
+  ChoiceInputs in = full_images(8, 1024, 1024, default_machine());
+  in.active_fraction = 0.1;
+  EXPECT_EQ(choose_compositor(in).best.encoding, "sparse");
+  in.active_fraction = 0.95;
+  EXPECT_EQ(choose_compositor(in).best.encoding, "dense");
+  in.active_fraction = -1;  // not measured yet: each piece decides
+  EXPECT_EQ(choose_compositor(in).best.encoding, "auto");
+  // Sparse is predicted cheaper than the same compositor dense.
+  in.active_fraction = 0.1;
+  const double sparse = choose_compositor(in).best.predicted_s;
+  in.active_fraction = 0.95;
+  EXPECT_LT(sparse, choose_compositor(in).best.predicted_s);
+}
+
+TEST(CompositorChoice, IdenticalInputsGiveIdenticalChoices) {
+  ChoiceInputs in = full_images(12, 800, 600, default_machine());
+  in.rects[3] = Rect{};
+  in.rects[7] = Rect{100, 50, 300, 400};
+  in.render_seconds = {0.1, 0.2, 0.1, 0, 0.3, 0.1, 0.1, 0.1, 0.15, 0.1, 0.1, 0.12};
+  in.active_fraction = 0.5;
+  in.correction = {{"radix-k/auto", 1.5}};
+  in.default_correction = 1.2;
+  const Choice a = choose_compositor(in), b = choose_compositor(in);
+  EXPECT_EQ(a.best.key(), b.best.key());
+  EXPECT_EQ(a.best.describe(), b.best.describe());
+  EXPECT_EQ(a.reason, b.reason);
+  EXPECT_EQ(a.best.predicted_s, b.best.predicted_s);
+}
+
+TEST(CompositorChoice, PersistentMispredictionMovesTheChoice) {
+  ChoiceInputs in = full_images(64, 2048, 2048, edison());
+  in.active_fraction = 1;
+  const Choice first = choose_compositor(in);
+  // Measured three times slower than predicted, every other candidate as predicted.
+  for (const Candidate& c : first.candidates) in.correction[c.key()] = 1.0;
+  in.correction[first.best.key()] = 3.0;
+  const Choice second = choose_compositor(in);
+  EXPECT_NE(second.best.key(), first.best.key()) << second.reason;
+  EXPECT_NEAR(second.candidates.back().predicted_s, 3 * first.best.model_s, 1e-12 + 1e-9 * first.best.model_s);
+}
+
+TEST(CompositorChoice, TriesCloseContendersBeforeSettlingAndKeepsTheIncumbentInNearTies) {
+  ChoiceInputs in = full_images(8, 1024, 1024, default_machine());
+  in.active_fraction = 1;
+  const Choice base = choose_compositor(in);
+  ASSERT_GE(base.candidates.size(), 2u);
+  // Only the best measured: the next one, if close, is tried.
+  in.correction[base.best.key()] = 1.0;
+  const Candidate& runner = base.candidates[1];
+  const Choice explore = choose_compositor(in);
+  if (runner.predicted_s <= base.best.predicted_s * (1 + in.explore_margin))
+    EXPECT_EQ(explore.best.key(), runner.key()) << explore.reason;
+  else
+    EXPECT_EQ(explore.best.key(), base.best.key());
+  // Everything measured as predicted, the runner-up the incumbent and within the margin: kept.
+  for (const Candidate& c : base.candidates) in.correction[c.key()] = 1.0;
+  in.incumbent = runner.key();
+  in.switch_margin = runner.predicted_s / base.best.predicted_s;  // wide enough for this runner
+  EXPECT_EQ(choose_compositor(in).best.key(), runner.key());
+  in.switch_margin = 0;
+  EXPECT_EQ(choose_compositor(in).best.key(), base.best.key());
+}
+
+}  // namespace
+}  // namespace scrim::model
