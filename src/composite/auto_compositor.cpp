@@ -13,8 +13,10 @@
 //
 // Learning: after each frame the measured time (the slowest rank's compose call) over the model's
 // prediction for what ran is recorded per candidate (from its second frame on: the first warms
-// its buffers); the median of the last five ratios scales that candidate's later predictions, and
-// the median over all of them scales the ones not yet run. A candidate predicted within 30 % of the
+// its buffers); the least of the last five ratios (noise on a shared machine only adds time)
+// scales that candidate's later predictions, and the median of those factors scales the ones not
+// yet run. The measured time is the one a user waits: from the slowest render's end to the last
+// rank's end of compositing. A candidate predicted within 30 % of the
 // best is tried (twice) before the choice settles, and a choice that keeps taking longer than
 // predicted loses to the next one. Deterministic: every rank sees the same measurements.
 #include <algorithm>
@@ -158,8 +160,18 @@ class AutoCompositor final : public Compositor {
   // The previous frame's measured time against what was predicted for what ran.
   void learn(const std::vector<Report>& all) {
     if (ran_.compositor.empty() || ran_.model_s <= 0) return;
-    double measured = 0;
-    for (const Report& r : all) measured = std::max(measured, r.compose_seconds);
+    // The time from the slowest render's end to the last rank's end of compositing (ranks start
+    // a frame together): what a user waits, and what DSRB shortens by working during renders —
+    // a rank's own compose call also holds its wait for the others.
+    double slowest_render = 0, last_end = 0, longest_call = 0;
+    bool renders_known = true;
+    for (const Report& r : all) {
+      renders_known &= r.render_seconds >= 0;
+      slowest_render = std::max(slowest_render, r.render_seconds);
+      last_end = std::max(last_end, r.render_seconds + r.compose_seconds);
+      longest_call = std::max(longest_call, r.compose_seconds);
+    }
+    const double measured = renders_known ? last_end - slowest_render : longest_call;
     // A candidate's first frame warms its buffers (fresh pages, cold caches): not a measurement.
     if (measured <= 0 || ++runs_[ran_.key()] < 2) return;
     std::deque<double>& h = history_[ran_.key()];
@@ -167,22 +179,19 @@ class AutoCompositor final : public Compositor {
     if (h.size() > kLearnedFrames) h.pop_front();
   }
 
-  // The median ratio over every candidate's recent frames: how far off the model is here.
+  // The median of the candidates' corrections: how far off the model is here.
   double overall_correction() const {
     std::vector<double> v;
-    for (const auto& [key, ratios] : history_) v.insert(v.end(), ratios.begin(), ratios.end());
+    for (const auto& [key, factor] : correction()) v.push_back(factor);
     if (v.empty()) return 1;
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   }
 
+  // The least of the last ratios: on a shared machine noise only ever adds time.
   std::map<std::string, double> correction() const {
     std::map<std::string, double> out;
-    for (const auto& [key, ratios] : history_) {
-      std::vector<double> v(ratios.begin(), ratios.end());
-      std::sort(v.begin(), v.end());
-      out[key] = v[v.size() / 2];
-    }
+    for (const auto& [key, ratios] : history_) out[key] = *std::min_element(ratios.begin(), ratios.end());
     return out;
   }
 

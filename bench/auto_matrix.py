@@ -1,0 +1,75 @@
+#!/usr/bin/env python3
+"""--compositor auto against the best fixed compositor and IceT's best, case by case.
+
+Runs `scrim composite-bench` for every case of a matrix (ranks × source × render delay), with
+the fixed compositors and `auto` in the same run on the same images, and prints a Markdown table:
+the best fixed compositor's median, auto's median over all timed frames (its exploration
+included) and over the second half (settled), and their ratios.
+
+This machine's speed drifts by tens of per cent over minutes, and composite-bench runs the
+compositors one after another; so each case runs --repeats times with the compositors' order
+rotated, and every figure is the median over the repeats of each run's median.
+
+    bench/auto_matrix.py [--ranks 2,4,8] [--size 1024x1024] [--frames 24] [--repeats 3] [--json-dir DIR]
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+FIXED = ["binary-swap", "radix-k", "tod-tree", "dsrb"]
+ICET = ["icet:sequential-radixkr", "icet:direct"]
+
+
+def run_case(ranks, size, source, delay, frames, out, names):
+    env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    cmd = ["mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(ranks), "build/bin/scrim", "composite-bench",
+           "--size", size, "--source", source, "--frames", str(frames), "--render-delay", delay,
+           "--scheduler", "colocated", "--compositors", ",".join(names), "--json", out]
+    subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL, timeout=900)
+    with open(out) as f:
+        return json.load(f)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ranks", default="2,4,8")
+    ap.add_argument("--size", default="1024x1024")
+    ap.add_argument("--frames", type=int, default=24)
+    ap.add_argument("--sources", default="dense,brick,render:data/neghip/neghip.nhdr")
+    ap.add_argument("--delays", default="none;skewed:0.25,30", help="separated by ;")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--json-dir", default=None, help="keep each case's composite-bench JSON here")
+    a = ap.parse_args()
+    keep = a.json_dir or tempfile.mkdtemp()
+    os.makedirs(keep, exist_ok=True)
+    print("| P | source | delay | best fixed (ms) | auto all frames (ms) | ratio | auto settled (ms) | ratio | IceT best (ms) | auto's last choice |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for p in a.ranks.split(","):
+        for source in a.sources.split(","):
+            for delay in a.delays.split(";"):
+                names = FIXED + ["auto"] + ICET
+                medians, settled, last = {}, [], ""
+                for rep in range(a.repeats):
+                    order = names[rep % len(names):] + names[:rep % len(names)]
+                    tag = f"{source.replace(':', '_').replace('/', '_')}_{delay.replace(':', '_').replace(',', '_')}_{rep}"
+                    rows = run_case(int(p), a.size, source, delay, a.frames, os.path.join(keep, f"auto_P{p}_{tag}.json"), order)
+                    for r in rows:
+                        medians.setdefault(r["compositor"], []).append(r["median_s"])
+                        if r["compositor"] == "auto":
+                            settled.append(statistics.median(r["times_s"][len(r["times_s"]) // 2:]))
+                            last = r["parameters"].removeprefix("chose ")
+                med = {c: statistics.median(v) for c, v in medians.items()}
+                best = min(FIXED, key=lambda c: med[c])
+                icet = min((c for c in ICET if c in med), key=lambda c: med[c])
+                auto, calm = med["auto"], statistics.median(settled)
+                label = source.split("/")[-1] if source.startswith("render:") else source
+                print(f"| {p} | {label} | {delay} | {best} {1e3 * med[best]:.2f} | {1e3 * auto:.2f} | {auto / med[best]:.2f} | "
+                      f"{1e3 * calm:.2f} | {calm / med[best]:.2f} | {icet} {1e3 * med[icet]:.2f} | {last} |", flush=True)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
