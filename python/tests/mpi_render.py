@@ -12,7 +12,7 @@ import scrim
 
 comm = MPI.COMM_WORLD
 rank, size = comm.Get_rank(), comm.Get_size()
-compositors = sys.argv[1:] or ["radix-k", "tod-tree", "dsrb", "binary-swap", "direct-send"]
+compositors = sys.argv[1:] or ["radix-k", "tod-tree", "dsrb", "binary-swap", "direct-send", "auto"]
 
 z, y, x = np.mgrid[0:40, 0:36, 0:44]
 field = (np.sin(x / 5.0) * np.cos(y / 4.0) + z / 40.0).astype(np.float32)
@@ -36,6 +36,13 @@ for name in compositors:
             failures.append(f"{name}: max difference {err:g} from the single-process render")
     elif image is not None:
         failures.append(f"{name}: rank {rank} got an image (only rank 0 should)")
+
+# The wire encodings through the module's keywords: the same image.
+for encoding, extra in [("sparse", {}), ("auto", {"compress": "lz4"})]:
+    piece = scrim.Volume(field[lo:hi], offset=(lo, 0, 0), shape=field.shape)
+    image = scrim.render(piece, comm=comm, compositor="tod-tree", encoding=encoding, **extra, **options)
+    if rank == 0 and float(np.abs(image - reference).max()) > 1e-5:
+        failures.append(f"encoding {encoding} {extra}: differs from the single-process render")
 
 # Overlapping pieces (one shared plane, as VTK pieces share points), x slabs this time.
 xc = [0] + [field.shape[2] * (r + 1) // size for r in range(size)]

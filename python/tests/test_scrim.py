@@ -180,7 +180,7 @@ def mpirun(np_, *args, timeout=240):
 def test_distributed_render_with_mpi4py_equals_the_single_process_one():
     r = mpirun(3, str(ROOT / "python" / "tests" / "mpi_render.py"))
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "3 ranks, 5 compositors: ok" in r.stdout
+    assert "3 ranks, 6 compositors: ok" in r.stdout
 
 
 def test_example_numpy_field(tmp_path):
