@@ -66,6 +66,7 @@ struct BenchFlags {
   unsigned seed = 1, delay_seed = 1;
   bool timing_only = false;  // SMPI builds: shared pixel buffers, blending charged as γ per pixel
   double gamma = -1;         // s/pixel for --timing-only (default: the machine's, --params)
+  double sim_active = 1;     // --timing-only: the modelled active share of every piece (sparse encodings)
 };
 
 struct Inputs {
@@ -292,6 +293,10 @@ void run_bench(const BenchFlags& f) {
     if (!f.dump.empty() && display && !fs::is_directory(f.dump))
       throw Error(cat("--dump '", f.dump, "' is not a directory; create it first"));
     if (f.timing_only) sim::enable_timing_only(f.gamma >= 0 ? f.gamma : options.machine.gamma);
+    if (f.sim_active != 1) {
+      if (!f.timing_only) throw Error("--sim-active-fraction models pieces without pixels: it needs --timing-only");
+      sim::set_active_fraction(f.sim_active);
+    }
     in = make_inputs(f, w, h, world, reserved);
     delay.emplace(f.render_delay, f.delay_seed, in.render_s, in.work);
   });
@@ -517,6 +522,9 @@ Action add_composite_bench_command(CLI::App& app) {
   cmd->add_flag("--timing-only", f->timing_only,
                 "Simulation (the smpi build under smpirun): real message sizes, shared garbage pixels, blending charged "
                 "as --gamma per pixel of simulated time; no error column");
+  cmd->add_option("--sim-active-fraction", f->sim_active,
+                  "--timing-only: the share of each piece's pixels taken as active, which sparse encodings send and blend")
+      ->capture_default_str();
   cmd->add_option("--gamma", f->gamma, "Blend seconds per pixel for --timing-only (default: --params', else built in)");
   return [f] { run_bench(*f); };
 }

@@ -18,6 +18,7 @@ namespace {
 bool g_timing_only = false;
 double g_gamma = 0;
 double g_pending_s = 0;
+double g_active_fraction = 1;
 }  // namespace
 
 #ifdef SCRIM_SMPI
@@ -65,6 +66,12 @@ void compute(double seconds) {
 #endif
 
 bool timing_only() { return g_timing_only; }
+
+void set_active_fraction(double f) {
+  if (!(f > 0 && f <= 1)) throw Error(cat("--sim-active-fraction ", f, " must be a fraction in (0, 1]"));
+  g_active_fraction = f;
+}
+double active_fraction() { return g_active_fraction; }
 
 void charge_blend(int64_t pixels) { g_pending_s += g_gamma * static_cast<double>(pixels); }
 

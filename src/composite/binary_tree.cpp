@@ -34,7 +34,7 @@ class BinaryTree final : public Compositor {
     // sparse-over-sparse, as IceT does, so that a sparse result is forwarded without re-encoding.
     Piece merged;
     bool own = true;
-    if (choose_sparse(mine, mine.rect(), ctx.options.wire)) {
+    if (!sim::timing_only() && choose_sparse(mine, mine.rect(), ctx.options.wire)) {
       Stopwatch clock;
       if (auto runs = image::SparseImage::encode(mine, mine.rect(), image::PixelFormat::f32)) {
         merged.sparse = std::move(*runs);

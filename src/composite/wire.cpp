@@ -1,6 +1,7 @@
 #include "wire.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "compression.hpp"
@@ -23,8 +24,21 @@ enum Kind : uint32_t { kDense = 0, kSparse = 1 };
 int pixel_words(PixelFormat f) { return f == PixelFormat::f32 ? 4 : 2; }
 std::size_t dense_words(const Rect& r, PixelFormat f) { return static_cast<std::size_t>(r.area()) * pixel_words(f); }
 
-// The simulation's timing-only mode has no pixel values to encode: pieces travel dense.
-WireOptions effective(const WireOptions& wire) { return sim::timing_only() ? WireOptions{} : wire; }
+// The simulation's timing-only mode has no pixel values to encode: pieces travel dense, unless
+// an active fraction below 1 is modelled (sim::active_fraction), and uncompressed in f32.
+WireOptions effective(const WireOptions& wire) {
+  if (!sim::timing_only()) return wire;
+  WireOptions w;
+  if (sim::active_fraction() < 1) w.encoding = wire.encoding;
+  w.sparse_below = wire.sparse_below;
+  return w;
+}
+
+// Timing-only, a modelled sparse piece: a run header a row, the active share of the pixels.
+std::size_t modelled_sparse_words(const Rect& piece) {
+  return 2 * static_cast<std::size_t>(piece.height()) +
+         static_cast<std::size_t>(std::ceil(sim::active_fraction() * static_cast<double>(piece.area()))) * 4;
+}
 
 // The active fraction of `piece` from every 8th of its rows (all of them when it has few).
 double sampled_active_fraction(const Image& image, const Rect& piece) {
@@ -55,6 +69,9 @@ void put_dense(const Image& image, const Rect& piece, PixelFormat format, float*
 
 bool choose_sparse(const Image& image, const Rect& piece, const WireOptions& requested) {
   const WireOptions wire = effective(requested);
+  if (sim::timing_only())
+    return !piece.empty() && (wire.encoding == Encoding::sparse ||
+                              (wire.encoding == Encoding::automatic && sim::active_fraction() < wire.sparse_below));
   return !piece.empty() && (wire.encoding == Encoding::sparse ||
                             (wire.encoding == Encoding::automatic && sampled_active_fraction(image, piece) < wire.sparse_below));
 }
@@ -69,6 +86,16 @@ OutgoingPiece encode_piece(const Image& image, const Rect& piece, const WireOpti
   }
   Stopwatch clock;
   const std::size_t dense = dense_words(piece, wire.pixels);
+  if (sim::timing_only()) {  // a modelled sparse piece: its size, and the scan charged
+    if (choose_sparse(image, piece, wire) && modelled_sparse_words(piece) < dense) {
+      out.used_ = modelled_sparse_words(piece);
+      out.owned_ = AlignedBuffer<float>(out.used_, AlignedBuffer<float>::Pixels{});
+      sim::charge_blend(piece.area() / 2);  // scanning every pixel, copying the active ones
+    } else {
+      out.view_ = std::span<const float>(image.row(piece.y0), dense);
+    }
+    return out;
+  }
   std::optional<SparseImage> sparse;
   if (choose_sparse(image, piece, wire))
     sparse = SparseImage::encode(image, piece, wire.pixels, dense - 1);  // strictly smaller, or dense
@@ -191,6 +218,12 @@ Piece IncomingPiece::take(Stats& stats) {
   stats.bytes_received += 4 * words_;
   Stopwatch clock;
   const std::size_t dense = dense_words(rect_, wire_.pixels);
+  if (sim::timing_only()) {  // garbage pixels: a dense image of them, blended at the modelled share
+    const bool modelled_sparse = static_cast<std::size_t>(words_) < dense;
+    piece.dense = Image(width_, height_, rect_, Image::Uninitialised{});
+    piece.sim_active = modelled_sparse ? sim::active_fraction() : 1.0;
+    return piece;
+  }
   AlignedBuffer<float> raw;
   std::size_t raw_words = static_cast<std::size_t>(words_);
   bool sparse = raw_words < dense;
@@ -242,6 +275,8 @@ Piece wait_and_take(comm::Request& request, IncomingPiece& piece, Stats& stats) 
 
 void accumulate_under(Image& acc, const Piece& back, int threads) {
   if (back.empty()) return;
+  if (sim::timing_only() && back.sim_active < 1)
+    return sim::charge_blend(static_cast<int64_t>(back.sim_active * static_cast<double>(back.rect().area())));
   if (back.is_sparse)
     image::accumulate_under(acc, back.sparse, threads);
   else
@@ -250,6 +285,8 @@ void accumulate_under(Image& acc, const Piece& back, int threads) {
 
 void accumulate_in_front(Image& acc, const Piece& front, int threads) {
   if (front.empty()) return;
+  if (sim::timing_only() && front.sim_active < 1)
+    return sim::charge_blend(static_cast<int64_t>(front.sim_active * static_cast<double>(front.rect().area())));
   if (front.is_sparse)
     image::accumulate_in_front(acc, front.sparse, threads);
   else

@@ -25,6 +25,7 @@ struct Piece {
   image::Image dense;
   image::SparseImage sparse;
   bool is_sparse = false;
+  double sim_active = 1;  // timing-only: the modelled active share it is blended at
   const Rect& rect() const { return is_sparse ? sparse.rect() : dense.rect(); }
   bool empty() const { return rect().empty(); }
   // The pixels as a dense image (runs laid out; a dense piece is moved out).

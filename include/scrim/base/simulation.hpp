@@ -21,6 +21,12 @@ bool available();
 void enable_timing_only(double gamma_s_per_pixel);
 bool timing_only();
 
+// Timing-only: the share of a piece's pixels taken as active, so that sparse encodings send and
+// blend that share (with a run header a row) — a model of run-length images without pixel values.
+// 1 (the default): every pixel active, and pieces travel dense.
+void set_active_fraction(double f);
+double active_fraction();
+
 // SMPI_SHARED_MALLOC / SMPI_SHARED_FREE (timing-only mode).
 void* allocate_shared(std::size_t bytes);
 void free_shared(void* block);
