@@ -69,7 +69,7 @@ class AutoCompositor final : public Compositor {
     delegate_for(planned_).start(started_ctx_, stats);
   }
   void progress() override {
-    if (started_) delegate_for(planned_).progress();
+    if (started_) delegate_for(started_as_).progress();
   }
 
   Image compose(const Image& mine, const Context& ctx, Stats& stats) override {

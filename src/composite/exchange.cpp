@@ -256,6 +256,13 @@ void blend_background(Image& image, const Context& ctx, Stats& stats) {
   stats.blend_seconds += clock.seconds();
 }
 
+void fill_rect(Image& image, const Rect& rect, image::Rgba value) {
+  const float v[4] = {value.r, value.g, value.b, value.a};
+  for (int y = rect.y0; y < rect.y1; ++y)
+    for (float* p = image.row(y) + 4 * (rect.x0 - image.rect().x0), *end = p + 4 * rect.width(); p < end; p += 4)
+      std::copy_n(v, 4, p);
+}
+
 void fill_uncovered(Image& image, std::vector<Rect> covered, image::Rgba value) {
   std::erase_if(covered, [](const Rect& r) { return r.empty(); });
   std::sort(covered.begin(), covered.end(), [](const Rect& a, const Rect& b) { return a.y0 < b.y0; });

@@ -77,6 +77,9 @@ image::Image finish_alone(image::Image image, const Context& ctx);
 // Blends the background under `image` (nothing to do for a transparent background).
 void blend_background(image::Image& image, const Context& ctx, Stats& stats);
 
+// Sets every pixel of `image` inside `rect` (within the image's rect) to `value`.
+void fill_rect(image::Image& image, const Rect& rect, image::Rgba value);
+
 // Sets every pixel of the full-screen `image` that no rect of `covered` reaches to `value`.
 // The rects must not share rows (final strips, or rects inside them).
 void fill_uncovered(image::Image& image, std::vector<Rect> covered, image::Rgba value);

@@ -415,12 +415,6 @@ class TodTree final : public Compositor {
     }
   }
 
-  static void fill_rect(Image& image, const Rect& rect, image::Rgba value) {
-    const float v[4] = {value.r, value.g, value.b, value.a};
-    for (int y = rect.y0; y < rect.y1; ++y)
-      for (float* p = image.row(y) + 4 * (rect.x0 - image.rect().x0), *end = p + 4 * rect.width(); p < end; p += 4) std::copy_n(v, 4, p);
-  }
-
   // The display's own region: `channels` floats a pixel, packed, into the RGBA rows at `base`.
   static void place_rows(const float* from, const Rect& rect, int channels, float* base, int width) {
     for (int y = 0; y < rect.height(); ++y) {
