@@ -4,13 +4,14 @@
 //   mpirun -np P scrim composite-bench --size WxH --source dense|brick|render:VOLUME|dump:DIR
 //          --compositors LIST|all --frames N [--json FILE] [--dump DIR] [--radix 4,2]
 //
-// One warm-up frame, then N frames. A frame starts after a barrier; each rank then "renders"
-// for the time --render-delay gives it (none by default) and composites. Compositors that
-// overlap compositing with rendering (DSRB) start at once and are served while ranks wait;
-// the others start, as in scrim render, after every rank has rendered (--start synchronous,
-// the default), or each as soon as its own render ends (--start asynchronous). The time of a
-// frame is the compositing time of ch. 6: from the moment the slowest rank finished rendering
-// to the final image being complete on the display rank (with no delay: from the barrier).
+// --warmup untimed frames (one by default), then N frames. A frame starts after a barrier;
+// each rank then "renders" for the time --render-delay gives it (none by default) and
+// composites. Compositors that overlap compositing with rendering (DSRB) start at once and are
+// served while ranks wait; the others start, as in scrim render, after every rank has rendered
+// (--start synchronous, the default), or each as soon as its own render ends (--start
+// asynchronous). The time of a frame is the compositing time of ch. 6: from the moment the
+// slowest rank finished rendering to the final image being complete on the display rank (with
+// no delay: from the barrier).
 // Per compositor: min, median and max of it, the median whole frame, bytes sent (the most any
 // rank sent, and the total), and the largest absolute difference from the serial
 // front-to-back reference on the same images (computed outside the timed frames).
@@ -26,6 +27,7 @@
 #include <optional>
 #include <random>
 #include <thread>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -62,7 +64,7 @@ struct BenchFlags {
   std::string render_delay = "none", start = "synchronous";
   std::string encodings;  // several --encoding values, each compositor run with each, in one run
   CompositeFlags compositing;
-  int frames = 10, threads = 0;
+  int frames = 10, warmup = 1, threads = 0;
   unsigned seed = 1, delay_seed = 1;
   bool timing_only = false;  // SMPI builds: shared pixel buffers, blending charged as γ per pixel
   double gamma = -1;         // s/pixel for --timing-only (default: the machine's, --params)
@@ -97,11 +99,13 @@ Inputs make_inputs(const BenchFlags& f, int w, int h, const comm::Communicator& 
   const int me = world.rank(), P = world.size() - (reserved >= 0 ? 1 : 0);
   const bool idle = me == reserved;
   Inputs in;
-  // The reserved rank is last in the visibility order, with nothing to show.
-  auto finish = [&](Inputs& done) -> Inputs& {
+  // The reserved rank is last in the visibility order, with nothing to show. Returned by move:
+  // a copy of every rank's image would cost a full pass over it (and, simulated, a write into
+  // the shared block of every rank).
+  auto finish = [&](Inputs& done) -> Inputs&& {
     if (idle) done.mine = image::Image(w, h, Rect{});
     if (reserved >= 0) done.order.push_back(reserved);
-    return done;
+    return std::move(done);
   };
   if (f.source == "dense") {
     in.mine = random_image(w, h, {0, 0, w, h}, f.seed * 1000003u + static_cast<unsigned>(me));
@@ -285,6 +289,7 @@ void run_bench(const BenchFlags& f) {
   comm::collectively(world, [&] {
     std::tie(w, h) = parse_size(f.size, "--size");
     if (f.frames < 1) throw Error("--frames must be at least 1");
+    if (f.warmup < 0) throw Error("--warmup must be 0 or more");
     if (f.start != "synchronous" && f.start != "asynchronous")
       throw Error(cat("--start '", f.start, "' must be synchronous (after every rank rendered) or asynchronous"));
     options = f.compositing.options();
@@ -333,7 +338,7 @@ void run_bench(const BenchFlags& f) {
   }
   nlohmann::json results = nlohmann::json::array();
   if (display) {
-    std::printf("%d ranks, %dx%d, source %s, %d frames (+1 warm-up)", P, w, h, f.source.c_str(), f.frames);
+    std::printf("%d ranks, %dx%d, source %s, %d frames (+%d warm-up)", P, w, h, f.source.c_str(), f.frames, f.warmup);
     if (reserved >= 0) std::printf("; rank %d holds no image (DSRB's scheduler)", reserved);
     if (!delay->none())
       std::printf("\nrender delay %s (seed %u), others start %s; times run from the slowest render's end to the final image",
@@ -370,9 +375,9 @@ void run_bench(const BenchFlags& f) {
     std::vector<double> times, frames, encodes, blends;
     composite::Stats last;
     image::Image out;
-    for (int frame = 0; frame <= f.frames; ++frame) {
+    for (int frame = 0; frame < f.warmup + f.frames; ++frame) {
       composite::Stats stats;
-      const bool traced = !f.trace.empty() && frame == f.frames;
+      const bool traced = !f.trace.empty() && frame == f.warmup + f.frames - 1;
       if (traced) {
         trace.set_category(name);
         stats.trace = &trace;
@@ -413,7 +418,7 @@ void run_bench(const BenchFlags& f) {
       const double slowest_render = world.max(rendered);
       const double final_image = world.broadcast(done, ctx.display_rank);
       const double frame_time = world.max(done);
-      if (frame > 0) {  // frame 0 warms up
+      if (frame >= f.warmup) {  // the first frames warm up
         times.push_back(delay->none() ? frame_time : final_image - slowest_render);
         frames.push_back(frame_time);
         encodes.push_back(world.max(stats.encode_seconds));
@@ -424,6 +429,8 @@ void run_bench(const BenchFlags& f) {
     const double sent_max = world.max(static_cast<double>(last.bytes_sent));
     const double sent_all = static_cast<double>(world.sum(last.bytes_sent));
     const double dense_all = static_cast<double>(world.sum(last.dense_bytes_sent));
+    const double messages_max = world.max(static_cast<double>(last.messages_sent));
+    const double messages_all = static_cast<double>(world.sum(last.messages_sent));
     const double error = display && !f.timing_only ? image::max_abs_difference(out, reference) : 0.0;
     // Figures particular to the compositor (DSRB's scheduler), from whichever rank has them.
     nlohmann::json figures = nlohmann::json::object();
@@ -473,6 +480,8 @@ void run_bench(const BenchFlags& f) {
                        {"timing_only", f.timing_only},
                        {"bytes_sent_max", sent_max},
                        {"bytes_sent_total", sent_all},
+                       {"messages_sent_max", messages_max},
+                       {"messages_sent_total", messages_all},
                        {"figures", figures}});
   }
   comm::collectively(world, [&] {
@@ -498,7 +507,9 @@ Action add_composite_bench_command(CLI::App& app) {
                   "(an earlier --dump)")
       ->capture_default_str();
   cmd->add_option("--compositors", f->compositors, "Comma-separated names, or all (every ordered one)")->capture_default_str();
-  cmd->add_option("--frames", f->frames, "Timed frames per compositor (after one warm-up)")->capture_default_str();
+  cmd->add_option("--frames", f->frames, "Timed frames per compositor (after the warm-up)")->capture_default_str();
+  cmd->add_option("--warmup", f->warmup, "Untimed frames before them (0 suits --timing-only: simulated time does not "
+                  "depend on warm caches)")->capture_default_str();
   cmd->add_option("--json", f->json, "Write the results as JSON");
   cmd->add_option("--dump", f->dump, "Write each rank's partial image and each final image as .npy into DIR");
   f->compositing.add_to(*cmd);

@@ -46,6 +46,15 @@ void compute(double seconds) {
   if (seconds > 0) smpi_execute_flops(seconds * sg_host_get_speed(sg_host_self()));
 }
 
+double now() {
+  int running = 0, finished = 0;
+  MPI_Initialized(&running);
+  MPI_Finalized(&finished);
+  if (!running || finished) return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  flush();
+  return MPI_Wtime();
+}
+
 #else
 
 bool available() { return false; }
@@ -62,6 +71,8 @@ void flush() {}
 void compute(double seconds) {
   if (seconds > 0) std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
 }
+
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 #endif
 

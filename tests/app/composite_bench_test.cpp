@@ -27,7 +27,8 @@ TEST(CompositeBench, ReportsEveryCompositorWithTheFieldsScriptsNeed) {
     EXPECT_GE(results.size(), 5u);  // scrim's five, and IceT's when built with it
     for (const auto& row : results) {
       for (const char* key : {"compositor", "ranks", "width", "height", "source", "median_s", "min_s", "max_s",
-                              "max_abs_error", "bytes_sent_max", "bytes_sent_total"})
+                              "max_abs_error", "bytes_sent_max", "bytes_sent_total", "messages_sent_max",
+                              "messages_sent_total"})
         EXPECT_TRUE(row.contains(key)) << key;
       EXPECT_EQ(row["ranks"], 3);
       EXPECT_EQ(row["width"], 97);
@@ -36,7 +37,22 @@ TEST(CompositeBench, ReportsEveryCompositorWithTheFieldsScriptsNeed) {
       EXPECT_LE(row["min_s"].get<double>(), row["median_s"].get<double>());
       EXPECT_LE(row["median_s"].get<double>(), row["max_s"].get<double>());
       EXPECT_GT(row["bytes_sent_total"].get<double>(), 0) << row["compositor"];
+      if (!row["compositor"].get<std::string>().starts_with("icet:"))  // IceT counts only its bytes
+        EXPECT_GT(row["messages_sent_total"].get<double>(), 0) << row["compositor"];
     }
+  }
+}
+
+TEST(CompositeBench, TimesTheFramesAfterTheWarmUp) {
+  testing::TempDir dir;
+  for (int warmup : {0, 2}) {
+    auto r = run_scrim_mpi(2, {"composite-bench", "--size", "40x30", "--compositors", "tod-tree", "--frames", "3",
+                               "--warmup", std::to_string(warmup), "--json", (dir / "out.json").string()});
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("3 frames (+" + std::to_string(warmup) + " warm-up)"));
+    nlohmann::json row = nlohmann::json::parse(testing::read_file(dir / "out.json"))[0];
+    EXPECT_EQ(row["frame_times_s"].size(), 3u);
+    EXPECT_LE(row["max_abs_error"].get<double>(), 1e-5);
   }
 }
 
@@ -96,6 +112,7 @@ TEST(CompositeBench, BadInputEndsWithAMessage) {
       {{"--size", "10"}, "--size '10' must be WxH"},
       {{"--radix", "4"}, "--radix 4 multiplies to 4, not to the 2 ranks"},
       {{"--frames", "0"}, "--frames must be at least 1"},
+      {{"--warmup", "-1"}, "--warmup must be 0 or more"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = {"composite-bench"};

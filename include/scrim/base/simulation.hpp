@@ -38,4 +38,8 @@ void flush();
 // `seconds` of simulated busy time now (a render delay); in a real build, a sleep.
 void compute(double seconds);
 
+// Seconds on the clock timings read: the steady clock; in an SMPI build, once MPI is running,
+// the simulated clock after booking pending charges (so a timed blend shows its γ cost).
+double now();
+
 }  // namespace scrim::sim

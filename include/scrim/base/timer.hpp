@@ -1,20 +1,19 @@
-// Wall-clock stopwatch on the steady clock.
+// Wall-clock stopwatch on the steady clock — or, in the simulation build, on the simulated clock
+// (sim::now), so that timings under smpirun are simulated seconds, not the host's.
 #pragma once
 
-#include <chrono>
+#include "scrim/base/simulation.hpp"
 
 namespace scrim {
 
 class Stopwatch {
  public:
-  Stopwatch() : start_(std::chrono::steady_clock::now()) {}
-  void restart() { start_ = std::chrono::steady_clock::now(); }
-  double seconds() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
+  Stopwatch() : start_(sim::now()) {}
+  void restart() { start_ = sim::now(); }
+  double seconds() const { return sim::now() - start_; }
 
  private:
-  std::chrono::steady_clock::time_point start_;
+  double start_;
 };
 
 }  // namespace scrim

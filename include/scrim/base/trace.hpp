@@ -4,9 +4,10 @@
 // then costs one pointer test.
 #pragma once
 
-#include <chrono>
 #include <string>
 #include <vector>
+
+#include "scrim/base/simulation.hpp"
 
 namespace scrim {
 
@@ -17,13 +18,13 @@ class Trace {
     double start, duration;  // seconds from the trace's origin
   };
 
-  Trace() : origin_(std::chrono::steady_clock::now()) {}
+  Trace() : origin_(sim::now()) {}
   // The origin is "now": ranks restart their traces right after a barrier to line them up.
   void restart() {
-    origin_ = std::chrono::steady_clock::now();
+    origin_ = sim::now();
     events_.clear();
   }
-  double now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - origin_).count(); }
+  double now() const { return sim::now() - origin_; }  // simulated seconds under smpirun
   void add(std::string name, std::string category, double start, double end) {
     events_.push_back({std::move(name), std::move(category), start, end - start});
   }
@@ -36,7 +37,7 @@ class Trace {
   std::string to_json(int rank) const;
 
  private:
-  std::chrono::steady_clock::time_point origin_;
+  double origin_;
   std::vector<Event> events_;
   std::string category_ = "scrim";
 };
