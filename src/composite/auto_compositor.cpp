@@ -26,6 +26,7 @@
 
 #include "exchange.hpp"
 #include "scrim/base/error.hpp"
+#include "scrim/base/simulation.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/composite/compositor.hpp"
 #include "scrim/image/sparse_image.hpp"
@@ -49,6 +50,11 @@ constexpr std::size_t kLearnedFrames = 5;
 void count_active(const Image& image, int64_t& active, int64_t& sampled) {
   active = sampled = 0;
   const Rect& r = image.rect();
+  if (sim::timing_only()) {  // simulated: the pixels are shared garbage; the modelled share is the truth
+    sampled = static_cast<int64_t>(r.height() / 8 + (r.height() % 8 != 0)) * r.width();
+    active = static_cast<int64_t>(sim::active_fraction() * static_cast<double>(sampled));
+    return;
+  }
   for (int y = r.y0; y < r.y1; y += 8) {
     const float* row = image.row(y);
     for (int x = 0; x < r.width(); ++x) active += !image::is_transparent(row + 4 * x);
@@ -179,13 +185,13 @@ class AutoCompositor final : public Compositor {
     if (h.size() > kLearnedFrames) h.pop_front();
   }
 
-  // The median of the candidates' corrections: how far off the model is here.
+  // The correction of candidates never measured: the most favourable one measured so far
+  // (optimism under uncertainty). A typical one would let one compositor's misprediction keep
+  // another, which the model ranks as close, from ever being measured.
   double overall_correction() const {
-    std::vector<double> v;
-    for (const auto& [key, factor] : correction()) v.push_back(factor);
-    if (v.empty()) return 1;
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
+    double least = 0;
+    for (const auto& [key, factor] : correction()) least = least > 0 ? std::min(least, factor) : factor;
+    return least > 0 ? least : 1;
   }
 
   // The least of the last ratios: on a shared machine noise only ever adds time.

@@ -38,6 +38,7 @@
 #include "wire.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/fault.hpp"
+#include "scrim/base/simulation.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/comm/dsrb_scheduler.hpp"
 #include "scrim/comm/request.hpp"
@@ -185,13 +186,19 @@ class SchedulerHost {
 
 // Pauses a wait loop that found nothing to do, so that ranks sharing cores let each other run.
 // After a few empty polls it sleeps a little: on a node whose cores the ranks share, a rank
-// spinning on its probes would take the core from one that has blending to do.
+// spinning on its probes would take the core from one that has blending to do. Simulated, the
+// pause is simulated time (as long as the sleep would be), not a sleep of the one host thread
+// that runs every simulated rank.
 void idle(int& empty_polls) {
   if (++empty_polls < 32) {
-    sched_yield();
+    if (!sim::available()) sched_yield();
     return;
   }
-  std::this_thread::sleep_for(std::chrono::microseconds(empty_polls < 256 ? 10 : 50));
+  const double pause_s = empty_polls < 256 ? 10e-6 : 50e-6;
+  if (sim::available())
+    sim::compute(pause_s);
+  else
+    std::this_thread::sleep_for(std::chrono::duration<double>(pause_s));
 }
 
 class Dsrb final : public Compositor {
