@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <deque>
 #include <map>
+#include <vector>
 
 #include "exchange.hpp"
 #include "scrim/base/error.hpp"
@@ -194,10 +195,17 @@ class AutoCompositor final : public Compositor {
     return least > 0 ? least : 1;
   }
 
-  // The least of the last ratios: on a shared machine noise only ever adds time.
+  // The median of the last ratios: one unlucky frame (a noisy neighbour on a shared machine) or
+  // one lucky one (render delays that happened to suit DSRB, in an animation whose imbalance moves)
+  // does not decide. The least ratio, used before, kept DSRB chosen under moving skew on the
+  // strength of its one good frame.
   std::map<std::string, double> correction() const {
     std::map<std::string, double> out;
-    for (const auto& [key, ratios] : history_) out[key] = *std::min_element(ratios.begin(), ratios.end());
+    for (const auto& [key, ratios] : history_) {
+      std::vector<double> v(ratios.begin(), ratios.end());
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+      out[key] = v[v.size() / 2];
+    }
     return out;
   }
 

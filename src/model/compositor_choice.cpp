@@ -91,7 +91,10 @@ Choice choose_compositor(const ChoiceInputs& in) {
   for (const std::string& e : encodings) {
     const Machine s = scaled(e);
     Candidate tod = candidate("tod-tree", e);
-    const TodParameters best = best_tod_parameters(P, n, s, P);
+    // r and k as the TOD-Tree compositor picks them by default (its strips cut the whole image),
+    // so that what is measured under auto is what --compositor tod-tree would run.
+    const double image = std::max(1.0, static_cast<double>(in.width) * in.height);
+    const TodParameters best = best_tod_parameters(P, image, m, in.height > 0 ? std::min(P, in.height) : P);
     tod.r = best.r;
     tod.k = best.k;
     const Cost tod_cost = tod_tree(P, n, best.r, best.k, s, Rounds::Integer);
