@@ -19,6 +19,10 @@ bool g_timing_only = false;
 double g_gamma = 0;
 double g_pending_s = 0;
 double g_active_fraction = 1;
+
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 }  // namespace
 
 #ifdef SCRIM_SMPI
@@ -50,7 +54,7 @@ double now() {
   int running = 0, finished = 0;
   MPI_Initialized(&running);
   MPI_Finalized(&finished);
-  if (!running || finished) return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  if (!running || finished) return steady_seconds();
   flush();
   return MPI_Wtime();
 }
@@ -72,7 +76,7 @@ void compute(double seconds) {
   if (seconds > 0) std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
 }
 
-double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double now() { return steady_seconds(); }
 
 #endif
 

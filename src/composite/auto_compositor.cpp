@@ -11,14 +11,14 @@
 // DSRB must start before rendering: the frame after the model picks it is overlapped (start());
 // a frame that was not started composites with the best of the others.
 //
-// Learning: after each frame the measured time (the slowest rank's compose call) over the model's
-// prediction for what ran is recorded per candidate (from its second frame on: the first warms
-// its buffers); the least of the last five ratios (noise on a shared machine only adds time)
-// scales that candidate's later predictions, and the median of those factors scales the ones not
-// yet run. The measured time is the one a user waits: from the slowest render's end to the last
-// rank's end of compositing. A candidate predicted within 30 % of the
-// best is tried (twice) before the choice settles, and a choice that keeps taking longer than
-// predicted loses to the next one. Deterministic: every rank sees the same measurements.
+// Learning: after each frame the measured time — the one a user waits, from the slowest render's
+// end to the last rank's end of compositing — over the model's prediction for what ran is
+// recorded per candidate (from its second frame on: the first warms its buffers); the median of
+// the last five ratios scales that candidate's later predictions, and the least of those factors
+// scales the ones not yet run (optimism: a close contender gets measured). A candidate predicted
+// within 30 % of the best is tried (twice) before the choice settles, and a choice that keeps
+// taking longer than predicted loses to the next one. Deterministic: every rank sees the same
+// measurements.
 #include <algorithm>
 #include <cstdio>
 #include <deque>

@@ -87,14 +87,15 @@ Choice choose_compositor(const ChoiceInputs& in) {
   const double final_pixels = static_cast<double>(covered.area());
   auto gather = [&](int holders) { return (holders - 1) * m.alpha + m.beta * final_pixels * (holders - 1) / holders; };
 
+  // TOD-Tree's r and k as the TOD-Tree compositor picks them by default (its strips cut the whole
+  // image), so that what is measured under auto is what --compositor tod-tree would run.
+  const TodParameters best = best_tod_parameters(P, std::max(1.0, static_cast<double>(in.width) * in.height), m,
+                                                 in.height > 0 ? std::min(P, in.height) : P);
+
   std::vector<Candidate> all;
   for (const std::string& e : encodings) {
     const Machine s = scaled(e);
     Candidate tod = candidate("tod-tree", e);
-    // r and k as the TOD-Tree compositor picks them by default (its strips cut the whole image),
-    // so that what is measured under auto is what --compositor tod-tree would run.
-    const double image = std::max(1.0, static_cast<double>(in.width) * in.height);
-    const TodParameters best = best_tod_parameters(P, image, m, in.height > 0 ? std::min(P, in.height) : P);
     tod.r = best.r;
     tod.k = best.k;
     const Cost tod_cost = tod_tree(P, n, best.r, best.k, s, Rounds::Integer);

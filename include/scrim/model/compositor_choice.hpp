@@ -38,8 +38,8 @@ struct ChoiceInputs {
   std::vector<double> render_seconds;  // every rank's render time (empty, or negative: not known)
   double active_fraction = -1;         // active pixels over rect pixels, last frame (−1: not known)
   // Measured over predicted time, per candidate key, from earlier frames; candidates without
-  // their own use `default_correction` (the model's error on this machine so far), so that
-  // one that was never tried is neither favoured nor punished.
+  // their own use `default_correction` (the auto compositor passes the most favourable factor
+  // learned so far, so that a close contender that was never run gets tried).
   std::map<std::string, double> correction;
   double default_correction = 1;
   // The candidate chosen last frame (a key): it stays unless another is predicted to be faster
