@@ -13,11 +13,12 @@
 //
 // Learning: after each frame the measured time — the one a user waits, from the slowest render's
 // end to the last rank's end of compositing — over the model's prediction for what ran is
-// recorded per candidate (from its second frame on: the first warms its buffers); the median of
+// recorded per candidate (from its compositor's second frame on: the first warms its buffers); the median of
 // the last five ratios scales that candidate's later predictions, and the least of those factors
 // scales the ones not yet run (optimism: a close contender gets measured). A candidate predicted
-// within 30 % of the best is tried (twice) before the choice settles, and a choice that keeps
-// taking longer than predicted loses to the next one. Deterministic: every rank sees the same
+// within 50 % of the best is tried before the choice settles (a new compositor twice), a decision
+// stays unless another is predicted 5 % faster, and a choice that keeps taking longer than
+// predicted loses to the next one. Deterministic: every rank sees the same
 // measurements.
 #include <algorithm>
 #include <cstdio>
@@ -103,8 +104,11 @@ class AutoCompositor final : public Compositor {
     }
     in.correction = correction();
     in.default_correction = overall_correction();
-    in.incumbent = ran_.compositor.empty() ? "" : ran_.key();
+    // The incumbent is the last decision, not what ran: when DSRB was decided, the frame ran
+    // something else while DSRB waited to start, and measuring DSRB must not lose it the choice.
+    in.incumbent = decided_.compositor.empty() ? "" : decided_.key();
     const model::Choice choice = model::choose_compositor(in);
+    decided_ = choice.best;
     // DSRB must have started before rendering: if it wins, it runs from the next frame on, and
     // this frame (unless started as planned) takes the best of the others.
     next_overlaps_ = choice.best.compositor == "dsrb";
@@ -179,8 +183,9 @@ class AutoCompositor final : public Compositor {
       longest_call = std::max(longest_call, r.compose_seconds);
     }
     const double measured = renders_known ? last_end - slowest_render : longest_call;
-    // A candidate's first frame warms its buffers (fresh pages, cold caches): not a measurement.
-    if (measured <= 0 || ++runs_[ran_.key()] < 2) return;
+    // A compositor's first frame warms its buffers (fresh pages, cold caches): not a measurement.
+    // Its other encodings reuse them, and are measured from their first frame.
+    if (measured <= 0 || ++runs_[ran_.compositor] < 2) return;
     std::deque<double>& h = history_[ran_.key()];
     h.push_back(measured / ran_.model_s);
     if (h.size() > kLearnedFrames) h.pop_front();
@@ -211,8 +216,8 @@ class AutoCompositor final : public Compositor {
 
   std::map<std::string, std::unique_ptr<Compositor>> delegates_;
   std::map<std::string, std::deque<double>> history_;
-  std::map<std::string, int> runs_;  // frames each candidate has run
-  model::Candidate planned_, started_as_, ran_;
+  std::map<std::string, int> runs_;  // frames each compositor has run
+  model::Candidate planned_, started_as_, ran_, decided_;
   std::unique_ptr<comm::PendingAllgather<Report>> reports_;
   Context started_ctx_;
   bool started_ = false, next_overlaps_ = false;

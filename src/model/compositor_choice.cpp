@@ -67,8 +67,12 @@ Choice choose_compositor(const ChoiceInputs& in) {
   }
   const double f = in.active_fraction;
   // The encoding, by the measured active fraction: not known yet, or in between, each piece
-  // decides by sampling (auto).
-  const std::vector<std::string> encodings = {f < 0 ? "auto" : f < kSparseBelow ? "sparse" : f > kDenseAbove ? "dense" : "auto"};
+  // decides by sampling (auto). Dense stays a candidate beside it (listed second: the first wins
+  // a tie): where messages cost about a memcpy (shared memory) the bytes saved do not pay for
+  // the runs, and only a measurement shows that.
+  const std::string by_fraction = f < 0 ? "auto" : f < kSparseBelow ? "sparse" : f > kDenseAbove ? "dense" : "auto";
+  std::vector<std::string> encodings = {by_fraction};
+  if (by_fraction != "dense") encodings.push_back("dense");
 
   // A copy of the machine whose β and γ are scaled for an encoding: what it sends and blends.
   auto scaled = [&](const std::string& encoding) {
@@ -128,10 +132,18 @@ Choice choose_compositor(const ChoiceInputs& in) {
       all.push_back(ds);
     }
   }
-  for (Candidate& c : all) {
-    const auto it = in.correction.find(c.key());
-    c.predicted_s = c.model_s * (it == in.correction.end() ? in.default_correction : it->second);
-  }
+  // A candidate not measured yet takes its compositor's factor in another encoding (the model's
+  // error is mostly the compositor's), else the default.
+  auto learned_factor = [&](const Candidate& c) {
+    const auto own = in.correction.find(c.key());
+    if (own != in.correction.end()) return own->second;
+    for (const char* e : {"dense", "auto", "sparse"}) {
+      const auto sibling = in.correction.find(c.compositor + "/" + e);
+      if (sibling != in.correction.end()) return sibling->second;
+    }
+    return in.default_correction;
+  };
+  for (Candidate& c : all) c.predicted_s = c.model_s * learned_factor(c);
   // Cheapest first; ties keep the order above (TOD-Tree, radix-k, binary swap, DSRB).
   std::stable_sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) { return a.predicted_s < b.predicted_s; });
 

@@ -4,6 +4,8 @@
 // moves the choice; close untried contenders are tried; near ties keep the incumbent.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "scrim/model/compositor_choice.hpp"
 
 namespace scrim::model {
@@ -59,6 +61,33 @@ TEST(CompositorChoice, VerySparseImagesChooseTheSparseEncoding) {
   const double sparse = choose_compositor(in).best.predicted_s;
   in.active_fraction = 0.95;
   EXPECT_LT(sparse, choose_compositor(in).best.predicted_s);
+}
+
+// Between the thresholds the per-piece rule (auto) is the first guess, and dense is priced
+// beside it: when the runs are measured slower (shared memory, where bytes are cheap), dense wins.
+TEST(CompositorChoice, DenseStaysACandidateThatLearningCanChoose) {
+  ChoiceInputs in = full_images(8, 1024, 1024, default_machine());
+  in.active_fraction = 0.5;
+  Choice c = choose_compositor(in);
+  EXPECT_EQ(c.best.encoding, "auto") << c.reason;
+  const auto dense = std::find_if(c.candidates.begin(), c.candidates.end(),
+                                  [&](const Candidate& o) { return o.compositor == c.best.compositor && o.encoding == "dense"; });
+  ASSERT_NE(dense, c.candidates.end());
+  for (const Candidate& o : c.candidates) in.correction[o.key()] = o.encoding == "dense" ? 1.0 : 1.6;
+  c = choose_compositor(in);
+  EXPECT_EQ(c.best.encoding, "dense") << c.reason;
+  // An encoding not measured yet takes its compositor's factor in the other one.
+  in.correction.clear();
+  in.correction[c.best.compositor + "/auto"] = 2.0;
+  in.default_correction = 1.0;
+  for (const Candidate& o : choose_compositor(in).candidates) {
+    if (o.compositor == c.best.compositor) {
+      EXPECT_DOUBLE_EQ(o.predicted_s, 2.0 * o.model_s) << o.describe();
+    }
+  }
+  // Dense images have no other candidate encoding.
+  in.active_fraction = 0.95;
+  for (const Candidate& o : choose_compositor(in).candidates) EXPECT_EQ(o.encoding, "dense") << o.describe();
 }
 
 TEST(CompositorChoice, IdenticalInputsGiveIdenticalChoices) {

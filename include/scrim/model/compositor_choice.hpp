@@ -19,7 +19,8 @@
 // nothing to its time after the slowest render. The encoding follows the active fraction f
 // measured last frame: sparse below 0.35, dense above 0.75, else (and before any measurement)
 // auto, each piece deciding by sampling; sparse scales the β and γ terms by f and adds a scan of
-// every pixel (β/2 a pixel: reading it once).
+// every pixel (β/2 a pixel: reading it once). Dense is priced beside that encoding, so that
+// learning can find where the bytes saved do not pay.
 #pragma once
 
 #include <map>
@@ -38,8 +39,9 @@ struct ChoiceInputs {
   std::vector<double> render_seconds;  // every rank's render time (empty, or negative: not known)
   double active_fraction = -1;         // active pixels over rect pixels, last frame (−1: not known)
   // Measured over predicted time, per candidate key, from earlier frames; candidates without
-  // their own use `default_correction` (the auto compositor passes the most favourable factor
-  // learned so far, so that a close contender that was never run gets tried).
+  // their own use their compositor's in another encoding (dense, auto, sparse: the first found),
+  // else `default_correction` (the auto compositor passes the most favourable factor learned so
+  // far, so that a close contender that was never run gets tried).
   std::map<std::string, double> correction;
   double default_correction = 1;
   // The candidate chosen last frame (a key): it stays unless another is predicted to be faster
@@ -48,7 +50,11 @@ struct ChoiceInputs {
   double switch_margin = 0.05;
   // Once something has been measured, a candidate predicted within this fraction of the best
   // that has no measurement of its own is tried next (once each), so that learning sees it.
-  double explore_margin = 0.3;
+  // Half: on the development machine the learned factors of different compositors differ by up
+  // to 2× (the α-β-γ models know nothing of memory bandwidth or oversubscription), and DSRB's
+  // figure is an assumption; at 0.3 DSRB, the fastest there on balanced 2-rank frames, was never
+  // measured.
+  double explore_margin = 0.5;
   bool allow_overlap = true;  // whether DSRB (which must start before rendering) may be chosen
 };
 
