@@ -11,6 +11,10 @@ compositors one after another; so each case runs --repeats times with the compos
 rotated, and every figure is the median over the repeats of each run's median.
 
     bench/auto_matrix.py [--ranks 2,4,8] [--size 1024x1024] [--frames 24] [--repeats 3] [--json-dir DIR]
+    bench/auto_matrix.py --from-json DIR     # the table again from a run's kept JSON
+
+"best spread" is the best fixed compositor's largest over least median among the repeats: the
+resolution of this machine for that case (a ratio to auto closer to 1 than that is noise).
 """
 import argparse
 import json
@@ -24,7 +28,10 @@ FIXED = ["binary-swap", "radix-k", "tod-tree", "dsrb"]
 ICET = ["icet:sequential-radixkr", "icet:direct"]
 
 
-def run_case(ranks, size, source, delay, frames, out, names):
+def run_case(ranks, size, source, delay, frames, out, names, reuse=False):
+    if reuse:
+        with open(out) as f:
+            return json.load(f)
     env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     cmd = ["mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(ranks), "build/bin/scrim", "composite-bench",
            "--size", size, "--source", source, "--frames", str(frames), "--render-delay", delay,
@@ -43,11 +50,12 @@ def main():
     ap.add_argument("--delays", default="none;skewed:0.25,30", help="separated by ;")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json-dir", default=None, help="keep each case's composite-bench JSON here")
+    ap.add_argument("--from-json", default=None, help="print the table from the JSON a --json-dir run kept; runs nothing")
     a = ap.parse_args()
-    keep = a.json_dir or tempfile.mkdtemp()
+    keep = a.from_json or a.json_dir or tempfile.mkdtemp()
     os.makedirs(keep, exist_ok=True)
-    print("| P | source | delay | best fixed (ms) | auto all frames (ms) | ratio | auto settled (ms) | ratio | IceT best (ms) | auto's last choice |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| P | source | delay | best fixed (ms) | best spread | auto all frames (ms) | ratio | auto settled (ms) | ratio | IceT best (ms) | auto's last choice |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for p in a.ranks.split(","):
         for source in a.sources.split(","):
             for delay in a.delays.split(";"):
@@ -56,7 +64,8 @@ def main():
                 for rep in range(a.repeats):
                     order = names[rep % len(names):] + names[:rep % len(names)]
                     tag = f"{source.replace(':', '_').replace('/', '_')}_{delay.replace(':', '_').replace(',', '_')}_{rep}"
-                    rows = run_case(int(p), a.size, source, delay, a.frames, os.path.join(keep, f"auto_P{p}_{tag}.json"), order)
+                    rows = run_case(int(p), a.size, source, delay, a.frames, os.path.join(keep, f"auto_P{p}_{tag}.json"), order,
+                                    reuse=a.from_json is not None)
                     for r in rows:
                         medians.setdefault(r["compositor"], []).append(r["median_s"])
                         if r["compositor"] == "auto":
@@ -67,7 +76,8 @@ def main():
                 icet = min((c for c in ICET if c in med), key=lambda c: med[c])
                 auto, calm = med["auto"], statistics.median(settled)
                 label = source.split("/")[-1] if source.startswith("render:") else source
-                print(f"| {p} | {label} | {delay} | {best} {1e3 * med[best]:.2f} | {1e3 * auto:.2f} | {auto / med[best]:.2f} | "
+                spread = max(medians[best]) / min(medians[best])
+                print(f"| {p} | {label} | {delay} | {best} {1e3 * med[best]:.2f} | {spread:.2f} | {1e3 * auto:.2f} | {auto / med[best]:.2f} | "
                       f"{1e3 * calm:.2f} | {calm / med[best]:.2f} | {icet} {1e3 * med[icet]:.2f} | {last} |", flush=True)
 
 
