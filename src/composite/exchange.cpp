@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "scrim/base/error.hpp"
+#include "scrim/base/simulation.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/image/blend.hpp"
 
@@ -40,6 +41,7 @@ OrderedAccumulator::OrderedAccumulator(const Image& image, const Rect& piece, co
 }
 
 void zero_outside(Image& acc, const Rect& piece) {
+  if (sim::timing_only()) return;  // simulation: shared garbage pixels, nothing to write
   const Rect& r = acc.rect();
   for (int y = r.y0; y < r.y1; ++y) {
     float* row = acc.row(y);
@@ -53,6 +55,7 @@ void zero_outside(Image& acc, const Rect& piece) {
 }
 
 void start_from(Image& acc, const Image& image, const Rect& piece) {
+  if (sim::timing_only()) return;  // simulation: shared garbage pixels, nothing to write
   zero_outside(acc, piece);
   for (int y = piece.y0; y < piece.y1; ++y)
     std::copy_n(image.row(y) + 4 * (piece.x0 - image.rect().x0), 4 * piece.width(), acc.row(y) + 4 * (piece.x0 - acc.rect().x0));
@@ -257,6 +260,7 @@ void blend_background(Image& image, const Context& ctx, Stats& stats) {
 }
 
 void fill_rect(Image& image, const Rect& rect, image::Rgba value) {
+  if (sim::timing_only()) return;  // simulation: shared garbage pixels, nothing to write
   const float v[4] = {value.r, value.g, value.b, value.a};
   for (int y = rect.y0; y < rect.y1; ++y)
     for (float* p = image.row(y) + 4 * (rect.x0 - image.rect().x0), *end = p + 4 * rect.width(); p < end; p += 4)
@@ -269,6 +273,7 @@ void fill_uncovered(Image& image, std::vector<Rect> covered, image::Rgba value) 
   for (std::size_t i = 1; i < covered.size(); ++i)
     if (covered[i].y0 < covered[i - 1].y1)
       throw InternalError(cat("fill_uncovered: rects ", covered[i - 1], " and ", covered[i], " share rows"));
+  if (sim::timing_only()) return;  // simulation: shared garbage pixels, nothing to write
   const float v[4] = {value.r, value.g, value.b, value.a};
   auto fill = [&](float* from, float* to) {
     for (float* p = from; p < to; p += 4) std::copy_n(v, 4, p);

@@ -196,6 +196,7 @@ Image over_parts(const Image& front, const Rect& front_rect, const Image& back, 
 }
 
 void copy_into(Image& dst, const Image& src) {
+  if (sim::timing_only()) return;  // simulation: shared garbage pixels, nothing to copy
   const Rect& r = src.rect();
   SCRIM_CHECK(r.empty() || intersect(dst.rect(), r) == r);
   for (int y = r.y0; y < r.y1; ++y) std::copy_n(src.row(y), 4 * r.width(), dst.row(y) + 4 * (r.x0 - dst.rect().x0));

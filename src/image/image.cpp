@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "scrim/base/error.hpp"
+#include "scrim/base/simulation.hpp"
 
 namespace scrim::image {
 
@@ -22,7 +23,9 @@ Image::Image(int width, int height, Rect active, AlignedBuffer<float> pixels)
 
 Image::Image(int width, int height, Rect active)
     : Image(width, height, active, Uninitialised{}) {
-  pixels_.fill(0.0f);
+  // Simulation: every rank's pixels share one block of memory whose values mean nothing, and
+  // writing gigabytes of it (8192² images) cost most of a simulation's wall time.
+  if (!sim::timing_only()) pixels_.fill(0.0f);
 }
 
 Rgba Image::at(int x, int y) const {

@@ -37,8 +37,9 @@ TEST(CompositeBench, ReportsEveryCompositorWithTheFieldsScriptsNeed) {
       EXPECT_LE(row["min_s"].get<double>(), row["median_s"].get<double>());
       EXPECT_LE(row["median_s"].get<double>(), row["max_s"].get<double>());
       EXPECT_GT(row["bytes_sent_total"].get<double>(), 0) << row["compositor"];
-      if (!row["compositor"].get<std::string>().starts_with("icet:"))  // IceT counts only its bytes
+      if (!row["compositor"].get<std::string>().starts_with("icet:")) {  // IceT counts only its bytes
         EXPECT_GT(row["messages_sent_total"].get<double>(), 0) << row["compositor"];
+      }
     }
   }
 }
