@@ -13,13 +13,13 @@
 //
 // Learning: after each frame the measured time — the one a user waits, from the slowest render's
 // end to the last rank's end of compositing — over the model's prediction for what ran is
-// recorded per candidate (from its compositor's second frame on: the first warms its buffers); the median of
-// the last five ratios scales that candidate's later predictions, and the least of those factors
-// scales the ones not yet run (optimism: a close contender gets measured). A candidate predicted
-// within 50 % of the best is tried before the choice settles (a new compositor twice), a decision
-// stays unless another is predicted 5 % faster, and a choice that keeps taking longer than
-// predicted loses to the next one. Deterministic: every rank sees the same
-// measurements.
+// recorded per candidate (from its compositor's second frame on: the first warms its buffers);
+// the median of the last five ratios scales that candidate's later predictions, a candidate not
+// yet run takes its compositor's factor in another encoding or else the least of all factors
+// (optimism: a close contender gets measured). A candidate predicted within 50 % of the best is
+// tried before the choice settles (a new compositor twice), a decision stays unless another is
+// predicted 5 % faster, and a choice that keeps taking longer than predicted loses to the next
+// one. Deterministic: every rank sees the same measurements.
 #include <algorithm>
 #include <cstdio>
 #include <deque>
