@@ -16,6 +16,10 @@
 // rank sent, and the total), and the largest absolute difference from the serial
 // front-to-back reference on the same images (computed outside the timed frames).
 //
+// --interleave runs the first frame of every compositor (and encoding), then the second of every
+// one, and so on, so that a busy spell of a shared machine falls on all of them alike: the way
+// to compare them where single runs drift by more than the difference.
+//
 // A compositor that sets a rank aside (DSRB's dedicated scheduler, the last rank) gets it with
 // an empty image; when one is listed, every compositor of the run gets the same P − 1 images.
 #include <CLI/CLI.hpp>
@@ -66,6 +70,7 @@ struct BenchFlags {
   CompositeFlags compositing;
   int frames = 10, warmup = 1, threads = 0;
   unsigned seed = 1, delay_seed = 1;
+  bool interleave = false;   // frame by frame through the compositors, not one compositor's frames in a row
   bool timing_only = false;  // SMPI builds: shared pixel buffers, blending charged as γ per pixel
   double gamma = -1;         // s/pixel for --timing-only (default: the machine's, --params)
   double sim_active = 1;     // --timing-only: the modelled active share of every piece (sparse encodings)
@@ -349,83 +354,108 @@ void run_bench(const BenchFlags& f) {
                 "frame ms", "sent max MB", "sent all MB", "wire/dense", "encode ms", "blend ms", "comm ms", "max error", "parameters");
   }
   // Each compositor with each encoding of --encodings (or just --encoding).
-  std::vector<std::pair<std::string, composite::Encoding>> runs;
+  std::vector<std::pair<std::string, composite::Encoding>> pairs;
   for (const std::string& name : names) {
     if (f.encodings.empty() || name.starts_with("icet:")) {  // IceT sends its own run-length images
-      runs.emplace_back(name, options.wire.encoding);
+      pairs.emplace_back(name, options.wire.encoding);
       continue;
     }
     for (const std::string& e : split(f.encodings, ",")) {
       CompositeFlags one = f.compositing;
       one.encoding = e;
-      runs.emplace_back(name, one.options().wire.encoding);
+      pairs.emplace_back(name, one.options().wire.encoding);
     }
   }
-  for (const auto& [name, encoding] : runs) {
-    ctx.options.wire.encoding = encoding;
-    const std::string label = (encoding == composite::Encoding::dense && f.encodings.empty()) || name.starts_with("icet:")
-                                  ? name
-                                  : cat(name, " [", composite::name_of(encoding), "]");
+  // What one (compositor, encoding) pair measured over its frames.
+  struct Run {
+    std::string name, label;
+    composite::Encoding encoding;
     std::unique_ptr<gpu::Device> device;  // --device: TOD-Tree on device buffers
     std::unique_ptr<composite::Compositor> c;
-    comm::collectively(world, [&] {
-      c = name == "tod-tree" ? make_compositor_on_device(name, f.compositing, device) : composite::make_compositor(name);
-    });
-    comm::collectively(world, [&] { c->validate(ctx); });
     std::vector<double> times, frames, encodes, blends;
+    std::vector<double> starts;  // of the timed frames, from the first pair's first frame
     composite::Stats last;
     image::Image out;
-    for (int frame = 0; frame < f.warmup + f.frames; ++frame) {
-      composite::Stats stats;
-      const bool traced = !f.trace.empty() && frame == f.warmup + f.frames - 1;
-      if (traced) {
-        trace.set_category(name);
-        stats.trace = &trace;
-      }
-      const bool overlaps = c->overlaps_rendering();  // auto may change its mind between frames
-      c->prepare(in.mine, ctx);
-      const double wait = me == reserved ? 0.0 : delay->seconds(frame, me, P);  // the reserved rank renders nothing
-      world.barrier();
-      const double t0 = world.wtime();
-      std::optional<TraceScope> whole;
-      if (traced) whole.emplace(&trace, name.c_str());
-      if (overlaps) c->start(ctx, stats);
-      // "Rendering": this rank waits its delay; an overlapping compositor is served meanwhile.
-      if (wait > 0) {
-        TraceScope rendering(traced ? &trace : nullptr, "render (simulated)", "render");
-        if (sim::available()) {
-          // Simulated time: busy in slices of 50 µs, serving an overlapping compositor between.
-          for (double left = wait; left > 0;) {
-            const double d = overlaps ? std::min(left, 50e-6) : left;
-            sim::compute(d);
-            left -= d;
-            if (overlaps) c->progress();
-          }
-        } else {
-          while (world.wtime() - t0 < wait) {
-            if (overlaps) c->progress();
-            std::this_thread::sleep_for(std::chrono::microseconds(overlaps ? 20 : 200));
-          }
+  };
+  std::vector<Run> measured;
+  for (const auto& [name, encoding] : pairs) {
+    Run& run = measured.emplace_back();
+    run.name = name;
+    run.encoding = encoding;
+    run.label = (encoding == composite::Encoding::dense && f.encodings.empty()) || name.starts_with("icet:")
+                    ? name
+                    : cat(name, " [", composite::name_of(encoding), "]");
+    ctx.options.wire.encoding = encoding;
+    comm::collectively(world, [&] {
+      run.c = name == "tod-tree" ? make_compositor_on_device(name, f.compositing, run.device) : composite::make_compositor(name);
+    });
+    comm::collectively(world, [&] { run.c->validate(ctx); });
+  }
+  double bench_t0 = -1;
+  auto one_frame = [&](Run& run, int frame) {
+    const std::string& name = run.name;
+    composite::Compositor* c = run.c.get();
+    ctx.options.wire.encoding = run.encoding;
+    composite::Stats stats;
+    const bool traced = !f.trace.empty() && frame == f.warmup + f.frames - 1;
+    if (traced) {
+      trace.set_category(name);
+      stats.trace = &trace;
+    }
+    const bool overlaps = c->overlaps_rendering();  // auto may change its mind between frames
+    c->prepare(in.mine, ctx);
+    const double wait = me == reserved ? 0.0 : delay->seconds(frame, me, P);  // the reserved rank renders nothing
+    world.barrier();
+    const double t0 = world.wtime();
+    if (bench_t0 < 0) bench_t0 = t0;
+    std::optional<TraceScope> whole;
+    if (traced) whole.emplace(&trace, name.c_str());
+    if (overlaps) c->start(ctx, stats);
+    // "Rendering": this rank waits its delay; an overlapping compositor is served meanwhile.
+    if (wait > 0) {
+      TraceScope rendering(traced ? &trace : nullptr, "render (simulated)", "render");
+      if (sim::available()) {
+        // Simulated time: busy in slices of 50 µs, serving an overlapping compositor between.
+        for (double left = wait; left > 0;) {
+          const double d = overlaps ? std::min(left, 50e-6) : left;
+          sim::compute(d);
+          left -= d;
+          if (overlaps) c->progress();
+        }
+      } else {
+        while (world.wtime() - t0 < wait) {
+          if (overlaps) c->progress();
+          std::this_thread::sleep_for(std::chrono::microseconds(overlaps ? 20 : 200));
         }
       }
-      const double rendered = world.wtime() - t0;
-      ctx.render_seconds = rendered;
-      if (!overlaps && f.start == "synchronous") world.barrier();
-      out = c->compose(in.mine, ctx, stats);
-      whole.reset();
-      const double done = world.wtime() - t0;
-      // Ch. 6's compositing time: the final image on the display, less the slowest render.
-      const double slowest_render = world.max(rendered);
-      const double final_image = world.broadcast(done, ctx.display_rank);
-      const double frame_time = world.max(done);
-      if (frame >= f.warmup) {  // the first frames warm up
-        times.push_back(delay->none() ? frame_time : final_image - slowest_render);
-        frames.push_back(frame_time);
-        encodes.push_back(world.max(stats.encode_seconds));
-        blends.push_back(world.max(stats.blend_seconds));
-      }
-      last = stats;
     }
+    const double rendered = world.wtime() - t0;
+    ctx.render_seconds = rendered;
+    if (!overlaps && f.start == "synchronous") world.barrier();
+    run.out = c->compose(in.mine, ctx, stats);
+    whole.reset();
+    const double done = world.wtime() - t0;
+    // Ch. 6's compositing time: the final image on the display, less the slowest render.
+    const double slowest_render = world.max(rendered);
+    const double final_image = world.broadcast(done, ctx.display_rank);
+    const double frame_time = world.max(done);
+    if (frame >= f.warmup) {  // the first frames warm up
+      run.times.push_back(delay->none() ? frame_time : final_image - slowest_render);
+      run.frames.push_back(frame_time);
+      run.encodes.push_back(world.max(stats.encode_seconds));
+      run.blends.push_back(world.max(stats.blend_seconds));
+      run.starts.push_back(t0 - bench_t0);
+    }
+    run.last = stats;
+  };
+  auto report = [&](Run& run) {
+    const std::string& name = run.name;
+    const composite::Encoding encoding = run.encoding;
+    const std::string& label = run.label;
+    composite::Compositor* c = run.c.get();
+    const composite::Stats& last = run.last;
+    const image::Image& out = run.out;
+    const std::vector<double>&times = run.times, &frames = run.frames, &encodes = run.encodes, &blends = run.blends;
     const double sent_max = world.max(static_cast<double>(last.bytes_sent));
     const double sent_all = static_cast<double>(world.sum(last.bytes_sent));
     const double dense_all = static_cast<double>(world.sum(last.dense_bytes_sent));
@@ -439,7 +469,7 @@ void run_bench(const BenchFlags& f) {
       for (const auto& [key, value] : one.items()) figures[key] = value;
     }
     if (!f.dump.empty() && display) image::write_npy(fs::path(f.dump) / cat("final_", name == "" ? "x" : name, ".npy"), out);
-    if (!display) continue;
+    if (!display) return;
     const double med = median(times), frame_med = median(frames);
     const double lo = *std::min_element(times.begin(), times.end()), hi = *std::max_element(times.begin(), times.end());
     char error_cell[32] = "n/a";  // timing-only simulation: the pixels are garbage
@@ -476,6 +506,7 @@ void run_bench(const BenchFlags& f) {
                        {"times_s", times},
                        {"frame_median_s", frame_med},
                        {"frame_times_s", frames},
+                       {"frame_starts_s", run.starts},
                        {"max_abs_error", f.timing_only ? nlohmann::json(nullptr) : nlohmann::json(error)},
                        {"timing_only", f.timing_only},
                        {"bytes_sent_max", sent_max},
@@ -483,6 +514,18 @@ void run_bench(const BenchFlags& f) {
                        {"messages_sent_max", messages_max},
                        {"messages_sent_total", messages_all},
                        {"figures", figures}});
+  };
+  // Sequential: each pair's frames in a row, reported as it ends. Interleaved: frame by frame
+  // through the pairs, so that what the shared machine does meanwhile falls on all of them alike.
+  if (f.interleave) {
+    for (int frame = 0; frame < f.warmup + f.frames; ++frame)
+      for (Run& run : measured) one_frame(run, frame);
+    for (Run& run : measured) report(run);
+  } else {
+    for (Run& run : measured) {
+      for (int frame = 0; frame < f.warmup + f.frames; ++frame) one_frame(run, frame);
+      report(run);
+    }
   }
   comm::collectively(world, [&] {
     if (display && !f.json.empty()) write_text(f.json, results.dump(2) + "\n");
@@ -511,6 +554,9 @@ Action add_composite_bench_command(CLI::App& app) {
   cmd->add_option("--warmup", f->warmup, "Untimed frames before them (0 suits --timing-only: simulated time does not "
                   "depend on warm caches)")->capture_default_str();
   cmd->add_option("--json", f->json, "Write the results as JSON");
+  cmd->add_flag("--interleave", f->interleave,
+                "Run frame 1 of every compositor (and encoding), then frame 2 of every one, …: a shared machine's "
+                "slow spells then fall on all of them alike (results are printed at the end)");
   cmd->add_option("--dump", f->dump, "Write each rank's partial image and each final image as .npy into DIR");
   f->compositing.add_to(*cmd);
   cmd->add_option("--encodings", f->encodings,

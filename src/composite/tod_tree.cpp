@@ -32,14 +32,12 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <deque>
-#include <map>
 #include <optional>
-#include <thread>
 
 #include "exchange.hpp"
 #include "wire.hpp"
 #include "scrim/base/fault.hpp"
+#include "scrim/base/simulation.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/comm/tod_tree_layout.hpp"
@@ -278,7 +276,7 @@ class TodTree final : public Compositor {
         for (int region = 0; region < r; ++region) finished.push_back(plan.merged(region, 0, localities_count));
       fill_uncovered(out, finished, ctx.background);
       if (!ctx.options.wire.plain()) {
-        receive_finals(out, plan, finals, channels, opaque, ctx, stats);
+        receive_finals(out, plan, finals, channels, ctx, stats);
       } else {
       std::vector<comm::Request> receives;
       std::vector<comm::Datatype> types;
@@ -364,54 +362,65 @@ class TodTree final : public Compositor {
     return out;
   }
 
-  // The display, under an encoding other than plain dense: each holder's regions arrive in region
-  // order, as finished pixels (`channels` floats a pixel, landing in place) or — a message shorter
-  // than that — as the wire's pieces of the blend buffer before the background, blended over it here.
+  // The display, under an encoding other than plain dense: every region's receive is posted in
+  // place, as in the plain case, so that finished pixels (`channels` floats a pixel) land where
+  // they belong. A holder sends the wire's pieces of its blend buffer instead when they are
+  // smaller (finish_region), so a shorter message is those words, spread over the region's rows
+  // in the receive's layout: they are gathered out, decoded and blended over the background
+  // there. (No probing for the length: the dense case costs what it costs without an encoding.)
   static void receive_finals(Image& out, const TodTreePlan& plan, const std::vector<FinalRegion>& finals, int channels,
-                             bool opaque, const Context& ctx, Stats& stats) {
+                             const Context& ctx, Stats& stats) {
     const comm::Communicator& comm = *ctx.comm;
     const int localities = static_cast<int>(plan.layout.localities().size());
-    std::map<int, std::deque<int>> waiting;  // holder rank → its regions still to come, in order
+    std::vector<Rect> rects;
+    std::vector<comm::Datatype> types;
+    std::vector<comm::Request> receives;
     for (int region = 0; region < plan.layout.regions(); ++region) {
       const Rect rect = plan.merged(region, 0, localities);
       if (rect.empty()) continue;
       const int holder = ctx.order[static_cast<std::size_t>(plan.layout.owner(0, region))];
+      float* base = out.row(rect.y0) + 4 * rect.x0;
       if (holder == comm.rank()) {
         for (const FinalRegion& f : finals)
-          if (f.region == region) place_rows(f.data().data(), rect, channels, out.row(rect.y0) + 4 * rect.x0, ctx.width);
+          if (f.region == region) place_rows(f.data().data(), rect, channels, base, ctx.width);
         continue;
       }
-      waiting[holder].push_back(region);
+      rects.push_back(rect);
+      types.push_back(comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * ctx.width));
+      receives.push_back(comm::Request::receive(comm, base, types.back(), holder, comm::kGather));
+      ++stats.messages_received;
     }
-    while (!waiting.empty()) {
-      bool progressed = false;
-      for (auto it = waiting.begin(); it != waiting.end();) {
-        const std::optional<comm::Arrival> a = comm::probe(comm, it->first, comm::kGather);
-        if (!a) {
-          ++it;
-          continue;
-        }
-        progressed = true;
-        const int region = it->second.front();
-        const Rect rect = plan.merged(region, 0, localities);
-        if (a->ints == int64_t{channels} * rect.area()) {  // finished pixels
-          const comm::Datatype type = comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * ctx.width);
-          comm::Request::receive(comm, out.row(rect.y0) + 4 * rect.x0, type, it->first, comm::kGather).wait();
-          stats.bytes_received += int64_t{4} * channels * rect.area();
-          ++stats.messages_received;
-        } else {  // the blend buffer's pieces: over the background here
-          IncomingPiece in(ctx, rect);
-          comm::Request request = in.receive(it->first, comm::kGather, ctx, stats);
-          const Piece piece = wait_and_take(request, in, stats);
-          Stopwatch clock;
-          if (!opaque) fill_rect(out, rect, ctx.background);
-          accumulate_in_front(out, piece, ctx.threads);
-          stats.blend_seconds += clock.seconds();
-        }
-        it->second.pop_front();
-        it = it->second.empty() ? waiting.erase(it) : std::next(it);
+    for (std::size_t left = receives.size(); left > 0; --left) {
+      int64_t words = 0;
+      const std::size_t i = static_cast<std::size_t>(comm::wait_any(receives, &words));
+      const Rect& rect = rects[i];
+      if (words == int64_t{channels} * rect.area()) {  // finished pixels, in place
+        stats.bytes_received += 4 * words;
+        continue;
       }
-      if (!progressed) std::this_thread::yield();
+      IncomingPiece in(ctx, rect);
+      std::span<float> into = in.buffer();
+      SCRIM_CHECK(words >= 0 && static_cast<std::size_t>(words) <= into.size());
+      if (!sim::timing_only()) gather_rows(out.row(rect.y0) + 4 * rect.x0, rect.width(), channels, ctx.width, words, into.data());
+      in.arrived(words);
+      const Piece piece = in.take(stats);
+      Stopwatch clock;
+      fill_rect(out, rect, ctx.background);  // the words landed there
+      accumulate_in_front(out, piece, ctx.threads);
+      stats.blend_seconds += clock.seconds();
+    }
+  }
+
+  // The first `words` floats of a receive laid out as pixels_in_rows(…, channels, 4 · width)
+  // at `base`, packed into `to`.
+  static void gather_rows(const float* base, int pixels, int channels, int width, int64_t words, float* to) {
+    const int64_t per_row = int64_t{channels} * pixels;
+    for (int64_t y = 0; words > 0; ++y) {
+      const float* row = base + int64_t{4} * width * y;
+      const int64_t n = std::min(words, per_row);
+      for (int64_t w = 0; w < n; ++w) to[w] = row[4 * (w / channels) + w % channels];
+      to += n;
+      words -= n;
     }
   }
 

@@ -83,6 +83,8 @@ class IncomingPiece {
   // The piece, once `words` words arrived (IncomingPiece::arrived records them from a wait).
   Piece take(Stats& stats);
   void arrived(int64_t words) { words_ = words; }
+  // Where the words go: for a message received elsewhere and copied here before arrived().
+  std::span<float> buffer() { return buffer_.span(); }
 
  private:
   int width_ = 0, height_ = 0;

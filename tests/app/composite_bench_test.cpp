@@ -2,6 +2,8 @@
 // per compositor, the JSON fields scripts rely on, with the error against the serial reference
 // (≤ 1e-5); --dump writes the inputs and results, and --source dump:DIR feeds exactly those
 // inputs back; bad input ends with a message on every rank.
+#include <algorithm>
+
 #include <gtest/gtest.h>
 #include <gmock/gmock.h>
 
@@ -54,6 +56,34 @@ TEST(CompositeBench, TimesTheFramesAfterTheWarmUp) {
     nlohmann::json row = nlohmann::json::parse(testing::read_file(dir / "out.json"))[0];
     EXPECT_EQ(row["frame_times_s"].size(), 3u);
     EXPECT_LE(row["max_abs_error"].get<double>(), 1e-5);
+  }
+}
+
+// --interleave runs frame i of every compositor and encoding before frame i + 1 of any; without
+// it each pair's frames run in a row. The images are the same either way.
+TEST(CompositeBench, InterleavedFramesAlternateBetweenThePairs) {
+  testing::TempDir dir;
+  for (bool interleave : {false, true}) {
+    std::vector<std::string> args{"composite-bench", "--size", "64x48", "--source", "brick", "--compositors",
+                                  "tod-tree,radix-k", "--encodings", "dense,sparse", "--frames", "3", "--json",
+                                  (dir / "out.json").string()};
+    if (interleave) args.push_back("--interleave");
+    auto r = run_scrim_mpi(2, args);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    nlohmann::json rows = nlohmann::json::parse(testing::read_file(dir / "out.json"));
+    ASSERT_EQ(rows.size(), 4u);
+    std::vector<std::pair<double, int>> starts;  // (start, pair) of every timed frame
+    for (int pair = 0; pair < 4; ++pair) {
+      const nlohmann::json& row = rows[static_cast<std::size_t>(pair)];
+      EXPECT_LE(row["max_abs_error"].get<double>(), 1e-5) << row["label"];
+      ASSERT_EQ(row["frame_starts_s"].size(), 3u);
+      for (double t : row["frame_starts_s"]) starts.emplace_back(t, pair);
+    }
+    std::sort(starts.begin(), starts.end());
+    for (std::size_t i = 0; i < starts.size(); ++i) {
+      const int expected = interleave ? static_cast<int>(i % 4) : static_cast<int>(i / 3);
+      EXPECT_EQ(starts[i].second, expected) << (interleave ? "interleaved" : "sequential") << ", frame " << i;
+    }
   }
 }
 
