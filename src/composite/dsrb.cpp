@@ -498,8 +498,18 @@ class Dsrb final : public Compositor {
           accumulate_under(*h.owned, arrived, ctx_.threads);
         else
           accumulate_in_front(*h.owned, arrived, ctx_.threads);
+      } else if (arrived.is_sparse) {
+        // A new image over both rects: this rank's part laid out in it, the runs blended into it
+        // (cheaper than laying the runs out dense for the one-pass blend below).
+        Image both(ctx_.width, ctx_.height, bounding(h.rect, arrived.rect()), Image::Uninitialised{});
+        start_from(both, *h.base, h.rect);
+        if (behind)
+          accumulate_under(both, arrived, ctx_.threads);
+        else
+          accumulate_in_front(both, arrived, ctx_.threads);
+        adopt(region, std::move(both));
       } else {
-        // A new image over both rects: sparse runs are laid out dense for the one-pass blend.
+        // A new image over both rects, in one pass.
         const Image piece = arrived.take_dense();
         adopt(region, behind ? image::over_parts(*h.base, h.rect, piece, piece.rect(), ctx_.threads)
                              : image::over_parts(piece, piece.rect(), *h.base, h.rect, ctx_.threads));
@@ -529,13 +539,10 @@ class Dsrb final : public Compositor {
       Held& h = held_[static_cast<std::size_t>(region)];
       const image::Rgba bg = ctx_.background;
       Stopwatch clock;
-      // With a sparse encoding, a mostly transparent region travels as the wire's pieces before
-      // the background, when they are smaller than the finished pixels; the display blends it.
+      // With a sparse encoding, a mostly transparent region may travel as the wire's pieces
+      // before the background (where that pays: final_runs); the display blends it.
       std::optional<OutgoingPiece> runs;
-      if (comm_.rank() != ctx_.display_rank && !h.rect.empty() && choose_sparse(*h.base, h.rect, ctx_.options.wire)) {
-        runs = encode_piece(*h.base, h.rect, ctx_.options.wire, stats_);
-        if (static_cast<int64_t>(runs->words().size()) >= int64_t{opaque_ ? 3 : 4} * h.rect.area()) runs.reset();
-      }
+      if (comm_.rank() != ctx_.display_rank) runs = final_runs(*h.base, h.rect, opaque_ ? 3 : 4, ctx_, stats_);
       std::vector<int>& header =
           headers_.emplace_back(std::vector<int>{region, h.rect.x0, h.rect.y0, h.rect.x1, h.rect.y1, runs ? 1 : 0});
       sends_.push_back({comm::Request::send(comm_, std::span<const int>(header), ctx_.display_rank, header_tag(d_.frame_))});

@@ -332,11 +332,9 @@ class TodTree final : public Compositor {
     const image::Rgba bg = ctx.background;
     FinalRegion out{region, acc.rect(), {}, {}, {}};
     const int channels = opaque ? 3 : 4;
-    if (send_runs && !acc.rect().empty() && choose_sparse(acc, acc.rect(), ctx.options.wire)) {
-      // Runs before the background when they are smaller than the finished pixels.
-      OutgoingPiece piece = encode_piece(acc, acc.rect(), ctx.options.wire, stats);
-      if (static_cast<int64_t>(piece.words().size()) < int64_t{channels} * out.rect.area()) {
-        out.wire = std::move(piece);
+    if (send_runs) {  // runs before the background, where they pay (final_runs)
+      if (std::optional<OutgoingPiece> runs = final_runs(acc, acc.rect(), channels, ctx, stats)) {
+        out.wire = std::move(*runs);
         out.rgba = std::move(acc);  // what the runs were cut from
         stats.blend_seconds += clock.seconds();
         return out;

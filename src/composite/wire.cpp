@@ -40,9 +40,10 @@ std::size_t modelled_sparse_words(const Rect& piece) {
          static_cast<std::size_t>(std::ceil(sim::active_fraction() * static_cast<double>(piece.area()))) * 4;
 }
 
-// The active fraction of `piece` from every 8th of its rows (all of them when it has few).
+// The active fraction of `piece` from a sample of its rows: at least 16 of them (all when it
+// has fewer), at most every 32nd — a few per cent of a pass, for a rule that needs one digit.
 double sampled_active_fraction(const Image& image, const Rect& piece) {
-  const int step = piece.height() >= 64 ? 8 : 1;
+  const int step = std::clamp(piece.height() / 16, 1, 32);
   int64_t active = 0, seen = 0;
   for (int y = piece.y0; y < piece.y1; y += step) {
     const float* row = image.row(y) + 4 * (piece.x0 - image.rect().x0);
@@ -76,6 +77,25 @@ bool choose_sparse(const Image& image, const Rect& piece, const WireOptions& req
                             (wire.encoding == Encoding::automatic && sampled_active_fraction(image, piece) < wire.sparse_below));
 }
 
+std::optional<OutgoingPiece> final_runs(const Image& image, const Rect& rect, int channels, const Context& ctx,
+                                        Stats& stats) {
+  const WireOptions wire = effective(ctx.options.wire);
+  if (rect.empty() || wire.encoding == Encoding::dense) return std::nullopt;
+  if (wire.encoding == Encoding::automatic) {
+    // Per pixel: β is a 4-word pixel's time on the wire; the runs carry the active share.
+    const model::Machine& m = ctx.options.machine;
+    auto pays = [&](double active) { return m.beta / 4 * (channels - pixel_words(wire.pixels) * active) > m.gamma * (1 + active); };
+    if (!pays(0)) return std::nullopt;  // not even an empty region would: no sample needed
+    const double active = sim::timing_only() ? sim::active_fraction() : sampled_active_fraction(image, rect);
+    if (active >= wire.sparse_below || !pays(active)) return std::nullopt;
+  }
+  WireOptions sparse = ctx.options.wire;
+  sparse.encoding = Encoding::sparse;  // sampled once, above
+  OutgoingPiece runs = encode_piece(image, rect, sparse, stats);
+  if (static_cast<int64_t>(runs.words().size()) >= int64_t{channels} * rect.area()) return std::nullopt;
+  return runs;
+}
+
 OutgoingPiece encode_piece(const Image& image, const Rect& piece, const WireOptions& requested, Stats& stats) {
   const WireOptions wire = effective(requested);
   OutgoingPiece out;
@@ -88,8 +108,10 @@ OutgoingPiece encode_piece(const Image& image, const Rect& piece, const WireOpti
   const std::size_t dense = dense_words(piece, wire.pixels);
   if (sim::timing_only()) {  // a modelled sparse piece: its size, and the scan charged
     if (choose_sparse(image, piece, wire) && modelled_sparse_words(piece) < dense) {
-      out.used_ = modelled_sparse_words(piece);
-      out.owned_ = AlignedBuffer<float>(out.used_, AlignedBuffer<float>::Pixels{});
+      // Its words: garbage, as every pixel here, so the image's own rows from the piece's first
+      // on (there are at least that many) — no buffer to allocate, which at thousands of ranks
+      // is the kernel mapping and writing back SMPI's shared block, piece after piece.
+      out.view_ = std::span<const float>(image.row(piece.y0), modelled_sparse_words(piece));
       sim::charge_blend(piece.area() / 2);  // scanning every pixel, copying the active ones
     } else {
       out.view_ = std::span<const float>(image.row(piece.y0), dense);

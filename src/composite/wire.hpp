@@ -11,6 +11,7 @@
 #pragma once
 
 #include <deque>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -52,6 +53,16 @@ class OutgoingPiece {
 bool choose_sparse(const image::Image& image, const Rect& piece, const WireOptions& wire);
 // The part of `image` inside `piece` (rows of the image's rect, or any sub-rect of whole rows).
 OutgoingPiece encode_piece(const image::Image& image, const Rect& piece, const WireOptions& wire, Stats& stats);
+// A finished region — `rect` of a blend buffer, before the background — as the wire's pieces,
+// when they should go to the display instead of the finished pixels (`channels` floats a pixel,
+// which land there in place with no work): under sparse whenever they are smaller; under
+// automatic only where the sample is sparse and the cost model (ctx.options.machine) says the
+// bytes saved take longer to send than the display's extra work on them, which is on the
+// critical path: laying the region out over the background and blending the runs, about
+// (1 + active share) blends a pixel. Over shared memory (β ≈ γ) that is never; on a network
+// (Edison: β ≈ 230 γ) below about three quarters active.
+std::optional<OutgoingPiece> final_runs(const image::Image& image, const Rect& rect, int channels, const Context& ctx,
+                                        Stats& stats);
 
 // Sends pieces and keeps what they send alive until every send has finished.
 class Outbox {

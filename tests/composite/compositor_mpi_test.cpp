@@ -11,6 +11,7 @@
 #include "scrim/base/error.hpp"
 #include "scrim/comm/schedule.hpp"
 #include "scrim/composite/compositor.hpp"
+#include "scrim/model/cost_model.hpp"
 #include "partial_images.hpp"
 
 namespace scrim {
@@ -56,6 +57,63 @@ TEST(Compositors, EveryWireEncodingEqualsTheSerialReference) {
           }
       }
     }
+}
+
+// Under --encoding auto a finished region goes to the display as runs only where the cost model
+// says the bytes saved outweigh the display's work on them: never over shared memory (the
+// default machine, β ≈ γ), on Edison's figures (β ≈ 230 γ) for a region a tenth active. Either
+// way the image is exact.
+TEST(Compositors, AutoSendsFinalRunsOnlyWhereTheModelSaysTheyPay) {
+  comm::Communicator world = comm::Communicator::world();
+  const int P = world.size(), me = world.rank();
+  const int w = 96, h = 64;
+  auto sparse_image = [&](int rank) {  // full screen, a tenth of its pixels active
+    Image im(w, h, Rect{0, 0, w, h});
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        if ((x * 7 + y * 3) % 10 == 0) {
+          const float a = 0.2f + 0.1f * static_cast<float>(rank % 5);
+          float* px = im.row(y) + 4 * x;
+          px[0] = 0.5f * a, px[1] = 0.25f * a, px[2] = 0.125f * a, px[3] = a;
+        }
+    return im;
+  };
+  const image::Rgba background{0.1f, 0.2f, 0.3f, 1.0f};
+  for (const char* name : {"tod-tree", "dsrb"}) {
+    double sent[2] = {0, 0};
+    for (int edison = 0; edison < 2; ++edison) {
+      composite::Options options;
+      options.wire.encoding = composite::Encoding::automatic;
+      if (edison) options.machine = model::edison();
+      std::unique_ptr<composite::Compositor> c = composite::make_compositor(name);
+      const int reserved = c->reserved_rank(P, options);
+      std::vector<Image> images;
+      std::vector<int> order;
+      for (int r = 0; r < P; ++r) {
+        images.push_back(r == reserved ? Image(w, h, Rect{}) : sparse_image(r));
+        order.push_back(P - 1 - r);
+      }
+      composite::Context ctx = composite::make_context(world, order, images[static_cast<std::size_t>(me)].rect(), w, h,
+                                                       background, 0, options, 1);
+      c->validate(ctx);
+      composite::Stats stats;
+      c->prepare(images[static_cast<std::size_t>(me)], ctx);
+      Image result = c->compose(images[static_cast<std::size_t>(me)], ctx, stats);
+      float error = 0;
+      if (me == 0) {
+        std::vector<Image> in_order;
+        for (int r : order) in_order.push_back(images[static_cast<std::size_t>(r)]);
+        error = image::max_abs_difference(result, composite::serial_reference(in_order, background));
+      }
+      EXPECT_LE(world.max(error), 1e-5f) << name << (edison ? " on Edison's figures" : " over shared memory");
+      sent[edison] = static_cast<double>(world.sum(stats.bytes_sent));
+    }
+    // Regions finish away from the display: TOD-Tree's with two ranks or more, DSRB's (whose
+    // last rank schedules) with three or more.
+    if (P >= (std::string(name) == "dsrb" ? 3 : 2)) {
+      EXPECT_LT(sent[1], sent[0]) << name << ": the finished regions should travel as runs on Edison's figures only";
+    }
+  }
 }
 
 // Half-float transport stays within the bound docs/wire.md states: 2^-11 per channel for every
