@@ -40,10 +40,11 @@ std::size_t modelled_sparse_words(const Rect& piece) {
          static_cast<std::size_t>(std::ceil(sim::active_fraction() * static_cast<double>(piece.area()))) * 4;
 }
 
-// The active fraction of `piece` from a sample of its rows: at least 16 of them (all when it
-// has fewer), at most every 32nd — a few per cent of a pass, for a rule that needs one digit.
+// The active fraction of `piece` from a sample of its rows: at least 8 of them (all when it
+// has fewer), at most every 32nd — a few per cent of a pass, for a rule that needs one digit
+// (on cold caches, as every frame's images are, even that shows: issue 12's benchmark).
 double sampled_active_fraction(const Image& image, const Rect& piece) {
-  const int step = std::clamp(piece.height() / 16, 1, 32);
+  const int step = std::clamp(piece.height() / 8, 1, 32);
   int64_t active = 0, seen = 0;
   for (int y = piece.y0; y < piece.y1; y += step) {
     const float* row = image.row(y) + 4 * (piece.x0 - image.rect().x0);
