@@ -7,8 +7,9 @@ the best fixed compositor's median, auto's median over all timed frames (its exp
 included) and over the second half (settled), and their ratios.
 
 This machine's speed drifts by tens of per cent over minutes, and composite-bench runs the
-compositors one after another; so each case runs --repeats times with the compositors' order
-rotated, and every figure is the median over the repeats of each run's median.
+compositors one after another (unless --interleave: frame by frame through them); so each case
+runs --repeats times with the compositors' order rotated, and every figure is the median over
+the repeats of each run's median.
 
     bench/auto_matrix.py [--ranks 2,4,8] [--size 1024x1024] [--frames 24] [--repeats 3] [--json-dir DIR]
     bench/auto_matrix.py --from-json DIR     # the table again from a run's kept JSON
@@ -28,7 +29,7 @@ FIXED = ["binary-swap", "radix-k", "tod-tree", "dsrb"]
 ICET = ["icet:sequential-radixkr", "icet:direct"]
 
 
-def run_case(ranks, size, source, delay, frames, out, names, reuse=False):
+def run_case(ranks, size, source, delay, frames, out, names, reuse=False, interleave=False):
     if reuse:
         with open(out) as f:
             return json.load(f)
@@ -36,6 +37,8 @@ def run_case(ranks, size, source, delay, frames, out, names, reuse=False):
     cmd = ["mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(ranks), "build/bin/scrim", "composite-bench",
            "--size", size, "--source", source, "--frames", str(frames), "--render-delay", delay,
            "--scheduler", "colocated", "--compositors", ",".join(names), "--json", out]
+    if interleave:
+        cmd.append("--interleave")
     subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL, timeout=900)
     with open(out) as f:
         return json.load(f)
@@ -50,6 +53,9 @@ def main():
     ap.add_argument("--delays", default="none;skewed:0.25,30", help="separated by ;")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json-dir", default=None, help="keep each case's composite-bench JSON here")
+    ap.add_argument("--interleave", action="store_true",
+                    help="composite-bench --interleave: frame by frame through the compositors, so that the "
+                         "machine's drift falls on all of them alike")
     ap.add_argument("--from-json", default=None, help="print the table from the JSON a --json-dir run kept; runs nothing")
     a = ap.parse_args()
     keep = a.from_json or a.json_dir or tempfile.mkdtemp()
@@ -65,7 +71,7 @@ def main():
                     order = names[rep % len(names):] + names[:rep % len(names)]
                     tag = f"{source.replace(':', '_').replace('/', '_')}_{delay.replace(':', '_').replace(',', '_')}_{rep}"
                     rows = run_case(int(p), a.size, source, delay, a.frames, os.path.join(keep, f"auto_P{p}_{tag}.json"), order,
-                                    reuse=a.from_json is not None)
+                                    reuse=a.from_json is not None, interleave=a.interleave)
                     for r in rows:
                         medians.setdefault(r["compositor"], []).append(r["median_s"])
                         if r["compositor"] == "auto":

@@ -13,6 +13,10 @@
 #include "default_scene.hpp"
 #include "scattered_volume.hpp"
 #include "../gpu/device.hpp"
+#include "../gpu/device_tod_tree.hpp"
+#ifdef SCRIM_HAVE_CUDA_GL
+#include "../gpu/gl_interop.hpp"
+#endif
 #include "scrim/base/error.hpp"
 #include "scrim/base/fault.hpp"
 #include "scrim/base/files.hpp"
@@ -220,13 +224,13 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
   record_.samples += frame.stats.samples;
   record_.skipped += frame.stats.samples_skipped;
   record_.terminated += frame.stats.rays_terminated;
-  if (P == 1 && background.a == 0) {
+  if (P == 1 && background.a == 0 && !part.compose) {
     // Alone and over nothing, the partial image is the final one (a depth-of-field slab or lens
     // sample): no compositor call, no full-screen copy.
     record_.composite_end_s = record_.render_end_s;
     return std::move(frame.image);
   }
-  if (!overlapped) make_ctx(frame.image.rect());
+  if (!overlapped) make_ctx(part.rendered_rect ? part.rendered_rect() : frame.image.rect());
   ctx.render_seconds = frame.stats.seconds;  // auto learns the imbalance from it
 
   image::Image final_image;
@@ -234,8 +238,12 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
   try {
     Stopwatch clock;
     maybe_inject_fault("composite", me);
-    compositor_->prepare(frame.image, ctx);
-    final_image = compositor_->compose(frame.image, ctx, cstats);
+    if (part.compose) {
+      final_image = part.compose(ctx, cstats);
+    } else {
+      compositor_->prepare(frame.image, ctx);
+      final_image = compositor_->compose(frame.image, ctx, cstats);
+    }
     record_.composite_s += clock.seconds();
     record_.composite_end_s = world_.wtime() - t0_;
   } catch (const std::exception& e) {
@@ -254,6 +262,8 @@ image::Image RenderSession::render(const scene::Camera& camera, bool slices) {
 #ifdef SCRIM_HAVE_GL
   if (gl_caster_ && !slices) {
     const auto* gl = static_cast<const render::GlRayCaster*>(gl_caster_.get());
+    if (auto* tod = dynamic_cast<gpu::DeviceTodTree*>(compositor_.get())) return render_gl_on_device(camera, *gl, *tod);
+    gl_handover_ = "read back";
     PartRenderer part{[&] { return render::expected_rect(grid, owned_, camera); },
                       [&, gl](const std::function<void()>& progress) {
                         render::PartialImage p = gl->render(camera);
@@ -269,6 +279,56 @@ image::Image RenderSession::render(const scene::Camera& camera, bool slices) {
                     }};
   return pass(camera, part, background_);
 }
+
+#ifdef SCRIM_HAVE_GL
+// ch. 5.2.1: the GL image stays in its texture buffer and TOD-Tree composites it from there — on
+// a GPU through CUDA's GL interop (the buffer mapped into device memory, no copy), with the host
+// device through a read-only map of the GL buffer (on llvmpipe, the buffer's own host memory).
+image::Image RenderSession::render_gl_on_device(const scene::Camera& camera, const render::GlRayCaster& gl,
+                                                gpu::DeviceTodTree& tod) {
+  const volume::Grid& grid = source_->info().grid;
+  gpu::Device& device = tod.device();
+  auto resident = std::make_shared<render::GlRayCaster::Resident>();
+  PartRenderer part;
+  part.expected = [&] { return render::expected_rect(grid, owned_, camera); };
+  part.render = [&, resident](const std::function<void()>&) {
+    *resident = gl.render_resident(camera);
+    render::PartialImage p;
+    p.image = image::Image(camera.width(), camera.height(), Rect{});
+    p.depth = resident->depth;
+    p.stats = resident->stats;
+    return p;
+  };
+  part.rendered_rect = [resident] { return resident->rect; };
+  part.compose = [&, resident](const composite::Context& ctx, composite::Stats& stats) {
+    image::Image out;
+    if (device.is_host()) {
+      gl_handover_ = "GL buffer mapped into host memory (glMapBufferRange)";
+      gl.with_host_pixels(*resident, [&](const float* pixels) {
+        const gpu::DeviceImage mine =
+            gpu::DeviceImage::view(device, ctx.width, ctx.height, resident->rect, const_cast<float*>(pixels));
+        out = tod.compose_device(mine, ctx, stats);  // reads `mine`, never writes it
+      });
+      return out;
+    }
+#ifdef SCRIM_HAVE_CUDA_GL
+    gl_handover_ = "GL buffer mapped into CUDA (cudaGraphicsGLRegisterBuffer, no copy)";
+    gl.with_context([&] {
+      std::optional<gpu::MappedGlBuffer> mapped;
+      if (!resident->rect.empty()) mapped.emplace(resident->buffer, device.native_stream());
+      const gpu::DeviceImage mine =
+          gpu::DeviceImage::view(device, ctx.width, ctx.height, resident->rect, mapped ? mapped->data() : nullptr);
+      out = tod.compose_device(mine, ctx, stats);
+    });
+    return out;
+#else
+    throw Error("--renderer gl --device gpu: this build has no CUDA-GL interop (CUDA and GL/gl.h are needed at "
+                "configure time); use --device host, or drop --device");
+#endif
+  };
+  return pass(camera, part, background_);
+}
+#endif
 
 std::pair<double, double> RenderSession::depth_range(const scene::Camera& camera) const {
   return camera.depth_range(source_->info().grid.world_bounds());
@@ -508,6 +568,7 @@ void RenderSession::report(const RenderFlags& f, const std::string& wrote, doubl
                         {"compositor", compositor_->name()},
                         {"renderer", f.dof_reference > 0 ? "thin-lens" : f.dof ? "slice+dof" : f.renderer},
                         {"gl_device", gl_device_},
+                        {"gl_handover", gl_handover_},
                         {"device", f.compositing.device},
                         {"transport", compositor_transport(*compositor_)},
                         {"composites", record_.composites},

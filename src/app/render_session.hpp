@@ -28,6 +28,13 @@
 #include "scrim/volume/volume_source.hpp"
 #include "volume_loading.hpp"
 
+namespace scrim::render {
+class GlRayCaster;
+}
+namespace scrim::gpu {
+class DeviceTodTree;
+}
+
 namespace scrim::app {
 
 constexpr int kDisplayRank = 0;
@@ -103,9 +110,17 @@ class RenderSession {
   struct PartRenderer {
     std::function<Rect()> expected;  // the rect the part will cover (before rendering)
     std::function<render::PartialImage(const std::function<void()>& progress)> render;
+    // The GPU pipeline (ch. 5), when set: render() left the pixels on the device (its image has
+    // no pixels), rendered_rect() is their rect, and compose() composites them from there.
+    std::function<Rect()> rendered_rect = nullptr;
+    std::function<image::Image(const composite::Context&, composite::Stats&)> compose = nullptr;
   };
   // One render of every brick and one composite: the final image on the display rank.
   image::Image pass(const scene::Camera& camera, const PartRenderer& part, image::Rgba background);
+#ifdef SCRIM_HAVE_GL
+  // --renderer gl with --device: the GL image composited where it was rendered (ch. 5.2.1).
+  image::Image render_gl_on_device(const scene::Camera& camera, const render::GlRayCaster& gl, gpu::DeviceTodTree& tod);
+#endif
   // The opacity samples of pixel (px, py)'s ray over the whole volume, ordered by t, on every rank.
   std::vector<render::OpacitySample> whole_ray(const scene::Camera& camera, double px, double py);
 
@@ -125,6 +140,7 @@ class RenderSession {
   std::unique_ptr<render::RayCaster> caster_;
   std::shared_ptr<void> gl_caster_;  // render::GlRayCaster with --renderer gl (builds with SCRIM_HAVE_GL)
   std::string gl_device_;
+  std::string gl_handover_;  // how the GL image reached the compositor: "read back", or a mapping
   image::Rgba background_{0, 0, 0, 0};  // what the compositor blends for an opaque PNG
   RankRecord record_;
   std::vector<std::string> decisions_;  // --compositor auto: its choice and why, per composite

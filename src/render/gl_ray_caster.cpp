@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <type_traits>
 #include <vector>
@@ -67,6 +68,7 @@ struct GlRayCaster::Impl {
   ClassificationTable table;
   std::vector<float> specular;
   GLuint program = 0, voxels = 0, classification = 0, specular_power = 0;
+  mutable std::unique_ptr<Buffers> resident;  // render_resident's buffers, until the next render
 
   Impl(const volume::Volume& d, const Box3d& o, const scene::TransferFunction& tf, const scene::RenderSettings& s)
       : context(GlContext::shared()),
@@ -93,6 +95,7 @@ struct GlRayCaster::Impl {
   }
   ~Impl() {
     GlContext::Scope scope(*context);
+    resident.reset();
     release();
   }
 
@@ -179,9 +182,10 @@ struct GlRayCaster::Impl {
     glUniform1f(at("specular"), static_cast<float>(settings.lighting.specular));
   }
 
-  // Renders the rows [y0, y1) of `rays_of`'s rect into `out`, adding its rays, samples and
-  // early terminations to `stats`.
-  void render_band(const RayTable& rays_of, int y0, int y1, image::Image& out, RenderStats& stats) const {
+  // Renders the rows [y0, y1) of `rays_of`'s rect into `out` (or, with no `out`, leaves them in
+  // the texture buffer, whose buffers it returns), adding its rays, samples and early
+  // terminations to `stats`.
+  std::unique_ptr<Buffers> render_band(const RayTable& rays_of, int y0, int y1, image::Image* out, RenderStats& stats) const {
     const Rect& rect = rays_of.rect;
     const int width = rect.width(), height = y1 - y0;
     const std::size_t count = static_cast<std::size_t>(int64_t{width} * height);
@@ -205,7 +209,8 @@ struct GlRayCaster::Impl {
         g.last = 0;
       }
     }
-    Buffers b;
+    auto kept = std::make_unique<Buffers>();
+    Buffers& b = *kept;
     glGenBuffers(3, b.names);
     const GLuint ray_buffer = b.names[0], count_buffer = b.names[1], image_buffer = b.names[2];
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, ray_buffer);
@@ -223,9 +228,9 @@ struct GlRayCaster::Impl {
     glUniform2i(glGetUniformLocation(program, "band_size"), width, height);
     glDispatchCompute(static_cast<GLuint>((width + kGroup - 1) / kGroup),
                       static_cast<GLuint>((height + kGroup - 1) / kGroup), 1);
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT);
     // The texture buffer's texels are the rect's pixels, row-major: the image's own layout.
-    glGetBufferSubData(GL_TEXTURE_BUFFER, 0, static_cast<GLsizeiptr>(count * 4 * sizeof(float)), out.row(y0));
+    if (out) glGetBufferSubData(GL_TEXTURE_BUFFER, 0, static_cast<GLsizeiptr>(count * 4 * sizeof(float)), out->row(y0));
     std::vector<uint32_t> counts(count);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, count_buffer);
     glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, static_cast<GLsizeiptr>(count * sizeof(uint32_t)), counts.data());
@@ -238,6 +243,36 @@ struct GlRayCaster::Impl {
     glBindTexture(GL_TEXTURE_BUFFER, 0);
     glBindBuffer(GL_TEXTURE_BUFFER, 0);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
+    return kept;
+  }
+
+  // Rows per dispatch: what the texture buffer and the storage blocks hold.
+  int band_rows(const Rect& rect) const {
+    const int64_t texels = std::min<int64_t>({context->max_texture_buffer_texels(),
+                                              context->max_storage_block_bytes() / static_cast<int64_t>(sizeof(GpuRay)),
+                                              int64_t{1} << 24});
+    return static_cast<int>(std::clamp<int64_t>(texels / rect.width(), 1, rect.height()));
+  }
+
+  // Binds the program and textures for `body`, then unbinds them.
+  void dispatching(const std::function<void()>& body) const {
+    glUseProgram(program);
+    set_uniforms();
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_3D, voxels);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_1D, classification);
+    glActiveTexture(GL_TEXTURE2);
+    glBindTexture(GL_TEXTURE_1D, specular_power);
+    glActiveTexture(GL_TEXTURE0);
+    body();
+    glActiveTexture(GL_TEXTURE2);
+    glBindTexture(GL_TEXTURE_1D, 0);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_1D, 0);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_3D, 0);
+    glUseProgram(0);
   }
 };
 
@@ -275,30 +310,65 @@ PartialImage GlRayCaster::render(const scene::Camera& camera) const {
   SCRIM_CHECK(table.rect == rect);
 
   GlContext::Scope scope(*m.context);
-  // Rows per dispatch: what the texture buffer and the storage blocks hold.
-  const int64_t texels = std::min<int64_t>({m.context->max_texture_buffer_texels(),
-                                            m.context->max_storage_block_bytes() / static_cast<int64_t>(sizeof(GpuRay)),
-                                            int64_t{1} << 24});
-  const int band = static_cast<int>(std::clamp<int64_t>(texels / rect.width(), 1, rect.height()));
-  glUseProgram(m.program);
-  m.set_uniforms();
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_3D, m.voxels);
-  glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_1D, m.classification);
-  glActiveTexture(GL_TEXTURE2);
-  glBindTexture(GL_TEXTURE_1D, m.specular_power);
-  glActiveTexture(GL_TEXTURE0);
-  for (int y = rect.y0; y < rect.y1; y += band) m.render_band(table, y, std::min(rect.y1, y + band), out.image, out.stats);
-  glActiveTexture(GL_TEXTURE2);
-  glBindTexture(GL_TEXTURE_1D, 0);
-  glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_1D, 0);
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_3D, 0);
-  glUseProgram(0);
+  m.resident.reset();
+  const int band = m.band_rows(rect);
+  m.dispatching([&] {
+    for (int y = rect.y0; y < rect.y1; y += band) m.render_band(table, y, std::min(rect.y1, y + band), &out.image, out.stats);
+  });
   out.stats.seconds = clock.seconds();
   return out;
+}
+
+GlRayCaster::Resident GlRayCaster::render_resident(const scene::Camera& camera) const {
+  Stopwatch clock;
+  const Impl& m = *impl_;
+  const volume::Grid& grid = m.data.grid();
+  Resident out;
+  out.rect = expected_rect(grid, m.owned, camera);
+  out.depth = camera.depth_range(Box3d{grid.world(m.owned.lo), grid.world(m.owned.hi)}).first;
+  GlContext::Scope scope(*m.context);
+  m.resident.reset();
+  if (out.rect.empty()) return out;
+  const RayTable table = m.rays.ray_table(camera, false);
+  SCRIM_CHECK(table.rect == out.rect);
+  if (m.band_rows(out.rect) < out.rect.height())
+    throw Error(cat("the brick's image (", out.rect.width(), " x ", out.rect.height(), " pixels) is larger than this GL "
+                    "device's texture buffer holds, so it cannot stay on the device in one piece; use a smaller image "
+                    "or more ranks"));
+  m.dispatching([&] { m.resident = m.render_band(table, out.rect.y0, out.rect.y1, nullptr, out.stats); });
+  glFinish();  // CUDA (or the host) reads the buffer next: GL must have written it
+  check_gl("the GL ray caster's resident render");
+  out.buffer = m.resident->names[2];
+  out.stats.seconds = clock.seconds();
+  return out;
+}
+
+void GlRayCaster::with_context(const std::function<void()>& use) const {
+  GlContext::Scope scope(*impl_->context);
+  use();
+}
+
+void GlRayCaster::with_host_pixels(const Resident& resident, const std::function<void(const float*)>& use) const {
+  GlContext::Scope scope(*impl_->context);
+  if (resident.rect.empty()) return use(nullptr);
+  SCRIM_CHECK(impl_->resident && impl_->resident->names[2] == resident.buffer);
+  const GLsizeiptr bytes = static_cast<GLsizeiptr>(resident.rect.area() * 4 * static_cast<int64_t>(sizeof(float)));
+  glBindBuffer(GL_TEXTURE_BUFFER, resident.buffer);
+  const void* pixels = glMapBufferRange(GL_TEXTURE_BUFFER, 0, bytes, GL_MAP_READ_BIT);
+  if (!pixels) {
+    glBindBuffer(GL_TEXTURE_BUFFER, 0);
+    throw Error("the GL ray caster's texture buffer could not be mapped into host memory (glMapBufferRange failed)");
+  }
+  struct Unmap {
+    GLuint buffer;
+    ~Unmap() {
+      glBindBuffer(GL_TEXTURE_BUFFER, buffer);
+      glUnmapBuffer(GL_TEXTURE_BUFFER);
+      glBindBuffer(GL_TEXTURE_BUFFER, 0);
+    }
+  } unmap{resident.buffer};
+  glBindBuffer(GL_TEXTURE_BUFFER, 0);
+  use(static_cast<const float*>(pixels));
 }
 
 }  // namespace scrim::render

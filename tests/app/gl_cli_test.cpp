@@ -52,6 +52,41 @@ TEST(GlRenderer, EqualsTheCpuRayCasterAloneAndDistributed) {
   }
 }
 
+// --renderer gl --device host: each rank's GL image stays in its texture buffer and TOD-Tree on
+// device buffers composites it from a map of that buffer (ch. 5.2.1's hand-over, with the host
+// standing in for CUDA): the same image as the CPU caster's, alone and on 3 and 4 ranks (staged
+// too), and --timings says the buffer was mapped, not read back.
+TEST(GlRenderer, HandsItsBufferToTheDeviceCompositorWithoutReadingItBack) {
+  testing::TempDir dir;
+  const std::string neghip = testing::data_path("neghip/neghip.nhdr").string();
+  const std::string cpu = (dir / "cpu.npy").string();
+  testing::CommandResult r = testing::run_mpi_script(1, render_script(neghip, "", cpu), 60);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const image::Image expected = image::read_npy(cpu);
+  for (int ranks : {1, 3, 4})
+    for (const std::string staging : {"", " --device-staging"}) {
+      const std::string gl = (dir / "gl.npy").string(), timings = (dir / "t.json").string();
+      r = testing::run_mpi_script(ranks,
+                                  render_script(neghip, "--renderer gl --compositor tod-tree --device host" + staging +
+                                                            " --timings " + timings,
+                                                gl),
+                                  120);
+      ASSERT_EQ(r.exit_code, 0) << ranks << " ranks" << staging << "\n" << r.output;
+      EXPECT_LE(image::max_abs_difference(image::read_npy(gl), expected), kTolerance) << ranks << " ranks" << staging;
+      std::ifstream in(timings);
+      const nlohmann::json j = nlohmann::json::parse(in);
+      EXPECT_EQ(j["compositor"], "tod-tree-device");
+      EXPECT_THAT(j["gl_handover"].get<std::string>(), HasSubstr("mapped into host memory")) << ranks << " ranks";
+    }
+  // Without --device the GL image is read back into the host compositor.
+  const std::string timings = (dir / "t.json").string();
+  r = testing::run_mpi_script(2, render_script(neghip, "--renderer gl --compositor tod-tree --timings " + timings,
+                                               (dir / "gl.npy").string()), 120);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(timings);
+  EXPECT_EQ(nlohmann::json::parse(in)["gl_handover"], "read back");
+}
+
 TEST(GlRenderer, RefusesWhatItCannotDo) {
   testing::TempDir dir;
   const std::string out = (dir / "x.png").string();

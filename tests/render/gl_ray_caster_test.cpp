@@ -5,6 +5,7 @@
 // failure, not a skip.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -131,6 +132,44 @@ INSTANTIATE_TEST_SUITE_P(
       return "case" + std::to_string(p.index) + (p.param.brick ? "_brick" : "_whole") +
              (p.param.ortho ? "_ortho" : "_persp") + (p.param.shade ? "_shaded" : "");
     });
+
+// The hand-over of ch. 5.2.1: render_resident leaves in the texture buffer exactly the pixels
+// render() reads back (same rect, depth and counts), and they are still there, mapped for the
+// host, after other GL work; the next render releases them.
+TEST(GlRayCaster, ResidentPixelsAreTheRenderedOnes) {
+  ASSERT_TRUE(gl_available());
+  auto source = volume::open_volume(testing::data_path("neghip/neghip.nhdr").string());
+  const volume::Grid& grid = source->info().grid;
+  const Box3d owned{{10, 12, 0}, {48, 64, 40}};
+  scene::RenderSettings settings;
+  settings.shade = true;
+  volume::Volume data = source->read_region(render::required_region(owned, grid, settings.shade));
+  scene::TransferFunctionSpec tf_spec;
+  tf_spec.opacity = "0,0, 0.3,0.1, 1,0.7";
+  scene::TransferFunction tf = scene::make_transfer_function(tf_spec, 0, 255);
+  scene::Camera camera = scene::Camera::orbit(grid.world_bounds(), 40, 25, 1.1, {0, 1, 0}, 80, 60, 40, false);
+  render::GlRayCaster caster(data, owned, tf, settings);
+  const render::PartialImage read_back = caster.render(camera);
+  const render::GlRayCaster::Resident resident = caster.render_resident(camera);
+  ASSERT_FALSE(resident.rect.empty());
+  EXPECT_EQ(resident.rect, read_back.image.rect());
+  EXPECT_EQ(resident.depth, read_back.depth);
+  EXPECT_EQ(resident.stats.rays, read_back.stats.rays);
+  EXPECT_EQ(resident.stats.samples, read_back.stats.samples);
+  EXPECT_NE(resident.buffer, 0u);
+  caster.with_context([] {});  // other GL work between the render and the hand-over
+  image::Image mapped(80, 60, resident.rect, image::Image::Uninitialised{});
+  caster.with_host_pixels(resident, [&](const float* pixels) {
+    ASSERT_NE(pixels, nullptr);
+    std::copy_n(pixels, 4 * resident.rect.area(), mapped.floats().data());
+  });
+  float peak = 0;
+  for (int y = resident.rect.y0; y < resident.rect.y1; ++y)
+    for (int x = resident.rect.x0; x < resident.rect.x1; ++x) peak = std::max(peak, read_back.image.at(x, y).a);
+  ASSERT_GT(peak, 0.2f) << "the render shows too little for the comparison to mean anything";
+  EXPECT_EQ(image::max_abs_difference(mapped, read_back.image), 0.0f)
+      << "first: " << first_difference(mapped, read_back.image, 0.0f);
+}
 
 // Rays that miss the volume (the camera looks away from it) leave the CPU's rect transparent.
 TEST(GlRayCaster, RaysThatMissAreTransparent) {

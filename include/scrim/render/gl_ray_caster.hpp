@@ -13,6 +13,7 @@
 // found).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -34,6 +35,25 @@ class GlRayCaster {
   // The rect is expected_rect(grid, owned, camera), the depth RayCaster's; stats count rays,
   // samples and terminated rays (samples_skipped is 0).
   PartialImage render(const scene::Camera& camera) const;
+
+  // The GPU pipeline's hand-over (ch. 5.2.1): rendered as render() renders, but the pixels stay
+  // in the texture buffer object, finished (glFinish), instead of being read back. `buffer` names
+  // that GL buffer: rect.area() premultiplied RGBA float pixels, row-major from (x0, y0), the
+  // layout of image::Image. It lives until the next render or the caster's end. Throws Error
+  // when the rect needs more than one dispatch (bigger than the device's texture buffer).
+  struct Resident {
+    Rect rect;
+    double depth = 0;
+    RenderStats stats;
+    unsigned buffer = 0;  // GLuint
+  };
+  Resident render_resident(const scene::Camera& camera) const;
+  // Runs `use` with this caster's GL context current: CUDA's GL interop maps `buffer` then.
+  void with_context(const std::function<void()>& use) const;
+  // Runs `use` with the GL context current and a resident buffer mapped read-only into host
+  // memory (glMapBufferRange): the host's view of the hand-over, which on llvmpipe is the buffer
+  // itself, with no copy.
+  void with_host_pixels(const Resident& resident, const std::function<void(const float*)>& use) const;
 
   // Whether an EGL display with an OpenGL 4.3 core context can be had; if not, why (every
   // display tried). Makes the process's shared context to find out; it lasts while a caster
