@@ -107,6 +107,8 @@ class AutoCompositor final : public Compositor {
     // The incumbent is the last decision, not what ran: when DSRB was decided, the frame ran
     // something else while DSRB waited to start, and measuring DSRB must not lose it the choice.
     in.incumbent = decided_.compositor.empty() ? "" : decided_.key();
+    if (const auto h = history_.find(in.incumbent); h != history_.end())
+      in.switch_margin = model::switch_margin_for(std::vector<double>(h->second.begin(), h->second.end()));
     const model::Choice choice = model::choose_compositor(in);
     decided_ = choice.best;
     // DSRB must have started before rendering: if it wins, it runs from the next frame on, and

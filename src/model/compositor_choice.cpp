@@ -177,4 +177,14 @@ Choice choose_compositor(const ChoiceInputs& in) {
   return choice;
 }
 
+double switch_margin_for(const std::vector<double>& ratios) {
+  constexpr double kLeast = 0.05, kMost = 0.5;
+  if (ratios.size() < 3) return kLeast;
+  std::vector<double> v = ratios;
+  std::sort(v.begin(), v.end());
+  const double median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  if (!(median > 0)) return kLeast;
+  return std::clamp((v.back() - v.front()) / (2 * median), kLeast, kMost);
+}
+
 }  // namespace scrim::model

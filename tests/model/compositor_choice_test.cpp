@@ -139,5 +139,17 @@ TEST(CompositorChoice, TriesCloseContendersBeforeSettlingAndKeepsTheIncumbentInN
   EXPECT_EQ(choose_compositor(in).best.key(), base.best.key());
 }
 
+// The switch margin grows with the incumbent's own scatter: 5 % while its measurements agree
+// (or are too few to say), half their spread over their median when they scatter, at most 50 %.
+TEST(CompositorChoice, TheSwitchMarginFollowsTheIncumbentsScatter) {
+  EXPECT_DOUBLE_EQ(switch_margin_for({}), 0.05);
+  EXPECT_DOUBLE_EQ(switch_margin_for({1.0, 2.0}), 0.05);               // too few to judge
+  EXPECT_DOUBLE_EQ(switch_margin_for({1.3, 1.3, 1.3, 1.3, 1.3}), 0.05);  // deterministic (simulation)
+  EXPECT_DOUBLE_EQ(switch_margin_for({1.0, 1.02, 0.99}), 0.05);         // within 5 %
+  EXPECT_NEAR(switch_margin_for({1.0, 1.2, 0.9, 1.1, 1.0}), 0.15, 1e-12);
+  EXPECT_NEAR(switch_margin_for({2.0, 2.4, 1.8, 2.2, 2.0}), 0.15, 1e-12);  // relative, not absolute
+  EXPECT_DOUBLE_EQ(switch_margin_for({0.5, 1.0, 3.0}), 0.5);             // at most half
+}
+
 }  // namespace
 }  // namespace scrim::model

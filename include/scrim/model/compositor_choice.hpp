@@ -77,4 +77,11 @@ struct Choice {
 
 Choice choose_compositor(const ChoiceInputs& in);
 
+// The switch margin for an incumbent whose last measured-over-predicted ratios are `ratios`: 5 %,
+// or half their spread over their median when they scatter more, at most 50 %. On a shared
+// machine single frames move by tens of per cent, and a fixed 5 % then switches on noise: the
+// choice alternates between compositors that differ by less than the noise. Fewer than three
+// ratios: 5 %. Deterministic runs (the simulation) keep 5 %.
+double switch_margin_for(const std::vector<double>& ratios);
+
 }  // namespace scrim::model
