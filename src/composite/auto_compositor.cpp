@@ -18,7 +18,8 @@
 // yet run takes its compositor's factor in another encoding or else the least of all factors
 // (optimism: a close contender gets measured). A candidate predicted within 50 % of the best is
 // tried before the choice settles (a new compositor twice), a decision stays unless another is
-// predicted 5 % faster, and a choice that keeps taking longer than predicted loses to the next
+// predicted faster by 5 % (or by the scatter of its own measurements, up to 50 %:
+// model::switch_margin_for), and a choice that keeps taking longer than predicted loses to the next
 // one. Deterministic: every rank sees the same measurements.
 #include <algorithm>
 #include <cstdio>

@@ -275,28 +275,7 @@ class TodTree final : public Compositor {
       if (!opaque)
         for (int region = 0; region < r; ++region) finished.push_back(plan.merged(region, 0, localities_count));
       fill_uncovered(out, finished, ctx.background);
-      if (!ctx.options.wire.plain()) {
-        receive_finals(out, plan, finals, channels, ctx, stats);
-      } else {
-      std::vector<comm::Request> receives;
-      std::vector<comm::Datatype> types;
-      for (int region = 0; region < r; ++region) {
-        const Rect rect = plan.merged(region, 0, localities_count);
-        if (rect.empty()) continue;
-        const int holder = plan.layout.owner(0, region);
-        float* base = out.row(rect.y0) + 4 * rect.x0;
-        if (ctx.order[static_cast<std::size_t>(holder)] == comm.rank()) {
-          for (const FinalRegion& f : finals)
-            if (f.region == region) place_rows(f.data().data(), rect, channels, base, ctx.width);
-          continue;
-        }
-        types.push_back(comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * ctx.width));
-        receives.push_back(comm::Request::receive(comm, base, types.back(), ctx.order[static_cast<std::size_t>(holder)], comm::kGather));
-        stats.bytes_received += int64_t{4} * channels * rect.area();
-        ++stats.messages_received;
-      }
-      comm::wait_all(receives);
-      }
+      receive_finals(out, plan, finals, channels, ctx, stats);
     }
     gather.reset();
     {
@@ -360,12 +339,12 @@ class TodTree final : public Compositor {
     return out;
   }
 
-  // The display, under an encoding other than plain dense: every region's receive is posted in
-  // place, as in the plain case, so that finished pixels (`channels` floats a pixel) land where
-  // they belong. A holder sends the wire's pieces of its blend buffer instead when they are
-  // smaller (finish_region), so a shorter message is those words, spread over the region's rows
-  // in the receive's layout: they are gathered out, decoded and blended over the background
-  // there. (No probing for the length: the dense case costs what it costs without an encoding.)
+  // The display: every region's receive is posted in place, so that finished pixels (`channels`
+  // floats a pixel) land where they belong. Under a sparse encoding a holder may send the wire's
+  // pieces of its blend buffer instead (finish_region, final_runs), so a shorter message is
+  // those words, spread over the region's rows in the receive's layout: they are gathered out,
+  // decoded and blended over the background there. (No probing for the length: a dense region
+  // costs the same under every encoding.)
   static void receive_finals(Image& out, const TodTreePlan& plan, const std::vector<FinalRegion>& finals, int channels,
                              const Context& ctx, Stats& stats) {
     const comm::Communicator& comm = *ctx.comm;
