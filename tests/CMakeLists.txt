@@ -91,6 +91,8 @@ function(scrim_mpi_test name)
   endforeach()
 endfunction()
 
+scrim_test(compression_test SOURCES composite/compression_test.cpp DEPS scrim_composite)
+target_include_directories(compression_test PRIVATE ${PROJECT_SOURCE_DIR}/src/composite)
 scrim_mpi_test(compositor_mpi_test SOURCES composite/compositor_mpi_test.cpp DEPS scrim_composite
                RANKS 1 2 3 4 5 7 8 9 12 16 17 TIMEOUT 240)
 scrim_mpi_test(tod_tree_mpi_test SOURCES composite/tod_tree_mpi_test.cpp DEPS scrim_composite

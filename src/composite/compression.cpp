@@ -1,5 +1,8 @@
 #include "compression.hpp"
 
+#include <cstring>
+#include <vector>
+
 #include "scrim/base/error.hpp"
 
 #ifdef SCRIM_HAVE_LZ4
@@ -51,7 +54,35 @@ std::size_t compress_bound(Compression codec, std::size_t bytes) {
   }
 }
 
-std::size_t compress(Compression codec, std::span<const std::byte> in, std::span<std::byte> out) {
+namespace {
+
+// The codecs see the words' bytes shuffled into four planes — byte 0 of every word, then byte 1,
+// and so on (the shuffle filter of Blosc and HDF5). Neighbouring pixels share their sign,
+// exponent and high mantissa bytes, which then lie side by side in runs the codecs find, while
+// the near-random low mantissa bytes keep to a plane of their own. A tail of fewer than four
+// bytes stays where it is.
+void shuffle(std::span<const std::byte> in, std::byte* out) {
+  const std::size_t words = in.size() / 4;
+  for (std::size_t i = 0; i < words; ++i)
+    for (std::size_t b = 0; b < 4; ++b) out[b * words + i] = in[4 * i + b];
+  std::memcpy(out + 4 * words, in.data() + 4 * words, in.size() - 4 * words);
+}
+
+void unshuffle(const std::byte* in, std::span<std::byte> out) {
+  const std::size_t words = out.size() / 4;
+  for (std::size_t i = 0; i < words; ++i)
+    for (std::size_t b = 0; b < 4; ++b) out[4 * i + b] = in[b * words + i];
+  std::memcpy(out.data() + 4 * words, in + 4 * words, out.size() - 4 * words);
+}
+
+// One scratch buffer a thread, kept from piece to piece: pieces are compressed every frame.
+std::span<std::byte> scratch(std::size_t bytes) {
+  thread_local std::vector<std::byte> buffer;
+  if (buffer.size() < bytes) buffer.resize(bytes);
+  return {buffer.data(), bytes};
+}
+
+std::size_t codec_compress(Compression codec, std::span<const std::byte> in, std::span<std::byte> out) {
   switch (codec) {
     case Compression::none: SCRIM_CHECK(false);
 #ifdef SCRIM_HAVE_LZ4
@@ -73,7 +104,7 @@ std::size_t compress(Compression codec, std::span<const std::byte> in, std::span
   }
 }
 
-void decompress(Compression codec, std::span<const std::byte> in, std::span<std::byte> out) {
+void codec_decompress(Compression codec, std::span<const std::byte> in, std::span<std::byte> out) {
   switch (codec) {
     case Compression::none: SCRIM_CHECK(false);
 #ifdef SCRIM_HAVE_LZ4
@@ -95,6 +126,20 @@ void decompress(Compression codec, std::span<const std::byte> in, std::span<std:
 #endif
     default: unavailable(codec);
   }
+}
+
+}  // namespace
+
+std::size_t compress(Compression codec, std::span<const std::byte> in, std::span<std::byte> out) {
+  const std::span<std::byte> planes = scratch(in.size());
+  shuffle(in, planes.data());
+  return codec_compress(codec, planes, out);
+}
+
+void decompress(Compression codec, std::span<const std::byte> in, std::span<std::byte> out) {
+  const std::span<std::byte> planes = scratch(out.size());
+  codec_decompress(codec, in, planes);
+  unshuffle(planes.data(), out);
 }
 
 }  // namespace scrim::composite
