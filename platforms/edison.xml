@@ -7,8 +7,10 @@
        all-to-all (10 links each pair): SimGrid's DRAGONFLY "15,10;6,3;16,1;4" = 15 groups × 6 ×
        16 × 4 = 5,760 nodes (Edison had 5,586 compute nodes; SimGrid allows at most 16 groups
        here, one per router of a chassis).
-     - ~8 GB/s of MPI bandwidth per link and node injection (the dissertation's β = 1.86e-9 s per
-       16-byte pixel is 8.6 GB/s).
+     - 8 GiB/s (8.59 GB/s) of MPI bandwidth per link and node injection: the "about 8GB/s" of
+       NERSC's page read as the dissertation reads it, whose β = 1.86e-9 s per 16-byte pixel is
+       8.6 GB/s (eq. 4.4's β and this file's links agree). Until 2026-12-15 this file had 8 GB/s
+       (8e9 B/s); the CSV files in docs/scale/ say which rows were simulated with it.
      - 0.25 µs per hop: a neighbour on the same router is 2 hops (0.5 µs), the far side of the
        machine 5-7 hops (1.3-1.8 µs); with the software overhead SMPI adds per message this spans
        the 0.25-3.7 µs measured on Edison.
@@ -19,7 +21,7 @@
 <platform version="4.1">
   <zone id="world" routing="Full">
     <cluster id="edison" prefix="nid" suffix="" radical="0-5759" speed="460.8Gf" core="1"
-             bw="8GBps" lat="0.25us" loopback_bw="50GBps" loopback_lat="0.05us"
+             bw="8GiBps" lat="0.25us" loopback_bw="50GBps" loopback_lat="0.05us"
              topology="DRAGONFLY" topo_parameters="15,10;6,3;16,1;4"/>
   </zone>
 </platform>
