@@ -1,6 +1,5 @@
 #include "compression.hpp"
 
-#include <cstring>
 #include <vector>
 
 #include "scrim/base/error.hpp"
@@ -65,14 +64,14 @@ void shuffle(std::span<const std::byte> in, std::byte* out) {
   const std::size_t words = in.size() / 4;
   for (std::size_t i = 0; i < words; ++i)
     for (std::size_t b = 0; b < 4; ++b) out[b * words + i] = in[4 * i + b];
-  std::memcpy(out + 4 * words, in.data() + 4 * words, in.size() - 4 * words);
+  for (std::size_t i = 4 * words; i < in.size(); ++i) out[i] = in[i];
 }
 
 void unshuffle(const std::byte* in, std::span<std::byte> out) {
   const std::size_t words = out.size() / 4;
   for (std::size_t i = 0; i < words; ++i)
     for (std::size_t b = 0; b < 4; ++b) out[4 * i + b] = in[b * words + i];
-  std::memcpy(out.data() + 4 * words, in + 4 * words, out.size() - 4 * words);
+  for (std::size_t i = 4 * words; i < out.size(); ++i) out[i] = in[i];
 }
 
 // One scratch buffer a thread, kept from piece to piece: pieces are compressed every frame.
