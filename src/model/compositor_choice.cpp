@@ -180,11 +180,10 @@ Choice choose_compositor(const ChoiceInputs& in) {
 double switch_margin_for(const std::vector<double>& ratios) {
   constexpr double kLeast = 0.05, kMost = 0.5;
   if (ratios.size() < 3) return kLeast;
-  std::vector<double> v = ratios;
-  std::sort(v.begin(), v.end());
-  const double median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-  if (!(median > 0)) return kLeast;
-  return std::clamp((v.back() - v.front()) / (2 * median), kLeast, kMost);
+  const double middle = median(ratios);
+  if (!(middle > 0)) return kLeast;
+  const auto [least, most] = std::minmax_element(ratios.begin(), ratios.end());
+  return std::clamp((*most - *least) / (2 * middle), kLeast, kMost);
 }
 
 }  // namespace scrim::model

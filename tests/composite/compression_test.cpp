@@ -72,7 +72,7 @@ TEST(Compression, SmoothFloatImagesShrinkToLessThanHalf) {
   }
 }
 
-TEST(Compression, ACorruptPieceIsRefused) {
+TEST(Compression, APieceThatDoesNotDecodeToItsSizeIsRefused) {
   const std::vector<std::byte> image = bytes_of(smooth_pixels(256, 8));
   for (Compression codec : {Compression::lz4, Compression::zstd}) {
     if (!compression_available(codec)) GTEST_SKIP() << "built without lz4 or zstd";
