@@ -6,19 +6,50 @@
 
 namespace scrim::comm {
 
-TodTreeLayout::TodTreeLayout(int p, int r, int k) : p_(p), r_(r), k_(k) {
+namespace {
+
+void check(int p, int r, int k) {
   if (p < 1) throw Error(cat("TOD-Tree needs at least one rank, got ", p));
   if (r < 1) throw Error(cat("--r ", r, ": TOD-Tree needs at least one region per locality (r ≥ 1)"));
   if (k < 2) throw Error(cat("--k ", k, ": the tree stage needs groups of at least 2 (k ≥ 2)"));
+}
+
+// A remainder of at most r/2 ranks joins the last full locality; a larger one forms its own.
+bool remainder_joins(int full, int rest, int r) { return full > 0 && 2 * rest <= r; }
+
+int rounds_over(long long localities, int k) {
+  int rounds = 0;
+  for (long long reach = 1; reach < localities; reach *= k) ++rounds;
+  return rounds;
+}
+
+}  // namespace
+
+TodTreeShape tod_tree_shape(int p, int r, int k) {
+  check(p, r, k);
+  const int full = p / r, rest = p % r;
+  TodTreeShape s{full, full > 0 ? r : rest, 0};
+  if (rest > 0) {
+    if (remainder_joins(full, rest, r))
+      s.largest_locality = r + rest;
+    else
+      ++s.localities;
+  }
+  s.rounds = rounds_over(s.localities, k);
+  return s;
+}
+
+TodTreeLayout::TodTreeLayout(int p, int r, int k) : p_(p), r_(r), k_(k) {
+  check(p, r, k);
   const int full = p / r, rest = p % r;
   for (int l = 0; l < full; ++l) localities_.push_back({l * r, r, r});
   if (rest > 0) {
-    if (full > 0 && 2 * rest <= r)
+    if (remainder_joins(full, rest, r))
       localities_.back().size += rest;  // extraneous senders at the back of the last locality
     else
       localities_.push_back({full * r, rest, rest});
   }
-  for (long long reach = 1; reach < static_cast<long long>(localities_.size()); reach *= k) ++rounds_;
+  rounds_ = rounds_over(static_cast<long long>(localities_.size()), k);
 }
 
 int TodTreeLayout::locality_of(int position) const {

@@ -30,27 +30,47 @@ void check(int p, double n) {
 
 }  // namespace
 
-Cost tod_tree(int p, double n, int r, int k, const Machine& m, Rounds rounds) {
-  check(p, n);
-  if (r < 1) throw Error(cat("--r ", r, " must be at least 1"));
-  if (k < 2) throw Error(cat("--k ", k, " must be at least 2"));
-  const double piece = m.alpha + n * m.beta / r, blend = n * m.gamma / r;
+namespace {
+
+// Eq. 4.1-4.3 stage by stage: what tod_tree() reports and best_tod_parameters() sums.
+struct TodStages {
+  double grouped_direct_send, tree, gather;
+  double piece, blend, kl;  // the message and blend of one region, (k − 1) × rounds
+};
+
+TodStages tod_stages(int p, double n, int r, int k, const Machine& m, Rounds rounds) {
+  TodStages s;
+  s.piece = m.alpha + n * m.beta / r;
+  s.blend = n * m.gamma / r;
   double senders1, levels;  // stage-1 sends per rank, tree rounds
   if (rounds == Rounds::Real) {
     senders1 = r - 1;
     levels = p > r ? std::log(static_cast<double>(p) / r) / std::log(static_cast<double>(k)) : 0;
   } else {
-    comm::TodTreeLayout layout(p, r, k);
-    senders1 = layout.largest_locality() - 1;
-    levels = layout.tree_rounds();
+    const comm::TodTreeShape shape = comm::tod_tree_shape(p, r, k);
+    senders1 = shape.largest_locality - 1;
+    levels = shape.rounds;
   }
+  s.kl = (k - 1) * levels;
+  s.grouped_direct_send = senders1 * (s.piece + s.blend);
+  s.tree = s.kl * (s.piece + s.blend);
+  s.gather = s.piece;
+  return s;
+}
+
+}  // namespace
+
+Cost tod_tree(int p, double n, int r, int k, const Machine& m, Rounds rounds) {
+  check(p, n);
+  if (r < 1) throw Error(cat("--r ", r, " must be at least 1"));
+  if (k < 2) throw Error(cat("--k ", k, " must be at least 2"));
+  const TodStages s = tod_stages(p, n, r, k, m, rounds);
   Cost c;
-  c.terms = {{"stage 1: grouped direct send (eq. 4.1)", senders1 * (piece + blend)},
-             {"stage 2: k-ary tree (eq. 4.2)", levels * (k - 1) * (piece + blend)},
-             {"stage 3: gather (eq. 4.3)", piece}};
+  c.terms = {{"stage 1: grouped direct send (eq. 4.1)", s.grouped_direct_send},
+             {"stage 2: k-ary tree (eq. 4.2)", s.tree},
+             {"stage 3: gather (eq. 4.3)", s.gather}};
   for (const Term& t : c.terms) c.stages_total += t.seconds;
-  const double kl = (k - 1) * levels;
-  c.total = rounds == Rounds::Real ? (2.0 * r + kl - 1) * piece + (r + kl - 1) * blend : c.stages_total;
+  c.total = rounds == Rounds::Real ? (2.0 * r + s.kl - 1) * s.piece + (r + s.kl - 1) * s.blend : c.stages_total;
   return c;
 }
 
@@ -94,14 +114,17 @@ TodParameters best_tod_parameters(int p, double n, const Machine& m, int max_r) 
   const int top = std::max(1, std::min(p, max_r));
   for (int r = 1; r <= top; ++r)
     for (int k = 2; k <= 64; ++k) {
-      const int rounds = comm::TodTreeLayout(p, r, k).tree_rounds();
-      const double cost = tod_tree(p, n, r, k, m, Rounds::Integer).stages_total;
+      const comm::TodTreeShape shape = comm::tod_tree_shape(p, r, k);
+      const TodStages s = tod_stages(p, n, r, k, m, Rounds::Integer);
+      const double cost = s.grouped_direct_send + s.tree + s.gather;
       // Prefer the cheaper; within 0.1 %, fewer rounds, then smaller r and k (fewer messages).
-      if (cost < best_cost * 0.999 || (cost <= best_cost * 1.001 && rounds < best_rounds)) {
+      if (cost < best_cost * 0.999 || (cost <= best_cost * 1.001 && shape.rounds < best_rounds)) {
         best_cost = cost;
-        best_rounds = rounds;
+        best_rounds = shape.rounds;
         best = {r, k};
       }
+      // A larger k only adds (k − 1) to the one round that now spans every locality.
+      if (k >= shape.localities) break;
     }
   return best;
 }

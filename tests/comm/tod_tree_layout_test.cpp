@@ -83,5 +83,21 @@ TEST(TodTreeLayout, RefusesBadParameters) {
   EXPECT_THROW(comm::TodTreeLayout(0, 4, 2), Error);
 }
 
+// The cost model's shortcut: the same counts as the layout it does not build.
+TEST(TodTreeLayout, ShapeMatchesTheLayout) {
+  for (int p = 1; p <= 70; ++p)
+    for (int r = 1; r <= p + 2; ++r)
+      for (int k = 2; k <= 5; ++k) {
+        const comm::TodTreeLayout t(p, r, k);
+        const comm::TodTreeShape s = comm::tod_tree_shape(p, r, k);
+        EXPECT_EQ(s.localities, static_cast<int>(t.localities().size())) << t.describe();
+        EXPECT_EQ(s.largest_locality, t.largest_locality()) << t.describe();
+        EXPECT_EQ(s.rounds, t.tree_rounds()) << t.describe();
+      }
+  EXPECT_THROW(comm::tod_tree_shape(8, 0, 2), Error);
+  EXPECT_THROW(comm::tod_tree_shape(8, 2, 1), Error);
+  EXPECT_THROW(comm::tod_tree_shape(0, 2, 2), Error);
+}
+
 }  // namespace
 }  // namespace scrim

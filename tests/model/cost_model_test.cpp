@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "scrim/base/error.hpp"
+#include "scrim/comm/tod_tree_layout.hpp"
 #include "scrim/model/cost_model.hpp"
 
 namespace scrim {
@@ -60,6 +62,32 @@ TEST(CostModel, AutomaticParametersAreTheCheapest) {
         for (int k = 2; k <= 64; ++k)
           EXPECT_LE(cost, model::tod_tree(p, n, r, k, model::edison(), model::Rounds::Integer).stages_total * 1.001)
               << "p=" << p << " r=" << r << " k=" << k;
+    }
+}
+
+// The search stops raising k once one round spans every locality; it must pick exactly what the
+// full search over k = 2…64 picks, ties included (the rule: cheaper by 0.1 %, else within 0.1 %
+// and fewer rounds).
+TEST(CostModel, AutomaticParametersEqualTheFullSearch) {
+  for (int p : {1, 2, 3, 7, 8, 25, 64, 100, 256, 1000})
+    for (double n : {1e3, 1e6, 1.6e7}) {
+      const model::Machine m = model::edison();
+      model::TodParameters full;
+      double best_cost = std::numeric_limits<double>::infinity();
+      int best_rounds = std::numeric_limits<int>::max();
+      for (int r = 1; r <= std::min(p, 512); ++r)
+        for (int k = 2; k <= 64; ++k) {
+          const int rounds = comm::TodTreeLayout(p, r, k).tree_rounds();
+          const double cost = model::tod_tree(p, n, r, k, m, model::Rounds::Integer).stages_total;
+          if (cost < best_cost * 0.999 || (cost <= best_cost * 1.001 && rounds < best_rounds)) {
+            best_cost = cost;
+            best_rounds = rounds;
+            full = {r, k};
+          }
+        }
+      const model::TodParameters got = model::best_tod_parameters(p, n, m, 512);
+      EXPECT_EQ(got.r, full.r) << "p=" << p << " n=" << n;
+      EXPECT_EQ(got.k, full.k) << "p=" << p << " n=" << n;
     }
 }
 

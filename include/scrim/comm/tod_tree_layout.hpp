@@ -24,6 +24,16 @@ struct Locality {
   int owners;  // members that own regions (the first `owners`)
 };
 
+// The counts the cost model prices, computed without building the localities (the search for
+// the best r and k prices thousands of layouts per frame under `--compositor auto`).
+struct TodTreeShape {
+  int localities;        // stage 1's groups
+  int largest_locality;  // members, extraneous ones included
+  int rounds;            // the k-ary tree's
+};
+// Throws Error for r < 1, k < 2 or p < 1, as TodTreeLayout does.
+TodTreeShape tod_tree_shape(int p, int r, int k);
+
 class TodTreeLayout {
  public:
   // Throws Error for r < 1, k < 2 or p < 1.
