@@ -133,13 +133,22 @@ Choice choose_compositor(const ChoiceInputs& in) {
     }
   }
   // A candidate not measured yet takes its compositor's factor in another encoding (the model's
-  // error is mostly the compositor's), else the default.
+  // error is mostly the compositor's), times what switching between those two encodings did to a
+  // compositor measured in both (the cost of the runs is mostly the machine's), else the default.
+  auto factor_of = [&](const std::string& compositor, const std::string& encoding) {
+    const auto found = in.correction.find(compositor + "/" + encoding);
+    return found != in.correction.end() ? found->second : 0.0;
+  };
   auto learned_factor = [&](const Candidate& c) {
-    const auto own = in.correction.find(c.key());
-    if (own != in.correction.end()) return own->second;
+    if (const double own = factor_of(c.compositor, c.encoding); own > 0) return own;
     for (const char* e : {"dense", "auto", "sparse"}) {
-      const auto sibling = in.correction.find(c.compositor + "/" + e);
-      if (sibling != in.correction.end()) return sibling->second;
+      const double sibling = factor_of(c.compositor, e);
+      if (!(sibling > 0)) continue;
+      for (const Candidate& other : all) {
+        const double to = factor_of(other.compositor, c.encoding), from = factor_of(other.compositor, e);
+        if (other.compositor != c.compositor && to > 0 && from > 0) return sibling * to / from;
+      }
+      return sibling;
     }
     return in.default_correction;
   };
@@ -154,9 +163,15 @@ Choice choose_compositor(const ChoiceInputs& in) {
   const bool stays = kept != all.end() && kept != all.begin() && kept->predicted_s <= all.front().predicted_s * (1 + in.switch_margin);
   if (stays) choice.best = *kept;
   // Learning needs a measurement of every close contender: the cheapest near the best that was
-  // never run is tried first.
+  // never run is tried first. Another encoding of a compositor already measured is tried only
+  // for the leading compositor: the factor it borrows (above) ranks it well enough among the
+  // rest, and every frame spent exploring is one not spent on the best.
+  auto measured_in_some_encoding = [&](const std::string& compositor) {
+    return factor_of(compositor, "dense") > 0 || factor_of(compositor, "auto") > 0 || factor_of(compositor, "sparse") > 0;
+  };
   const auto untried = std::find_if(all.begin(), all.end(), [&](const Candidate& c) {
-    return !in.correction.count(c.key()) && c.predicted_s <= all.front().predicted_s * (1 + in.explore_margin);
+    return !in.correction.count(c.key()) && c.predicted_s <= all.front().predicted_s * (1 + in.explore_margin) &&
+           (c.compositor == all.front().compositor || !measured_in_some_encoding(c.compositor));
   });
   const bool trying = !in.correction.empty() && untried != all.end();
   if (trying) choice.best = *untried;

@@ -90,6 +90,46 @@ TEST(CompositorChoice, DenseStaysACandidateThatLearningCanChoose) {
   for (const Candidate& o : choose_compositor(in).candidates) EXPECT_EQ(o.encoding, "dense") << o.describe();
 }
 
+// What an encoding did to one compositor carries over to another measured in only one of them:
+// the runs' scan and the bytes they save are the machine's, not the compositor's.
+TEST(CompositorChoice, AnEncodingsEffectCarriesOverBetweenCompositors) {
+  ChoiceInputs in = full_images(8, 1024, 1024, default_machine());
+  in.active_fraction = 0.5;  // auto and dense are both candidates
+  in.correction = {{"dsrb/auto", 2.0}, {"dsrb/dense", 1.0}, {"tod-tree/auto", 1.6}};
+  for (const Candidate& c : choose_compositor(in).candidates) {
+    if (c.key() == "tod-tree/dense") {
+      EXPECT_DOUBLE_EQ(c.predicted_s, 0.8 * c.model_s);  // 1.6 × 1.0 / 2.0
+    }
+    if (c.key() == "radix-k/auto") {
+      EXPECT_DOUBLE_EQ(c.predicted_s, in.default_correction * c.model_s);
+    }
+  }
+}
+
+// Exploration tries every compositor, but a second encoding only of the leading one: the others
+// are ranked by the factor they borrow.
+TEST(CompositorChoice, ASecondEncodingIsTriedOnlyForTheLeadingCompositor) {
+  ChoiceInputs in = full_images(8, 1024, 1024, default_machine());
+  in.active_fraction = 0.5;
+  in.allow_overlap = false;
+  const Choice base = choose_compositor(in);
+  // Every compositor measured in the per-piece encoding, all as predicted; dense measured only
+  // for the one that leads, a little faster: the others' dense is not tried.
+  for (const Candidate& c : base.candidates)
+    if (c.encoding == "auto") in.correction[c.key()] = 1.0;
+  const std::string leader = base.best.compositor;
+  in.correction[leader + "/dense"] = 0.9;
+  Choice c = choose_compositor(in);
+  EXPECT_EQ(c.best.key(), leader + "/dense") << c.reason;
+  EXPECT_EQ(c.reason.find("trying"), std::string::npos) << c.reason;
+  // Without the leader's dense measured, it is tried (the leader's, not another's): the two
+  // encodings are priced alike here (the runs' scan is the sparse encoding's), within the margin.
+  in.correction.erase(leader + "/dense");
+  c = choose_compositor(in);
+  EXPECT_EQ(c.best.key(), leader + "/dense") << c.reason;
+  EXPECT_NE(c.reason.find("trying"), std::string::npos) << c.reason;
+}
+
 TEST(CompositorChoice, IdenticalInputsGiveIdenticalChoices) {
   ChoiceInputs in = full_images(12, 800, 600, default_machine());
   in.rects[3] = Rect{};
