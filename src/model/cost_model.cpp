@@ -28,10 +28,6 @@ void check(int p, double n) {
   if (!(n > 0)) throw Error(cat("the cost model needs a positive pixel count, got ", n));
 }
 
-}  // namespace
-
-namespace {
-
 // Eq. 4.1-4.3 stage by stage: what tod_tree() reports and best_tod_parameters() sums.
 struct TodStages {
   double grouped_direct_send, tree, gather;
