@@ -62,6 +62,7 @@ def main():
     os.makedirs(keep, exist_ok=True)
     print("| P | source | delay | best fixed (ms) | best spread | auto all frames (ms) | ratio | auto settled (ms) | ratio | IceT best (ms) | auto's last choice |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
+    ratios = []  # auto settled over the best fixed, case by case
     for p in a.ranks.split(","):
         for source in a.sources.split(","):
             for delay in a.delays.split(";"):
@@ -85,6 +86,9 @@ def main():
                 spread = max(medians[best]) / min(medians[best])
                 print(f"| {p} | {label} | {delay} | {best} {1e3 * med[best]:.2f} | {spread:.2f} | {1e3 * auto:.2f} | {auto / med[best]:.2f} | "
                       f"{1e3 * calm:.2f} | {calm / med[best]:.2f} | {icet} {1e3 * med[icet]:.2f} | {last} |", flush=True)
+                ratios.append(calm / med[best])
+    print(f"\nauto settled within 10 % of the best fixed compositor in {sum(r <= 1.1 for r in ratios)} of {len(ratios)} cases; "
+          f"worst {max(ratios):.3f}")
 
 
 if __name__ == "__main__":

@@ -431,6 +431,7 @@ void run_bench(const BenchFlags& f) {
     }
     const double rendered = world.wtime() - t0;
     ctx.render_seconds = rendered;
+    ctx.render_end = sim::now();
     if (!overlaps && f.start == "synchronous") world.barrier();
     run.out = c->compose(in.mine, ctx, stats);
     whole.reset();

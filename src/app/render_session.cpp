@@ -197,9 +197,11 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
     }
   }
   render::PartialImage frame;
+  double render_end = -1;  // on sim::now()'s clock, before any wait for the others
   auto render_brick = [&] {
     if (!has_brick_) {
       frame.image = image::Image(camera.width(), camera.height(), Rect{});
+      render_end = sim::now();
       return;
     }
     TraceScope scope(tracing_, "render brick", "render");
@@ -207,6 +209,7 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
     std::function<void()> progress;
     if (overlapped) progress = [&] { compositor_->progress(); };
     frame = part.render(progress);
+    render_end = sim::now();
     record_.render_s += frame.stats.seconds;
   };
   if (overlapped) {
@@ -232,6 +235,7 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
   }
   if (!overlapped) make_ctx(part.rendered_rect ? part.rendered_rect() : frame.image.rect());
   ctx.render_seconds = frame.stats.seconds;  // auto learns the imbalance from it
+  ctx.render_end = render_end;                // and what the user waits for from it
 
   image::Image final_image;
   trace_.set_category(compositor_->name());

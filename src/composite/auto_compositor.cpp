@@ -44,7 +44,7 @@ using image::Image;
 // What each rank contributes to the choice, in one all-gather.
 struct Report {
   double render_seconds;    // −1: not known
-  double compose_seconds;   // its compose call
+  double compose_seconds;   // from its render's end (where known, else its compose call's start) to its compose's end
   int64_t active, sampled;  // active pixels among every 8th row of its image
 };
 
@@ -143,7 +143,11 @@ class AutoCompositor final : public Compositor {
       out = c.compose(mine, frame_ctx, stats);
     }
     // What the next frame's choice learns from, gathered while it renders.
-    Report me{ctx.render_seconds, clock.seconds(), 0, 0};
+    // From the render's end where the caller says when that was: a compositor that starts after
+    // rendering also made this rank wait for the slowest one (a barrier, the context's all-gather),
+    // which the user waits for too; timed from the compose call, it looked that much cheaper
+    // than DSRB, which starts while others render.
+    Report me{ctx.render_seconds, ctx.render_end >= 0 ? sim::now() - ctx.render_end : clock.seconds(), 0, 0};
     count_active(mine, me.active, me.sampled);
     reports_ = std::make_unique<comm::PendingAllgather<Report>>(*ctx.comm, me);
     return out;
@@ -206,13 +210,17 @@ class AutoCompositor final : public Compositor {
   // The median of the last ratios: one unlucky frame (a noisy neighbour on a shared machine) or
   // one lucky one (render delays that happened to suit DSRB, in an animation whose imbalance moves)
   // does not decide. The least ratio, used before, kept DSRB chosen under moving skew on the
-  // strength of its one good frame.
+  // strength of its one good frame. Of an even count, the lower middle one: a compositor's first
+  // measured frames still run cold (DSRB's second frame took about twice its later ones on the
+  // development machine), and with the upper one of two ratios DSRB, 1.5× faster than the rest
+  // under skewed renders, was judged by its cold frame and never chosen again.
   std::map<std::string, double> correction() const {
     std::map<std::string, double> out;
     for (const auto& [key, ratios] : history_) {
       std::vector<double> v(ratios.begin(), ratios.end());
-      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-      out[key] = v[v.size() / 2];
+      const auto middle = v.begin() + static_cast<std::ptrdiff_t>((v.size() - 1) / 2);
+      std::nth_element(v.begin(), middle, v.end());
+      out[key] = *middle;
     }
     return out;
   }

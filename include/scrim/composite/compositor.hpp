@@ -91,6 +91,10 @@ struct Context {
   // This rank's render time for the frame, where the caller knows it (auto learns the imbalance
   // from it); −1: not known. Set after make_context.
   double render_seconds = -1;
+  // When this rank's render ended, on sim::now()'s clock (−1: not known). What a user waits for
+  // runs from there: for a compositor that starts after rendering, it includes the wait for the
+  // slowest rank and the context's all-gather, which the compose call does not see.
+  double render_end = -1;
 
   int rank() const { return comm->rank(); }
   int size() const { return comm->size(); }
