@@ -1,11 +1,13 @@
 // --compositor auto over several frames: every frame's image equals the serial reference
 // whatever it chose, every rank records the same choice, and strongly skewed render times make it
-// run DSRB overlapped with "rendering" (started before the frame, as the callers do).
+// run DSRB overlapped with "rendering" (started before the frame, as the callers do); what it
+// learns runs from the render's end.
 #include <gtest/gtest.h>
 
 #include <functional>
 
 #include "partial_images.hpp"
+#include "scrim/base/simulation.hpp"
 #include "scrim/composite/compositor.hpp"
 
 namespace scrim {
@@ -20,8 +22,9 @@ struct Frames {
   std::vector<std::string> decisions;  // the display rank's, per frame
 };
 
-// `frames` frames of auto on scenario `s`, this rank "rendering" for render_s(rank) seconds.
-Frames run_frames(const Scenario& s, int frames, const std::function<double(int)>& render_s) {
+// `frames` frames of auto on scenario `s`, this rank "rendering" for render_s(rank) seconds; its
+// render ended `waited_s` before the compose call (as when a caller waits for the slowest rank).
+Frames run_frames(const Scenario& s, int frames, const std::function<double(int)>& render_s, double waited_s = 0) {
   comm::Communicator world = comm::Communicator::world();
   const int P = world.size(), me = world.rank();
   std::vector<Image> images = testing::make_images(s, P);
@@ -37,6 +40,7 @@ Frames run_frames(const Scenario& s, int frames, const std::function<double(int)
     composite::Context ctx = composite::make_context(world, order, images[static_cast<std::size_t>(me)].rect(), s.width,
                                                      s.height, s.background, display, {}, 1);
     ctx.render_seconds = render_s(me);
+    if (waited_s > 0) ctx.render_end = sim::now() - waited_s;
     composite::Stats stats;
     if (c->overlaps_rendering()) {
       c->start(ctx, stats);
@@ -81,6 +85,24 @@ TEST(AutoCompositor, SkewedRendersRunDsrbOverlapped) {
   for (const std::string& d : run.decisions)
     overlapped |= d.rfind("dsrb", 0) == 0 && d.find("started before rendering") != std::string::npos;
   EXPECT_TRUE(overlapped) << "never ran DSRB started before rendering; last: " << run.decisions.back();
+}
+
+// What auto learns is the time a user waits: from the render's end, not from the compose call —
+// for a compositor that starts after rendering, the wait for the slowest rank counts.
+TEST(AutoCompositor, LearnsTheTimeFromTheRenderEnd) {
+  if (comm::Communicator::world().size() < 2) GTEST_SKIP() << "one rank composites nothing";
+  const Scenario& s = kScenarios[0];
+  auto last_prediction_ms = [](const Frames& run) {
+    const std::string& d = run.decisions.back();
+    const std::size_t at = d.find(" predicted ");
+    return at == std::string::npos ? -1.0 : std::stod(d.substr(at + 11));
+  };
+  const Frames prompt = run_frames(s, 8, [](int) { return 0.01; });
+  const Frames waited = run_frames(s, 8, [](int) { return 0.01; }, 0.5);  // half a second before compose
+  if (comm::Communicator::world().rank() != (s.display < 0 ? comm::Communicator::world().size() - 1 : s.display)) return;
+  EXPECT_GT(last_prediction_ms(prompt), 0) << prompt.decisions.back();
+  EXPECT_LT(last_prediction_ms(prompt), 100) << prompt.decisions.back();
+  EXPECT_GT(last_prediction_ms(waited), 100) << waited.decisions.back();
 }
 
 }  // namespace
