@@ -15,6 +15,8 @@ namespace {
 // Below this active fraction the runs are worth their scan, above the other the dense rect is
 // (the per-piece `auto` rule decides in between, by sampling).
 constexpr double kSparseBelow = 0.35, kDenseAbove = 0.75;
+// Every wire encoding a candidate may have, in the order a borrowed factor is looked for.
+constexpr const char* kEncodings[] = {"dense", "auto", "sparse"};
 
 std::string ms(double s) {
   char text[32];
@@ -141,7 +143,7 @@ Choice choose_compositor(const ChoiceInputs& in) {
   };
   auto learned_factor = [&](const Candidate& c) {
     if (const double own = factor_of(c.compositor, c.encoding); own > 0) return own;
-    for (const char* e : {"dense", "auto", "sparse"}) {
+    for (const char* e : kEncodings) {
       const double sibling = factor_of(c.compositor, e);
       if (!(sibling > 0)) continue;
       for (const Candidate& other : all) {
@@ -167,7 +169,7 @@ Choice choose_compositor(const ChoiceInputs& in) {
   // for the leading compositor: the factor it borrows (above) ranks it well enough among the
   // rest, and every frame spent exploring is one not spent on the best.
   auto measured_in_some_encoding = [&](const std::string& compositor) {
-    return factor_of(compositor, "dense") > 0 || factor_of(compositor, "auto") > 0 || factor_of(compositor, "sparse") > 0;
+    return std::any_of(std::begin(kEncodings), std::end(kEncodings), [&](const char* e) { return factor_of(compositor, e) > 0; });
   };
   const auto untried = std::find_if(all.begin(), all.end(), [&](const Candidate& c) {
     return !in.correction.count(c.key()) && c.predicted_s <= all.front().predicted_s * (1 + in.explore_margin) &&
