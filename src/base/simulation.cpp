@@ -2,11 +2,13 @@
 
 #include <chrono>
 #include <thread>
+#include <vector>
 
 #include "scrim/base/error.hpp"
 
 #ifdef SCRIM_SMPI
 #include <mpi.h>
+#include <simgrid/actor.h>
 #include <simgrid/host.h>
 #include <smpi/smpi.h>
 #endif
@@ -14,10 +16,10 @@
 namespace scrim::sim {
 
 namespace {
-// Per simulated rank: SMPI privatises globals (each rank its own copy).
+// The same on every simulated rank (set from the same command line). scripts/simulate runs SMPI
+// without privatising globals (-no-privatize: no per-rank copy of the binary, 3 MB each, written
+// to /tmp and loaded 4,096 times), so what differs per rank must not live in a global.
 bool g_timing_only = false;
-double g_gamma = 0;
-double g_pending_s = 0;
 double g_active_fraction = 1;
 
 double steady_seconds() {
@@ -26,6 +28,18 @@ double steady_seconds() {
 }  // namespace
 
 #ifdef SCRIM_SMPI
+
+namespace {
+double g_gamma = 0;  // the same on every rank
+
+// Blend charges not yet booked, per simulated rank (by SimGrid's actor id: ranks share the globals).
+double& pending_s() {
+  static std::vector<double> pending;
+  const auto actor = static_cast<std::size_t>(sg_actor_self_get_pid());
+  if (actor >= pending.size()) pending.resize(actor + 1, 0.0);
+  return pending[actor];
+}
+}  // namespace
 
 bool available() { return true; }
 
@@ -39,10 +53,12 @@ void* allocate_shared(std::size_t bytes) { return SMPI_SHARED_MALLOC(bytes); }
 void free_shared(void* block) { SMPI_SHARED_FREE(block); }
 
 void flush() {
-  if (g_pending_s <= 0) return;
+  double& pending = pending_s();
+  if (pending <= 0) return;
   // smpi_execute skips durations under 1 µs; flops on this host's speed do not.
-  smpi_execute_flops(g_pending_s * sg_host_get_speed(sg_host_self()));
-  g_pending_s = 0;
+  const double seconds = pending;
+  pending = 0;  // first: the execution lets the other ranks run
+  smpi_execute_flops(seconds * sg_host_get_speed(sg_host_self()));
 }
 
 void compute(double seconds) {
@@ -88,6 +104,10 @@ void set_active_fraction(double f) {
 }
 double active_fraction() { return g_active_fraction; }
 
-void charge_blend(int64_t pixels) { g_pending_s += g_gamma * static_cast<double>(pixels); }
+#ifdef SCRIM_SMPI
+void charge_blend(int64_t pixels) { pending_s() += g_gamma * static_cast<double>(pixels); }
+#else
+void charge_blend(int64_t) {}
+#endif
 
 }  // namespace scrim::sim

@@ -11,7 +11,10 @@
 namespace scrim::comm {
 
 namespace {
-bool g_session_active = false;
+// Sessions alive in this process: one in a real run; every simulated rank's under SMPI without
+// privatised globals (scripts/simulate runs it so), where the first rank to finish must not
+// make the others' sessions look ended.
+int g_sessions = 0;
 }
 
 bool launched_by_mpi() {
@@ -34,18 +37,19 @@ Session::Session(int& argc, char**& argv) {
   }
   // Errors are checked by scrim (and reported collectively), not left to MPI's handler.
   MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
-  g_session_active = true;
+  mine_ = true;
+  ++g_sessions;
 }
 
 Session::~Session() {
-  if (!g_session_active) return;
+  if (!mine_) return;
   int finalised = 0;
   MPI_Finalized(&finalised);
   if (!finalised) MPI_Finalize();
-  g_session_active = false;
+  --g_sessions;
 }
 
-bool Session::active() { return g_session_active; }
+bool Session::active() { return g_sessions > 0; }
 
 Communicator Communicator::world() { return Session::active() ? Communicator(MPI_COMM_WORLD) : local(); }
 

@@ -4,10 +4,13 @@
 // then the frame is composited by that compositor. It behaves like TOD-Tree (or radix-k) when
 // renders are even and switches to DSRB, which starts while others still render, when they are not.
 //
-// Agreement: every rank's render time, compose time and active pixels of a frame are gathered by
-// a non-blocking all-gather posted at the end of its compose() and completed at the start of the
-// next (it travels while that frame renders, so it costs no wait); with the rects of the context,
-// every rank computes the same choice. The first frame has only the rects (encoding `auto`).
+// Agreement: every rank's render time, compose time and active pixels of a frame are kept to the
+// next frame and all-gathered where its ranks meet anyway (start(), before an overlapped render;
+// else compose(), which `scrim render` calls after the context's all-gather of rects): log P
+// latencies and no wait; with the rects of the context, every rank computes the same choice. It was a non-blocking all-gather posted at the end of compose(), to
+// travel while the next frame rendered, but no call progressed it meanwhile (rendering makes
+// none), and SimGrid's MPI_Iallgather sends P² messages whose completion costs each rank O(P²):
+// a 256-rank study of auto took over 30 minutes of wall time in it. The first frame has only the rects (encoding `auto`).
 // DSRB must start before rendering: the frame after the model picks it is overlapped (start());
 // a frame that was not started composites with the best of the others.
 //
@@ -25,6 +28,7 @@
 #include <cstdio>
 #include <deque>
 #include <map>
+#include <optional>
 #include <vector>
 
 #include "exchange.hpp"
@@ -72,6 +76,7 @@ class AutoCompositor final : public Compositor {
   bool overlaps_rendering() const override { return next_overlaps_; }
 
   void start(const Context& ctx, Stats& stats) override {
+    gather_reports(ctx);  // here, where all ranks have just met, not after the render: DSRB's fast ranks must not wait
     started_ctx_ = configured(ctx, planned_);
     started_as_ = planned_;
     started_ = true;
@@ -91,8 +96,10 @@ class AutoCompositor final : public Compositor {
     in.width = ctx.width;
     in.height = ctx.height;
     in.rects = ctx.rects;
-    if (reports_) {  // the last frame's, gathered while this one rendered
-      const std::vector<Report>& all = reports_->wait();
+    gather_reports(ctx);
+    if (!gathered_.empty()) {  // the last frame's
+      const std::vector<Report> all = std::move(gathered_);
+      gathered_.clear();
       learn(all);
       int64_t active = 0, sampled = 0;
       for (const Report& r : all) {
@@ -101,7 +108,6 @@ class AutoCompositor final : public Compositor {
         sampled += r.sampled;
       }
       in.active_fraction = sampled > 0 ? static_cast<double>(active) / static_cast<double>(sampled) : -1;
-      reports_.reset();
     }
     in.correction = correction();
     in.default_correction = overall_correction();
@@ -142,18 +148,27 @@ class AutoCompositor final : public Compositor {
       c.prepare(mine, frame_ctx);
       out = c.compose(mine, frame_ctx, stats);
     }
-    // What the next frame's choice learns from, gathered while it renders.
+    // What the next frame's choice learns from, gathered when it composites.
     // From the render's end where the caller says when that was: a compositor that starts after
     // rendering also made this rank wait for the slowest one (a barrier, the context's all-gather),
     // which the user waits for too; timed from the compose call, it looked that much cheaper
     // than DSRB, which starts while others render.
     Report me{ctx.render_seconds, ctx.render_end >= 0 ? sim::now() - ctx.render_end : clock.seconds(), 0, 0};
     count_active(mine, me.active, me.sampled);
-    reports_ = std::make_unique<comm::PendingAllgather<Report>>(*ctx.comm, me);
+    report_ = me;
     return out;
   }
 
  private:
+  // Every rank's report of the last frame, at the first point of this frame where all ranks meet
+  // anyway (start() of a frame overlapped with rendering, else compose() after the context's
+  // all-gather of rects), so that it costs log P latencies and no wait.
+  void gather_reports(const Context& ctx) {
+    if (!report_) return;
+    gathered_ = ctx.comm->allgather(*report_);
+    report_.reset();
+  }
+
   // The context for `c`: the caller's, with the candidate's parameters and encoding, and DSRB's
   // scheduler on a compositing rank (auto sets no rank aside).
   static Context configured(const Context& ctx, const model::Candidate& c) {
@@ -229,7 +244,8 @@ class AutoCompositor final : public Compositor {
   std::map<std::string, std::deque<double>> history_;
   std::map<std::string, int> runs_;  // frames each compositor has run
   model::Candidate planned_, started_as_, ran_, decided_;
-  std::unique_ptr<comm::PendingAllgather<Report>> reports_;
+  std::optional<Report> report_;  // this rank's of the last frame, gathered in the next
+  std::vector<Report> gathered_;  // every rank's, until this frame's choice learns from them
   Context started_ctx_;
   bool started_ = false, next_overlaps_ = false;
   int frame_ = 0;
