@@ -465,7 +465,10 @@ void run_bench(const BenchFlags& f) {
     const double error = display && !f.timing_only ? image::max_abs_difference(out, reference) : 0.0;
     // Figures particular to the compositor (DSRB's scheduler), from whichever rank has them.
     nlohmann::json figures = nlohmann::json::object();
-    for (const std::string& text : world.gather(nlohmann::json(last.figures).dump(), ctx.display_rank)) {
+    // (A rank without any sends nothing: an empty text.)
+    for (const std::string& text :
+         world.gather(last.figures.empty() ? std::string() : nlohmann::json(last.figures).dump(), ctx.display_rank)) {
+      if (text.empty()) continue;
       const nlohmann::json one = nlohmann::json::parse(text);  // items() refers into it
       for (const auto& [key, value] : one.items()) figures[key] = value;
     }

@@ -39,8 +39,9 @@ constexpr std::size_t kShareable = 4096;
 void* acquire_block(std::size_t bytes, std::size_t& capacity, bool pixels) {
   bytes = (bytes + kAlignment - 1) / kAlignment * kAlignment;
   if (pixels && sim::timing_only() && bytes >= kShareable) {
+    void* block = sim::allocate_shared(bytes);  // bytes: now the block's capacity
     capacity = bytes | kShared;
-    return sim::allocate_shared(bytes);
+    return block;
   }
   if (bytes >= kLarge) {
     Cache& c = cache();
@@ -68,7 +69,7 @@ void* acquire_block(std::size_t bytes, std::size_t& capacity, bool pixels) {
 void release_block(void* block, std::size_t capacity) noexcept {
   if (!block) return;
   if (capacity & kShared) {
-    sim::free_shared(block);
+    sim::free_shared(block, capacity & ~kShared);
     return;
   }
   if (capacity >= kLarge) {

@@ -1,6 +1,7 @@
 #include "scrim/base/simulation.hpp"
 
 #include <chrono>
+#include <map>
 #include <thread>
 #include <vector>
 
@@ -49,8 +50,44 @@ void enable_timing_only(double gamma_s_per_pixel) {
   g_gamma = gamma_s_per_pixel;
 }
 
-void* allocate_shared(std::size_t bytes) { return SMPI_SHARED_MALLOC(bytes); }
-void free_shared(void* block) { SMPI_SHARED_FREE(block); }
+// Shared blocks freed, kept for the next allocation of about their size (by any rank: their
+// contents are garbage anyway). SMPI maps every new one onto its shared file, populating it page
+// by page, and unmaps it when it is freed: a fifth of the wall time of DSRB at 2,048 ranks, which
+// allocates its pieces frame by frame. What is kept is address space (page tables), not memory.
+namespace {
+constexpr std::size_t kKeptSharedBytes = std::size_t{8} << 30;
+struct KeptShared {
+  std::multimap<std::size_t, void*> blocks;  // by capacity
+  std::size_t bytes = 0;
+};
+KeptShared& kept_shared() {
+  static KeptShared kept;
+  return kept;
+}
+}  // namespace
+
+void* allocate_shared(std::size_t& bytes) {
+  KeptShared& kept = kept_shared();
+  // The smallest kept block that fits without wasting more than its half.
+  if (const auto it = kept.blocks.lower_bound(bytes); it != kept.blocks.end() && it->first <= 2 * bytes) {
+    void* block = it->second;
+    bytes = it->first;
+    kept.bytes -= it->first;
+    kept.blocks.erase(it);
+    return block;
+  }
+  return SMPI_SHARED_MALLOC(bytes);
+}
+
+void free_shared(void* block, std::size_t bytes) {
+  KeptShared& kept = kept_shared();
+  if (kept.bytes + bytes <= kKeptSharedBytes) {
+    kept.blocks.emplace(bytes, block);
+    kept.bytes += bytes;
+    return;
+  }
+  SMPI_SHARED_FREE(block);
+}
 
 void flush() {
   double& pending = pending_s();
@@ -84,8 +121,8 @@ void enable_timing_only(double) {
               "then run build-smpi/bin/scrim under smpirun (see docs/scale.md)");
 }
 
-void* allocate_shared(std::size_t) { throw InternalError("shared allocation outside an SMPI build"); }
-void free_shared(void*) {}
+void* allocate_shared(std::size_t&) { throw InternalError("shared allocation outside an SMPI build"); }
+void free_shared(void*, std::size_t) {}
 void flush() {}
 
 void compute(double seconds) {

@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "scrim/base/error.hpp"
+#include "scrim/comm/request.hpp"
 
 namespace scrim::comm {
 
@@ -112,21 +113,22 @@ std::vector<std::string> Communicator::gather(const std::string& text, int root)
   const int n = static_cast<int>(text.size());
   std::vector<int> sizes(static_cast<std::size_t>(size()));
   MPI_Gather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, root, comm_);
-  std::vector<int> offsets(sizes.size(), 0);
-  std::string all;
-  if (rank() == root) {
-    int total = 0;
-    for (std::size_t i = 0; i < sizes.size(); ++i) {
-      offsets[i] = total;
-      total += sizes[i];
-    }
-    all.resize(static_cast<std::size_t>(total));
+  // Only the ranks with something to say send it, point to point: composite-bench gathers the
+  // figures one rank has (DSRB's scheduler), and the root of an MPI_Gatherv posts a receive from
+  // every rank, which SimGrid completes in O(P²) — most of the wall time of a 4,096-rank run.
+  if (rank() != root) {
+    if (n > 0) MPI_Send(text.data(), n, MPI_CHAR, root, kText, comm_);
+    return {};
   }
-  MPI_Gatherv(text.data(), n, MPI_CHAR, all.data(), sizes.data(), offsets.data(), MPI_CHAR, root, comm_);
-  std::vector<std::string> out;
-  if (rank() == root)
-    for (std::size_t i = 0; i < sizes.size(); ++i) out.push_back(all.substr(static_cast<std::size_t>(offsets[i]),
-                                                                            static_cast<std::size_t>(sizes[i])));
+  std::vector<std::string> out(sizes.size());
+  for (std::size_t i = 0; i < sizes.size(); ++i) {
+    if (static_cast<int>(i) == root) {
+      out[i] = text;
+    } else if (sizes[i] > 0) {
+      out[i].resize(static_cast<std::size_t>(sizes[i]));
+      MPI_Recv(out[i].data(), sizes[i], MPI_CHAR, static_cast<int>(i), kText, comm_, MPI_STATUS_IGNORE);
+    }
+  }
   return out;
 }
 

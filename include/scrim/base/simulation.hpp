@@ -27,9 +27,10 @@ bool timing_only();
 void set_active_fraction(double f);
 double active_fraction();
 
-// SMPI_SHARED_MALLOC / SMPI_SHARED_FREE (timing-only mode).
-void* allocate_shared(std::size_t bytes);
-void free_shared(void* block);
+// SMPI_SHARED_MALLOC / SMPI_SHARED_FREE (timing-only mode), with freed blocks kept for reuse:
+// `bytes` becomes the capacity of the block returned, which free_shared must be given back.
+void* allocate_shared(std::size_t& bytes);
+void free_shared(void* block, std::size_t bytes);
 
 // `pixels` blended: γ·pixels of simulated computation, booked at the next flush().
 void charge_blend(int64_t pixels);

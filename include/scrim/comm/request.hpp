@@ -22,6 +22,7 @@ enum Tag : int {
   kSerial = 2,
   kDirect = 3,
   kFold = 4,
+  kText = 5,  // Communicator::gather of strings
   kRound = 100,
   kTodStage1 = 1000,
   kTodStage2 = 20000,
