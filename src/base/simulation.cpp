@@ -52,8 +52,9 @@ void enable_timing_only(double gamma_s_per_pixel) {
 
 // Shared blocks freed, kept for the next allocation of about their size (by any rank: their
 // contents are garbage anyway). SMPI maps every new one onto its shared file, populating it page
-// by page, and unmaps it when it is freed: a fifth of the wall time of DSRB at 2,048 ranks, which
-// allocates its pieces frame by frame. What is kept is address space (page tables), not memory.
+// by page, and unmaps it when it is freed, which DSRB, allocating its pieces as they come, paid
+// for (512 ranks, 2048²: 55 s of wall time, 12.5 s of CPU in the kernel; 22 s and 5.8 s with the
+// blocks kept). What is kept is address space (page tables), not memory.
 namespace {
 constexpr std::size_t kKeptSharedBytes = std::size_t{8} << 30;
 struct KeptShared {
