@@ -16,6 +16,10 @@ the repeats of each run's median.
 
 "best spread" is the best fixed compositor's largest over least median among the repeats: the
 resolution of this machine for that case (a ratio to auto closer to 1 than that is noise).
+"paired" (with --interleave only): per repeat, the median over the second half of the frames of
+auto's frame time over the best fixed compositor's in the same round of frames (the two ran
+within one round, so the machine's drift over minutes divides out), then the median over the
+repeats. The same best fixed compositor as the unpaired ratio's; auto's exploration is not in it.
 """
 import argparse
 import json
@@ -44,6 +48,19 @@ def run_case(ranks, size, source, delay, frames, out, names, reuse=False, interl
         return json.load(f)
 
 
+def paired_ratio(frames, best):
+    """Median over repeats of the median, over the second half of the rounds, of auto's frame over
+    `best`'s frame of the same round; None unless every repeat has both with equal frame counts."""
+    per_repeat = []
+    for f in frames:
+        a, b = f.get("auto"), f.get(best)
+        if not a or not b or len(a) != len(b):
+            return None
+        half = len(a) // 2
+        per_repeat.append(statistics.median(x / y for x, y in zip(a[half:], b[half:])))
+    return statistics.median(per_repeat) if per_repeat else None
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ranks", default="2,4,8")
@@ -60,19 +77,21 @@ def main():
     a = ap.parse_args()
     keep = a.from_json or a.json_dir or tempfile.mkdtemp()
     os.makedirs(keep, exist_ok=True)
-    print("| P | source | delay | best fixed (ms) | best spread | auto all frames (ms) | ratio | auto settled (ms) | ratio | IceT best (ms) | auto's last choice |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| P | source | delay | best fixed (ms) | best spread | auto all frames (ms) | ratio | auto settled (ms) | ratio | paired | IceT best (ms) | auto's last choice |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     ratios = []  # auto settled over the best fixed, case by case
+    paired_ratios = []  # the same, frame by frame within a round (--interleave)
     for p in a.ranks.split(","):
         for source in a.sources.split(","):
             for delay in a.delays.split(";"):
                 names = FIXED + ["auto"] + ICET
-                medians, settled, last = {}, [], ""
+                medians, settled, last, frames = {}, [], "", []
                 for rep in range(a.repeats):
                     order = names[rep % len(names):] + names[:rep % len(names)]
                     tag = f"{source.replace(':', '_').replace('/', '_')}_{delay.replace(':', '_').replace(',', '_')}_{rep}"
                     rows = run_case(int(p), a.size, source, delay, a.frames, os.path.join(keep, f"auto_P{p}_{tag}.json"), order,
                                     reuse=a.from_json is not None, interleave=a.interleave)
+                    frames.append({r["compositor"]: r["times_s"] for r in rows})
                     for r in rows:
                         medians.setdefault(r["compositor"], []).append(r["median_s"])
                         if r["compositor"] == "auto":
@@ -84,11 +103,18 @@ def main():
                 auto, calm = med["auto"], statistics.median(settled)
                 label = source.split("/")[-1] if source.startswith("render:") else source
                 spread = max(medians[best]) / min(medians[best])
+                paired = paired_ratio(frames, best) if a.interleave or a.from_json else None
+                if paired is not None:
+                    paired_ratios.append(paired)
                 print(f"| {p} | {label} | {delay} | {best} {1e3 * med[best]:.2f} | {spread:.2f} | {1e3 * auto:.2f} | {auto / med[best]:.2f} | "
-                      f"{1e3 * calm:.2f} | {calm / med[best]:.2f} | {icet} {1e3 * med[icet]:.2f} | {last} |", flush=True)
+                      f"{1e3 * calm:.2f} | {calm / med[best]:.2f} | {'' if paired is None else f'{paired:.2f}'} | {icet} {1e3 * med[icet]:.2f} | {last} |",
+                      flush=True)
                 ratios.append(calm / med[best])
     print(f"\nauto settled within 10 % of the best fixed compositor in {sum(r <= 1.1 for r in ratios)} of {len(ratios)} cases; "
           f"worst {max(ratios):.3f}")
+    if paired_ratios:
+        print(f"paired (frame by frame within a round): within 10 % in {sum(r <= 1.1 for r in paired_ratios)} of "
+              f"{len(paired_ratios)} cases; worst {max(paired_ratios):.3f}")
 
 
 if __name__ == "__main__":

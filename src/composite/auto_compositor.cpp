@@ -4,13 +4,16 @@
 // then the frame is composited by that compositor. It behaves like TOD-Tree (or radix-k) when
 // renders are even and switches to DSRB, which starts while others still render, when they are not.
 //
-// Agreement: every rank's render time, compose time and active pixels of a frame are kept to the
-// next frame and all-gathered where its ranks meet anyway (start(), before an overlapped render;
-// else compose(), which `scrim render` calls after the context's all-gather of rects): log P
-// latencies and no wait; with the rects of the context, every rank computes the same choice. It was a non-blocking all-gather posted at the end of compose(), to
-// travel while the next frame rendered, but no call progressed it meanwhile (rendering makes
-// none), and SimGrid's MPI_Iallgather sends P² messages whose completion costs each rank O(P²):
-// a 256-rank study of auto took over 30 minutes of wall time in it. The first frame has only the rects (encoding `auto`).
+// Agreement: every rank's render time, compose time and active pixels of a frame are all-gathered
+// before the next frame's choice; with the rects of the context, every rank computes the same
+// choice. The first frame has only the rects (encoding `auto`). Under MPI the all-gather is posted
+// non-blocking at the end of compose() and completes in the MPI calls between frames (the next
+// frame's context all-gather of rects in `scrim render`, composite-bench's barrier): on an
+// oversubscribed node a blocking all-gather at the start of compose cost 0.4–1.6 ms of a 12 ms
+// frame (P = 4, 1024², scheduling, not bytes). Under SimGrid it is blocking, where the ranks meet
+// anyway (start(), before an overlapped render; else compose()): SimGrid's MPI_Iallgather sends
+// P² messages whose completion costs each rank O(P²), and a 256-rank study of auto took over 30
+// minutes of wall time in it (log P latencies of a blocking one are what the model charges).
 // DSRB must start before rendering: the frame after the model picks it is overlapped (start());
 // a frame that was not started composites with the best of the others.
 //
@@ -49,20 +52,24 @@ using image::Image;
 struct Report {
   double render_seconds;    // −1: not known
   double compose_seconds;   // from its render's end (where known, else its compose call's start) to its compose's end
-  int64_t active, sampled;  // active pixels among every 8th row of its image
+  int64_t active, sampled;  // active pixels among every kSampledRow-th row of its image
 };
 
 constexpr std::size_t kLearnedFrames = 5;
+// The active fraction only chooses an encoding, and is summed over every rank: a row in 32 is
+// enough, and the count is in the frame's time (every 8th row cost 0.2 ms of a 12 ms frame, P =
+// 4, 1024²).
+constexpr int kSampledRow = 32;
 
 void count_active(const Image& image, int64_t& active, int64_t& sampled) {
   active = sampled = 0;
   const Rect& r = image.rect();
   if (sim::timing_only()) {  // simulated: the pixels are shared garbage; the modelled share is the truth
-    sampled = static_cast<int64_t>(r.height() / 8 + (r.height() % 8 != 0)) * r.width();
+    sampled = static_cast<int64_t>(r.height() / kSampledRow + (r.height() % kSampledRow != 0)) * r.width();
     active = static_cast<int64_t>(sim::active_fraction() * static_cast<double>(sampled));
     return;
   }
-  for (int y = r.y0; y < r.y1; y += 8) {
+  for (int y = r.y0; y < r.y1; y += kSampledRow) {
     const float* row = image.row(y);
     for (int x = 0; x < r.width(); ++x) active += !image::is_transparent(row + 4 * x);
     sampled += r.width();
@@ -155,17 +162,24 @@ class AutoCompositor final : public Compositor {
     // than DSRB, which starts while others render.
     Report me{ctx.render_seconds, ctx.render_end >= 0 ? sim::now() - ctx.render_end : clock.seconds(), 0, 0};
     count_active(mine, me.active, me.sampled);
-    report_ = me;
+    if (sim::available())
+      report_ = me;
+    else
+      in_flight_.emplace(*ctx.comm, me);
     return out;
   }
 
  private:
-  // Every rank's report of the last frame, at the first point of this frame where all ranks meet
-  // anyway (start() of a frame overlapped with rendering, else compose() after the context's
-  // all-gather of rects), so that it costs log P latencies and no wait.
+  // Every rank's report of the last frame: the travelling all-gather's result, or (simulated) a
+  // blocking all-gather at the first point of this frame where all ranks meet anyway (start() of
+  // a frame overlapped with rendering, else compose() after the context's all-gather of rects).
   void gather_reports(const Context& ctx) {
-    if (!report_) return;
-    gathered_ = ctx.comm->allgather(*report_);
+    if (in_flight_) {
+      gathered_ = in_flight_->wait();
+      in_flight_.reset();
+    } else if (report_) {
+      gathered_ = ctx.comm->allgather(*report_);
+    }
     report_.reset();
   }
 
@@ -244,7 +258,8 @@ class AutoCompositor final : public Compositor {
   std::map<std::string, std::deque<double>> history_;
   std::map<std::string, int> runs_;  // frames each compositor has run
   model::Candidate planned_, started_as_, ran_, decided_;
-  std::optional<Report> report_;  // this rank's of the last frame, gathered in the next
+  std::optional<Report> report_;  // this rank's of the last frame, gathered in the next (simulated)
+  std::optional<comm::PendingAllgather<Report>> in_flight_;  // every rank's of the last frame, travelling (MPI)
   std::vector<Report> gathered_;  // every rank's, until this frame's choice learns from them
   Context started_ctx_;
   bool started_ = false, next_overlaps_ = false;

@@ -9,6 +9,7 @@
 #include "scrim/base/simulation.hpp"
 
 #include <cstdint>
+#include <exception>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -87,6 +88,45 @@ class Communicator {
   int size_cache() const;
   MPI_Comm comm_ = MPI_COMM_NULL;
   bool local_ = true;
+};
+
+// An all-gather in flight (MPI_Iallgather): posted now, every rank's value once wait() returns,
+// so that it travels while the ranks do other work and completes in a later MPI call (a barrier,
+// another collective). It owns its buffers and cannot move; a pending one that is destroyed is
+// completed (or, while an exception unwinds, left to MPI), as a Request is.
+template <typename T>
+class PendingAllgather {
+  static_assert(std::is_trivially_copyable_v<T>);
+
+ public:
+  PendingAllgather(const Communicator& c, const T& value) : value_(value), all_(static_cast<std::size_t>(c.size())) {
+    if (c.is_local()) {
+      all_[0] = value_;
+      return;
+    }
+    sim::flush();
+    MPI_Iallgather(&value_, sizeof(T), MPI_BYTE, all_.data(), sizeof(T), MPI_BYTE, c.raw(), &request_);
+  }
+  ~PendingAllgather() {
+    if (request_ == MPI_REQUEST_NULL) return;
+    if (std::uncaught_exceptions() > 0)
+      MPI_Request_free(&request_);
+    else
+      MPI_Wait(&request_, MPI_STATUS_IGNORE);
+  }
+  PendingAllgather(const PendingAllgather&) = delete;
+  PendingAllgather& operator=(const PendingAllgather&) = delete;
+
+  const std::vector<T>& wait() {
+    sim::flush();
+    if (request_ != MPI_REQUEST_NULL) MPI_Wait(&request_, MPI_STATUS_IGNORE);
+    return all_;
+  }
+
+ private:
+  T value_;
+  std::vector<T> all_;
+  MPI_Request request_ = MPI_REQUEST_NULL;
 };
 
 }  // namespace scrim::comm
