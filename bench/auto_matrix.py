@@ -16,7 +16,7 @@ the repeats of each run's median.
 
 "best spread" is the best fixed compositor's largest over least median among the repeats: the
 resolution of this machine for that case (a ratio to auto closer to 1 than that is noise).
-"paired" (with --interleave only): per repeat, the median over the second half of the frames of
+"paired" (runs with --interleave only): per repeat, the median over the second half of the frames of
 auto's frame time over the best fixed compositor's in the same round of frames (the two ran
 within one round, so the machine's drift over minutes divides out), then the median over the
 repeats. The same best fixed compositor as the unpaired ratio's; auto's exploration is not in it.
@@ -48,16 +48,20 @@ def run_case(ranks, size, source, delay, frames, out, names, reuse=False, interl
         return json.load(f)
 
 
-def paired_ratio(frames, best):
+def paired_ratio(runs, best):
     """Median over repeats of the median, over the second half of the rounds, of auto's frame over
-    `best`'s frame of the same round; None unless every repeat has both with equal frame counts."""
+    `best`'s frame of the same round; None unless every repeat ran the two interleaved (read from
+    the frames' start times, so that a kept JSON of a run without --interleave gets no pairs)."""
     per_repeat = []
-    for f in frames:
-        a, b = f.get("auto"), f.get(best)
-        if not a or not b or len(a) != len(b):
+    for run in runs:
+        a, b = run.get("auto"), run.get(best)
+        if not a or not b or len(a["times_s"]) != len(b["times_s"]):
             return None
-        half = len(a) // 2
-        per_repeat.append(statistics.median(x / y for x, y in zip(a[half:], b[half:])))
+        sa, sb = a["frame_starts_s"], b["frame_starts_s"]
+        if not (sa[0] < sb[-1] and sb[0] < sa[-1]):  # one ran all its frames before the other
+            return None
+        half = len(a["times_s"]) // 2
+        per_repeat.append(statistics.median(x / y for x, y in zip(a["times_s"][half:], b["times_s"][half:])))
     return statistics.median(per_repeat) if per_repeat else None
 
 
@@ -85,13 +89,13 @@ def main():
         for source in a.sources.split(","):
             for delay in a.delays.split(";"):
                 names = FIXED + ["auto"] + ICET
-                medians, settled, last, frames = {}, [], "", []
+                medians, settled, last, runs = {}, [], "", []
                 for rep in range(a.repeats):
                     order = names[rep % len(names):] + names[:rep % len(names)]
                     tag = f"{source.replace(':', '_').replace('/', '_')}_{delay.replace(':', '_').replace(',', '_')}_{rep}"
                     rows = run_case(int(p), a.size, source, delay, a.frames, os.path.join(keep, f"auto_P{p}_{tag}.json"), order,
                                     reuse=a.from_json is not None, interleave=a.interleave)
-                    frames.append({r["compositor"]: r["times_s"] for r in rows})
+                    runs.append({r["compositor"]: r for r in rows})
                     for r in rows:
                         medians.setdefault(r["compositor"], []).append(r["median_s"])
                         if r["compositor"] == "auto":
@@ -103,7 +107,7 @@ def main():
                 auto, calm = med["auto"], statistics.median(settled)
                 label = source.split("/")[-1] if source.startswith("render:") else source
                 spread = max(medians[best]) / min(medians[best])
-                paired = paired_ratio(frames, best) if a.interleave or a.from_json else None
+                paired = paired_ratio(runs, best)
                 if paired is not None:
                     paired_ratios.append(paired)
                 print(f"| {p} | {label} | {delay} | {best} {1e3 * med[best]:.2f} | {spread:.2f} | {1e3 * auto:.2f} | {auto / med[best]:.2f} | "
