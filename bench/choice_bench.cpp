@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
     in.machine = m;
     in.width = in.height = size;
     in.rects.assign(static_cast<std::size_t>(P), scrim::Rect{0, 0, size, size});
-    in.render_seconds.assign(static_cast<std::size_t>(P), 0.01);
+    in.renders = scrim::model::render_spread(std::vector<double>(static_cast<std::size_t>(P), 0.01));
     in.active_fraction = 0.5;
     in.correction = {{"tod-tree/auto", 1.2}, {"dsrb/dense", 1.5}};
     const double choose = time_call([&] { (void)scrim::model::choose_compositor(in); }, repeats);

@@ -4,16 +4,17 @@
 // then the frame is composited by that compositor. It behaves like TOD-Tree (or radix-k) when
 // renders are even and switches to DSRB, which starts while others still render, when they are not.
 //
-// Agreement: every rank's render time, compose time and active pixels of a frame are all-gathered
-// before the next frame's choice; with the rects of the context, every rank computes the same
-// choice. The first frame has only the rects (encoding `auto`). Under MPI the all-gather is posted
+// Agreement: every rank's render time, compose time and active pixels of a frame are reduced over
+// the ranks (slowest, mean, sums: a fixed size) before the next frame's choice; with the rects of
+// the context, every rank computes the same choice. The first frame has only the rects (encoding
+// `auto`). Under MPI the all-reduce is posted
 // non-blocking at the end of compose() and completes in the MPI calls between frames (the next
 // frame's context all-gather of rects in `scrim render`, composite-bench's barrier): on an
 // oversubscribed node a blocking all-gather at the start of compose cost 0.4–1.6 ms of a 12 ms
 // frame (P = 4, 1024², scheduling, not bytes). Under SimGrid it is blocking, where the ranks meet
-// anyway (start(), before an overlapped render; else compose()): SimGrid's MPI_Iallgather sends
-// P² messages whose completion costs each rank O(P²), and a 256-rank study of auto took over 30
-// minutes of wall time in it (log P latencies of a blocking one are what the model charges).
+// anyway (start(), before an overlapped render; else compose()): SimGrid's non-blocking
+// collectives send P² messages whose completion costs each rank O(P²) (an MPI_Iallgather here
+// kept a 256-rank study of auto for over 30 minutes of wall time).
 // DSRB must start before rendering: the frame after the model picks it is overlapped (start());
 // a frame that was not started composites with the best of the others.
 //
@@ -28,6 +29,7 @@
 // model::switch_margin_for), and a choice that keeps taking longer than predicted loses to the next
 // one. Deterministic: every rank sees the same measurements.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <deque>
 #include <map>
@@ -48,12 +50,38 @@ namespace {
 
 using image::Image;
 
-// What each rank contributes to the choice, in one all-gather.
-struct Report {
-  double render_seconds;    // −1: not known
-  double compose_seconds;   // from its render's end (where known, else its compose call's start) to its compose's end
-  int64_t active, sampled;  // active pixels among every kSampledRow-th row of its image
+// What the next frame's choice needs of every rank's last frame, reduced over the ranks in one
+// all-reduce whose size does not grow with P. An all-gather of every rank's report, used before,
+// puts P reports on every rank, P² in all: at 2,048 simulated ranks 134 MB a frame, twice the
+// 2048² image, and auto's TOD-Tree frames took 7 % longer than TOD-Tree's (2.41 ms against 2.25).
+// Maxima, minima and integer sums: the same result on every rank in any order of combining.
+struct Summary {
+  double slowest_render;  // the longest render, s
+  double least_render;    // the shortest (negative: some rank does not know its render time)
+  double last_end;        // the latest end of compositing, from the frame's start: render + compose
+  double longest_call;    // the longest compose, from a rank's render's end (or its compose call)
+  int64_t render_ns;      // the renders' sum, ns (an integer: exact in any order)
+  int64_t active, sampled;  // active pixels among every kSampledRow-th row, and the pixels sampled
+  int32_t slowest_rank;   // whose render was slowest (the lowest rank of a tie)
+  int32_t ranks;
 };
+
+void combine(const Summary& in, Summary& into) {
+  if (in.slowest_render > into.slowest_render ||
+      (in.slowest_render == into.slowest_render && in.slowest_rank < into.slowest_rank)) {
+    into.slowest_render = in.slowest_render;
+    into.slowest_rank = in.slowest_rank;
+  }
+  into.least_render = std::min(into.least_render, in.least_render);
+  into.last_end = std::max(into.last_end, in.last_end);
+  into.longest_call = std::max(into.longest_call, in.longest_call);
+  into.render_ns += in.render_ns;
+  into.active += in.active;
+  into.sampled += in.sampled;
+  into.ranks += in.ranks;
+}
+
+using SummaryReduction = comm::PendingReduction<Summary, combine>;
 
 constexpr std::size_t kLearnedFrames = 5;
 // The active fraction only chooses an encoding, and is summed over every rank: a row in 32 is
@@ -104,17 +132,13 @@ class AutoCompositor final : public Compositor {
     in.height = ctx.height;
     in.rects = ctx.rects;
     gather_reports(ctx);
-    if (!gathered_.empty()) {  // the last frame's
-      const std::vector<Report> all = std::move(gathered_);
-      gathered_.clear();
+    if (gathered_) {  // the last frame's
+      const Summary all = *gathered_;
+      gathered_.reset();
       learn(all);
-      int64_t active = 0, sampled = 0;
-      for (const Report& r : all) {
-        in.render_seconds.push_back(r.render_seconds);
-        active += r.active;
-        sampled += r.sampled;
-      }
-      in.active_fraction = sampled > 0 ? static_cast<double>(active) / static_cast<double>(sampled) : -1;
+      if (all.least_render >= 0 && all.ranks > 0)
+        in.renders = {all.slowest_render, 1e-9 * static_cast<double>(all.render_ns) / all.ranks, all.slowest_rank};
+      in.active_fraction = all.sampled > 0 ? static_cast<double>(all.active) / static_cast<double>(all.sampled) : -1;
     }
     in.correction = correction();
     in.default_correction = overall_correction();
@@ -160,25 +184,27 @@ class AutoCompositor final : public Compositor {
     // rendering also made this rank wait for the slowest one (a barrier, the context's all-gather),
     // which the user waits for too; timed from the compose call, it looked that much cheaper
     // than DSRB, which starts while others render.
-    Report me{ctx.render_seconds, ctx.render_end >= 0 ? sim::now() - ctx.render_end : clock.seconds(), 0, 0};
+    const double render = ctx.render_seconds;
+    const double call = ctx.render_end >= 0 ? sim::now() - ctx.render_end : clock.seconds();
+    Summary me{render, render, render + call, call, std::llround(1e9 * std::max(0.0, render)), 0, 0, ctx.rank(), 1};
     count_active(mine, me.active, me.sampled);
     if (sim::available())
       report_ = me;
     else
-      in_flight_.emplace(*ctx.comm, me);
+      in_flight_.emplace(*ctx.comm, me, false);
     return out;
   }
 
  private:
-  // Every rank's report of the last frame: the travelling all-gather's result, or (simulated) a
-  // blocking all-gather at the first point of this frame where all ranks meet anyway (start() of
+  // The ranks' summary of the last frame: the travelling all-reduce's result, or (simulated) a
+  // blocking all-reduce at the first point of this frame where all ranks meet anyway (start() of
   // a frame overlapped with rendering, else compose() after the context's all-gather of rects).
   void gather_reports(const Context& ctx) {
     if (in_flight_) {
       gathered_ = in_flight_->wait();
       in_flight_.reset();
     } else if (report_) {
-      gathered_ = ctx.comm->allgather(*report_);
+      gathered_ = SummaryReduction(*ctx.comm, *report_, true).wait();
     }
     report_.reset();
   }
@@ -205,20 +231,12 @@ class AutoCompositor final : public Compositor {
   }
 
   // The previous frame's measured time against what was predicted for what ran.
-  void learn(const std::vector<Report>& all) {
+  void learn(const Summary& all) {
     if (ran_.compositor.empty() || ran_.model_s <= 0) return;
     // The time from the slowest render's end to the last rank's end of compositing (ranks start
     // a frame together): what a user waits, and what DSRB shortens by working during renders —
     // a rank's own compose call also holds its wait for the others.
-    double slowest_render = 0, last_end = 0, longest_call = 0;
-    bool renders_known = true;
-    for (const Report& r : all) {
-      renders_known &= r.render_seconds >= 0;
-      slowest_render = std::max(slowest_render, r.render_seconds);
-      last_end = std::max(last_end, r.render_seconds + r.compose_seconds);
-      longest_call = std::max(longest_call, r.compose_seconds);
-    }
-    const double measured = renders_known ? last_end - slowest_render : longest_call;
+    const double measured = all.least_render >= 0 ? all.last_end - all.slowest_render : all.longest_call;
     // A compositor's first frame warms its buffers (fresh pages, cold caches): not a measurement.
     // Its other encodings reuse them, and are measured from their first frame.
     if (measured <= 0 || ++runs_[ran_.compositor] < 2) return;
@@ -258,9 +276,9 @@ class AutoCompositor final : public Compositor {
   std::map<std::string, std::deque<double>> history_;
   std::map<std::string, int> runs_;  // frames each compositor has run
   model::Candidate planned_, started_as_, ran_, decided_;
-  std::optional<Report> report_;  // this rank's of the last frame, gathered in the next (simulated)
-  std::optional<comm::PendingAllgather<Report>> in_flight_;  // every rank's of the last frame, travelling (MPI)
-  std::vector<Report> gathered_;  // every rank's, until this frame's choice learns from them
+  std::optional<Summary> report_;  // this rank's of the last frame, reduced in the next (simulated)
+  std::optional<SummaryReduction> in_flight_;  // the ranks' of the last frame, travelling (MPI)
+  std::optional<Summary> gathered_;  // the ranks', until this frame's choice learns from them
   Context started_ctx_;
   bool started_ = false, next_overlaps_ = false;
   int frame_ = 0;

@@ -38,6 +38,18 @@ Candidate candidate(const std::string& compositor, const std::string& encoding) 
 
 }  // namespace
 
+RenderSpread render_spread(const std::vector<double>& seconds) {
+  RenderSpread out;
+  if (seconds.empty() || *std::min_element(seconds.begin(), seconds.end()) < 0) return out;
+  const auto slowest = std::max_element(seconds.begin(), seconds.end());  // the first of a tie
+  out.slowest = *slowest;
+  out.slowest_rank = static_cast<int>(slowest - seconds.begin());
+  double sum = 0;
+  for (double s : seconds) sum += s;
+  out.mean = sum / static_cast<double>(seconds.size());
+  return out;
+}
+
 std::string Candidate::describe() const {
   std::string s = compositor;
   if (compositor == "tod-tree") s += " r=" + std::to_string(r) + " k=" + std::to_string(k);
@@ -58,14 +70,14 @@ Choice choose_compositor(const ChoiceInputs& in) {
   double sum = 0;
   for (const Rect& r : in.rects) sum += static_cast<double>(r.area());
   const double n = std::max(1.0, sum / P);  // the mean rect: each rank's share
-  const bool known_renders = !in.render_seconds.empty() &&
-                             *std::min_element(in.render_seconds.begin(), in.render_seconds.end()) >= 0;
-  // Time the others can overlap with the slowest render (DSRB only), and the slowest rank's rect.
+  const bool known_renders = in.renders.known() && in.renders.slowest_rank < P;
+  // Time the others can overlap with the slowest render (DSRB only): the ranks' mean wait for it
+  // (the mean, not the median: it is a sum, reduced exactly over any number of ranks), and the
+  // slowest rank's rect.
   double overlap = 0, slowest_area = n;
   if (known_renders) {
-    const auto slowest = std::max_element(in.render_seconds.begin(), in.render_seconds.end());
-    overlap = *slowest - median(in.render_seconds);
-    slowest_area = static_cast<double>(in.rects[static_cast<std::size_t>(slowest - in.render_seconds.begin())].area());
+    overlap = std::max(0.0, in.renders.slowest - in.renders.mean);
+    slowest_area = static_cast<double>(in.rects[static_cast<std::size_t>(in.renders.slowest_rank)].area());
   }
   const double f = in.active_fraction;
   // The encoding, by the measured active fraction: not known yet, or in between, each piece
@@ -177,7 +189,7 @@ Choice choose_compositor(const ChoiceInputs& in) {
   });
   const bool trying = !in.correction.empty() && untried != all.end();
   if (trying) choice.best = *untried;
-  std::string why = known_renders ? "slowest render " + ms(overlap) + " after the median one, " : "render times not known yet, ";
+  std::string why = known_renders ? "slowest render " + ms(overlap) + " after the mean one, " : "render times not known yet, ";
   why += f < 0 ? "active fraction not known yet" : "active fraction " + std::to_string(static_cast<int>(std::lround(100 * f))) + "%";
   why += ", mean rect " + std::to_string(static_cast<long long>(n)) + " px on " + std::to_string(P) + " ranks: " +
          choice.best.describe() + " predicted " + ms(choice.best.predicted_s);

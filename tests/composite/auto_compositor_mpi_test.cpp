@@ -4,6 +4,7 @@
 // learns runs from the render's end.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <functional>
 
 #include "partial_images.hpp"
@@ -85,6 +86,25 @@ TEST(AutoCompositor, SkewedRendersRunDsrbOverlapped) {
   for (const std::string& d : run.decisions)
     overlapped |= d.rfind("dsrb", 0) == 0 && d.find("started before rendering") != std::string::npos;
   EXPECT_TRUE(overlapped) << "never ran DSRB started before rendering; last: " << run.decisions.back();
+}
+
+// The ranks' render times reach every rank's choice reduced (the slowest over the mean), exactly:
+// the decision text states the wait, from frame 1 on (frame 0 has no render times yet).
+TEST(AutoCompositor, TheChoiceSeesTheSlowestRenderOverTheMean) {
+  const int P = comm::Communicator::world().size();
+  if (P < 2) GTEST_SKIP() << "one rank composites nothing";
+  const Scenario& s = kScenarios[0];
+  // Rank r renders (r + 1) ms, the last rank 100 ms: the wait is 100 ms less the mean.
+  auto render_s = [P](int rank) { return rank == P - 1 ? 0.1 : 1e-3 * (rank + 1); };
+  double mean = 0;
+  for (int r = 0; r < P; ++r) mean += render_s(r) / P;
+  const Frames run = run_frames(s, 3, render_s);
+  if (comm::Communicator::world().rank() != (s.display < 0 ? P - 1 : s.display)) return;
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "slowest render %.2f ms after the mean one", 1e3 * (0.1 - mean));
+  EXPECT_NE(run.decisions[0].find("render times not known yet"), std::string::npos) << run.decisions[0];
+  for (std::size_t f = 1; f < run.decisions.size(); ++f)
+    EXPECT_NE(run.decisions[f].find(expected), std::string::npos) << "frame " << f << ": " << run.decisions[f];
 }
 
 // What auto learns is the time a user waits: from the render's end, not from the compose call —

@@ -24,7 +24,7 @@ ChoiceInputs full_images(int P, int w, int h, const Machine& m) {
 // binary swap — their α-β figures are within a few per cent of each other), not DSRB.
 TEST(CompositorChoice, BalancedFullImagesChooseATreeOrSwapNotDsrb) {
   ChoiceInputs in = full_images(64, 2048, 2048, edison());
-  in.render_seconds.assign(64, 0.1);
+  in.renders = render_spread(std::vector<double>(64, 0.1));
   in.active_fraction = 1;
   const Choice c = choose_compositor(in);
   EXPECT_NE(c.best.compositor, "dsrb") << c.reason;
@@ -35,17 +35,32 @@ TEST(CompositorChoice, BalancedFullImagesChooseATreeOrSwapNotDsrb) {
 
 TEST(CompositorChoice, StronglySkewedRendersChooseDsrb) {
   ChoiceInputs in = full_images(16, 1024, 1024, default_machine());
-  in.render_seconds.assign(16, 0.05);
-  in.render_seconds[5] = 0.5;  // one brick takes ten times as long
+  std::vector<double> seconds(16, 0.05);
+  seconds[5] = 0.5;  // one brick takes ten times as long
+  in.renders = render_spread(seconds);
   in.active_fraction = 0.9;
   const Choice c = choose_compositor(in);
   EXPECT_EQ(c.best.compositor, "dsrb") << c.reason;
   // Without the imbalance it is not DSRB, and without overlap it cannot be.
-  in.render_seconds.assign(16, 0.05);
+  in.renders = render_spread(std::vector<double>(16, 0.05));
   EXPECT_NE(choose_compositor(in).best.compositor, "dsrb");
-  in.render_seconds[5] = 0.5;
+  in.renders = render_spread(seconds);
   in.allow_overlap = false;
   EXPECT_NE(choose_compositor(in).best.compositor, "dsrb");
+}
+
+TEST(CompositorChoice, TheRenderSpreadIsTheSlowestRankAndTheMean) {
+  const RenderSpread s = render_spread({0.1, 0.4, 0.2, 0.4, 0.1});
+  EXPECT_TRUE(s.known());
+  EXPECT_DOUBLE_EQ(s.slowest, 0.4);
+  EXPECT_EQ(s.slowest_rank, 1);  // the first of a tie
+  EXPECT_DOUBLE_EQ(s.mean, 0.24);
+  EXPECT_FALSE(render_spread({}).known());
+  EXPECT_FALSE(render_spread({0.1, -1, 0.2}).known());  // a rank that does not know its render time
+  // Not known: the choice is the one of no render times at all.
+  ChoiceInputs in = full_images(8, 1024, 1024, default_machine());
+  in.renders = render_spread({0.1, -1, 0.2, 0.1, 0.1, 0.1, 0.1, 0.1});
+  EXPECT_NE(choose_compositor(in).reason.find("render times not known yet"), std::string::npos);
 }
 
 TEST(CompositorChoice, VerySparseImagesChooseTheSparseEncoding) {
@@ -134,7 +149,7 @@ TEST(CompositorChoice, IdenticalInputsGiveIdenticalChoices) {
   ChoiceInputs in = full_images(12, 800, 600, default_machine());
   in.rects[3] = Rect{};
   in.rects[7] = Rect{100, 50, 300, 400};
-  in.render_seconds = {0.1, 0.2, 0.1, 0, 0.3, 0.1, 0.1, 0.1, 0.15, 0.1, 0.1, 0.12};
+  in.renders = render_spread({0.1, 0.2, 0.1, 0, 0.3, 0.1, 0.1, 0.1, 0.15, 0.1, 0.1, 0.12});
   in.active_fraction = 0.5;
   in.correction = {{"radix-k/auto", 1.5}};
   in.default_correction = 1.2;

@@ -90,42 +90,62 @@ class Communicator {
   bool local_ = true;
 };
 
-// An all-gather in flight (MPI_Iallgather): posted now, every rank's value once wait() returns,
-// so that it travels while the ranks do other work and completes in a later MPI call (a barrier,
-// another collective). It owns its buffers and cannot move; a pending one that is destroyed is
-// completed (or, while an exception unwinds, left to MPI), as a Request is.
-template <typename T>
-class PendingAllgather {
+// An all-reduce of one trivially copyable T per rank by `Combine(in, inout)`, which must be
+// commutative, associative and exact (maxima, minima, integer sums), so that every rank gets the
+// same T whatever order MPI combines them in. In flight (MPI_Iallreduce): posted now, the result once wait()
+// returns, so that it travels while the ranks do other work and completes in a later MPI call (a
+// barrier, another collective); or, with `blocking`, complete when constructed (MPI_Allreduce: SimGrid's non-blocking
+// collectives send P² messages). It owns its buffers and cannot move; a pending one that is
+// destroyed is completed (or, while an exception unwinds, left to MPI), as a Request is. The size of what travels does not grow with P, where an
+// all-gather's result does: P values on every rank, P² in all.
+template <typename T, void (*Combine)(const T& in, T& inout)>
+class PendingReduction {
   static_assert(std::is_trivially_copyable_v<T>);
 
  public:
-  PendingAllgather(const Communicator& c, const T& value) : value_(value), all_(static_cast<std::size_t>(c.size())) {
-    if (c.is_local()) {
-      all_[0] = value_;
-      return;
-    }
+  PendingReduction(const Communicator& c, const T& value, bool blocking) : value_(value), result_(value) {
+    if (c.is_local()) return;
     sim::flush();
-    MPI_Iallgather(&value_, sizeof(T), MPI_BYTE, all_.data(), sizeof(T), MPI_BYTE, c.raw(), &request_);
-  }
-  ~PendingAllgather() {
-    if (request_ == MPI_REQUEST_NULL) return;
-    if (std::uncaught_exceptions() > 0)
-      MPI_Request_free(&request_);
+    // One element of a contiguous type: MPI may cut a buffer of bytes anywhere, a T never.
+    MPI_Type_contiguous(static_cast<int>(sizeof(T)), MPI_BYTE, &type_);
+    MPI_Type_commit(&type_);
+    MPI_Op_create(&apply, 1, &op_);
+    if (blocking)
+      MPI_Allreduce(&value_, &result_, 1, type_, op_, c.raw());
     else
-      MPI_Wait(&request_, MPI_STATUS_IGNORE);
+      MPI_Iallreduce(&value_, &result_, 1, type_, op_, c.raw(), &request_);
   }
-  PendingAllgather(const PendingAllgather&) = delete;
-  PendingAllgather& operator=(const PendingAllgather&) = delete;
+  ~PendingReduction() {
+    if (request_ != MPI_REQUEST_NULL) {
+      if (std::uncaught_exceptions() > 0) {
+        MPI_Request_free(&request_);
+        return;  // the type and operation stay with the abandoned request
+      }
+      MPI_Wait(&request_, MPI_STATUS_IGNORE);
+    }
+    release();
+  }
+  PendingReduction(const PendingReduction&) = delete;
+  PendingReduction& operator=(const PendingReduction&) = delete;
 
-  const std::vector<T>& wait() {
+  const T& wait() {
     sim::flush();
     if (request_ != MPI_REQUEST_NULL) MPI_Wait(&request_, MPI_STATUS_IGNORE);
-    return all_;
+    release();
+    return result_;
   }
 
  private:
-  T value_;
-  std::vector<T> all_;
+  static void apply(void* in, void* inout, int* len, MPI_Datatype*) {
+    for (int i = 0; i < *len; ++i) Combine(static_cast<const T*>(in)[i], static_cast<T*>(inout)[i]);
+  }
+  void release() {
+    if (op_ != MPI_OP_NULL) MPI_Op_free(&op_);
+    if (type_ != MPI_DATATYPE_NULL) MPI_Type_free(&type_);
+  }
+  T value_, result_;
+  MPI_Datatype type_ = MPI_DATATYPE_NULL;
+  MPI_Op op_ = MPI_OP_NULL;
   MPI_Request request_ = MPI_REQUEST_NULL;
 };
 

@@ -10,7 +10,7 @@
 //   binary-swap  eq. 4.6, plus one whole-image fold when P is not a power of two
 //   dsrb         1.25 × binary swap's figure (it pairs whole held regions, not halves; an
 //                assumption) plus a scheduler round trip (2α) per level, less what it can
-//                do while the slowest rank still renders (its render time over the median's),
+//                do while the slowest rank still renders (its render time over the mean's),
 //                but never less than merging the slowest rank's image: 3α + β·its rect + γ·its
 //                rect / regions (its regions' holders blend side by side)
 // plus, for each, the final gather: (h − 1)α + β·F·(h − 1)/h for h final holders (r, P, the
@@ -32,11 +32,23 @@
 
 namespace scrim::model {
 
+// The last frame's render times, summarised over the ranks: what the choice needs of them, of a
+// size that does not grow with P (auto reduces every rank's report to it; an all-gather of the
+// reports moved P² of them, at 2,048 simulated ranks more bytes than the image).
+struct RenderSpread {
+  double slowest = -1;    // the longest render, s (negative: not known)
+  double mean = -1;       // over every rank, s
+  int slowest_rank = -1;  // whose it was (the lowest rank of a tie)
+  bool known() const { return slowest >= 0 && mean >= 0 && slowest_rank >= 0; }
+};
+// The spread of every rank's render time, by rank (not known if any is negative or none given).
+RenderSpread render_spread(const std::vector<double>& seconds);
+
 struct ChoiceInputs {
   Machine machine;
   int width = 0, height = 0;
   std::vector<Rect> rects;             // every rank's active rect, by rank
-  std::vector<double> render_seconds;  // every rank's render time (empty, or negative: not known)
+  RenderSpread renders;                // the last frame's render times over the ranks
   double active_fraction = -1;         // active pixels over rect pixels, last frame (−1: not known)
   // Measured over predicted time, per candidate key, from earlier frames; candidates without
   // their own use their compositor's in another encoding (dense, auto, sparse: the first found),
