@@ -85,9 +85,13 @@ function(scrim_mpi_test name)
     set(T_TIMEOUT 120)
   endif()
   foreach(p ${T_RANKS})
+    # Each test's Open MPI session directory under a base of its own: mpiruns started and ended
+    # side by side under one base race to create and remove it ("mkdir ... File exists").
+    set(session ${CMAKE_CURRENT_BINARY_DIR}/ompi-sessions/${name}.np${p})
+    file(MAKE_DIRECTORY ${session})
     add_test(NAME ${name}.np${p} COMMAND ${SCRIM_MPIEXEC} -np ${p} $<TARGET_FILE:${name}>)
     set_tests_properties(${name}.np${p} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS mpi PROCESSORS 2
-      ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+      ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_orte_tmpdir_base=${session}")
   endforeach()
 endfunction()
 

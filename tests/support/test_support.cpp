@@ -71,10 +71,19 @@ CommandResult run_shell(const std::string& command) {
   return result;
 }
 
+// Open MPI's session directory under a base of this test process's own: mpiruns that start and
+// end side by side (ctest -j) under one shared base race to create and remove it, and the loser
+// fails with "A call to mkdir was unable to create the desired directory ... File exists".
+const std::string& session_base() {
+  static const TempDir base;
+  static const std::string path = base.path().string();
+  return path;
+}
+
 std::string mpirun(int ranks, int timeout_s) {
-  return "OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout " +
-         std::to_string(timeout_s) + " " + shell_quote(SCRIM_MPIEXEC) + " --oversubscribe --bind-to none -np " +
-         std::to_string(ranks) + " ";
+  return "OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_orte_tmpdir_base=" +
+         shell_quote(session_base()) + " timeout " + std::to_string(timeout_s) + " " + shell_quote(SCRIM_MPIEXEC) +
+         " --oversubscribe --bind-to none -np " + std::to_string(ranks) + " ";
 }
 
 }  // namespace
