@@ -99,11 +99,15 @@ Choice choose_compositor(const ChoiceInputs& in) {
   };
   auto scan = [&](const std::string& encoding) { return encoding == "sparse" ? 0.5 * m.beta * n : 0.0; };
   // The final gather: `holders` messages into the display, which receives the finished image
-  // (the bounds of every rect) less its own share.
+  // (the bounds of every rect) less its own share. One latency, as eq. 4.3 charges TOD-Tree's:
+  // the holders send side by side. Charged once per holder (as until 2026-12-21), 2,048 holders
+  // cost 3.85 ms of α alone, twice radix-k's measured frame at 2,048 simulated ranks, and radix-k
+  // and binary swap, the fastest there, were never tried. A real network's per-message cost at
+  // the display lies in between, uncalibrated: the optimistic end lets measurement decide.
   Rect covered;
   for (const Rect& r : in.rects) covered = bounding(covered, r);
   const double final_pixels = static_cast<double>(covered.area());
-  auto gather = [&](int holders) { return (holders - 1) * m.alpha + m.beta * final_pixels * (holders - 1) / holders; };
+  auto gather = [&](int holders) { return holders > 1 ? m.alpha + m.beta * final_pixels * (holders - 1) / holders : 0.0; };
 
   // TOD-Tree's r and k as the TOD-Tree compositor picks them by default (its strips cut the whole
   // image), so that what is measured under auto is what --compositor tod-tree would run.

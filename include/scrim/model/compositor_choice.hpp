@@ -13,8 +13,9 @@
 //                do while the slowest rank still renders (its render time over the mean's),
 //                but never less than merging the slowest rank's image: 3α + β·its rect + γ·its
 //                rect / regions (its regions' holders blend side by side)
-// plus, for each, the final gather: (h − 1)α + β·F·(h − 1)/h for h final holders (r, P, the
-// regions) and F the pixels of the finished image (the bounds of every rect).
+// plus, for each, the final gather: α + β·F·(h − 1)/h for h final holders (r, P, the regions;
+// one latency, the holders send side by side, as eq. 4.3 charges) and F the pixels of the
+// finished image (the bounds of every rect).
 // Every other compositor starts once the last rank has rendered, so render imbalance adds
 // nothing to its time after the slowest render. The encoding follows the active fraction f
 // measured last frame: sparse below 0.35, dense above 0.75, else (and before any measurement)
