@@ -62,8 +62,7 @@ struct Summary {
   double longest_call;    // the longest compose, from a rank's render's end (or its compose call)
   int64_t render_ns;      // the renders' sum, ns (an integer: exact in any order)
   int64_t active, sampled;  // active pixels among every kSampledRow-th row, and the pixels sampled
-  int32_t slowest_rank;   // whose render was slowest (the lowest rank of a tie)
-  int32_t ranks;
+  int64_t slowest_rank;   // whose render was slowest (the lowest rank of a tie)
 };
 
 void combine(const Summary& in, Summary& into) {
@@ -78,7 +77,6 @@ void combine(const Summary& in, Summary& into) {
   into.render_ns += in.render_ns;
   into.active += in.active;
   into.sampled += in.sampled;
-  into.ranks += in.ranks;
 }
 
 using SummaryReduction = comm::PendingReduction<Summary, combine>;
@@ -136,8 +134,9 @@ class AutoCompositor final : public Compositor {
       const Summary all = *gathered_;
       gathered_.reset();
       learn(all);
-      if (all.least_render >= 0 && all.ranks > 0)
-        in.renders = {all.slowest_render, 1e-9 * static_cast<double>(all.render_ns) / all.ranks, all.slowest_rank};
+      if (all.least_render >= 0)
+        in.renders = {all.slowest_render, 1e-9 * static_cast<double>(all.render_ns) / ctx.size(),
+                      static_cast<int>(all.slowest_rank)};
       in.active_fraction = all.sampled > 0 ? static_cast<double>(all.active) / static_cast<double>(all.sampled) : -1;
     }
     in.correction = correction();
@@ -186,7 +185,7 @@ class AutoCompositor final : public Compositor {
     // than DSRB, which starts while others render.
     const double render = ctx.render_seconds;
     const double call = ctx.render_end >= 0 ? sim::now() - ctx.render_end : clock.seconds();
-    Summary me{render, render, render + call, call, std::llround(1e9 * std::max(0.0, render)), 0, 0, ctx.rank(), 1};
+    Summary me{render, render, render + call, call, std::llround(1e9 * std::max(0.0, render)), 0, 0, ctx.rank()};
     count_active(mine, me.active, me.sampled);
     if (sim::available())
       report_ = me;

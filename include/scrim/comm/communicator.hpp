@@ -92,12 +92,13 @@ class Communicator {
 
 // An all-reduce of one trivially copyable T per rank by `Combine(in, inout)`, which must be
 // commutative, associative and exact (maxima, minima, integer sums), so that every rank gets the
-// same T whatever order MPI combines them in. In flight (MPI_Iallreduce): posted now, the result once wait()
-// returns, so that it travels while the ranks do other work and completes in a later MPI call (a
-// barrier, another collective); or, with `blocking`, complete when constructed (MPI_Allreduce: SimGrid's non-blocking
-// collectives send P² messages). It owns its buffers and cannot move; a pending one that is
-// destroyed is completed (or, while an exception unwinds, left to MPI), as a Request is. The size of what travels does not grow with P, where an
-// all-gather's result does: P values on every rank, P² in all.
+// same T whatever order MPI combines them in. What travels does not grow with P, where an
+// all-gather's result does (P values on every rank, P² in all). Non-blocking (MPI_Iallreduce):
+// posted now, the result once wait() returns, so that it travels while the ranks do other work
+// and completes in a later MPI call (a barrier, another collective); with `blocking`, complete
+// when constructed (MPI_Allreduce: SimGrid's non-blocking collectives send P² messages). It owns
+// its buffers and cannot move; a pending one that is destroyed is completed (or, while an
+// exception unwinds, left to MPI), as a Request is.
 template <typename T, void (*Combine)(const T& in, T& inout)>
 class PendingReduction {
   static_assert(std::is_trivially_copyable_v<T>);
