@@ -36,6 +36,21 @@ Candidate candidate(const std::string& compositor, const std::string& encoding) 
   return c;
 }
 
+// The messages DSRB's one scheduler takes in, one after another: a first contact from every rank
+// that covers anything, then ready messages, about one for every two entries of the regions'
+// chains (a merge's receiver reports ready, its sender is done; one message names every region
+// a rank is ready in).
+double dsrb_scheduler_messages(const std::vector<Rect>& rects, const Rect& covered, int regions) {
+  const std::vector<Rect> strips = comm::split_rows(covered, std::max(1, std::min(regions, covered.height())));
+  double contacts = 0, entries = 0;
+  for (const Rect& r : rects) {
+    if (r.empty()) continue;
+    ++contacts;
+    for (const Rect& strip : strips) entries += !intersect(r, strip).empty();
+  }
+  return contacts + entries / 2;
+}
+
 }  // namespace
 
 RenderSpread render_spread(const std::vector<double>& seconds) {
@@ -146,7 +161,8 @@ Choice choose_compositor(const ChoiceInputs& in) {
       const double balanced = 1.25 * bswap + 2 * m.alpha * levels;
       // The slowest rank's image, sent once, blended by its regions' holders side by side.
       const double tail = 3 * m.alpha + s.beta * slowest_area + s.gamma * slowest_area / regions;
-      ds.model_s = std::max(balanced - overlap, tail) + gather(regions) + scan(e);
+      const double scheduler = dsrb_scheduler_messages(in.rects, covered, regions) * m.alpha;
+      ds.model_s = std::max(balanced + scheduler - overlap, tail) + gather(regions) + scan(e);
       all.push_back(ds);
     }
   }
@@ -211,10 +227,12 @@ Choice choose_compositor(const ChoiceInputs& in) {
 }
 
 double switch_margin_for(const std::vector<double>& ratios) {
-  constexpr double kLeast = 0.05, kMost = 0.5;
-  if (ratios.size() < 3) return kLeast;
+  // Too few ratios to judge the noise: 5 %. Agreeing ones (the simulation): 2 %, where 5 % kept
+  // TOD-Tree 4 % behind radix-k at 2,048 simulated ranks.
+  constexpr double kUnjudged = 0.05, kLeast = 0.02, kMost = 0.5;
+  if (ratios.size() < 3) return kUnjudged;
   const double middle = median(ratios);
-  if (!(middle > 0)) return kLeast;
+  if (!(middle > 0)) return kUnjudged;
   const auto [least, most] = std::minmax_element(ratios.begin(), ratios.end());
   return std::clamp((*most - *least) / (2 * middle), kLeast, kMost);
 }

@@ -49,6 +49,41 @@ TEST(CompositorChoice, StronglySkewedRendersChooseDsrb) {
   EXPECT_NE(choose_compositor(in).best.compositor, "dsrb");
 }
 
+// DSRB's one scheduler takes every rank's messages in turn: with even renders its prediction
+// grows by at least α a rank (the first contacts alone), at 2,048 ranks enough that it is not
+// among the contenders worth a try; a render spread that lasts longer hides that cost (the
+// messages arrive while the others render).
+TEST(CompositorChoice, DsrbsSchedulerCostsALatencyPerRankUnlessRendersHideIt) {
+  Machine simulated = edison();
+  simulated.alpha = 1.88e-6;  // `scrim calibrate` on the simulated Edison (docs/scale)
+  auto tiles = [&](int P) {  // 32² tiles side by side, rows of 64, even renders
+    ChoiceInputs in;
+    in.machine = simulated;
+    in.width = in.height = 2048;
+    for (int i = 0; i < P; ++i) {
+      const int x = 32 * (i % 64), y = 32 * (i / 64 % 64);
+      in.rects.push_back(Rect{x, y, x + 32, y + 32});
+    }
+    in.renders = render_spread(std::vector<double>(static_cast<std::size_t>(P), 0.01));
+    in.active_fraction = 1;
+    return in;
+  };
+  auto dsrb = [](const Choice& c) {
+    return *std::find_if(c.candidates.begin(), c.candidates.end(), [](const Candidate& x) { return x.key() == "dsrb/dense"; });
+  };
+  const ChoiceInputs small = tiles(256), large = tiles(2048);
+  const Choice many = choose_compositor(large);
+  EXPECT_GE(dsrb(many).model_s - dsrb(choose_compositor(small)).model_s, (2048 - 256) * simulated.alpha);
+  EXPECT_GT(dsrb(many).predicted_s, many.best.predicted_s * (1 + large.explore_margin)) << many.reason;
+  ChoiceInputs late = large;  // one rank 100 ms late
+  std::vector<double> seconds(2048, 0.01);
+  seconds[7] = 0.11;
+  late.renders = render_spread(seconds);
+  const Choice waiting = choose_compositor(late);
+  EXPECT_EQ(waiting.best.compositor, "dsrb") << waiting.reason;
+  EXPECT_LT(dsrb(waiting).model_s, dsrb(many).model_s - 2048 * simulated.alpha);
+}
+
 TEST(CompositorChoice, TheRenderSpreadIsTheSlowestRankAndTheMean) {
   const RenderSpread s = render_spread({0.1, 0.4, 0.2, 0.4, 0.1});
   EXPECT_TRUE(s.known());
@@ -194,13 +229,15 @@ TEST(CompositorChoice, TriesCloseContendersBeforeSettlingAndKeepsTheIncumbentInN
   EXPECT_EQ(choose_compositor(in).best.key(), base.best.key());
 }
 
-// The switch margin grows with the incumbent's own scatter: 5 % while its measurements agree
-// (or are too few to say), half their spread over their median when they scatter, at most 50 %.
+// The switch margin grows with the incumbent's own scatter: 2 % while its measurements agree, 5 %
+// while they are too few to say, half their spread over their median when they scatter, at most
+// 50 %.
 TEST(CompositorChoice, TheSwitchMarginFollowsTheIncumbentsScatter) {
   EXPECT_DOUBLE_EQ(switch_margin_for({}), 0.05);
   EXPECT_DOUBLE_EQ(switch_margin_for({1.0, 2.0}), 0.05);               // too few to judge
-  EXPECT_DOUBLE_EQ(switch_margin_for({1.3, 1.3, 1.3, 1.3, 1.3}), 0.05);  // deterministic (simulation)
-  EXPECT_DOUBLE_EQ(switch_margin_for({1.0, 1.02, 0.99}), 0.05);         // within 5 %
+  EXPECT_DOUBLE_EQ(switch_margin_for({1.3, 1.3, 1.3, 1.3, 1.3}), 0.02);  // deterministic (simulation)
+  EXPECT_DOUBLE_EQ(switch_margin_for({1.0, 1.02, 0.99}), 0.02);         // half their spread, 1.5 %: the floor
+  EXPECT_NEAR(switch_margin_for({1.0, 1.06, 0.98}), 0.04, 1e-12);       // above the floor: half the spread
   EXPECT_NEAR(switch_margin_for({1.0, 1.2, 0.9, 1.1, 1.0}), 0.15, 1e-12);
   EXPECT_NEAR(switch_margin_for({2.0, 2.4, 1.8, 2.2, 2.0}), 0.15, 1e-12);  // relative, not absolute
   EXPECT_DOUBLE_EQ(switch_margin_for({0.5, 1.0, 3.0}), 0.5);             // at most half

@@ -9,8 +9,11 @@
 //   radix-k      eq. 4.7 with IceT's factors (target k = 8)
 //   binary-swap  eq. 4.6, plus one whole-image fold when P is not a power of two
 //   dsrb         1.25 × binary swap's figure (it pairs whole held regions, not halves; an
-//                assumption) plus a scheduler round trip (2α) per level, less what it can
-//                do while the slowest rank still renders (its render time over the mean's),
+//                assumption) plus a scheduler round trip (2α) per level, plus α for every
+//                message its one scheduler takes in turn (a first contact from each rank that
+//                covers anything, and about one ready message for every two entries of the
+//                regions' chains), less what it can do while the slowest rank still renders
+//                (its render time over the mean's),
 //                but never less than merging the slowest rank's image: 3α + β·its rect + γ·its
 //                rect / regions (its regions' holders blend side by side)
 // plus, for each, the final gather: α + β·F·(h − 1)/h for h final holders (r, P, the regions;
@@ -90,11 +93,11 @@ struct Choice {
 
 Choice choose_compositor(const ChoiceInputs& in);
 
-// The switch margin for an incumbent whose last measured-over-predicted ratios are `ratios`: 5 %,
-// or half their spread over their median when they scatter more, at most 50 %. On a shared
-// machine single frames move by tens of per cent, and a fixed 5 % then switches on noise: the
-// choice alternates between compositors that differ by less than the noise. Fewer than three
-// ratios: 5 %. Deterministic runs (the simulation) keep 5 %.
+// The switch margin for an incumbent whose last measured-over-predicted ratios are `ratios`: half
+// their spread over their median, at least 2 % and at most 50 %. On a shared machine single
+// frames move by tens of per cent, and a fixed 5 % then switches on noise: the choice alternates
+// between compositors that differ by less than the noise. Fewer than three ratios: 5 %.
+// Deterministic runs (the simulation) get 2 %.
 double switch_margin_for(const std::vector<double>& ratios);
 
 }  // namespace scrim::model
