@@ -154,6 +154,17 @@ function startServer(stimuli, results) {
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
+// The colour of one ellipse of trial `id` while the trial is in `state`, read in the page in the
+// same step that sees the state: the state lasts 150–300 ms, and a second round trip from here,
+// on a loaded machine, read the ellipse after the state had ended.
+async function colourWhile(page, id, state, side) {
+  const found = await page.waitForFunction(([sid, st, s]) => {
+    const root = document.querySelector(`.dc-root[data-stimulus-id='${sid}'][data-state='${st}']`);
+    return root ? root.querySelector(`ellipse[data-side='${s}']`)?.getAttribute("data-color") ?? "none" : null;
+  }, [id, state, side], { timeout: 5000 });
+  return found.jsonValue();
+}
+
 const FAKE_GAMEPAD = () => {
   const blank = () => ({ pressed: false, touched: false, value: 0 });
   const pad = { id: "Test pad (STANDARD GAMEPAD Vendor: 0000 Product: 0000)", index: 0, connected: true,
@@ -272,9 +283,7 @@ async function main() {
         await sleep(delay);
         const pressAt = Date.now();
         if (useGamepad) await gp(wrong === "left" ? 14 : 15); else await page.keyboard.press(wrong === "left" ? "ArrowLeft" : "ArrowRight");
-        await page.waitForSelector(`.dc-root[data-stimulus-id='${id}'][data-state='wrong']`, { timeout: 5000 });
-        check(await page.$eval(`ellipse[data-side='${wrong}']`, (e) => e.getAttribute("data-color")) === "wrong",
-              `${id}: the wrongly chosen ellipse turns red`);
+        check(await colourWhile(page, id, "wrong", wrong) === "wrong", `${id}: the wrongly chosen ellipse turns red`);
         await page.waitForSelector(`.dc-root[data-stimulus-id='${id}'][data-state='responding']`, { timeout: 5000 });
         rec.answer = wrong; rec.attempts = 2; rec.delay = delay; rec.pressAt = pressAt;
         rec.device = useGamepad ? "gamepad" : "keyboard";
@@ -290,8 +299,7 @@ async function main() {
         Object.assign(rec, { answer: side, delay, device: useGamepad ? "gamepad" : "keyboard",
                              button: useGamepad ? String(button) : (side === "left" ? "ArrowLeft" : "ArrowRight") });
       }
-      await page.waitForSelector(`.dc-root[data-stimulus-id='${id}'][data-state='answered']`, { timeout: 5000 });
-      check(await page.$eval(`ellipse[data-side='${side}']`, (e) => e.getAttribute("data-color")) === "chosen",
+      check(await colourWhile(page, id, "answered", side) === "chosen",
             `${id}: the chosen ellipse changes colour before the next trial`);
       check(!expected.has(id), `${id} is shown only once`);
       expected.set(id, rec);
