@@ -53,10 +53,11 @@ if(TARGET scrim_render_gl)  # --renderer gl (EGL + OpenGL found; llvmpipe in CI)
 endif()
 
 # The simulation build (cmake --preset smpi, which scripts/test builds first) on 64 simulated
-# ranks: exact images against the serial reference, and the timing-only mode completes.
+# ranks: exact images against the serial reference, and the timing-only mode completes; on 256
+# ranks, the fixed compositors start their frames together (no frame of auto beats them all).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME smpi_selftest COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/simulate selftest)
-set_tests_properties(smpi_selftest PROPERTIES TIMEOUT 120 LABELS mpi PROCESSORS 2)
+set_tests_properties(smpi_selftest PROPERTIES TIMEOUT 240 LABELS mpi PROCESSORS 2)
 
 # The Python module (import scrim): numpy in and out, the CLI's images and errors, mpi4py under
 # mpirun, the examples.
