@@ -129,6 +129,11 @@ Choice choose_compositor(const ChoiceInputs& in) {
   const TodParameters best = best_tod_parameters(P, std::max(1.0, static_cast<double>(in.width) * in.height), m,
                                                  in.height > 0 ? std::min(P, in.height) : P);
 
+  // DSRB's default regions, one final holder each, and its one scheduler taking its messages in
+  // turn (the same in every encoding).
+  const int regions = std::min(16, P);
+  const double scheduler = in.allow_overlap ? dsrb_scheduler_messages(in.rects, covered, regions) * m.alpha : 0.0;
+
   std::vector<Candidate> all;
   for (const std::string& e : encodings) {
     const Machine s = scaled(e);
@@ -155,13 +160,11 @@ Choice choose_compositor(const ChoiceInputs& in) {
     if (in.allow_overlap) {
       Candidate ds = candidate("dsrb", e);
       const double levels = std::ceil(std::log2(P));
-      const int regions = std::min(16, P);  // DSRB's default regions, one final holder each
       // Pairs of whole held regions rather than halves, and a scheduler round trip per level:
       // priced as a quarter more than binary swap (an assumption that learning corrects).
       const double balanced = 1.25 * bswap + 2 * m.alpha * levels;
       // The slowest rank's image, sent once, blended by its regions' holders side by side.
       const double tail = 3 * m.alpha + s.beta * slowest_area + s.gamma * slowest_area / regions;
-      const double scheduler = dsrb_scheduler_messages(in.rects, covered, regions) * m.alpha;
       ds.model_s = std::max(balanced + scheduler - overlap, tail) + gather(regions) + scan(e);
       all.push_back(ds);
     }
