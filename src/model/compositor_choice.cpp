@@ -40,13 +40,18 @@ Candidate candidate(const std::string& compositor, const std::string& encoding) 
 // that covers anything, then ready messages, about one for every two entries of the regions'
 // chains (a merge's receiver reports ready, its sender is done; one message names every region
 // a rank is ready in).
+// The strips span `covered`'s columns and follow each other down its rows, so a rect inside it
+// meets the strips whose rows overlap its own: a range, found by two binary searches (this runs
+// every frame, over every rank's rect).
 double dsrb_scheduler_messages(const std::vector<Rect>& rects, const Rect& covered, int regions) {
   const std::vector<Rect> strips = comm::split_rows(covered, std::max(1, std::min(regions, covered.height())));
   double contacts = 0, entries = 0;
   for (const Rect& r : rects) {
     if (r.empty()) continue;
     ++contacts;
-    for (const Rect& strip : strips) entries += !intersect(r, strip).empty();
+    const auto first = std::partition_point(strips.begin(), strips.end(), [&](const Rect& s) { return s.y1 <= r.y0; });
+    const auto end = std::partition_point(first, strips.end(), [&](const Rect& s) { return s.y0 < r.y1; });
+    entries += static_cast<double>(end - first);
   }
   return contacts + entries / 2;
 }
