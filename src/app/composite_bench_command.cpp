@@ -411,7 +411,10 @@ void run_bench(const BenchFlags& f) {
     std::optional<TraceScope> whole;
     if (traced) whole.emplace(&trace, name.c_str());
     if (overlaps) c->start(ctx, stats);
-    // "Rendering": this rank waits its delay; an overlapping compositor is served meanwhile.
+    // "Rendering": this rank waits its delay; an overlapping compositor is served meanwhile. The
+    // render is timed from start()'s return: what start() costs is the compositor's, in the frame
+    // (from t0) and not in the render time that auto reads as imbalance.
+    const double render_t0 = world.wtime();
     if (wait > 0) {
       TraceScope rendering(traced ? &trace : nullptr, "render (simulated)", "render");
       if (sim::available()) {
@@ -423,13 +426,13 @@ void run_bench(const BenchFlags& f) {
           if (overlaps) c->progress();
         }
       } else {
-        while (world.wtime() - t0 < wait) {
+        while (world.wtime() - render_t0 < wait) {
           if (overlaps) c->progress();
           std::this_thread::sleep_for(std::chrono::microseconds(overlaps ? 20 : 200));
         }
       }
     }
-    const double rendered = world.wtime() - t0;
+    const double rendered = world.wtime() - render_t0;
     ctx.render_seconds = rendered;
     ctx.render_end = sim::now();
     if (!overlaps && f.start == "synchronous") world.barrier();

@@ -58,7 +58,7 @@ using image::Image;
 struct Summary {
   double slowest_render;  // the longest render, s
   double least_render;    // the shortest (negative: some rank does not know its render time)
-  double last_end;        // the latest end of compositing, from the frame's start: render + compose
+  double last_end;        // the latest end of compositing, from the frame's start: [start()] + render + compose
   double longest_call;    // the longest compose, from a rank's render's end (or its compose call)
   int64_t render_ns;      // the renders' sum, ns (an integer: exact in any order)
   int64_t active, sampled;  // active pixels among every kSampledRow-th row, and the pixels sampled
@@ -104,16 +104,19 @@ void count_active(const Image& image, int64_t& active, int64_t& sampled) {
 
 class AutoCompositor final : public Compositor {
  public:
+  explicit AutoCompositor(CompositorFactory make) : make_(std::move(make)) {}
   std::string name() const override { return "auto"; }
   std::string parameters(const Context&) const override { return last_.empty() ? "" : "chose " + last_; }
   bool overlaps_rendering() const override { return next_overlaps_; }
 
   void start(const Context& ctx, Stats& stats) override {
+    const double t0 = sim::now();
     gather_reports(ctx);  // here, where all ranks have just met, not after the render: DSRB's fast ranks must not wait
     started_ctx_ = configured(ctx, planned_);
     started_as_ = planned_;
     started_ = true;
     delegate_for(planned_).start(started_ctx_, stats);
+    start_seconds_ = sim::now() - t0;
   }
   void progress() override {
     if (started_) delegate_for(started_as_).progress();
@@ -164,7 +167,7 @@ class AutoCompositor final : public Compositor {
       why += "; until DSRB can start before rendering (next frame): " + ran_.describe();
     }
     last_ = ran_.describe();
-    stats.decision = last_ + " — " + why;
+    stats.decision = last_ + " — " + why + last_measured_;
     if (ctx.options.explain && ctx.rank() == ctx.display_rank)
       std::fprintf(stderr, "scrim: auto, frame %d: %s\n", frame_, stats.decision.c_str());
     ++frame_;
@@ -183,9 +186,14 @@ class AutoCompositor final : public Compositor {
     // rendering also made this rank wait for the slowest one (a barrier, the context's all-gather),
     // which the user waits for too; timed from the compose call, it looked that much cheaper
     // than DSRB, which starts while others render.
+    // A compositor started before rendering (DSRB) spent start()'s time before the render began:
+    // it is in what the user waits for (the frame's end less the slowest render), and left out,
+    // DSRB was measured cheaper than it runs (at P = 2, 1024², 0.3–0.8 ms of a 5 ms frame).
     const double render = ctx.render_seconds;
     const double call = ctx.render_end >= 0 ? sim::now() - ctx.render_end : clock.seconds();
-    Summary me{render, render, render + call, call, std::llround(1e9 * std::max(0.0, render)), 0, 0, ctx.rank()};
+    const double before_render = overlapped ? start_seconds_ : 0.0;
+    Summary me{render, render, before_render + render + call, call, std::llround(1e9 * std::max(0.0, render)), 0, 0,
+               ctx.rank()};
     count_active(mine, me.active, me.sampled);
     if (sim::available())
       report_ = me;
@@ -225,12 +233,13 @@ class AutoCompositor final : public Compositor {
 
   Compositor& delegate_for(const model::Candidate& c) {
     std::unique_ptr<Compositor>& d = delegates_[c.compositor];
-    if (!d) d = make_compositor(c.compositor);  // kept: DSRB counts frames for its tags
+    if (!d) d = make_(c.compositor);  // kept: DSRB counts frames for its tags
     return *d;
   }
 
   // The previous frame's measured time against what was predicted for what ran.
   void learn(const Summary& all) {
+    last_measured_.clear();
     if (ran_.compositor.empty() || ran_.model_s <= 0) return;
     // The time from the slowest render's end to the last rank's end of compositing (ranks start
     // a frame together): what a user waits, and what DSRB shortens by working during renders —
@@ -238,7 +247,13 @@ class AutoCompositor final : public Compositor {
     const double measured = all.least_render >= 0 ? all.last_end - all.slowest_render : all.longest_call;
     // A compositor's first frame warms its buffers (fresh pages, cold caches): not a measurement.
     // Its other encodings reuse them, and are measured from their first frame.
-    if (measured <= 0 || ++runs_[ran_.compositor] < 2) return;
+    if (measured <= 0) return;
+    const bool warming = ++runs_[ran_.compositor] < 2;
+    char text[160];
+    std::snprintf(text, sizeof text, "; last frame %s took %.2f ms (the model's %.2f)%s", ran_.describe().c_str(),
+                  1e3 * measured, 1e3 * ran_.model_s, warming ? ", its first: not learned from" : "");
+    last_measured_ = text;
+    if (warming) return;
     std::deque<double>& h = history_[ran_.key()];
     h.push_back(measured / ran_.model_s);
     if (h.size() > kLearnedFrames) h.pop_front();
@@ -271,6 +286,7 @@ class AutoCompositor final : public Compositor {
     return out;
   }
 
+  CompositorFactory make_;
   std::map<std::string, std::unique_ptr<Compositor>> delegates_;
   std::map<std::string, std::deque<double>> history_;
   std::map<std::string, int> runs_;  // frames each compositor has run
@@ -279,13 +295,15 @@ class AutoCompositor final : public Compositor {
   std::optional<SummaryReduction> in_flight_;  // the ranks' of the last frame, travelling (MPI)
   std::optional<Summary> gathered_;  // the ranks', until this frame's choice learns from them
   Context started_ctx_;
+  double start_seconds_ = 0;  // this rank's last start(), s
   bool started_ = false, next_overlaps_ = false;
   int frame_ = 0;
   std::string last_;
+  std::string last_measured_;  // what the last frame took, for the decision's text
 };
 
 }  // namespace
 
-std::unique_ptr<Compositor> make_auto() { return std::make_unique<AutoCompositor>(); }
+std::unique_ptr<Compositor> make_auto(CompositorFactory make) { return std::make_unique<AutoCompositor>(std::move(make)); }
 
 }  // namespace scrim::composite

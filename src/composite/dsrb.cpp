@@ -237,6 +237,7 @@ class Dsrb final : public Compositor {
   }
 
   void start(const Context& ctx, Stats& stats) override {
+    fault_point("start", ctx.comm->rank());
     ++frame_;
     started_ = true;
     plan_ = make_plan(ctx);

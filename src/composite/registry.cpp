@@ -13,7 +13,7 @@ std::unique_ptr<Compositor> make_radix_k();
 std::unique_ptr<Compositor> make_tod_tree();
 std::unique_ptr<Compositor> make_dsrb();
 std::unique_ptr<Compositor> make_dsrb_tod();
-std::unique_ptr<Compositor> make_auto();
+std::unique_ptr<Compositor> make_auto_of_all() { return make_auto(make_compositor); }
 #ifdef SCRIM_HAVE_ICET
 void add_icet_compositors(std::vector<CompositorInfo>& list);
 #endif
@@ -38,7 +38,7 @@ const std::vector<CompositorInfo>& registry() {
       {"dsrb-tod", "DSRB whose ready runs merge by TOD-Tree's grouped direct send (--group)",
        "dsrb.cpp, ch. 7's hybrid; docs/dsrb.md", make_dsrb_tod},
       {"auto", "chooses the compositor, its parameters and the encoding per frame from the cost model, the rects and the render imbalance (--explain)",
-       "auto_compositor.cpp, ch. 7's general solution; docs/auto.md", make_auto},
+       "auto_compositor.cpp, ch. 7's general solution; docs/auto.md", make_auto_of_all},
     };
 #ifdef SCRIM_HAVE_ICET
     add_icet_compositors(list);

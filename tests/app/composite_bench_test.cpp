@@ -87,6 +87,20 @@ TEST(CompositeBench, InterleavedFramesAlternateBetweenThePairs) {
   }
 }
 
+// With a render delay a frame is timed from the slowest render's end, and the render from a
+// compositor's start(): what DSRB's start() costs before the render (here a 0.4 s stall on one
+// rank) is in its time, not in the render it is timed from.
+TEST(CompositeBench, AStartBeforeTheRenderIsInTheCompositorsTime) {
+  testing::TempDir dir;
+  const std::string json = (dir / "out.json").string();
+  auto r = testing::run_mpi_script(2, "SCRIM_INJECT_STALL=start:1:0.4 exec $SCRIM composite-bench --size 64x48 "
+                                      "--compositors dsrb --frames 1 --warmup 0 --render-delay uniform:10,10 --json " + json);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json row = nlohmann::json::parse(testing::read_file(dir / "out.json"))[0];
+  EXPECT_GT(row["median_s"].get<double>(), 0.35) << r.output;
+  EXPECT_LE(row["max_abs_error"].get<double>(), 1e-5);
+}
+
 TEST(CompositeBench, RenderedPartialImagesAndDumpsRoundTrip) {
   testing::TempDir dir;
   std::filesystem::create_directories(dir / "d");

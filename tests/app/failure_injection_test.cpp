@@ -35,9 +35,9 @@ const std::vector<Case>& cases() {
       {"binary-swap", {"round1", "round2", "gather"}},
       {"radix-k --radix 2,2", {"round1", "round2", "gather"}},
       {"tod-tree --r 2 --k 2", {"round1", "round2", "gather"}},
-      {"dsrb", {"merge", "scheduler", "gather"}},
-      {"dsrb --scheduler colocated", {"merge", "scheduler", "gather"}},
-      {"dsrb-tod", {"merge", "scheduler", "gather"}},
+      {"dsrb", {"start", "merge", "scheduler", "gather"}},
+      {"dsrb --scheduler colocated", {"start", "merge", "scheduler", "gather"}},
+      {"dsrb-tod", {"start", "merge", "scheduler", "gather"}},
   };
   return c;
 }

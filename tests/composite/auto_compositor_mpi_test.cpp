@@ -25,7 +25,8 @@ struct Frames {
 
 // `frames` frames of auto on scenario `s`, this rank "rendering" for render_s(rank) seconds; its
 // render ended `waited_s` before the compose call (as when a caller waits for the slowest rank).
-Frames run_frames(const Scenario& s, int frames, const std::function<double(int)>& render_s, double waited_s = 0) {
+Frames run_frames(const Scenario& s, int frames, const std::function<double(int)>& render_s, double waited_s = 0,
+                  composite::CompositorFactory make = composite::make_compositor) {
   comm::Communicator world = comm::Communicator::world();
   const int P = world.size(), me = world.rank();
   std::vector<Image> images = testing::make_images(s, P);
@@ -35,7 +36,7 @@ Frames run_frames(const Scenario& s, int frames, const std::function<double(int)
   std::vector<Image> in_order;
   for (int r : order) in_order.push_back(images[static_cast<std::size_t>(r)]);
   const Image reference = composite::serial_reference(in_order, s.background);
-  std::unique_ptr<composite::Compositor> c = composite::make_compositor("auto");
+  std::unique_ptr<composite::Compositor> c = composite::make_auto(std::move(make));
   Frames run;
   for (int frame = 0; frame < frames; ++frame) {
     composite::Context ctx = composite::make_context(world, order, images[static_cast<std::size_t>(me)].rect(), s.width,
@@ -123,6 +124,63 @@ TEST(AutoCompositor, LearnsTheTimeFromTheRenderEnd) {
   EXPECT_GT(last_prediction_ms(prompt), 0) << prompt.decisions.back();
   EXPECT_LT(last_prediction_ms(prompt), 100) << prompt.decisions.back();
   EXPECT_GT(last_prediction_ms(waited), 100) << waited.decisions.back();
+}
+
+// A compositor whose start() takes `seconds` longer: the work a compositor started before
+// rendering does before the render begins.
+class SlowStart final : public composite::Compositor {
+ public:
+  SlowStart(std::unique_ptr<composite::Compositor> inner, double seconds) : inner_(std::move(inner)), seconds_(seconds) {}
+  std::string name() const override { return inner_->name(); }
+  Image compose(const Image& mine, const composite::Context& ctx, composite::Stats& stats) override {
+    return inner_->compose(mine, ctx, stats);
+  }
+  void validate(const composite::Context& ctx) const override { inner_->validate(ctx); }
+  void prepare(const Image& mine, const composite::Context& ctx) override { inner_->prepare(mine, ctx); }
+  std::string parameters(const composite::Context& ctx) const override { return inner_->parameters(ctx); }
+  bool overlaps_rendering() const override { return inner_->overlaps_rendering(); }
+  void start(const composite::Context& ctx, composite::Stats& stats) override {
+    inner_->start(ctx, stats);
+    sim::compute(seconds_);
+  }
+  void progress() override { inner_->progress(); }
+
+ private:
+  std::unique_ptr<composite::Compositor> inner_;
+  double seconds_;
+};
+
+// What a compositor started before rendering spends in start() is in the time it is measured
+// by: DSRB made to spend 60 ms there before every render is tried under skewed renders, where it
+// wins otherwise (SkewedRendersRunDsrbOverlapped), and then left for good. (Left out, DSRB was
+// measured by its compose alone and kept winning.)
+TEST(AutoCompositor, LearnsWhatStartingBeforeTheRenderCosts) {
+  if (comm::Communicator::world().size() < 4) GTEST_SKIP() << "needs at least 4 ranks for DSRB to be chosen";
+  Scenario big = kScenarios[4];
+  big.width = big.height = 512;
+  auto slow_dsrb = [](const std::string& name) {
+    std::unique_ptr<composite::Compositor> c = composite::make_compositor(name);
+    return name == "dsrb" ? std::make_unique<SlowStart>(std::move(c), 0.06) : std::move(c);
+  };
+  const Frames run = run_frames(big, 16, [](int rank) { return rank == 1 ? 1.0 : 0.01; }, 0, slow_dsrb);
+  EXPECT_LE(run.worst_error, 1e-5f);
+  if (comm::Communicator::world().rank() != (big.display < 0 ? comm::Communicator::world().size() - 1 : big.display)) return;
+  bool overlapped = false;
+  for (const std::string& d : run.decisions)
+    overlapped |= d.rfind("dsrb", 0) == 0 && d.find("started before rendering") != std::string::npos;
+  EXPECT_TRUE(overlapped) << "DSRB was never tried started before rendering";
+  // Every DSRB frame it learned from took the 60 ms before the render, and so says the next
+  // frame's decision.
+  int learned = 0;
+  for (const std::string& d : run.decisions) {
+    const std::size_t at = d.find("; last frame dsrb");
+    if (at == std::string::npos || d.find("not learned from", at) != std::string::npos) continue;
+    ++learned;
+    EXPECT_GT(std::stod(d.substr(d.find(" took ", at) + 6)), 60.0) << d;
+  }
+  EXPECT_GT(learned, 0) << "never learned from a DSRB frame";
+  for (std::size_t f = run.decisions.size() - 4; f < run.decisions.size(); ++f)
+    EXPECT_EQ(run.decisions[f].rfind("dsrb", 0), std::string::npos) << "frame " << f << " still chose DSRB: " << run.decisions[f];
 }
 
 }  // namespace

@@ -8,7 +8,8 @@
 // Points: load, render, composite (before the compositor runs), round1, round2, ... (the
 // compositing rounds: radix-k/binary-swap/direct-send rounds, binary-tree levels, TOD-Tree's
 // stage 1 = round1 and its tree rounds after it, serial direct send's one round), merge (a DSRB
-// merge), scheduler (DSRB's scheduler at work), gather (the final gather to the display rank).
+// merge), scheduler (DSRB's scheduler at work), start (DSRB's start, before rendering), gather
+// (the final gather to the display rank).
 // Unset, a point costs one test of a cached flag.
 #pragma once
 

@@ -151,6 +151,10 @@ struct CompositorInfo {
 const std::vector<CompositorInfo>& registry();
 // Throws Error listing the known names when `name` is not one of them.
 std::unique_ptr<Compositor> make_compositor(const std::string& name);
+// `--compositor auto` whose candidates are made by `make` (make_compositor for "auto"; tests
+// wrap a candidate to change what it costs).
+using CompositorFactory = std::function<std::unique_ptr<Compositor>(const std::string&)>;
+std::unique_ptr<Compositor> make_auto(CompositorFactory make);
 
 // The serial front-to-back reference: images in visibility order, composited on one process,
 // background blended at the end. Exactness checks compare every compositor with this.
