@@ -13,6 +13,7 @@ the repeats of each run's median.
 
     bench/auto_matrix.py [--ranks 2,4,8] [--size 1024x1024] [--frames 24] [--repeats 3] [--json-dir DIR]
     bench/auto_matrix.py --from-json DIR     # the table again from a run's kept JSON
+    bench/auto_matrix.py --from-json DIR1,DIR2,DIR3   # several runs' repeats pooled (3 runs × 3 repeats: 9)
 
 "best spread" is the best fixed compositor's largest over least median among the repeats: the
 resolution of this machine for that case (a ratio to auto closer to 1 than that is noise).
@@ -77,10 +78,13 @@ def main():
     ap.add_argument("--interleave", action="store_true",
                     help="composite-bench --interleave: frame by frame through the compositors, so that the "
                          "machine's drift falls on all of them alike")
-    ap.add_argument("--from-json", default=None, help="print the table from the JSON a --json-dir run kept; runs nothing")
+    ap.add_argument("--from-json", default=None,
+                    help="print the table from the JSON a --json-dir run kept (several runs' directories separated "
+                         "by commas: their repeats pooled); runs nothing")
     a = ap.parse_args()
-    keep = a.from_json or a.json_dir or tempfile.mkdtemp()
-    os.makedirs(keep, exist_ok=True)
+    kept = a.from_json.split(",") if a.from_json else [a.json_dir or tempfile.mkdtemp()]
+    for keep in kept:
+        os.makedirs(keep, exist_ok=True)
     print("| P | source | delay | best fixed (ms) | best spread | auto all frames (ms) | ratio | auto settled (ms) | ratio | paired | IceT best (ms) | auto's last choice |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     ratios = []  # auto settled over the best fixed, case by case
@@ -90,7 +94,7 @@ def main():
             for delay in a.delays.split(";"):
                 names = FIXED + ["auto"] + ICET
                 medians, settled, last, runs = {}, [], "", []
-                for rep in range(a.repeats):
+                for keep, rep in ((k, r) for k in kept for r in range(a.repeats)):
                     order = names[rep % len(names):] + names[:rep % len(names)]
                     tag = f"{source.replace(':', '_').replace('/', '_')}_{delay.replace(':', '_').replace(',', '_')}_{rep}"
                     rows = run_case(int(p), a.size, source, delay, a.frames, os.path.join(keep, f"auto_P{p}_{tag}.json"), order,
