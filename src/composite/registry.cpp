@@ -13,7 +13,9 @@ std::unique_ptr<Compositor> make_radix_k();
 std::unique_ptr<Compositor> make_tod_tree();
 std::unique_ptr<Compositor> make_dsrb();
 std::unique_ptr<Compositor> make_dsrb_tod();
+namespace {
 std::unique_ptr<Compositor> make_auto_of_all() { return make_auto(make_compositor); }
+}  // namespace
 #ifdef SCRIM_HAVE_ICET
 void add_icet_compositors(std::vector<CompositorInfo>& list);
 #endif
