@@ -151,9 +151,9 @@ class SlowStart final : public composite::Compositor {
 };
 
 // What a compositor started before rendering spends in start() is in the time it is measured
-// by: DSRB made to spend 60 ms there before every render is tried under skewed renders, where it
-// wins otherwise (SkewedRendersRunDsrbOverlapped), and then left for good. (Left out, DSRB was
-// measured by its compose alone and kept winning.)
+// by: DSRB made to spend 60 ms there before every render is tried under skewed renders, and every
+// DSRB frame auto learns from is stated as taking more than those 60 ms (left out, as before
+// 2026-12-22, the same frames read 9–26 ms); after trying it, auto leaves it.
 TEST(AutoCompositor, LearnsWhatStartingBeforeTheRenderCosts) {
   if (comm::Communicator::world().size() < 4) GTEST_SKIP() << "needs at least 4 ranks for DSRB to be chosen";
   Scenario big = kScenarios[4];
