@@ -138,9 +138,15 @@ void run_model(const ModelFlags& f) {
     comm::TodTreeLayout layout(f.ranks, row.tod.r, row.tod.k);
     std::printf("  %-44s %.6g s\n", "sum of the stages (real log_k(p/r))", row.cost.stages_total);
     std::printf("  %-44s %.6g s\n", "eq. 4.4 as printed", row.cost.total);
-    std::printf("  %-44s %.6g s  (%zu localities, %d tree round%s: what the implementation runs)\n",
-                "integer rounds", row.integer.stages_total, layout.localities().size(), layout.tree_rounds(),
-                layout.tree_rounds() == 1 ? "" : "s");
+    const comm::TodTreeShape shape = comm::tod_tree_shape(f.ranks, row.tod.r, row.tod.k);
+    const std::string busiest =
+        shape.tree_regions > 1 ? cat("; the busiest member owns ", shape.tree_regions, " regions and receives ",
+                                     shape.stage1_pieces, " stage-1 pieces")
+                               : std::string();
+    std::printf("  %-44s %.6g s  (%zu localit%s, %d tree round%s%s: what the implementation runs)\n",
+                "integer rounds", row.integer.stages_total, layout.localities().size(),
+                layout.localities().size() == 1 ? "y" : "ies", layout.tree_rounds(), layout.tree_rounds() == 1 ? "" : "s",
+                busiest.c_str());
   } else {
     std::printf("  %-44s %.6g s\n", "total", row.cost.total);
   }

@@ -28,12 +28,22 @@ int rounds_over(long long localities, int k) {
 TodTreeShape tod_tree_shape(int p, int r, int k) {
   check(p, r, k);
   const int full = p / r, rest = p % r;
-  TodTreeShape s{full, full > 0 ? r : rest, 0};
+  TodTreeShape s{full, full > 0 ? r : rest, 0, r - 1, 1, 1};
   if (rest > 0) {
-    if (remainder_joins(full, rest, r))
+    if (remainder_joins(full, rest, r)) {
       s.largest_locality = r + rest;
-    else
+      s.stage1_pieces = r + rest - 1;
+    } else {
       ++s.localities;
+      const int most = (r + rest - 1) / rest;  // regions of the smaller locality's busiest member
+      s.tree_regions = most;
+      if (full == 0) {
+        s.stage1_pieces = most * (rest - 1);
+        s.gather_regions = most;
+      } else {
+        s.stage1_pieces = std::max(r - 1, most * (rest - 1));
+      }
+    }
   }
   s.rounds = rounds_over(s.localities, k);
   return s;

@@ -28,22 +28,35 @@ void check(int p, double n) {
   if (!(n > 0)) throw Error(cat("the cost model needs a positive pixel count, got ", n));
 }
 
-// Eq. 4.1-4.3 stage by stage, for `senders1` stage-1 sends per rank and `levels` tree rounds:
-// what tod_tree() reports and best_tod_parameters() sums.
+// Eq. 4.1-4.3 stage by stage for the busiest owner: `pieces1` stage-1 pieces received and
+// blended, `levels` tree rounds with `tree_regions` regions in each, `gather_regions` regions sent
+// to the display: what tod_tree() reports and best_tod_parameters() sums.
 struct TodStages {
   double grouped_direct_send, tree, gather;
   double piece, blend, kl;  // the message and blend of one region, (k − 1) × rounds
 };
 
-TodStages tod_stages(double n, int r, int k, const Machine& m, double senders1, double levels) {
+struct TodLoad {
+  double pieces1, levels, tree_regions = 1, gather_regions = 1;
+};
+
+TodStages tod_stages(double n, int r, int k, const Machine& m, const TodLoad& load) {
   TodStages s;
   s.piece = m.alpha + n * m.beta / r;
   s.blend = n * m.gamma / r;
-  s.kl = (k - 1) * levels;
-  s.grouped_direct_send = senders1 * (s.piece + s.blend);
-  s.tree = s.kl * (s.piece + s.blend);
-  s.gather = s.piece;
+  s.kl = (k - 1) * load.levels;
+  s.grouped_direct_send = load.pieces1 * (s.piece + s.blend);
+  s.tree = load.tree_regions * s.kl * (s.piece + s.blend);
+  s.gather = load.gather_regions * s.piece;
   return s;
+}
+
+// The integer-rounds load of the localities tod_tree_layout forms (a partial locality's members
+// own several regions: r = 149 on 2,048 ranks leaves 111 members, 38 of them with two regions
+// and 220 stage-1 pieces against a full locality's 148).
+TodLoad integer_load(const comm::TodTreeShape& shape) {
+  return {double(shape.stage1_pieces), double(shape.rounds), double(shape.tree_regions),
+          double(shape.gather_regions)};
 }
 
 }  // namespace
@@ -52,16 +65,12 @@ Cost tod_tree(int p, double n, int r, int k, const Machine& m, Rounds rounds) {
   check(p, n);
   if (r < 1) throw Error(cat("--r ", r, " must be at least 1"));
   if (k < 2) throw Error(cat("--k ", k, " must be at least 2"));
-  double senders1, levels;  // stage-1 sends per rank, tree rounds
-  if (rounds == Rounds::Real) {
-    senders1 = r - 1;
-    levels = p > r ? std::log(static_cast<double>(p) / r) / std::log(static_cast<double>(k)) : 0;
-  } else {
-    const comm::TodTreeShape shape = comm::tod_tree_shape(p, r, k);
-    senders1 = shape.largest_locality - 1;
-    levels = shape.rounds;
-  }
-  const TodStages s = tod_stages(n, r, k, m, senders1, levels);
+  TodLoad load;
+  if (rounds == Rounds::Real)  // the dissertation's: every locality full, one region a rank
+    load = {double(r - 1), p > r ? std::log(static_cast<double>(p) / r) / std::log(static_cast<double>(k)) : 0};
+  else
+    load = integer_load(comm::tod_tree_shape(p, r, k));
+  const TodStages s = tod_stages(n, r, k, m, load);
   Cost c;
   c.terms = {{"stage 1: grouped direct send (eq. 4.1)", s.grouped_direct_send},
              {"stage 2: k-ary tree (eq. 4.2)", s.tree},
@@ -112,7 +121,7 @@ TodParameters best_tod_parameters(int p, double n, const Machine& m, int max_r) 
   for (int r = 1; r <= top; ++r)
     for (int k = 2; k <= 64; ++k) {
       const comm::TodTreeShape shape = comm::tod_tree_shape(p, r, k);  // Rounds::Integer, as tod_tree() prices it
-      const TodStages s = tod_stages(n, r, k, m, shape.largest_locality - 1, shape.rounds);
+      const TodStages s = tod_stages(n, r, k, m, integer_load(shape));
       const double cost = s.grouped_direct_send + s.tree + s.gather;
       // Prefer the cheaper; within 0.1 %, fewer rounds, then smaller r and k (fewer messages).
       if (cost < best_cost * 0.999 || (cost <= best_cost * 1.001 && shape.rounds < best_rounds)) {

@@ -4,6 +4,8 @@
 // members own several regions (as when p < r); the tree has ⌈log_k(localities)⌉ rounds.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "scrim/base/error.hpp"
 #include "scrim/comm/tod_tree_layout.hpp"
 
@@ -93,6 +95,19 @@ TEST(TodTreeLayout, ShapeMatchesTheLayout) {
         EXPECT_EQ(s.localities, static_cast<int>(t.localities().size())) << t.describe();
         EXPECT_EQ(s.largest_locality, t.largest_locality()) << t.describe();
         EXPECT_EQ(s.rounds, t.tree_rounds()) << t.describe();
+        // The busiest owner's load, counted rank by rank from the regions the layout gives out.
+        int most_traffic = 0, most_regions = 0, most_first = 0;
+        for (int q = 0; q < p; ++q) {
+          const comm::Locality& L = t.localities()[static_cast<std::size_t>(t.locality_of(q))];
+          const int mine = static_cast<int>(t.regions_of(q).size());
+          const int received = mine * (L.size - 1), sent = r - mine;
+          most_traffic = std::max({most_traffic, received, sent});
+          most_regions = std::max(most_regions, mine);
+          if (L.first == 0) most_first = std::max(most_first, mine);
+        }
+        EXPECT_EQ(s.stage1_pieces, most_traffic) << t.describe();
+        EXPECT_EQ(s.tree_regions, most_regions) << t.describe();
+        EXPECT_EQ(s.gather_regions, most_first) << t.describe();
       }
   EXPECT_THROW(comm::tod_tree_shape(8, 0, 2), Error);
   EXPECT_THROW(comm::tod_tree_shape(8, 2, 1), Error);

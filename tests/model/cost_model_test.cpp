@@ -53,6 +53,29 @@ TEST(CostModel, IntegerRoundsPriceTheLocalitiesThatRun) {
   EXPECT_NEAR(real.terms[1].seconds, std::log(25.0 / 4) / std::log(4.0) * 3 * step, 1e-15);
 }
 
+// A last locality smaller than r: 2,048 = 13 × 149 + 111, so 38 of its 111 members own two
+// regions, receive 2 × 110 pieces in stage 1 and carry two regions through the tree. Priced as
+// if every rank had a full locality's 148 pieces, r = 149 came out 0.1 % cheaper than r = 128
+// with the simulated Edison's α, β, γ, and ran 3.85 ms against 3.45 (BENCHMARKS.md); priced by
+// its busiest member it costs half as much again as r = 128 and is not chosen.
+TEST(CostModel, APartialLocalityIsPricedByItsBusiestMember) {
+  const model::Machine m{1.2523e-6, 1.8626e-9, 1.7361e-11, "simulated Edison"};
+  const double n = 2048.0 * 2048;
+  const double step = m.alpha + n * m.beta / 149 + n * m.gamma / 149;
+  const model::Cost c = model::tod_tree(2048, n, 149, 16, m, model::Rounds::Integer);  // 14 localities
+  EXPECT_NEAR(c.terms[0].seconds, 220 * step, 1e-12);          // stage 1: 2 × 110 pieces
+  EXPECT_NEAR(c.terms[1].seconds, 2 * 1 * 15 * step, 1e-12);   // two regions, one round of k − 1
+  EXPECT_NEAR(c.terms[2].seconds, m.alpha + n * m.beta / 149, 1e-15);  // locality 0 is full
+  const model::TodParameters best = model::best_tod_parameters(2048, n, m, 2048);
+  const comm::TodTreeShape shape = comm::tod_tree_shape(2048, best.r, best.k);
+  EXPECT_EQ(shape.tree_regions, 1) << "r = " << best.r << ", k = " << best.k;  // no locality short of r
+  // p < r: one locality of p members, each with ⌈r/p⌉ regions (3 ranks, r = 4: 2 × 2 pieces).
+  const model::Cost small = model::tod_tree(3, 1000, 4, 2, kHand, model::Rounds::Integer);
+  const double step4 = 1e-6 + 1000 * 1e-8 / 4 + 1000 * 1e-9 / 4;
+  EXPECT_NEAR(small.terms[0].seconds, 4 * step4, 1e-15);
+  EXPECT_NEAR(small.terms[2].seconds, 2 * (1e-6 + 1000 * 1e-8 / 4), 1e-15);
+}
+
 TEST(CostModel, AutomaticParametersAreTheCheapest) {
   for (int p : {2, 5, 16, 48, 100})
     for (double n : {1e4, 4e6}) {

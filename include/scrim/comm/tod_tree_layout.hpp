@@ -30,6 +30,14 @@ struct TodTreeShape {
   int localities;        // stage 1's groups
   int largest_locality;  // members, extraneous ones included
   int rounds;            // the k-ary tree's
+  // The busiest owner's load. In a full locality an owner receives one piece from every other
+  // member (extraneous ones included); in the smaller last locality (or the one locality when
+  // p < r) a member owns up to ⌈r / members⌉ regions and receives a piece of each from every
+  // other member, and carries that many regions through the tree and the gather. An owner never
+  // sends more pieces in stage 1 than it receives, so these bound its link both ways.
+  int stage1_pieces;     // most pieces one owner receives (and blends) in stage 1
+  int tree_regions;      // most regions one owner carries through the tree (1 with full localities)
+  int gather_regions;    // most regions one owner of the first locality sends to the display
 };
 // Throws Error for r < 1, k < 2 or p < 1, as TodTreeLayout does.
 TodTreeShape tod_tree_shape(int p, int r, int k);
