@@ -23,7 +23,8 @@
 //     floats a pixel) is kept: the gather sends a quarter less. With --keep-alpha, or a
 //     background that is not opaque, RGBA travels.
 //   Stage 3 (Alg. 3), gather: the display rank's final image is the receive buffer; each region's
-//     colour lands in place through a strided MPI datatype.
+//     colour lands in place through a strided MPI datatype. The display posts these receives
+//     before stage 1, so that regions finished early land while it composites its own.
 //
 // Blending runs on OpenMP threads with vectorised kernels (image/blend.cpp). Sends are
 // asynchronous throughout (stage 2's are blocking in the original; a rank that owns several
@@ -105,7 +106,7 @@ class TodTree final : public Compositor {
     const Image& mine = dense ? dense_ : input;
     const TodTreePlan plan = make_tod_tree_plan(ctx, dense);
     const auto& localities = plan.layout.localities();
-    const int r = plan.layout.regions(), k = plan.layout.k();
+    const int k = plan.layout.k();
     const int v = ctx.position(comm.rank());
     const int l = plan.layout.locality_of(v);
     const comm::Locality& L = localities[static_cast<std::size_t>(l)];
@@ -123,6 +124,20 @@ class TodTree final : public Compositor {
       stats.dense_bytes_sent += static_cast<int64_t>(data.size_bytes());  // final regions travel as they are
       ++stats.messages_sent;
     };
+
+    // The display posts the gather's receives first, into its final image, so that a region
+    // finished early flows in while the display still composites its own: posted at the end of
+    // its stage 2, a rank in a tree waited there for its slowest partner before any other region
+    // could land (131 simulated ranks, 2048², r = 87: the display began the gather at 10.3 ms of
+    // 18.0, and its 7.7 ms of receiving the image followed).
+    const int channels = opaque ? 3 : 4;
+    Image out;
+    FinalReceives gathering;
+    if (comm.rank() == ctx.display_rank) {
+      TraceScope posting(stats.trace, "stage 3: post the gather");
+      out = final_image(plan, opaque, ctx);
+      gathering = post_final_receives(out, plan, channels, ctx, stats);
+    }
 
     // ---- Stage 1: grouped direct send (Algorithm 1) -------------------------------------
     fault_point_round(1, comm.rank());
@@ -256,27 +271,12 @@ class TodTree final : public Compositor {
     // ---- Stage 3: gather (Algorithm 3) ---------------------------------------------------
     std::optional<TraceScope> gather(std::in_place, stats.trace, "stage 3: final gather");
     fault_point("gather", comm.rank());
-    const int channels = opaque ? 3 : 4;
     for (const FinalRegion& f : finals)
       if (comm.rank() != ctx.display_rank) {
         send(f.data(), ctx.position(ctx.display_rank), comm::kGather);
         if (f.wire) stats.dense_bytes_sent += int64_t{4} * channels * f.rect.area() - static_cast<int64_t>(f.data().size_bytes());
       }
-    Image out;
-    if (comm.rank() == ctx.display_rank) {
-      // The final image is the receive buffer: background where no rect reaches, each region's
-      // colour landing in place.
-      out = Image(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, Image::Uninitialised{});
-      // (The background, like every scrim colour, is premultiplied: what a transparent pixel
-      // becomes over it.)
-      // Where RGB lands, alpha must already be the background's 1: then the whole image is
-      // filled first; RGBA regions overwrite everything, so only what they leave is filled.
-      std::vector<Rect> finished;
-      if (!opaque)
-        for (int region = 0; region < r; ++region) finished.push_back(plan.merged(region, 0, localities_count));
-      fill_uncovered(out, finished, ctx.background);
-      receive_finals(out, plan, finals, channels, ctx, stats);
-    }
+    if (comm.rank() == ctx.display_rank) receive_finals(out, plan, finals, gathering, channels, ctx, stats);
     gather.reset();
     {
       TraceScope waiting(stats.trace, "send completion");
@@ -339,34 +339,61 @@ class TodTree final : public Compositor {
     return out;
   }
 
-  // The display: every region's receive is posted in place, so that finished pixels (`channels`
-  // floats a pixel) land where they belong. Under a sparse encoding a holder may send the wire's
-  // pieces of its blend buffer instead (finish_region, final_runs), so a shorter message is
-  // those words, spread over the region's rows in the receive's layout: they are gathered out,
-  // decoded and blended over the background there. (No probing for the length: a dense region
-  // costs the same under every encoding.)
-  static void receive_finals(Image& out, const TodTreePlan& plan, const std::vector<FinalRegion>& finals, int channels,
-                             const Context& ctx, Stats& stats) {
-    const comm::Communicator& comm = *ctx.comm;
+  // The display's final image, before anything lands in it: background where no rect reaches.
+  // (The background, like every scrim colour, is premultiplied: what a transparent pixel becomes
+  // over it.) Where RGB lands, alpha must already be the background's 1: then the whole image is
+  // filled first; RGBA regions overwrite everything, so only what they leave is filled.
+  static Image final_image(const TodTreePlan& plan, bool opaque, const Context& ctx) {
+    Image out(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, Image::Uninitialised{});
     const int localities = static_cast<int>(plan.layout.localities().size());
+    std::vector<Rect> finished;
+    if (!opaque)
+      for (int region = 0; region < plan.layout.regions(); ++region) finished.push_back(plan.merged(region, 0, localities));
+    fill_uncovered(out, finished, ctx.background);
+    return out;
+  }
+
+  // The gather's receives on the display, one per region another rank holds, in region order (a
+  // holder of several sends them in that order, with one tag).
+  struct FinalReceives {
     std::vector<Rect> rects;
     std::vector<comm::Datatype> types;
     std::vector<comm::Request> receives;
+  };
+
+  // Every region's receive is posted in place, so that finished pixels (`channels` floats a
+  // pixel) land where they belong.
+  static FinalReceives post_final_receives(Image& out, const TodTreePlan& plan, int channels, const Context& ctx,
+                                           Stats& stats) {
+    const comm::Communicator& comm = *ctx.comm;
+    const int localities = static_cast<int>(plan.layout.localities().size());
+    FinalReceives f;
     for (int region = 0; region < plan.layout.regions(); ++region) {
       const Rect rect = plan.merged(region, 0, localities);
-      if (rect.empty()) continue;
       const int holder = ctx.order[static_cast<std::size_t>(plan.layout.owner(0, region))];
-      float* base = out.row(rect.y0) + 4 * rect.x0;
-      if (holder == comm.rank()) {
-        for (const FinalRegion& f : finals)
-          if (f.region == region) place_rows(f.data().data(), rect, channels, base, ctx.width);
-        continue;
-      }
-      rects.push_back(rect);
-      types.push_back(comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * ctx.width));
-      receives.push_back(comm::Request::receive(comm, base, types.back(), holder, comm::kGather));
+      if (rect.empty() || holder == comm.rank()) continue;
+      f.rects.push_back(rect);
+      f.types.push_back(comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * ctx.width));
+      f.receives.push_back(comm::Request::receive(comm, out.row(rect.y0) + 4 * rect.x0, f.types.back(), holder, comm::kGather));
       ++stats.messages_received;
     }
+    return f;
+  }
+
+  // The display's own regions placed, and the others as they land. Under a sparse encoding a
+  // holder may send the wire's pieces of its blend buffer instead (finish_region, final_runs), so
+  // a shorter message is those words, spread over the region's rows in the receive's layout: they
+  // are gathered out, decoded and blended over the background there. (No probing for the length:
+  // a dense region costs the same under every encoding.)
+  static void receive_finals(Image& out, const TodTreePlan& plan, const std::vector<FinalRegion>& finals,
+                             FinalReceives& gathering, int channels, const Context& ctx, Stats& stats) {
+    const int localities = static_cast<int>(plan.layout.localities().size());
+    for (const FinalRegion& f : finals) {
+      const Rect rect = plan.merged(f.region, 0, localities);
+      if (!rect.empty()) place_rows(f.data().data(), rect, channels, out.row(rect.y0) + 4 * rect.x0, ctx.width);
+    }
+    const std::vector<Rect>& rects = gathering.rects;
+    std::vector<comm::Request>& receives = gathering.receives;
     for (std::size_t left = receives.size(); left > 0; --left) {
       int64_t words = 0;
       const std::size_t i = static_cast<std::size_t>(comm::wait_any(receives, &words));

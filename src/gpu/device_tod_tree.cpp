@@ -236,6 +236,32 @@ image::Image DeviceTodTree::compose_device(const DeviceImage& input, const Conte
   Transfers io(d, comm, staged_, stats);
   stats.figures["device_direct"] = staged_ ? 0 : 1;
 
+  // The display posts the gather's receives first, into its (host) final image, as the CPU
+  // TOD-Tree does: a region finished early lands while the display composites its own.
+  const int channels = opaque ? 3 : 4;
+  const int localities_count = static_cast<int>(localities.size());
+  image::Image out;
+  std::vector<comm::Request> receives;
+  std::vector<comm::Datatype> types;
+  if (comm.rank() == ctx.display_rank) {
+    TraceScope posting(stats.trace, "stage 3: post the gather");
+    out = image::Image(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, image::Image::Uninitialised{});
+    std::vector<Rect> finished;
+    if (!opaque)
+      for (int region = 0; region < r; ++region) finished.push_back(plan.merged(region, 0, localities_count));
+    composite::fill_uncovered(out, finished, ctx.background);
+    for (int region = 0; region < r; ++region) {
+      const Rect rect = plan.merged(region, 0, localities_count);
+      const int holder = plan.layout.owner(0, region);
+      if (rect.empty() || rank_at(holder) == comm.rank()) continue;
+      // The final image is host memory: the received colour lands in place, as on the CPU.
+      types.push_back(comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * ctx.width));
+      receives.push_back(comm::Request::receive(comm, out.row(rect.y0) + 4 * rect.x0, types.back(), rank_at(holder), comm::kGather));
+      stats.bytes_received += int64_t{4} * channels * rect.area();
+      ++stats.messages_received;
+    }
+  }
+
   // ---- Stage 1: grouped direct send (Algorithm 1) -------------------------------------
   std::optional<TraceScope> phase(std::in_place, stats.trace, "stage 1: buffer setup");
   using Incoming = Transfers::Incoming;
@@ -300,7 +326,6 @@ image::Image DeviceTodTree::compose_device(const DeviceImage& input, const Conte
   }
 
   // ---- Stage 2: k-ary tree per region (Algorithm 2) -----------------------------------
-  const int localities_count = static_cast<int>(localities.size());
   std::vector<FinalRegion> finals;
   // The last round's receiver (or the lone owner): the received images behind its own, then the
   // background behind everything, alpha dropped over an opaque background.
@@ -315,15 +340,15 @@ image::Image DeviceTodTree::compose_device(const DeviceImage& input, const Conte
       accumulate_under(d, a, in.piece);
     }
     TraceScope background(stats.trace, "stage 2: background, strip alpha");
-    FinalRegion out{region, a.rect(), {}, {}};
+    FinalRegion final_region{region, a.rect(), {}, {}};
     if (!opaque) {
       if (!transparent(ctx.background)) d.background(a.data(), a.pixel_count(), ctx.background);
-      out.rgba = std::move(a);
-      return out;
+      final_region.rgba = std::move(a);
+      return final_region;
     }
-    out.rgb = DeviceBuffer(d, static_cast<std::size_t>(3 * out.rect.area()));
-    d.strip_alpha(a.data(), out.rgb.data(), out.rect.area(), ctx.background);
-    return out;
+    final_region.rgb = DeviceBuffer(d, static_cast<std::size_t>(3 * final_region.rect.area()));
+    d.strip_alpha(a.data(), final_region.rgb.data(), final_region.rect.area(), ctx.background);
+    return final_region;
   };
   for (std::size_t m = 0; m < my_regions.size(); ++m) {
     const int region = my_regions[m];
@@ -368,43 +393,20 @@ image::Image DeviceTodTree::compose_device(const DeviceImage& input, const Conte
 
   // ---- Stage 3: gather (Algorithm 3) ---------------------------------------------------
   std::optional<TraceScope> gather(std::in_place, stats.trace, "stage 3: final gather");
-  const int channels = opaque ? 3 : 4;
   if (comm.rank() != ctx.display_rank) {
     for (const FinalRegion& f : finals) io.later(f.data(), f.floats(), ctx.display_rank, comm::kGather);
     io.flush();
   }
-  image::Image out;
   if (comm.rank() == ctx.display_rank) {
-    out = image::Image(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, image::Image::Uninitialised{});
-    std::vector<Rect> finished;
-    if (!opaque)
-      for (int region = 0; region < r; ++region) finished.push_back(plan.merged(region, 0, localities_count));
-    composite::fill_uncovered(out, finished, ctx.background);
-    std::vector<comm::Request> receives;
-    std::vector<comm::Datatype> types;
-    std::vector<std::pair<const FinalRegion*, std::vector<float>>> own;  // this rank's regions, copied down
-    for (int region = 0; region < r; ++region) {
-      const Rect rect = plan.merged(region, 0, localities_count);
-      if (rect.empty()) continue;
-      const int holder = plan.layout.owner(0, region);
-      float* base = out.row(rect.y0) + 4 * rect.x0;
-      if (rank_at(holder) == comm.rank()) {
-        for (const FinalRegion& f : finals)
-          if (f.region == region) {
-            own.emplace_back(&f, std::vector<float>(static_cast<std::size_t>(f.floats())));
-            d.copy(own.back().second.data(), f.data(), f.floats(), Copy::DeviceToHost);
-          }
-        continue;
-      }
-      // The final image is host memory: the received colour lands in place, as on the CPU.
-      types.push_back(comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * ctx.width));
-      receives.push_back(comm::Request::receive(comm, base, types.back(), rank_at(holder), comm::kGather));
-      stats.bytes_received += int64_t{4} * channels * rect.area();
-      ++stats.messages_received;
+    std::vector<std::vector<float>> own;  // this rank's regions, copied down
+    for (const FinalRegion& f : finals) {
+      own.emplace_back(static_cast<std::size_t>(f.floats()));
+      if (f.floats() > 0) d.copy(own.back().data(), f.data(), f.floats(), Copy::DeviceToHost);
     }
     d.synchronize();
-    for (const auto& [f, floats] : own)
-      place_rows(floats.data(), f->rect, channels, out.row(f->rect.y0) + 4 * f->rect.x0, ctx.width);
+    for (std::size_t i = 0; i < finals.size(); ++i)
+      if (!finals[i].rect.empty())
+        place_rows(own[i].data(), finals[i].rect, channels, out.row(finals[i].rect.y0) + 4 * finals[i].rect.x0, ctx.width);
     comm::wait_all(receives);
   }
   gather.reset();

@@ -117,7 +117,7 @@ TodParameters best_tod_parameters(int p, double n, const Machine& m, int max_r) 
   TodParameters best;
   double best_cost = std::numeric_limits<double>::infinity();
   int best_rounds = std::numeric_limits<int>::max();
-  const int top = std::max(1, std::min(p, max_r));
+  const int top = std::max(1, std::min({p, max_r, kLargestAutomaticLocality}));
   for (int r = 1; r <= top; ++r)
     for (int k = 2; k <= 64; ++k) {
       const comm::TodTreeShape shape = comm::tod_tree_shape(p, r, k);  // Rounds::Integer, as tod_tree() prices it

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -117,6 +118,30 @@ TEST(Trace, CompositeBenchTracesEachCompositorsLastFrame) {
   EXPECT_EQ(categories, (std::set<std::string>{"tod-tree", "radix-k"}));
   EXPECT_THAT(r.output, HasSubstr("r=4 k=2 (cost model; 0 tree rounds)"));  // 4 ranks: one locality of 4
   EXPECT_THAT(r.output, HasSubstr("k=4"));                                   // IceT's rule for 4 ranks
+}
+
+// TOD-Tree's display posts the gather's receives before stage 1, so that regions finished early
+// land while it still composites its own (in a tree it waits for its slowest partner): on the
+// display's timeline the posting comes first, the gather's wait last; other ranks post nothing.
+TEST(Trace, TodTreesDisplayPostsTheGatherBeforeStageOne) {
+  testing::TempDir dir;
+  auto r = run_scrim_mpi(4, {"composite-bench", "--size", "64x64", "--source", "brick", "--frames", "1", "--compositors",
+                             "tod-tree", "--r", "2", "--k", "2", "--trace", (dir / "t.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("1 tree round"));
+  nlohmann::json t = nlohmann::json::parse(testing::read_file(dir / "t.json"));
+  std::map<int, std::map<std::string, double>> first;  // rank → phase → its first start
+  for (const auto& e : t["traceEvents"]) {
+    if (e["ph"] != "X") continue;
+    auto& at = first[e["pid"].get<int>()];
+    const std::string name = e["name"].get<std::string>();
+    const double ts = e["ts"].get<double>();
+    if (!at.count(name) || ts < at[name]) at[name] = ts;
+  }
+  ASSERT_TRUE(first[0].count("stage 3: post the gather")) << "the display (rank 0) posts the gather";
+  EXPECT_LE(first[0]["stage 3: post the gather"], first[0]["stage 1: send"]);
+  EXPECT_LT(first[0]["stage 1: send"], first[0]["stage 3: final gather"]);
+  for (int rank = 1; rank < 4; ++rank) EXPECT_FALSE(first[rank].count("stage 3: post the gather")) << rank;
 }
 
 // --device host runs the GPU pipeline's TOD-Tree (device buffers, gpu/device_tod_tree.hpp) on

@@ -69,11 +69,26 @@ TEST(CostModel, APartialLocalityIsPricedByItsBusiestMember) {
   const model::TodParameters best = model::best_tod_parameters(2048, n, m, 2048);
   const comm::TodTreeShape shape = comm::tod_tree_shape(2048, best.r, best.k);
   EXPECT_EQ(shape.tree_regions, 1) << "r = " << best.r << ", k = " << best.k;  // no locality short of r
+  EXPECT_EQ(best.r, 128);
   // p < r: one locality of p members, each with ⌈r/p⌉ regions (3 ranks, r = 4: 2 × 2 pieces).
   const model::Cost small = model::tod_tree(3, 1000, 4, 2, kHand, model::Rounds::Integer);
   const double step4 = 1e-6 + 1000 * 1e-8 / 4 + 1000 * 1e-9 / 4;
   EXPECT_NEAR(small.terms[0].seconds, 4 * step4, 1e-15);
   EXPECT_NEAR(small.terms[2].seconds, 2 * (1e-6 + 1000 * 1e-8 / 4), 1e-15);
+}
+
+// Stage 1's all-to-all contends once a locality outgrows a group of switches, which eq. 4.1 does
+// not see (2,048 simulated Edison ranks, 2048²: r = 256 92.6 ms, r = 128 19.6): the automatic
+// choice stays at or below 128 regions (the simulated Edison's α, β, γ picked 256 on 2,048 ranks:
+// APartialLocalityIsPricedByItsBusiestMember), while an explicit r above it is still priced.
+TEST(CostModel, TheAutomaticLocalityHasAtMost128Members) {
+  const model::Machine high_latency{2e-5, 1.86e-9, 8.1e-12, "α 20 µs"};
+  for (const model::Machine& m : {model::edison(), high_latency})
+    for (int p : {256, 1536, 2048, 4096, 8192}) {
+      const model::TodParameters best = model::best_tod_parameters(p, 2048.0 * 2048, m, p);
+      EXPECT_LE(best.r, model::kLargestAutomaticLocality) << "p=" << p << " " << m.source;
+    }
+  EXPECT_GT(model::tod_tree(2048, 2048.0 * 2048, 256, 2, model::edison(), model::Rounds::Integer).total, 0);
 }
 
 TEST(CostModel, AutomaticParametersAreTheCheapest) {
@@ -98,7 +113,7 @@ TEST(CostModel, AutomaticParametersEqualTheFullSearch) {
       model::TodParameters full;
       double best_cost = std::numeric_limits<double>::infinity();
       int best_rounds = std::numeric_limits<int>::max();
-      for (int r = 1; r <= std::min(p, 512); ++r)
+      for (int r = 1; r <= std::min(p, model::kLargestAutomaticLocality); ++r)
         for (int k = 2; k <= 64; ++k) {
           const int rounds = comm::TodTreeLayout(p, r, k).tree_rounds();
           const double cost = model::tod_tree(p, n, r, k, m, model::Rounds::Integer).stages_total;

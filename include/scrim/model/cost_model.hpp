@@ -65,8 +65,17 @@ struct TodParameters {
   int r = 1, k = 2;
 };
 
-// The r (1 … min(p, max_r)) and k (2 … 64) that minimise TOD-Tree's integer-rounds cost (the
-// sum of its stages) for this machine; ties go to fewer rounds, then to smaller r.
+// The largest locality the automatic choice forms. Stage 1 is an all-to-all within a locality,
+// and eq. 4.1 charges it no contention: past one group of switches the links between them carry
+// it. The model barely prefers larger r (it trades α per message against tree rounds: r = 128
+// and 256 on 2,048 ranks, 2048², are 0.06 % apart), but on the simulated Edison dragonfly r = 256
+// ran 92.6 ms against r = 128's 19.6 (BENCHMARKS.md), and the dissertation never ran more than
+// 128 (sec. 4.3.3, up to 4,096 nodes). `--r` sets a larger one.
+constexpr int kLargestAutomaticLocality = 128;
+
+// The r (1 … min(p, max_r, kLargestAutomaticLocality)) and k (2 … 64) that minimise TOD-Tree's
+// integer-rounds cost (the sum of its stages) for this machine; ties go to fewer rounds, then to
+// smaller r.
 TodParameters best_tod_parameters(int p, double n, const Machine& m, int max_r);
 
 // The dissertation's parameters on Edison (sec. 4.3.3): r = 16 for 32 and 64 ranks, 32 for 128
