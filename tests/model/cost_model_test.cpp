@@ -56,8 +56,9 @@ TEST(CostModel, IntegerRoundsPriceTheLocalitiesThatRun) {
 // A last locality smaller than r: 2,048 = 13 × 149 + 111, so 38 of its 111 members own two
 // regions, receive 2 × 110 pieces in stage 1 and carry two regions through the tree. Priced as
 // if every rank had a full locality's 148 pieces, r = 149 came out 0.1 % cheaper than r = 128
-// with the simulated Edison's α, β, γ, and ran 3.85 ms against 3.45 (BENCHMARKS.md); priced by
-// its busiest member it costs half as much again as r = 128 and is not chosen.
+// with the simulated Edison's α, β, γ, and ran 3.85 ms against 3.45 (BENCHMARKS.md). Below the
+// cap the same mistake chose r = 66 on 131 ranks (66 + 65: 64 members with two regions, 128
+// pieces against 65), which ran 23.4 ms against r = 87's 18.0.
 TEST(CostModel, APartialLocalityIsPricedByItsBusiestMember) {
   const model::Machine m{1.2523e-6, 1.8626e-9, 1.7361e-11, "simulated Edison"};
   const double n = 2048.0 * 2048;
@@ -66,10 +67,12 @@ TEST(CostModel, APartialLocalityIsPricedByItsBusiestMember) {
   EXPECT_NEAR(c.terms[0].seconds, 220 * step, 1e-12);          // stage 1: 2 × 110 pieces
   EXPECT_NEAR(c.terms[1].seconds, 2 * 1 * 15 * step, 1e-12);   // two regions, one round of k − 1
   EXPECT_NEAR(c.terms[2].seconds, m.alpha + n * m.beta / 149, 1e-15);  // locality 0 is full
-  const model::TodParameters best = model::best_tod_parameters(2048, n, m, 2048);
-  const comm::TodTreeShape shape = comm::tod_tree_shape(2048, best.r, best.k);
-  EXPECT_EQ(shape.tree_regions, 1) << "r = " << best.r << ", k = " << best.k;  // no locality short of r
-  EXPECT_EQ(best.r, 128);
+  const double step66 = m.alpha + n * m.beta / 66 + n * m.gamma / 66;
+  EXPECT_NEAR(model::tod_tree(131, n, 66, 2, m, model::Rounds::Integer).terms[0].seconds, 128 * step66, 1e-12);
+  const model::TodParameters best = model::best_tod_parameters(131, n, m, 131);
+  EXPECT_NE(best.r, 66);
+  EXPECT_LT(model::tod_tree(131, n, best.r, best.k, m, model::Rounds::Integer).stages_total,
+            model::tod_tree(131, n, 66, 2, m, model::Rounds::Integer).stages_total);
   // p < r: one locality of p members, each with ⌈r/p⌉ regions (3 ranks, r = 4: 2 × 2 pieces).
   const model::Cost small = model::tod_tree(3, 1000, 4, 2, kHand, model::Rounds::Integer);
   const double step4 = 1e-6 + 1000 * 1e-8 / 4 + 1000 * 1e-9 / 4;
@@ -77,18 +80,19 @@ TEST(CostModel, APartialLocalityIsPricedByItsBusiestMember) {
   EXPECT_NEAR(small.terms[2].seconds, 2 * (1e-6 + 1000 * 1e-8 / 4), 1e-15);
 }
 
-// Stage 1's all-to-all contends once a locality outgrows a group of switches, which eq. 4.1 does
+// Stage 1's all-to-all contends once a locality straddles two network groups, which eq. 4.1 does
 // not see (2,048 simulated Edison ranks, 2048²: r = 256 92.6 ms, r = 128 19.6): the automatic
-// choice stays at or below 128 regions (the simulated Edison's α, β, γ picked 256 on 2,048 ranks:
-// APartialLocalityIsPricedByItsBusiestMember), while an explicit r above it is still priced.
+// choice stays at or below 128 regions. Uncapped, the simulated Edison's α, β, γ pick r = 256 on
+// 2,048 ranks and the dissertation's Edison figures 512.
 TEST(CostModel, TheAutomaticLocalityHasAtMost128Members) {
+  const model::Machine simulated{1.2523e-6, 1.8626e-9, 1.7361e-11, "simulated Edison"};
   const model::Machine high_latency{2e-5, 1.86e-9, 8.1e-12, "α 20 µs"};
-  for (const model::Machine& m : {model::edison(), high_latency})
+  for (const model::Machine& m : {model::edison(), simulated, high_latency})
     for (int p : {256, 1536, 2048, 4096, 8192}) {
       const model::TodParameters best = model::best_tod_parameters(p, 2048.0 * 2048, m, p);
       EXPECT_LE(best.r, model::kLargestAutomaticLocality) << "p=" << p << " " << m.source;
     }
-  EXPECT_GT(model::tod_tree(2048, 2048.0 * 2048, 256, 2, model::edison(), model::Rounds::Integer).total, 0);
+  EXPECT_EQ(model::best_tod_parameters(2048, 2048.0 * 2048, simulated, 2048).r, 128);
 }
 
 TEST(CostModel, AutomaticParametersAreTheCheapest) {
