@@ -107,6 +107,13 @@ scrim_mpi_test(dsrb_mpi_test SOURCES composite/dsrb_mpi_test.cpp DEPS scrim_comp
 scrim_mpi_test(auto_compositor_mpi_test SOURCES composite/auto_compositor_mpi_test.cpp DEPS scrim_composite
                RANKS 1 2 3 4 5 8 TIMEOUT 240)
 
+# The compositors' images, bytes and messages, bit for bit against a table recorded from the code
+# before a restructuring (SCRIM_WRITE_BIT_HASHES=FILE records it).
+scrim_mpi_test(bit_identity_mpi_test SOURCES composite/bit_identity_mpi_test.cpp
+               DEPS scrim_composite scrim_gpu scrim_render scrim_partition scrim_volume RANKS 3 5 8 TIMEOUT 240)
+target_compile_definitions(bit_identity_mpi_test PRIVATE
+  SCRIM_BIT_HASHES="${CMAKE_CURRENT_SOURCE_DIR}/composite/bit_identity_hashes.txt")
+
 # HDF5 per-rank hyperslab reads
 scrim_mpi_test(hdf5_mpi_test SOURCES volume/hdf5_mpi_test.cpp DEPS scrim_volume scrim_partition RANKS 1 2 3 4)
 
