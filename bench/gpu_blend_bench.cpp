@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "device.hpp"
+#include "scrim/gpu/device.hpp"
 #include "scrim/base/error.hpp"
 
 namespace {

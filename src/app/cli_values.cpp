@@ -19,4 +19,12 @@ std::pair<int, int> parse_size(const std::string& text, const std::string& optio
   return {static_cast<int>(w), static_cast<int>(h)};
 }
 
+std::vector<int> parse_radix(const std::string& text) {
+  std::vector<int> factors;
+  for (const std::string& piece : split(text, ",x×"))
+    factors.push_back(static_cast<int>(parse_integer(piece, "--radix")));
+  if (factors.empty()) throw Error("--radix needs factors, e.g. --radix 4,2");
+  return factors;
+}
+
 }  // namespace scrim::app

@@ -3,6 +3,7 @@
 
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "scrim/base/vec.hpp"
 
@@ -10,5 +11,7 @@ namespace scrim::app {
 
 Vec3d parse_vec3(const std::string& text, const std::string& option);
 std::pair<int, int> parse_size(const std::string& text, const std::string& option);
+// Radix-k factors "4,2" (or "4x2"); throws Error naming --radix.
+std::vector<int> parse_radix(const std::string& text);
 
 }  // namespace scrim::app

@@ -38,7 +38,7 @@
 #include "cli_values.hpp"
 #include "commands.hpp"
 #include "composite_flags.hpp"
-#include "../gpu/device.hpp"
+#include "scrim/gpu/device.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/files.hpp"
 #include "scrim/base/strings.hpp"

@@ -1,6 +1,7 @@
 #include "composite_flags.hpp"
+#include "cli_values.hpp"
 
-#include "../gpu/device_tod_tree.hpp"
+#include "scrim/gpu/device_tod_tree.hpp"
 
 #include <CLI/CLI.hpp>
 #include <optional>
@@ -15,12 +16,13 @@ namespace scrim::app {
 
 namespace {
 
-// The choice whose command-line name is `value`.
+// The choice whose command-line name is `value`, or an Error naming the option and the choices.
 template <typename E>
-std::optional<E> by_name(const std::string& value, std::initializer_list<E> choices) {
-  for (E c : choices)
-    if (value == composite::name_of(c)) return c;
-  return std::nullopt;
+E by_name(const std::string& value, const char* option, const char* meaning) {
+  if (const std::optional<E> e = composite::from_name<E>(value)) return *e;
+  std::string names;
+  for (const auto& [choice, name] : composite::Names<E>::all) names += cat(names.empty() ? "" : ", ", name);
+  throw Error(cat(option, " '", value, "' must be one of ", names, " (", meaning, ")"));
 }
 
 }  // namespace
@@ -63,45 +65,28 @@ void CompositeFlags::add_to(CLI::App& cmd) {
 
 composite::Options CompositeFlags::options() const {
   composite::Options o;
-  if (!radix.empty()) o.radix = comm::parse_radix(radix);
+  if (!radix.empty()) o.radix = parse_radix(radix);
   if (r_option && r_option->count() && r < 1) throw Error(cat("--r ", r, " must be at least 1 (regions per locality)"));
   if (k_option && k_option->count() && k < 2) throw Error(cat("--k ", k, " must be at least 2 (the tree's arity)"));
-  o.tod_r = r;
-  o.tod_k = k;
-  if (!tod_preset.empty() && tod_preset != "edison")
-    throw Error(cat("--tod-preset '", tod_preset, "' is not known; the one preset is edison"));
-  o.tod_preset = tod_preset;
+  o.tod.r = r;
+  o.tod.k = k;
+  if (!tod_preset.empty()) {
+    if (tod_preset != "edison") throw Error(cat("--tod-preset '", tod_preset, "' is not known; the one preset is edison"));
+    o.tod.choice = composite::TodTreeOptions::Choice::edison;
+  }
+  o.tod.whole_regions = tod_dense;
   o.keep_alpha = keep_alpha;
-  o.tod_sparse = !tod_dense;
   if (!params.empty()) o.machine = read_machine(params);
-  if (regions < 1 || regions > comm::kDsrbMaxRegions)
-    throw Error(cat("--regions ", regions, " must be between 1 and ", comm::kDsrbMaxRegions, " (DSRB's default is 16)"));
-  if (scheduler != "dedicated" && scheduler != "colocated")
-    throw Error(cat("--scheduler '", scheduler, "' must be dedicated (a rank set aside) or colocated (on a compositing rank)"));
-  if (group < 2) throw Error(cat("--group ", group, " must be at least 2 (the ranks one merge joins)"));
-  if (collectors != "spread" && collectors != "published")
-    throw Error(cat("--collectors '", collectors, "' must be spread (rank i mod length) or published (the last rank)"));
-  o.dsrb_collectors = collectors;
-  const auto e = by_name(encoding, {composite::Encoding::dense, composite::Encoding::sparse, composite::Encoding::automatic});
-  if (!e) throw Error(cat("--encoding '", encoding, "' must be dense, sparse or auto"));
-  o.wire.encoding = *e;
-  if (pixel_format == "f32" || pixel_format == "f16")
-    o.wire.pixels = pixel_format == "f32" ? image::PixelFormat::f32 : image::PixelFormat::f16;
-  else
-    throw Error(cat("--pixel-format '", pixel_format, "' must be f32 (exact) or f16 (half-float transport)"));
-  const auto c = by_name(compress, {composite::Compression::none, composite::Compression::lz4, composite::Compression::zstd});
-  if (!c) throw Error(cat("--compress '", compress, "' must be none, lz4 or zstd"));
-  o.wire.compression = *c;
-  if (!composite::compression_available(o.wire.compression))
-    throw Error(cat("--compress ", compress, ": this scrim was built without it; install liblz4-dev and libzstd-dev "
-                    "(scripts/setup does) and rebuild"));
-  if (!(sparse_below >= 0 && sparse_below <= 1))
-    throw Error(cat("--sparse-below ", sparse_below, " must be a fraction between 0 and 1"));
+  o.dsrb.regions = regions;
+  o.dsrb.scheduler = by_name<composite::DsrbScheduler>(scheduler, "--scheduler", "a rank set aside, or on a compositing rank");
+  o.dsrb.collectors = by_name<composite::DsrbCollectors>(collectors, "--collectors", "rank i mod length, or the last rank");
+  o.dsrb.group = group;
+  o.wire.encoding = by_name<composite::Encoding>(encoding, "--encoding", "how pieces travel");
+  o.wire.pixels = by_name<image::PixelFormat>(pixel_format, "--pixel-format", "f32 exact, f16 half the bytes");
+  o.wire.compression = by_name<composite::Compression>(compress, "--compress", "lossless compression");
   o.wire.sparse_below = sparse_below;
   o.explain = explain;
-  o.dsrb_regions = regions;
-  o.dsrb_scheduler = scheduler;
-  o.dsrb_group = group;
+  o.check();
   return o;
 }
 

@@ -70,7 +70,7 @@ Row evaluate(const ModelFlags& f, int p, double n, const model::Machine& m, int 
   } else if (f.algorithm == "binary-swap") {
     row.cost = model::binary_swap(p, n, m);
   } else if (f.algorithm == "radix-k") {
-    row.radix = f.radix.empty() ? comm::default_radix_factors(p) : comm::parse_radix(f.radix);
+    row.radix = f.radix.empty() ? comm::default_radix_factors(p) : parse_radix(f.radix);
     row.cost = model::radix_k(p, n, row.radix, m);
   } else {
     throw Error(cat("--algorithm '", f.algorithm, "' must be tod-tree, direct-send, binary-swap or radix-k"));

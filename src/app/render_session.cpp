@@ -12,10 +12,10 @@
 #include "cli_values.hpp"
 #include "default_scene.hpp"
 #include "scattered_volume.hpp"
-#include "../gpu/device.hpp"
-#include "../gpu/device_tod_tree.hpp"
+#include "scrim/gpu/device.hpp"
+#include "scrim/gpu/device_tod_tree.hpp"
 #ifdef SCRIM_HAVE_CUDA_GL
-#include "../gpu/gl_interop.hpp"
+#include "scrim/gpu/gl_interop.hpp"
 #endif
 #include "scrim/base/error.hpp"
 #include "scrim/base/fault.hpp"

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "../gpu/device.hpp"
+#include "scrim/gpu/device.hpp"
 #include "render_flags.hpp"
 #include "scrim/base/trace.hpp"
 #include "scrim/comm/communicator.hpp"

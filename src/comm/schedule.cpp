@@ -80,14 +80,6 @@ std::vector<int> default_radix_factors(int participants, int target) {
   return factors;
 }
 
-std::vector<int> parse_radix(const std::string& text) {
-  std::vector<int> factors;
-  for (const std::string& piece : split(text, ",x×"))
-    factors.push_back(static_cast<int>(parse_integer(piece, "--radix")));
-  if (factors.empty()) throw Error("--radix needs factors, e.g. --radix 4,2");
-  return factors;
-}
-
 std::vector<Rect> split_rows(const Rect& strip, int k) {
   std::vector<Rect> parts;
   const int h = strip.y1 - strip.y0;

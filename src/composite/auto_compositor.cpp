@@ -220,14 +220,12 @@ class AutoCompositor final : public Compositor {
   // scheduler on a compositing rank (auto sets no rank aside).
   static Context configured(const Context& ctx, const model::Candidate& c) {
     Context into = ctx;
-    into.options.dsrb_scheduler = "colocated";
-    into.options.tod_r = c.r;
-    into.options.tod_k = c.k;
-    into.options.tod_preset.clear();
+    into.options.dsrb.scheduler = DsrbScheduler::colocated;
+    into.options.tod.r = c.r;
+    into.options.tod.k = c.k;
+    into.options.tod.choice = TodTreeOptions::Choice::cost_model;
     into.options.radix = c.radix;
-    into.options.wire.encoding = c.encoding == "sparse" ? Encoding::sparse
-                                 : c.encoding == "dense" ? Encoding::dense
-                                                         : Encoding::automatic;
+    into.options.wire.encoding = from_name<Encoding>(c.encoding).value();  // the model's names are the command line's
     return into;
   }
 

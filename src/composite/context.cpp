@@ -29,6 +29,16 @@ uint64_t hash_ints(const std::vector<int>& v) {
   return h;
 }
 
+// Options::check's message, or nothing: a program may fill Options without the command line.
+std::string problem_with(const Options& options) {
+  try {
+    options.check();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
 }  // namespace
 
 Context make_context(const comm::Communicator& comm, const std::vector<int>& order, const Rect& my_rect, int width,
@@ -47,25 +57,19 @@ Context make_context(const comm::Communicator& comm, const std::vector<int>& ord
                        display_rank,
                        comm.size(),
                        hash_ints(order),
-                       hash_ints([&] {
-                         std::vector<int> all = options.radix;
-                         all.insert(all.end(), {-1, options.tod_r, options.tod_k, options.tod_sparse, options.keep_alpha,
-                                                static_cast<int>(std::hash<std::string>{}(options.tod_preset)),
-                                                static_cast<int>(options.wire.encoding), static_cast<int>(options.wire.pixels),
-                                                static_cast<int>(options.wire.compression),
-                                                static_cast<int>(options.wire.sparse_below * 1e6)});
-                         return all;
-                       }()),
+                       hash_ints(options.fingerprint()),
                        {background.r, background.g, background.b, background.a},
                        my_rect};
   std::vector<Agreement> all = comm.allgather(mine);
-  std::string failure;
   // Checks on this rank's own inputs first, then agreement with rank 0.
+  std::string failure = problem_with(options);
   std::vector<int> sorted = order;
   std::sort(sorted.begin(), sorted.end());
   std::vector<int> expected(static_cast<std::size_t>(comm.size()));
   std::iota(expected.begin(), expected.end(), 0);
-  if (sorted != expected)
+  if (!failure.empty())
+    ;
+  else if (sorted != expected)
     failure = cat("the visibility order lists ", order.size(), " ranks but is not a permutation of the ", comm.size(),
                   " ranks");
   else if (display_rank < 0 || display_rank >= comm.size())

@@ -111,7 +111,7 @@ class SchedulerHost {
       : ctx_(ctx), frame_(frame), batch_(group > 2), stats_(stats), scheduler_([&] {
           Stopwatch clock;
           comm::DsrbScheduler s(plan.compositing, plan.expected, plan.regions,
-                                {.group = group, .spread_collectors = ctx.options.dsrb_collectors == "spread"});
+                                {.group = group, .spread_collectors = ctx.options.dsrb.collectors == DsrbCollectors::spread});
           stats.figures["scheduler build s"] = clock.seconds();
           return s;
         }()) {}
@@ -209,18 +209,11 @@ class Dsrb final : public Compositor {
   bool overlaps_rendering() const override { return true; }
 
   int reserved_rank(int ranks, const Options& o) const override {
-    return o.dsrb_scheduler == "dedicated" && ranks > 1 ? ranks - 1 : -1;
+    return o.dsrb.scheduler == DsrbScheduler::dedicated && ranks > 1 ? ranks - 1 : -1;
   }
 
   void validate(const Context& ctx) const override {
     const Options& o = ctx.options;
-    if (o.dsrb_regions < 1 || o.dsrb_regions > comm::kDsrbMaxRegions)
-      throw Error(cat("--regions ", o.dsrb_regions, ": DSRB needs 1 to ", comm::kDsrbMaxRegions, " regions (default 16)"));
-    if (o.dsrb_scheduler != "dedicated" && o.dsrb_scheduler != "colocated")
-      throw Error(cat("--scheduler '", o.dsrb_scheduler, "' must be dedicated (a rank set aside) or colocated"));
-    if (hybrid_ && o.dsrb_group < 2) throw Error(cat("--group ", o.dsrb_group, ": merge groups need at least 2 ranks"));
-    if (o.dsrb_collectors != "spread" && o.dsrb_collectors != "published")
-      throw Error(cat("--collectors '", o.dsrb_collectors, "' must be spread or published"));
     const int reserved = reserved_rank(ctx.size(), o);
     if (reserved >= 0 && !ctx.rects[static_cast<std::size_t>(reserved)].empty())
       throw Error(cat("DSRB's dedicated scheduler runs on rank ", reserved,
@@ -230,9 +223,9 @@ class Dsrb final : public Compositor {
 
   std::string parameters(const Context& ctx) const override {
     const Plan plan = make_plan(ctx);
-    std::string p = cat("regions=", plan.regions.size(), " scheduler ", ctx.options.dsrb_scheduler, " (rank ", plan.scheduler,
-                        ") collectors ", ctx.options.dsrb_collectors);
-    if (hybrid_) p += cat(" group=", ctx.options.dsrb_group);
+    std::string p = cat("regions=", plan.regions.size(), " scheduler ", name_of(ctx.options.dsrb.scheduler), " (rank ",
+                        plan.scheduler, ") collectors ", name_of(ctx.options.dsrb.collectors));
+    if (hybrid_) p += cat(" group=", ctx.options.dsrb.group);
     return p;
   }
 
@@ -250,7 +243,7 @@ class Dsrb final : public Compositor {
     const comm::Communicator& comm = *ctx.comm;
     if (comm.rank() == ctx.display_rank) prepare_final_image(ctx, stats);
     host_.reset();
-    if (comm.rank() == plan_.scheduler) host_.emplace(ctx, plan_, frame_, hybrid_ ? ctx.options.dsrb_group : 2, stats);
+    if (comm.rank() == plan_.scheduler) host_.emplace(ctx, plan_, frame_, hybrid_ ? ctx.options.dsrb.group : 2, stats);
   }
 
   // While this rank renders: the scheduler (when it is here) answers, and the display takes in
@@ -663,7 +656,7 @@ class Dsrb final : public Compositor {
       all = bounding(all, plan.expected.back());
     }
     // Regions cut what the ranks can cover (not the screen), at most one row each.
-    plan.regions = comm::split_rows(all, std::max(1, std::min(ctx.options.dsrb_regions, std::max(1, all.height()))));
+    plan.regions = comm::split_rows(all, std::max(1, std::min(ctx.options.dsrb.regions, std::max(1, all.height()))));
     for (const Rect& g : plan.regions) {
       bool reached = false;
       for (const Rect& e : plan.expected) reached |= !intersect(e, g).empty();

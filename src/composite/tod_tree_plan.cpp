@@ -11,22 +11,17 @@
 namespace scrim::composite {
 
 std::pair<int, int> tod_tree_parameters(const Context& ctx) {
-  const Options& o = ctx.options;
-  if (o.tod_r < 0 || (o.tod_r == 0 && o.tod_k != 0 && o.tod_preset.empty()))
-    throw Error(cat("--r ", o.tod_r, ": give TOD-Tree's regions r ≥ 1 together with --k, or neither (automatic)"));
-  int r = o.tod_r, k = o.tod_k;
+  const TodTreeOptions& o = ctx.options.tod;
+  int r = o.r, k = o.k;
   if (r == 0 || k == 0) {
-    model::TodParameters chosen;
-    if (o.tod_preset == "edison")
-      chosen = model::edison_preset(ctx.size());
-    else if (o.tod_preset.empty())
-      chosen = model::best_tod_parameters(ctx.size(), double(ctx.width) * ctx.height, o.machine, std::min(ctx.size(), ctx.height));
-    else
-      throw Error(cat("--tod-preset '", o.tod_preset, "' is not known; the one preset is edison"));
+    const model::TodParameters chosen =
+        o.choice == TodTreeOptions::Choice::edison
+            ? model::edison_preset(ctx.size())
+            : model::best_tod_parameters(ctx.size(), double(ctx.width) * ctx.height, ctx.options.machine,
+                                         std::min(ctx.size(), ctx.height));
     if (r == 0) r = chosen.r;
     if (k == 0) k = chosen.k;
   }
-  if (k == 1 || k < 0) throw Error(cat("--k ", k, ": the tree stage needs groups of at least 2 (k ≥ 2)"));
   if (r > ctx.height) throw Error(cat("--r ", r, " regions cannot be cut from an image ", ctx.height, " rows high; use r ≤ ", ctx.height));
   comm::TodTreeLayout check(ctx.size(), r, k);  // throws for r < 1
   (void)check;
@@ -35,8 +30,8 @@ std::pair<int, int> tod_tree_parameters(const Context& ctx) {
 
 std::string describe_tod_tree_parameters(const Context& ctx) {
   const auto [r, k] = tod_tree_parameters(ctx);
-  const Options& o = ctx.options;
-  const char* how = o.tod_r && o.tod_k ? "given" : o.tod_preset == "edison" ? "Edison preset" : "cost model";
+  const TodTreeOptions& o = ctx.options.tod;
+  const char* how = o.r && o.k ? "given" : o.choice == TodTreeOptions::Choice::edison ? "Edison preset" : "cost model";
   return cat("r=", r, " k=", k, " (", how, "; ", comm::TodTreeLayout(ctx.size(), r, k).tree_rounds(), " tree rounds)");
 }
 
@@ -48,13 +43,13 @@ Rect TodTreePlan::merged(int region, int t, long long span) const {
   return r;
 }
 
-TodTreePlan make_tod_tree_plan(const Context& ctx, bool dense) {
+TodTreePlan make_tod_tree_plan(const Context& ctx, bool whole_regions) {
   const int P = ctx.size();
   const auto [r, k] = tod_tree_parameters(ctx);
   TodTreePlan plan{comm::TodTreeLayout(P, r, k), {}, {}, {}};
   Rect everything;
   for (int u = 0; u < P; ++u) {
-    plan.rects.push_back(dense ? Rect{0, 0, ctx.width, ctx.height}
+    plan.rects.push_back(whole_regions ? Rect{0, 0, ctx.width, ctx.height}
                                : ctx.rects[static_cast<std::size_t>(ctx.order[static_cast<std::size_t>(u)])]);
     everything = bounding(everything, plan.rects.back());
   }

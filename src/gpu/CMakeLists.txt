@@ -12,7 +12,7 @@ option(SCRIM_WITH_CUDA "Build the CUDA blend kernels, CudaDevice and GL interop 
 set(SCRIM_CUDA_ARCHITECTURES "80;90" CACHE STRING "CUDA architectures for scrim_gpu_cuda (H100 is 90)")
 
 scrim_part(gpu SOURCES device.cpp host_device.cpp device_tod_tree.cpp mpi_cuda_support.cpp DEPS scrim_composite)
-target_include_directories(scrim_gpu PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(scrim_gpu PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # the kernels and the CUDA device
 
 set(SCRIM_HAVE_CUDA OFF)
 set(SCRIM_HAVE_CUDA_GL OFF)

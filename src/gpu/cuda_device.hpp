@@ -4,7 +4,7 @@
 
 #include <memory>
 
-#include "device.hpp"
+#include "scrim/gpu/device.hpp"
 
 namespace scrim::gpu {
 

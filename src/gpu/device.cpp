@@ -1,9 +1,9 @@
-#include "device.hpp"
+#include "scrim/gpu/device.hpp"
 
 #include <cstdlib>
 
-#include "host_device.hpp"
-#include "mpi_cuda_support.hpp"
+#include "scrim/gpu/host_device.hpp"
+#include "scrim/gpu/mpi_cuda_support.hpp"
 #include "scrim/base/error.hpp"
 #if defined(SCRIM_HAVE_CUDA)
 #include "cuda_device.hpp"

@@ -1,47 +1,26 @@
-// TOD-Tree on device memory (dissertation ch. 5.2.2: "the only changes needed are blending and
-// memory allocation"). The three stages follow composite/tod_tree.cpp step for step — read it
-// first; its comments on regions, send order, blend order and the last round's background are
-// not repeated here — with these differences:
-//   - every image buffer is device memory (DeviceImage), blended by the Device's kernels, which
-//     take a piece inside a wider image as rows with a pitch (one launch a piece, not a row);
-//   - messages travel from and into device memory, or through pinned host buffers (transport());
-//     device memory is sent only after a stream synchronisation, since the kernels that write it
-//     run asynchronously;
-//   - the display rank's final image is host memory: RGB or RGBA regions land in place through
-//     the strided datatype, as on the CPU; its own regions are copied down.
-// The layout (comm::TodTreeLayout), the regions (split_rows of the bounding rect of all active
-// rects), the tags, and the choice of r and k are the CPU compositor's.
-#include "device_tod_tree.hpp"
-
-#include "scrim/composite/tod_tree_plan.hpp"
+// TOD-Tree on device memory: the backend of composite/tod_tree_driver.hpp whose buffers are
+// DeviceImages and whose blends are the Device's kernels, which take a piece inside a wider image
+// as rows with a pitch (one launch a piece, not a row). Device memory is sent only after a stream
+// synchronisation, since the kernels that write it run asynchronously: sends are queued and
+// flushed together after one. The display rank's final image is host memory (TodTreeGather):
+// regions land in place there as on the CPU; its own are copied down.
+#include "scrim/gpu/device_tod_tree.hpp"
 
 #include <algorithm>
 #include <optional>
 
-#include "../composite/exchange.hpp"  // composite::fill_uncovered
 #include "scrim/base/error.hpp"
-#include "scrim/base/timer.hpp"
 #include "scrim/comm/request.hpp"
-#include "scrim/comm/schedule.hpp"
-#include "scrim/comm/tod_tree_layout.hpp"
+#include "scrim/composite/tod_tree_driver.hpp"
+#include "scrim/composite/tod_tree_plan.hpp"
 
 namespace scrim::gpu {
 
 namespace {
 
 using composite::Context;
-using composite::Options;
 using composite::Stats;
 using Copy = Device::Copy;
-
-int stage1_tag(int region) { return composite::tod_stage1_tag(region); }
-int stage2_tag(int region, int round) { return composite::tod_stage2_tag(region, round); }
-
-// The floats of `piece` (whole rows of `image`'s rect) in device memory.
-float* piece_data(const DeviceImage& image, const Rect& piece) {
-  SCRIM_CHECK(piece.x0 == image.rect().x0 && piece.x1 == image.rect().x1);
-  return image.row(piece.y0);
-}
 
 bool transparent(const image::Rgba& c) { return c.r == 0 && c.g == 0 && c.b == 0 && c.a == 0; }
 
@@ -58,51 +37,13 @@ void start_from(Device& d, DeviceImage& acc, const DeviceImage& image, const Rec
               4 * int64_t{piece.width()}, piece.height(), Copy::DeviceToDevice);
 }
 
-// acc = acc over (the piece of `image` inside `rect`), or (piece) over acc, in one launch.
-void blend_piece(Device& d, DeviceImage& acc, const DeviceImage& image, const Rect& rect, bool behind) {
-  if (rect.empty()) return;
-  float* a = acc.at(rect.x0, rect.y0);
-  const float* p = image.at(rect.x0, rect.y0);
-  if (behind)
-    d.under(a, acc.rect().width(), p, image.rect().width(), rect.width(), rect.height());
-  else
-    d.in_front(a, acc.rect().width(), p, image.rect().width(), rect.width(), rect.height());
-}
-
-// acc = acc over back; acc's rect contains back's (image::accumulate_under).
-void accumulate_under(Device& d, DeviceImage& acc, const DeviceImage& back) { blend_piece(d, acc, back, back.rect(), true); }
-
-// A region's final pixels on its last holder, in device memory: RGB over an opaque background,
-// else RGBA.
-struct FinalRegion {
-  int region;
-  Rect rect;
-  DeviceBuffer rgb;
-  DeviceImage rgba;
-  const float* data() const { return rgba.data() ? rgba.data() : rgb.data(); }
-  int64_t floats() const { return static_cast<int64_t>(rgba.data() ? 4 * rgba.pixel_count() : rgb.size()); }
-};
-
-// The display's own region: `channels` floats a pixel, packed, into the RGBA rows at `base`.
-void place_rows(const float* from, const Rect& rect, int channels, float* base, int width) {
-  for (int y = 0; y < rect.height(); ++y) {
-    float* row = base + int64_t{4} * width * y;
-    const float* in = from + int64_t{channels} * rect.width() * y;
-    if (channels == 4) {
-      std::copy_n(in, 4 * rect.width(), row);
-      continue;
-    }
-    for (int x = 0; x < rect.width(); ++x) std::copy_n(in + 3 * x, 3, row + 4 * x);
-  }
-}
-
 // The messages of one compose call: device memory in place, or staged through pinned buffers.
 class Transfers {
  public:
   Transfers(Device& d, const comm::Communicator& c, bool staged, Stats& stats)
       : device_(d), comm_(c), staged_(staged), stats_(stats) {}
 
-  // A piece to receive into device memory.
+  // A piece to receive into device memory (no data: nothing to receive).
   struct Incoming {
     DeviceImage piece;
     PinnedBuffer staging;
@@ -126,8 +67,8 @@ class Transfers {
       device_.copy(in.piece.data(), in.staging.data(), 4 * in.piece.pixel_count(), Copy::HostToDevice);
   }
 
-  // Sends `floats` floats of device memory at `data` (which must stay alive until finish()).
-  // Sends queued with later() go out together at flush(), after one stream synchronisation.
+  // Queues `floats` floats of device memory at `data` (which must stay alive until finish()),
+  // sent at flush(), after one stream synchronisation.
   void later(const float* data, int64_t floats, int to_rank, int tag) {
     if (floats == 0) return;
     queued_.push_back({data, floats, to_rank, tag, nullptr});
@@ -142,16 +83,11 @@ class Transfers {
     device_.synchronize();  // the kernels (or copies) that wrote the data have finished
     for (const Queued& q : queued_) {
       const float* from = staged_ ? q.host : q.data;
-      const std::span<const float> data(from, static_cast<std::size_t>(q.floats));
-      sends_.push_back(comm::Request::send(comm_, data, q.to, q.tag));
+      sends_.push_back(comm::Request::send(comm_, std::span<const float>(from, static_cast<std::size_t>(q.floats)), q.to, q.tag));
       stats_.bytes_sent += q.floats * static_cast<int64_t>(sizeof(float));
       ++stats_.messages_sent;
     }
     queued_.clear();
-  }
-  void send(const float* data, int64_t floats, int to_rank, int tag) {
-    later(data, floats, to_rank, tag);
-    flush();
   }
   void finish() {
     comm::wait_all(sends_);
@@ -172,6 +108,88 @@ class Transfers {
   std::vector<Queued> queued_;
   std::vector<PinnedBuffer> staging_;
   std::vector<comm::Request> sends_;
+};
+
+class DeviceBackend {
+ public:
+  using Buffer = DeviceImage;
+  using Incoming = Transfers::Incoming;
+  // A region's final pixels on its last holder, in device memory: RGB over an opaque
+  // background, else RGBA.
+  struct Final {
+    int region;
+    DeviceBuffer rgb;
+    DeviceImage rgba;
+    const float* data() const { return rgba.data() ? rgba.data() : rgb.data(); }
+    int64_t floats() const { return static_cast<int64_t>(rgba.data() ? 4 * rgba.pixel_count() : rgb.size()); }
+  };
+
+  DeviceBackend(Device& d, bool staged, const Context& ctx, Stats& stats)
+      : d_(d), ctx_(ctx), opaque_(ctx.background.a == 1.0f && !ctx.options.keep_alpha), io_(d, *ctx.comm, staged, stats) {}
+
+  DeviceImage buffer(const Rect& rect) { return DeviceImage(d_, ctx_.width, ctx_.height, rect); }
+  Incoming receive(const Rect& rect, int from, int tag) {
+    Incoming in;
+    if (rect.empty()) return in;
+    in.piece = DeviceImage(d_, ctx_.width, ctx_.height, rect);
+    io_.receive(in, from, tag);
+    return in;
+  }
+  void arrive(Incoming& in) {
+    if (in.piece.data()) io_.arrive(in);
+  }
+  void send(const DeviceImage& image, const Rect& piece, int to, int tag) {
+    if (piece.empty()) return;
+    SCRIM_CHECK(piece.x0 == image.rect().x0 && piece.x1 == image.rect().x1);  // whole rows, contiguous
+    io_.later(image.row(piece.y0), 4 * piece.area(), to, tag);
+  }
+  void flush() { io_.flush(); }
+
+  void start(DeviceImage& acc, const DeviceImage& image, const Rect& piece) { start_from(d_, acc, image, piece); }
+  void start(DeviceImage& acc, Incoming& in) { start_from(d_, acc, in.piece, in.piece.rect()); }
+  void blend(DeviceImage& acc, const DeviceImage& image, const Rect& rect, bool behind) {
+    if (rect.empty()) return;
+    float* a = acc.at(rect.x0, rect.y0);
+    const float* p = image.at(rect.x0, rect.y0);
+    if (behind)
+      d_.under(a, acc.rect().width(), p, image.rect().width(), rect.width(), rect.height());
+    else
+      d_.in_front(a, acc.rect().width(), p, image.rect().width(), rect.width(), rect.height());
+  }
+  void blend(DeviceImage& acc, Incoming& in, bool behind) { blend(acc, in.piece, in.piece.rect(), behind); }
+
+  Final finish(DeviceImage& acc, int region, bool /*may_send_runs: the wire's runs are the host's*/) {
+    Final f{region, {}, {}};
+    if (!opaque_) {
+      if (!transparent(ctx_.background)) d_.background(acc.data(), acc.pixel_count(), ctx_.background);
+      f.rgba = std::move(acc);
+      return f;
+    }
+    f.rgb = DeviceBuffer(d_, static_cast<std::size_t>(3 * acc.pixel_count()));
+    d_.strip_alpha(acc.data(), f.rgb.data(), acc.pixel_count(), ctx_.background);
+    return f;
+  }
+  void send_final(const Final& f, int to) { io_.later(f.data(), f.floats(), to, comm::kGather); }
+  // The display's own regions, copied down after one synchronisation.
+  void place(const std::vector<Final>& finals, composite::TodTreeGather& gather) {
+    std::vector<std::vector<float>> own;
+    for (const Final& f : finals) {
+      own.emplace_back(static_cast<std::size_t>(f.floats()));
+      if (f.floats() > 0) d_.copy(own.back().data(), f.data(), f.floats(), Copy::DeviceToHost);
+    }
+    d_.synchronize();
+    for (std::size_t i = 0; i < finals.size(); ++i) gather.place(finals[i].region, own[i].data());
+  }
+  void wait_for_sends() {
+    io_.finish();  // then the buffers go
+    d_.synchronize();
+  }
+
+ private:
+  Device& d_;
+  const Context& ctx_;
+  const bool opaque_;
+  Transfers io_;
 };
 
 }  // namespace
@@ -212,210 +230,18 @@ image::Image DeviceTodTree::finish_alone(const DeviceImage& mine, const Context&
 }
 
 image::Image DeviceTodTree::compose_device(const DeviceImage& input, const Context& ctx, Stats& stats) {
-  Device& d = device_;
-  const comm::Communicator& comm = *ctx.comm;
-  const int P = ctx.size();
   SCRIM_CHECK(input.width() == ctx.width && input.height() == ctx.height);
-  if (P == 1) return finish_alone(input, ctx);
-  const bool dense = !ctx.options.tod_sparse;
-  DeviceImage expanded;  // --tod-dense: every rank sends whole regions, as the original does
-  if (dense && input.rect() != Rect{0, 0, ctx.width, ctx.height}) {
-    expanded = DeviceImage(d, ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height});
-    start_from(d, expanded, input, input.rect());
+  if (ctx.size() == 1) return finish_alone(input, ctx);
+  const bool whole = ctx.options.tod.whole_regions;
+  DeviceImage widened;  // whole regions (--tod-dense): every rank sends them, as the original does
+  if (whole && input.rect() != Rect{0, 0, ctx.width, ctx.height}) {
+    widened = DeviceImage(device_, ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height});
+    start_from(device_, widened, input, input.rect());
   }
-  const DeviceImage& mine = expanded.data() ? expanded : input;
-  const composite::TodTreePlan plan = composite::make_tod_tree_plan(ctx, dense);
-  const auto& localities = plan.layout.localities();
-  const int r = plan.layout.regions(), k = plan.layout.k();
-  const int v = ctx.position(comm.rank());
-  const int l = plan.layout.locality_of(v);
-  const comm::Locality& L = localities[static_cast<std::size_t>(l)];
-  const std::vector<int> my_regions = plan.layout.regions_of(v);
-  const bool opaque = ctx.background.a == 1.0f && !ctx.options.keep_alpha;
-  auto rank_at = [&](int position) { return ctx.order[static_cast<std::size_t>(position)]; };
-  Transfers io(d, comm, staged_, stats);
+  const composite::TodTreePlan plan = composite::make_tod_tree_plan(ctx, whole);
   stats.figures["device_direct"] = staged_ ? 0 : 1;
-
-  // The display posts the gather's receives first, into its (host) final image, as the CPU
-  // TOD-Tree does: a region finished early lands while the display composites its own.
-  const int channels = opaque ? 3 : 4;
-  const int localities_count = static_cast<int>(localities.size());
-  image::Image out;
-  std::vector<comm::Request> receives;
-  std::vector<comm::Datatype> types;
-  if (comm.rank() == ctx.display_rank) {
-    TraceScope posting(stats.trace, "stage 3: post the gather");
-    out = image::Image(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, image::Image::Uninitialised{});
-    std::vector<Rect> finished;
-    if (!opaque)
-      for (int region = 0; region < r; ++region) finished.push_back(plan.merged(region, 0, localities_count));
-    composite::fill_uncovered(out, finished, ctx.background);
-    for (int region = 0; region < r; ++region) {
-      const Rect rect = plan.merged(region, 0, localities_count);
-      const int holder = plan.layout.owner(0, region);
-      if (rect.empty() || rank_at(holder) == comm.rank()) continue;
-      // The final image is host memory: the received colour lands in place, as on the CPU.
-      types.push_back(comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * ctx.width));
-      receives.push_back(comm::Request::receive(comm, out.row(rect.y0) + 4 * rect.x0, types.back(), rank_at(holder), comm::kGather));
-      stats.bytes_received += int64_t{4} * channels * rect.area();
-      ++stats.messages_received;
-    }
-  }
-
-  // ---- Stage 1: grouped direct send (Algorithm 1) -------------------------------------
-  std::optional<TraceScope> phase(std::in_place, stats.trace, "stage 1: buffer setup");
-  using Incoming = Transfers::Incoming;
-  std::vector<std::vector<Incoming>> incoming(my_regions.size());  // [my region][member]
-  for (std::size_t m = 0; m < my_regions.size(); ++m) {
-    const int region = my_regions[m];
-    incoming[m].resize(static_cast<std::size_t>(L.size));
-    for (int u = L.first; u < L.first + L.size; ++u) {
-      if (u == v) continue;
-      const Rect piece = intersect(plan.rects[static_cast<std::size_t>(u)], plan.strips[static_cast<std::size_t>(region)]);
-      if (piece.empty()) continue;
-      Incoming& in = incoming[m][static_cast<std::size_t>(u - L.first)];
-      in.piece = DeviceImage(d, ctx.width, ctx.height, piece);
-      io.receive(in, rank_at(u), stage1_tag(region));
-    }
-  }
-  phase.emplace(stats.trace, "stage 1: send");
-  const int member = v - L.first;
-  const bool first_half = 2 * member < L.size;
-  for (int step = 0; step < L.size; ++step) {
-    const int u = first_half ? L.first + step : L.first + L.size - 1 - step;
-    if (u == v) continue;
-    for (int region : plan.layout.regions_of(u)) {
-      const Rect piece = intersect(mine.rect(), plan.strips[static_cast<std::size_t>(region)]);
-      if (!piece.empty()) io.later(piece_data(mine, piece), 4 * piece.area(), rank_at(u), stage1_tag(region));
-    }
-  }
-  io.flush();
-  phase.emplace(stats.trace, "stage 1: blend buffer");
-  const int rounds = plan.layout.tree_rounds();
-  std::vector<DeviceImage> acc;
-  for (std::size_t m = 0; m < my_regions.size(); ++m) {
-    long long reach = 1;
-    for (int j = 0; j < rounds && l % (reach * k) == 0; ++j) reach *= k;
-    acc.emplace_back(d, ctx.width, ctx.height, plan.merged(my_regions[m], l, reach));
-  }
-  phase.reset();
-  for (std::size_t m = 0; m < my_regions.size(); ++m) {
-    const Rect& strip = plan.strips[static_cast<std::size_t>(my_regions[m])];
-    bool started = false;
-    for (int step = 0; step < L.size; ++step) {
-      const int u = first_half ? L.first + step : L.first + L.size - 1 - step;
-      Incoming& in = incoming[m][static_cast<std::size_t>(u - L.first)];
-      // A member with nothing in this region still takes its turn, as on the CPU: first, it
-      // starts the buffer as transparent.
-      const DeviceImage& source = u == v ? mine : in.piece;
-      if (u != v) {
-        TraceScope waiting(stats.trace, "stage 1: receive / wait");
-        io.arrive(in);
-      }
-      const Rect piece = u == v ? intersect(mine.rect(), strip) : in.piece.rect();
-      TraceScope blending(stats.trace, "stage 1: blend");
-      if (!started) {
-        start_from(d, acc[m], source, piece);
-        started = true;
-        continue;
-      }
-      blend_piece(d, acc[m], source, piece, first_half);
-    }
-    if (!started) start_from(d, acc[m], mine, Rect{});
-    incoming[m].clear();  // the receive buffers go back (reused after the next synchronisation)
-  }
-
-  // ---- Stage 2: k-ary tree per region (Algorithm 2) -----------------------------------
-  std::vector<FinalRegion> finals;
-  // The last round's receiver (or the lone owner): the received images behind its own, then the
-  // background behind everything, alpha dropped over an opaque background.
-  auto finish_region = [&](DeviceImage& a, std::vector<Incoming>& from, int region) {
-    for (Incoming& in : from) {
-      if (!in.piece.data()) continue;
-      {
-        TraceScope waiting(stats.trace, "stage 2: receive / wait");
-        io.arrive(in);
-      }
-      TraceScope blending(stats.trace, "stage 2: blend");
-      accumulate_under(d, a, in.piece);
-    }
-    TraceScope background(stats.trace, "stage 2: background, strip alpha");
-    FinalRegion final_region{region, a.rect(), {}, {}};
-    if (!opaque) {
-      if (!transparent(ctx.background)) d.background(a.data(), a.pixel_count(), ctx.background);
-      final_region.rgba = std::move(a);
-      return final_region;
-    }
-    final_region.rgb = DeviceBuffer(d, static_cast<std::size_t>(3 * final_region.rect.area()));
-    d.strip_alpha(a.data(), final_region.rgb.data(), final_region.rect.area(), ctx.background);
-    return final_region;
-  };
-  for (std::size_t m = 0; m < my_regions.size(); ++m) {
-    const int region = my_regions[m];
-    long long step = 1;
-    for (int j = 0; j < rounds; ++j, step *= k) {
-      if (l % (step * k) != 0) {  // a sender this round: everything to the receiver in front
-        TraceScope sending(stats.trace, "stage 2: send");
-        const int receiver = plan.layout.owner(static_cast<int>(l - l % (step * k)), region);
-        io.send(acc[m].data(), 4 * acc[m].pixel_count(), rank_at(receiver), stage2_tag(region, j));
-        break;
-      }
-      std::vector<Incoming> from;
-      for (int c = 1; c < k && l + c * step < localities_count; ++c) {
-        const int t = static_cast<int>(l + c * step);
-        Incoming in;
-        const Rect rect = plan.merged(region, t, step);
-        if (!rect.empty()) {
-          in.piece = DeviceImage(d, ctx.width, ctx.height, rect);
-          io.receive(in, rank_at(plan.layout.owner(t, region)), stage2_tag(region, j));
-        }
-        from.push_back(std::move(in));
-      }
-      if (j == rounds - 1) {
-        finals.push_back(finish_region(acc[m], from, region));
-      } else {
-        for (Incoming& in : from) {
-          if (!in.piece.data()) continue;
-          {
-            TraceScope waiting(stats.trace, "stage 2: receive / wait");
-            io.arrive(in);
-          }
-          TraceScope blending(stats.trace, "stage 2: blend");
-          accumulate_under(d, acc[m], in.piece);
-        }
-      }
-    }
-    if (rounds == 0) {  // one locality: its owners are the final holders
-      std::vector<Incoming> none;
-      finals.push_back(finish_region(acc[m], none, region));
-    }
-  }
-
-  // ---- Stage 3: gather (Algorithm 3) ---------------------------------------------------
-  std::optional<TraceScope> gather(std::in_place, stats.trace, "stage 3: final gather");
-  if (comm.rank() != ctx.display_rank) {
-    for (const FinalRegion& f : finals) io.later(f.data(), f.floats(), ctx.display_rank, comm::kGather);
-    io.flush();
-  }
-  if (comm.rank() == ctx.display_rank) {
-    std::vector<std::vector<float>> own;  // this rank's regions, copied down
-    for (const FinalRegion& f : finals) {
-      own.emplace_back(static_cast<std::size_t>(f.floats()));
-      if (f.floats() > 0) d.copy(own.back().data(), f.data(), f.floats(), Copy::DeviceToHost);
-    }
-    d.synchronize();
-    for (std::size_t i = 0; i < finals.size(); ++i)
-      if (!finals[i].rect.empty())
-        place_rows(own[i].data(), finals[i].rect, channels, out.row(finals[i].rect.y0) + 4 * finals[i].rect.x0, ctx.width);
-    comm::wait_all(receives);
-  }
-  gather.reset();
-  {
-    TraceScope waiting(stats.trace, "send completion");
-    io.finish();  // then the buffers go
-  }
-  d.synchronize();
-  return out;
+  DeviceBackend backend(device_, staged_, ctx, stats);
+  return composite::TodTreeFrame<DeviceBackend>(backend, widened.data() ? widened : input, plan, ctx, stats).compose();
 }
 
 }  // namespace scrim::gpu

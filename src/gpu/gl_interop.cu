@@ -1,4 +1,4 @@
-#include "gl_interop.hpp"
+#include "scrim/gpu/gl_interop.hpp"
 
 // cuda_gl_interop.h needs GL's types first.
 #include <GL/gl.h>

@@ -1,4 +1,4 @@
-#include "host_device.hpp"
+#include "scrim/gpu/host_device.hpp"
 
 #include <cstdlib>
 #include <cstring>

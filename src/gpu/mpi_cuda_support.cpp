@@ -1,4 +1,4 @@
-#include "mpi_cuda_support.hpp"
+#include "scrim/gpu/mpi_cuda_support.hpp"
 
 #include <mpi.h>
 #if defined(OPEN_MPI) && OPEN_MPI

@@ -119,6 +119,20 @@ void blend_background(float* px, int64_t n, Rgba bg, int threads) {
   });
 }
 
+void strip_alpha(const float* rgba, float* rgb, int64_t n, Rgba bg, int threads) {
+  if (sim::timing_only()) return sim::charge_blend(n);  // simulation: the cost, not the pixels
+  parallel_spans(n, threads, [=](int64_t begin, int64_t count) {
+    const float* __restrict c = rgba + 4 * begin;
+    float* __restrict o = rgb + 3 * begin;
+    for (int64_t i = 0; i < count; ++i) {
+      const float t = 1 - c[4 * i + 3];
+      o[3 * i + 0] = c[4 * i + 0] + t * bg.r;
+      o[3 * i + 1] = c[4 * i + 1] + t * bg.g;
+      o[3 * i + 2] = c[4 * i + 2] + t * bg.b;
+    }
+  });
+}
+
 namespace {
 
 // Runs row(y, 1) for every row of `rect`, on up to `threads` threads when the rect is large

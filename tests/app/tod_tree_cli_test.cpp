@@ -65,6 +65,12 @@ TEST(ModelCommand, RefusesBadValues) {
   EXPECT_THAT(run_scrim({"model", "--sweep-ranks", "64"}).output, HasSubstr("FIRST:LAST"));
   EXPECT_THAT(run_scrim({"model", "--algorithm", "radix-k", "--ranks", "8", "--radix", "3,3"}).output,
               HasSubstr("multiply to 9"));
+  EXPECT_THAT(run_scrim({"model", "--algorithm", "radix-k", "--ranks", "8", "--radix", "4,a"}).output, HasSubstr("--radix"));
+  for (const char* factors : {"4x2", "4,2"}) {
+    auto r = run_scrim({"model", "--algorithm", "radix-k", "--ranks", "8", "--radix", factors, "--json"});
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(nlohmann::json::parse(r.output)["radix"], nlohmann::json::parse("[4, 2]")) << factors;
+  }
 }
 
 TEST(Calibrate, WritesParametersThatModelReads) {

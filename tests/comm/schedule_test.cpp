@@ -79,9 +79,6 @@ TEST(RadixSchedule, RefusesFactorsThatDoNotMultiplyToP) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("--radix 4,4 multiplies to 16, not to the 8 ranks"));
   }
   EXPECT_THROW(comm::RadixSchedule(8, {8, 1}), Error);
-  EXPECT_THROW(comm::parse_radix("4,a"), Error);
-  EXPECT_EQ(comm::parse_radix("4x2"), (std::vector<int>{4, 2}));
-  EXPECT_EQ(comm::parse_radix("4,2"), (std::vector<int>{4, 2}));
 }
 
 TEST(SplitRows, CutsAStripIntoEvenHorizontalStrips) {

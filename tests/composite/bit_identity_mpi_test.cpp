@@ -20,8 +20,8 @@
 #include <map>
 #include <sstream>
 
-#include "device.hpp"
-#include "device_tod_tree.hpp"
+#include "scrim/gpu/device.hpp"
+#include "scrim/gpu/device_tod_tree.hpp"
 #include "partial_images.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/partition/kd_tree.hpp"
@@ -141,19 +141,19 @@ std::vector<Variant> variants() {
   o.keep_alpha = true;
   v.push_back({"keep-alpha", o, all});
   o = {};
-  o.tod_sparse = false;
+  o.tod.whole_regions = true;
   v.push_back({"tod-dense", o, tod});
   o = {};
-  o.tod_r = 2, o.tod_k = 2;
+  o.tod.r = 2, o.tod.k = 2;
   v.push_back({"r2k2", o, tod});
   o.wire.encoding = composite::Encoding::sparse;
   v.push_back({"r2k2-sparse", o, [](const std::string& c) { return c == "tod-tree"; }});
   o = {};
-  o.dsrb_scheduler = "colocated";
+  o.dsrb.scheduler = composite::DsrbScheduler::colocated;
   v.push_back({"colocated", o, dsrb});
   o = {};
-  o.dsrb_collectors = "published";
-  o.dsrb_regions = 5;
+  o.dsrb.collectors = composite::DsrbCollectors::published;
+  o.dsrb.regions = 5;
   v.push_back({"published-5", o, dsrb});
   return v;
 }

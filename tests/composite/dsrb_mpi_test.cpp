@@ -83,30 +83,30 @@ float overlapped_error(const std::string& name, const Scenario& s, const composi
 
 TEST(Dsrb, EqualsTheSerialReferenceForEveryRegionCountAndSchedulerPlacement) {
   for (const char* name : {"dsrb", "dsrb-tod"})
-    for (const char* scheduler : {"dedicated", "colocated"})
+    for (composite::DsrbScheduler scheduler : {composite::DsrbScheduler::dedicated, composite::DsrbScheduler::colocated})
       for (int r : {1, 2, 4, 16, 32})
         for (const Scenario& s : {kScenarios[0], kScenarios[1], kScenarios[3], kScenarios[5]}) {
           composite::Options o;
-          o.dsrb_regions = r;
-          o.dsrb_scheduler = scheduler;
-          o.dsrb_group = 3;
+          o.dsrb.regions = r;
+          o.dsrb.scheduler = scheduler;
+          o.dsrb.group = 3;
           std::unique_ptr<composite::Compositor> c = composite::make_compositor(name);
           EXPECT_LE(testing::compose_error(*c, s, o, comm::Communicator::world()), 1e-5f)
-              << name << " " << scheduler << " r=" << r << " on " << s.name;
+              << name << " " << composite::name_of(scheduler) << " r=" << r << " on " << s.name;
         }
 }
 
 TEST(Dsrb, OverlappedWithRenderingUnderEveryDelayModel) {
   for (const char* name : {"dsrb", "dsrb-tod"})
-    for (const char* scheduler : {"dedicated", "colocated"})
+    for (composite::DsrbScheduler scheduler : {composite::DsrbScheduler::dedicated, composite::DsrbScheduler::colocated})
       for (const char* delay : {"none", "uniform", "skewed"})
         for (unsigned seed : {1u, 2u, 3u}) {
           composite::Options o;
-          o.dsrb_scheduler = scheduler;
-          o.dsrb_regions = seed == 3 ? 32 : 16;
+          o.dsrb.scheduler = scheduler;
+          o.dsrb.regions = seed == 3 ? 32 : 16;
           const Scenario& s = kScenarios[seed % 2 ? 0 : 1];
           EXPECT_LE(overlapped_error(name, s, o, delay, seed, true), 1e-5f)
-              << name << " " << scheduler << " delay " << delay << " seed " << seed << " on " << s.name;
+              << name << " " << composite::name_of(scheduler) << " delay " << delay << " seed " << seed << " on " << s.name;
         }
 }
 
@@ -117,7 +117,7 @@ TEST(Dsrb, KeepAlphaAndBackgrounds) {
       s.background = bg;
       composite::Options o;
       o.keep_alpha = keep;
-      o.dsrb_regions = 4;
+      o.dsrb.regions = 4;
       std::unique_ptr<composite::Compositor> c = composite::make_compositor("dsrb");
       EXPECT_LE(testing::compose_error(*c, s, o, comm::Communicator::world()), 1e-5f)
           << "background alpha " << bg.a << " keep-alpha " << keep;
@@ -130,7 +130,7 @@ TEST(Dsrb, SeveralFramesInARowStayApart) {
   comm::Communicator world = comm::Communicator::world();
   for (const char* name : {"dsrb", "dsrb-tod"}) {
     composite::Options o;
-    o.dsrb_scheduler = "colocated";
+    o.dsrb.scheduler = composite::DsrbScheduler::colocated;
     std::unique_ptr<composite::Compositor> c = composite::make_compositor(name);
     const Scenario& s = kScenarios[0];
     std::vector<Image> images = testing::make_images(s, world.size());
@@ -149,6 +149,8 @@ TEST(Dsrb, SeveralFramesInARowStayApart) {
   }
 }
 
+// Values that are wrong whatever the frame are refused on every rank by make_context
+// (Options::check, the command line's one check); what depends on the frame, by validate().
 TEST(Dsrb, BadParametersFailOnEveryRankBeforeAnythingIsSent) {
   comm::Communicator world = comm::Communicator::world();
   std::vector<int> order(static_cast<std::size_t>(world.size()));
@@ -162,12 +164,20 @@ TEST(Dsrb, BadParametersFailOnEveryRankBeforeAnythingIsSent) {
     }
     return "";
   };
+  auto refused = [&](composite::Options o) -> std::string {
+    try {
+      composite::make_context(world, order, {}, 8, 8, {}, 0, o, 1);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
   composite::Options regions;
-  regions.dsrb_regions = 0;
-  EXPECT_NE(message(regions, {}).find("--regions 0"), std::string::npos);
-  composite::Options where;
-  where.dsrb_scheduler = "everywhere";
-  EXPECT_NE(message(where, {}).find("must be dedicated"), std::string::npos);
+  regions.dsrb.regions = 0;
+  EXPECT_NE(refused(regions).find("--regions 0"), std::string::npos);
+  composite::Options group;
+  group.dsrb.group = 1;
+  EXPECT_NE(refused(group).find("--group 1"), std::string::npos);
   if (world.size() > 1) {  // the dedicated scheduler's rank holds an image
     EXPECT_NE(message({}, Rect{0, 0, 8, 8}).find("must hold no image"), std::string::npos);
   }

@@ -23,8 +23,8 @@ TEST(TodTree, EveryRAndKEqualsTheSerialReference) {
     for (int k : {2, 3, 4, 8})
       for (const Scenario& s : {kScenarios[0], kScenarios[1], kScenarios[3]}) {
         composite::Options o;
-        o.tod_r = r;
-        o.tod_k = k;
+        o.tod.r = r;
+        o.tod.k = k;
         std::unique_ptr<composite::Compositor> c = composite::make_compositor("tod-tree");
         float error = compose_error(*c, s, o, world);
         EXPECT_LE(error, 1e-5f) << comm::TodTreeLayout(world.size(), r, k).describe() << " on " << s.name;
@@ -38,8 +38,8 @@ TEST(TodTree, KeepAlphaAndBackgrounds) {
       Scenario s = kScenarios[0];
       s.background = bg;
       composite::Options o;
-      o.tod_r = 3;
-      o.tod_k = 2;
+      o.tod.r = 3;
+      o.tod.k = 2;
       o.keep_alpha = keep;
       std::unique_ptr<composite::Compositor> c = composite::make_compositor("tod-tree");
       EXPECT_LE(compose_error(*c, s, o, world), 1e-5f) << "background alpha " << bg.a << " keep-alpha " << keep;
@@ -49,42 +49,51 @@ TEST(TodTree, KeepAlphaAndBackgrounds) {
 TEST(TodTree, WholeRegionsAndThePresetGiveTheSameImage) {
   comm::Communicator world = comm::Communicator::world();
   composite::Options dense;
-  dense.tod_r = 4;
-  dense.tod_k = 2;
-  dense.tod_sparse = false;
+  dense.tod.r = 4;
+  dense.tod.k = 2;
+  dense.tod.whole_regions = true;
   composite::Options edison;
-  edison.tod_preset = "edison";
+  edison.tod.choice = composite::TodTreeOptions::Choice::edison;
   for (const composite::Options& o : {dense, edison})
     for (const Scenario& s : {kScenarios[1], kScenarios[2]}) {
       std::unique_ptr<composite::Compositor> c = composite::make_compositor("tod-tree");
-      EXPECT_LE(compose_error(*c, s, o, world), 1e-5f) << s.name << (o.tod_sparse ? " edison preset" : " dense");
+      EXPECT_LE(compose_error(*c, s, o, world), 1e-5f) << s.name << (!o.tod.whole_regions ? " edison preset" : " dense");
     }
 }
 
+// Values wrong whatever the frame are refused on every rank by make_context (Options::check, the
+// command line's one check); an r the image cannot hold, by validate().
 TEST(TodTree, BadParametersFailOnEveryRank) {
   comm::Communicator world = comm::Communicator::world();
   std::vector<int> order(static_cast<std::size_t>(world.size()));
   for (int i = 0; i < world.size(); ++i) order[static_cast<std::size_t>(i)] = i;
   struct Case {
     int r, k;
-    std::string preset;
     std::string message;
   };
-  for (const Case& c : std::vector<Case>{{4, 1, "", "--k 1"}, {-1, 2, "", "--r -1"}, {100, 2, "", "cannot be cut from an image 64 rows high"},
-                                         {0, 0, "cray", "--tod-preset 'cray'"}}) {
+  for (const Case& c : std::vector<Case>{{4, 1, "--k 1"}, {-1, 2, "--r -1"}, {0, 3, "--r 0: give TOD-Tree's regions"}}) {
     composite::Options o;
-    o.tod_r = c.r;
-    o.tod_k = c.k;
-    o.tod_preset = c.preset;
-    composite::Context ctx = composite::make_context(world, order, Rect{0, 0, 8, 8}, 64, 64, {}, 0, o, 1);
+    o.tod.r = c.r;
+    o.tod.k = c.k;
     std::string message;
     try {
-      composite::make_compositor("tod-tree")->validate(ctx);
+      composite::make_context(world, order, Rect{0, 0, 8, 8}, 64, 64, {}, 0, o, 1);
     } catch (const Error& e) {
       message = e.what();
     }
     EXPECT_NE(message.find(c.message), std::string::npos) << "expected '" << c.message << "', got '" << message << "'";
   }
+  composite::Options o;
+  o.tod.r = 100;
+  o.tod.k = 2;
+  composite::Context ctx = composite::make_context(world, order, Rect{0, 0, 8, 8}, 64, 64, {}, 0, o, 1);
+  std::string message;
+  try {
+    composite::make_compositor("tod-tree")->validate(ctx);
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("cannot be cut from an image 64 rows high"), std::string::npos) << message;
 }
 
 }  // namespace

@@ -10,8 +10,8 @@
 #include <cstring>
 #include <random>
 
-#include "device.hpp"
-#include "mpi_cuda_support.hpp"
+#include "scrim/gpu/device.hpp"
+#include "scrim/gpu/mpi_cuda_support.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/image/blend.hpp"
 #if defined(SCRIM_HAVE_CUDA)

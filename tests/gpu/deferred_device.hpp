@@ -10,7 +10,7 @@
 #include <limits>
 #include <vector>
 
-#include "host_device.hpp"
+#include "scrim/gpu/host_device.hpp"
 
 namespace scrim::testing {
 

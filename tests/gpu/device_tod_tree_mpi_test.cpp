@@ -18,9 +18,9 @@
 
 #include "../composite/partial_images.hpp"
 #include "deferred_device.hpp"
-#include "device.hpp"
-#include "device_tod_tree.hpp"
-#include "mpi_cuda_support.hpp"
+#include "scrim/gpu/device.hpp"
+#include "scrim/gpu/device_tod_tree.hpp"
+#include "scrim/gpu/mpi_cuda_support.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/comm/tod_tree_layout.hpp"
 
@@ -127,8 +127,8 @@ TEST_P(DeviceTodTreeTest, EveryRAndKEqualsTheCpuTodTree) {
     for (int k : {2, 3, 8})
       for (const Scenario& s : {kScenarios[0], kScenarios[1], kScenarios[2], kScenarios[3]}) {
         composite::Options o;
-        o.tod_r = r;
-        o.tod_k = k;
+        o.tod.r = r;
+        o.tod.k = k;
         EXPECT_LE(difference_from_cpu(*compositor_, s, o, world), tolerance())
             << comm::TodTreeLayout(world.size(), r, k).describe() << " on " << s.name << " (" << compositor_->transport()
             << ")";
@@ -142,30 +142,30 @@ TEST_P(DeviceTodTreeTest, BackgroundsKeepAlphaDenseAndPreset) {
       Scenario s = kScenarios[0];
       s.background = bg;
       composite::Options o;
-      o.tod_r = 3;
-      o.tod_k = 2;
+      o.tod.r = 3;
+      o.tod.k = 2;
       o.keep_alpha = keep;
       EXPECT_LE(difference_from_cpu(*compositor_, s, o, world), tolerance())
           << "background alpha " << bg.a << " keep-alpha " << keep;
     }
   composite::Options dense;
-  dense.tod_r = 4;
-  dense.tod_k = 2;
-  dense.tod_sparse = false;
+  dense.tod.r = 4;
+  dense.tod.k = 2;
+  dense.tod.whole_regions = true;
   composite::Options edison;
-  edison.tod_preset = "edison";
+  edison.tod.choice = composite::TodTreeOptions::Choice::edison;
   composite::Options automatic;  // the cost model's r and k
   for (const composite::Options& o : {dense, edison, automatic})
     for (const Scenario& s : {kScenarios[4], kScenarios[5]})
       EXPECT_LE(difference_from_cpu(*compositor_, s, o, world), tolerance())
-          << s.name << (o.tod_sparse ? (o.tod_preset.empty() ? " cost model" : " edison preset") : " dense");
+          << s.name << (!o.tod.whole_regions ? (o.tod.choice == composite::TodTreeOptions::Choice::cost_model ? " cost model" : " edison preset") : " dense");
 }
 
 TEST_P(DeviceTodTreeTest, ImagesAlreadyOnTheDevice) {
   comm::Communicator world = comm::Communicator::world();
   composite::Options o;
-  o.tod_r = 2;
-  o.tod_k = 2;
+  o.tod.r = 2;
+  o.tod.k = 2;
   for (const Scenario& s : {kScenarios[0], kScenarios[1]})
     EXPECT_LE(difference_from_cpu(*compositor_, s, o, world, true), tolerance()) << s.name;
 }
@@ -175,8 +175,8 @@ TEST_P(DeviceTodTreeTest, BadParametersFailOnEveryRankAsOnTheCpu) {
   std::vector<int> order(static_cast<std::size_t>(world.size()));
   for (int i = 0; i < world.size(); ++i) order[static_cast<std::size_t>(i)] = i;
   composite::Options o;
-  o.tod_r = 4;
-  o.tod_k = 1;
+  o.tod.r = 100;
+  o.tod.k = 2;
   composite::Context ctx = composite::make_context(world, order, Rect{0, 0, 8, 8}, 64, 64, {}, 0, o, 1);
   std::string message;
   try {
@@ -184,7 +184,7 @@ TEST_P(DeviceTodTreeTest, BadParametersFailOnEveryRankAsOnTheCpu) {
   } catch (const Error& e) {
     message = e.what();
   }
-  EXPECT_NE(message.find("--k 1"), std::string::npos) << message;
+  EXPECT_NE(message.find("cannot be cut from an image 64 rows high"), std::string::npos) << message;
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, DeviceTodTreeTest, ::testing::Combine(::testing::ValuesIn(devices()), ::testing::Bool()),

@@ -43,9 +43,6 @@ class RadixSchedule {
 // else the smallest divisor from 2k up to the square root; else what is left (a prime).
 std::vector<int> default_radix_factors(int participants, int target = 8);
 
-// Parses "4,2" (or "4x2"); throws Error naming the option.
-std::vector<int> parse_radix(const std::string& text);
-
 // The k horizontal strips a strip is cut into (heights differ by at most one row).
 std::vector<Rect> split_rows(const Rect& strip, int k);
 

@@ -13,56 +13,10 @@
 #include "scrim/base/rect.hpp"
 #include "scrim/base/trace.hpp"
 #include "scrim/comm/communicator.hpp"
-#include "scrim/image/half.hpp"
+#include "scrim/composite/options.hpp"
 #include "scrim/image/image.hpp"
-#include "scrim/model/cost_model.hpp"
 
 namespace scrim::composite {
-
-// How pieces of images travel between ranks (issue 12; docs/wire.md). Whatever the choice,
-// blending is float32 and, with f32 pixels, exact.
-enum class Encoding {
-  dense,      // every pixel of the piece's rect, sent in place
-  sparse,     // run lengths of active pixels (image/sparse_image.hpp), unless that is not smaller
-  automatic,  // sparse where a sample of the piece's rows is mostly transparent, else dense
-};
-enum class Compression { none, lz4, zstd };
-// The names the command line uses (--encoding, --compress).
-constexpr const char* name_of(Encoding e) {
-  return e == Encoding::dense ? "dense" : e == Encoding::sparse ? "sparse" : "auto";
-}
-constexpr const char* name_of(Compression c) {
-  return c == Compression::none ? "none" : c == Compression::lz4 ? "lz4" : "zstd";
-}
-struct WireOptions {
-  Encoding encoding = Encoding::dense;
-  image::PixelFormat pixels = image::PixelFormat::f32;  // f16: halves on the wire (lossy, bounded)
-  Compression compression = Compression::none;          // lossless, of what the encoding gives
-  double sparse_below = 0.5;  // automatic: sparse when the sampled active fraction is below this
-  bool plain() const {
-    return encoding == Encoding::dense && pixels == image::PixelFormat::f32 && compression == Compression::none;
-  }
-};
-
-// Whether this build has the codec (lz4 and zstd are found at configure time).
-bool compression_available(Compression codec);
-
-struct Options {
-  std::vector<int> radix;  // radix-k factors; empty: IceT's choice (target k = 8)
-  // TOD-Tree: regions r and tree arity k; 0 chooses them (the cost model, or the preset).
-  int tod_r = 0, tod_k = 0;
-  std::string tod_preset;  // "edison": the dissertation's table of r; empty: the cost model
-  bool tod_sparse = true;  // send only pixels inside active rects (false: whole regions, as published)
-  bool keep_alpha = false; // final image keeps alpha even over an opaque background
-  model::Machine machine = model::default_machine();  // α, β, γ for the automatic choice
-  // DSRB: regions of the image, where its scheduler runs, and the hybrid's largest merge group.
-  int dsrb_regions = 16;
-  std::string dsrb_scheduler = "dedicated";  // dedicated: a rank set aside; colocated: on a compositing rank
-  int dsrb_group = 4;                        // dsrb-tod only (dsrb merges pairs)
-  std::string dsrb_collectors = "spread";    // chains shorter than r: spread (i mod length) or published (last rank)
-  WireOptions wire;
-  bool explain = false;  // auto: print each frame's choice and why (display rank, stderr)
-};
 
 // What one rank did while compositing.
 struct Stats {

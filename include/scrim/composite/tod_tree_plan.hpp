@@ -1,7 +1,7 @@
 // What every rank can compute about a TOD-Tree frame before anything is sent: r and k, the
-// layout, the regions and every locality's rects. Shared by the CPU compositor
-// (composite/tod_tree.cpp) and the one on device buffers (gpu/device_tod_tree.cpp), which must
-// make the same choices to give the same image.
+// layout, the regions and every locality's rects. The driver (tod_tree_driver.hpp) runs the
+// stages over it, for host memory (composite/tod_tree.cpp) and device memory
+// (gpu/device_tod_tree.cpp) alike.
 #pragma once
 
 #include <string>
@@ -29,12 +29,15 @@ struct TodTreePlan {
   // The rect of what tree participant t of region i holds once it merged participants
   // [t, t + span).
   Rect merged(int region, int t, long long span) const;
+  // The rect of region i once the tree merged every locality: what its last holder finishes.
+  Rect final_rect(int region) const { return merged(region, 0, static_cast<long long>(held.size())); }
 };
 
-// The plan for the context's ranks; `dense`: every rank's rect is the whole screen (--tod-dense).
+// The plan for the context's ranks; `whole_regions`: every rank's rect is the whole screen
+// (--tod-dense).
 // The regions cut what some rank covers, not the whole screen: over sparse images (a brick that
 // fills a corner) the owners then get equal shares of the pixels that exist.
-TodTreePlan make_tod_tree_plan(const Context& ctx, bool dense);
+TodTreePlan make_tod_tree_plan(const Context& ctx, bool whole_regions);
 
 // Message tags of stage 1 (per region) and stage 2 (per region and round).
 int tod_stage1_tag(int region);

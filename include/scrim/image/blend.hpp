@@ -18,6 +18,9 @@ void blend_under(float* acc, const float* back, int64_t n, int threads = 0);
 void blend_in_front(float* acc, const float* front, int64_t n, int threads = 0);
 // px[i] = px[i] over the opaque colour (r, g, b): the background, blended once at the end.
 void blend_background(float* px, int64_t n, Rgba background, int threads = 0);
+// rgb[i] = the colour of rgba[i] over the opaque background, alpha dropped (4 floats in, 3 out):
+// a finished region that travels as colour only. The device's twin is gpu::Device::strip_alpha.
+void strip_alpha(const float* rgba, float* rgb, int64_t n, Rgba background, int threads = 0);
 
 // front over back for images of one screen; the result's rect bounds both rects.
 Image over(const Image& front, const Image& back, int threads = 0);

@@ -4,7 +4,7 @@
 // meant to be fast (image/blend.cpp is the CPU's fast path).
 #pragma once
 
-#include "device.hpp"
+#include "scrim/gpu/device.hpp"
 
 namespace scrim::gpu {
 

@@ -1,8 +1,10 @@
-// DeviceTodTree: TOD-Tree (composite/tod_tree.cpp, dissertation sec. 4.2.1) on images whose
-// pixels live in a Device's memory (dissertation ch. 5.2.2): the same layout, regions, strips,
-// messages and blend order as the CPU compositor — and so the same final image, bit for bit
-// where both sides fuse multiply-adds alike (blend_kernels.hpp) — with the Device's kernels for
-// blending and its memory for every buffer.
+// DeviceTodTree: TOD-Tree (dissertation sec. 4.2.1) on images whose pixels live in a Device's
+// memory (dissertation ch. 5.2.2): the stages of composite/tod_tree_driver.hpp, which the CPU
+// compositor runs too — the same layout, regions, messages and blend order, and so the same final
+// image, bit for bit where both sides fuse multiply-adds alike (blend_kernels.hpp) — over a
+// backend whose buffers are device memory and whose blends are the Device's kernels. Pieces
+// travel dense float32: the wire's encodings (--encoding, --pixel-format, --compress) run on the
+// host and are refused for --device.
 //
 // Transport, decided at construction and reported by transport():
 //   "device-direct": MPI sends from and receives into device memory (CUDA-aware MPI, GPU Direct
@@ -17,7 +19,7 @@
 
 #include <string>
 
-#include "device.hpp"
+#include "scrim/gpu/device.hpp"
 #include "scrim/composite/compositor.hpp"
 
 namespace scrim::gpu {
