@@ -2,7 +2,11 @@
 
 #include "scrim/base/simulation.hpp"
 
+#include <sched.h>
+
+#include <chrono>
 #include <exception>
+#include <thread>
 #include <limits>
 
 #include "scrim/base/error.hpp"
@@ -172,6 +176,18 @@ int wait_any(std::vector<Request>& requests, int64_t* floats) {
 void wait_all(std::vector<Request>& requests) {
   sim::flush();
   for (Request& r : requests) r.wait();
+}
+
+void IdleBackoff::nothing_happened() {
+  if (++empty_polls_ < 32) {
+    if (!sim::available()) sched_yield();
+    return;
+  }
+  const double pause_s = empty_polls_ < 256 ? 10e-6 : 50e-6;
+  if (sim::available())
+    sim::compute(pause_s);
+  else
+    std::this_thread::sleep_for(std::chrono::duration<double>(pause_s));
 }
 
 }  // namespace scrim::comm

@@ -45,6 +45,19 @@ std::optional<Arrival> probe(const Communicator& c, int from, int tag);
 // Receives the message `probe` found (blocking; it is there already).
 std::vector<int> receive_ints(const Communicator& c, const Arrival& a);
 
+// Pauses a polling loop that found nothing to do, so that ranks sharing cores let each other run:
+// a rank spinning on its probes would take the core from one with blending to do. After a few
+// empty polls it yields; then it sleeps a little (10 µs, then 50 µs). Simulated, the pause is
+// simulated time, not a sleep of the one host thread that runs every simulated rank.
+class IdleBackoff {
+ public:
+  void progressed() { empty_polls_ = 0; }
+  void nothing_happened();
+
+ private:
+  int empty_polls_ = 0;
+};
+
 // A derived MPI datatype, committed on construction and freed on destruction.
 class Datatype {
  public:
