@@ -1,33 +1,18 @@
 // `--compositor auto` (ch. 7's general solution): every frame, the compositor, its parameters and
-// the encoding that model::choose_compositor predicts to finish first, from the calibrated α, β,
-// γ, the all-gathered active rects, this frame's render times and last frame's active fraction —
-// then the frame is composited by that compositor. It behaves like TOD-Tree (or radix-k) when
-// renders are even and switches to DSRB, which starts while others still render, when they are not.
+// the encoding that model::choose_compositor predicts to finish first — from α, β, γ, the
+// all-gathered active rects, last frame's render times and active fraction, and what it has
+// measured — composite the frame (the policy and its bounds: docs/auto.md).
 //
 // Agreement: every rank's render time, compose time and active pixels of a frame are reduced over
-// the ranks (slowest, mean, sums: a fixed size) before the next frame's choice; with the rects of
-// the context, every rank computes the same choice. The first frame has only the rects (encoding
-// `auto`). Under MPI the all-reduce is posted
-// non-blocking at the end of compose() and completes in the MPI calls between frames (the next
-// frame's context all-gather of rects in `scrim render`, composite-bench's barrier): on an
-// oversubscribed node a blocking all-gather at the start of compose cost 0.4–1.6 ms of a 12 ms
-// frame (P = 4, 1024², scheduling, not bytes). Under SimGrid it is blocking, where the ranks meet
-// anyway (start(), before an overlapped render; else compose()): SimGrid's non-blocking
-// collectives send P² messages whose completion costs each rank O(P²) (an MPI_Iallgather here
-// kept a 256-rank study of auto for over 30 minutes of wall time).
-// DSRB must start before rendering: the frame after the model picks it is overlapped (start());
-// a frame that was not started composites with the best of the others.
+// the ranks into a summary of fixed size, on its way between frames (comm::DeferredReduction);
+// with the context's rects every rank then computes the same choice. DSRB must start before
+// rendering: the frame after the model picks it is overlapped (start()); a frame that was not
+// started composites with the best of the others.
 //
-// Learning: after each frame the measured time — the one a user waits, from the slowest render's
-// end to the last rank's end of compositing — over the model's prediction for what ran is
-// recorded per candidate (from its compositor's second frame on: the first warms its buffers);
-// the median of the last five ratios scales that candidate's later predictions, a candidate not
-// yet run takes its compositor's factor in another encoding or else the least of all factors
-// (optimism: a close contender gets measured). A candidate predicted within 50 % of the best is
-// tried before the choice settles (a new compositor twice), a decision stays unless another is
-// predicted faster by 5 % (or by the scatter of its own measurements, up to 50 %:
-// model::switch_margin_for), and a choice that keeps taking longer than predicted loses to the next
-// one. Deterministic: every rank sees the same measurements.
+// Learning: each frame's measured time (from the slowest render's end to the last rank's end of
+// compositing) over the model's prediction for what ran, per candidate, from its compositor's
+// second frame on (the first warms its buffers); the median of the last five scales that
+// candidate's later predictions. Deterministic: every rank sees the same measurements.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -38,7 +23,6 @@
 
 #include "exchange.hpp"
 #include "scrim/base/error.hpp"
-#include "scrim/base/simulation.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/composite/compositor.hpp"
 #include "scrim/image/sparse_image.hpp"
@@ -79,7 +63,7 @@ void combine(const Summary& in, Summary& into) {
   into.sampled += in.sampled;
 }
 
-using SummaryReduction = comm::PendingReduction<Summary, combine>;
+using SummaryReduction = comm::DeferredReduction<Summary, combine>;
 
 constexpr std::size_t kLearnedFrames = 5;
 // The active fraction only chooses an encoding, and is summed over every rank: a row in 32 is
@@ -87,20 +71,6 @@ constexpr std::size_t kLearnedFrames = 5;
 // 4, 1024²).
 constexpr int kSampledRow = 32;
 
-void count_active(const Image& image, int64_t& active, int64_t& sampled) {
-  active = sampled = 0;
-  const Rect& r = image.rect();
-  if (sim::timing_only()) {  // simulated: the pixels are shared garbage; the modelled share is the truth
-    sampled = static_cast<int64_t>(r.height() / kSampledRow + (r.height() % kSampledRow != 0)) * r.width();
-    active = static_cast<int64_t>(sim::active_fraction() * static_cast<double>(sampled));
-    return;
-  }
-  for (int y = r.y0; y < r.y1; y += kSampledRow) {
-    const float* row = image.row(y);
-    for (int x = 0; x < r.width(); ++x) active += !image::is_transparent(row + 4 * x);
-    sampled += r.width();
-  }
-}
 
 class AutoCompositor final : public Compositor {
  public:
@@ -110,13 +80,13 @@ class AutoCompositor final : public Compositor {
   bool overlaps_rendering() const override { return next_overlaps_; }
 
   void start(const Context& ctx, Stats& stats) override {
-    const double t0 = sim::now();
+    const double t0 = seconds_now();
     gather_reports(ctx);  // here, where all ranks have just met, not after the render: DSRB's fast ranks must not wait
     started_ctx_ = configured(ctx, planned_);
     started_as_ = planned_;
     started_ = true;
     delegate_for(planned_).start(started_ctx_, stats);
-    start_seconds_ = sim::now() - t0;
+    start_seconds_ = seconds_now() - t0;
   }
   void progress() override {
     if (started_) delegate_for(started_as_).progress();
@@ -190,30 +160,24 @@ class AutoCompositor final : public Compositor {
     // it is in what the user waits for (the frame's end less the slowest render), and left out,
     // DSRB was measured cheaper than it runs (at P = 2, 1024², 0.3–0.8 ms of a 5 ms frame).
     const double render = ctx.render_seconds;
-    const double call = ctx.render_end >= 0 ? sim::now() - ctx.render_end : clock.seconds();
+    const double call = ctx.render_end >= 0 ? seconds_now() - ctx.render_end : clock.seconds();
     const double before_render = overlapped ? start_seconds_ : 0.0;
     Summary me{render, render, before_render + render + call, call, std::llround(1e9 * std::max(0.0, render)), 0, 0,
                ctx.rank()};
-    count_active(mine, me.active, me.sampled);
-    if (sim::available())
-      report_ = me;
-    else
-      in_flight_.emplace(*ctx.comm, me, false);
+    const image::ActivePixels active = image::count_active(mine, mine.rect(), kSampledRow);
+    me.active = active.active;
+    me.sampled = active.seen;
+    in_flight_.emplace(*ctx.comm, me);
     return out;
   }
 
  private:
-  // The ranks' summary of the last frame: the travelling all-reduce's result, or (simulated) a
-  // blocking all-reduce at the first point of this frame where all ranks meet anyway (start() of
-  // a frame overlapped with rendering, else compose() after the context's all-gather of rects).
+  // The ranks' summary of the last frame, at the first point of this frame where every rank is
+  // (start() of a frame overlapped with rendering, else compose()).
   void gather_reports(const Context& ctx) {
-    if (in_flight_) {
-      gathered_ = in_flight_->wait();
-      in_flight_.reset();
-    } else if (report_) {
-      gathered_ = SummaryReduction(*ctx.comm, *report_, true).wait();
-    }
-    report_.reset();
+    if (!in_flight_) return;
+    gathered_ = in_flight_->wait();
+    in_flight_.reset();
   }
 
   // The context for `c`: the caller's, with the candidate's parameters and encoding, and DSRB's
@@ -289,8 +253,7 @@ class AutoCompositor final : public Compositor {
   std::map<std::string, std::deque<double>> history_;
   std::map<std::string, int> runs_;  // frames each compositor has run
   model::Candidate planned_, started_as_, ran_, decided_;
-  std::optional<Summary> report_;  // this rank's of the last frame, reduced in the next (simulated)
-  std::optional<SummaryReduction> in_flight_;  // the ranks' of the last frame, travelling (MPI)
+  std::optional<SummaryReduction> in_flight_;  // the ranks' summary of the last frame, on its way
   std::optional<Summary> gathered_;  // the ranks', until this frame's choice learns from them
   Context started_ctx_;
   double start_seconds_ = 0;  // this rank's last start(), s

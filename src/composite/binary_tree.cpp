@@ -34,14 +34,10 @@ class BinaryTree final : public Compositor {
     // sparse-over-sparse, as IceT does, so that a sparse result is forwarded without re-encoding.
     Piece merged;
     bool own = true;
-    if (!sim::timing_only() && choose_sparse(mine, mine.rect(), ctx.options.wire)) {
-      Stopwatch clock;
-      if (auto runs = image::SparseImage::encode(mine, mine.rect(), image::PixelFormat::f32)) {
-        merged.sparse = std::move(*runs);
-        merged.is_sparse = true;
-        own = false;
-      }
-      stats.encode_seconds += clock.seconds();
+    if (std::optional<image::SparseImage> runs = encode_runs(mine, ctx.options.wire, stats)) {
+      merged.sparse = std::move(*runs);
+      merged.is_sparse = true;
+      own = false;
     }
     for (int step = 1, round = 1; step < P; step *= 2, ++round) {
       fault_point_round(round, comm.rank());

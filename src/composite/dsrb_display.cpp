@@ -4,6 +4,7 @@
 
 #include "dsrb_messages.hpp"
 #include "exchange.hpp"
+#include "scrim/image/fill.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/timer.hpp"
 
@@ -17,7 +18,7 @@ Display::Display(const Context& ctx, const Plan& plan, int frame, Stats& stats)
   if (!opaque())
     for (std::size_t i = 0; i < plan.regions.size(); ++i)
       if (plan.reachable[i]) reachable.push_back(plan.regions[i]);
-  fill_uncovered(out_, reachable, ctx.background);
+  image::fill_uncovered(out_, reachable, ctx.background);
   regions_left_ = static_cast<int>(std::count(plan.reachable.begin(), plan.reachable.end(), true));
 }
 
@@ -57,8 +58,8 @@ void Display::land(int region, const Rect& rect, bool runs, int from) {
     const Rect landing = runs ? Rect{} : rect;
     for (int y = strip.y0; y < strip.y1; ++y) {
       const bool in = !landing.empty() && y >= landing.y0 && y < landing.y1;
-      fill_rect(out_, Rect{strip.x0, y, in ? landing.x0 : strip.x1, y + 1}, ctx_.background);
-      if (in) fill_rect(out_, Rect{landing.x1, y, strip.x1, y + 1}, ctx_.background);
+      image::fill_rect(out_, Rect{strip.x0, y, in ? landing.x0 : strip.x1, y + 1}, ctx_.background);
+      if (in) image::fill_rect(out_, Rect{landing.x1, y, strip.x1, y + 1}, ctx_.background);
     }
   }
   if (rect.empty()) {

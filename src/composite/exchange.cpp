@@ -5,9 +5,9 @@
 #include <optional>
 
 #include "scrim/base/error.hpp"
-#include "scrim/base/simulation.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/image/blend.hpp"
+#include "scrim/image/fill.hpp"
 
 namespace scrim::composite {
 
@@ -40,30 +40,14 @@ OrderedAccumulator::OrderedAccumulator(const Image& image, const Rect& piece, co
   start_from(acc_, image, piece);
 }
 
-void zero_outside(Image& acc, const Rect& piece) {
-  if (sim::timing_only()) return;  // simulation: shared garbage pixels, nothing to write
-  const Rect& r = acc.rect();
-  for (int y = r.y0; y < r.y1; ++y) {
-    float* row = acc.row(y);
-    if (y < piece.y0 || y >= piece.y1 || piece.empty()) {
-      std::fill_n(row, 4 * r.width(), 0.0f);
-      continue;
-    }
-    std::fill_n(row, 4 * (piece.x0 - r.x0), 0.0f);
-    std::fill_n(row + 4 * (piece.x1 - r.x0), 4 * (r.x1 - piece.x1), 0.0f);
-  }
-}
-
 void start_from(Image& acc, const Image& image, const Rect& piece) {
-  if (sim::timing_only()) return;  // simulation: shared garbage pixels, nothing to write
-  zero_outside(acc, piece);
-  for (int y = piece.y0; y < piece.y1; ++y)
-    std::copy_n(image.row(y) + 4 * (piece.x0 - image.rect().x0), 4 * piece.width(), acc.row(y) + 4 * (piece.x0 - acc.rect().x0));
+  image::zero_outside(acc, piece);
+  image::copy_rect(acc, image, piece);
 }
 
 void start_from(Image& acc, const Piece& piece) {
   if (!piece.is_sparse) return start_from(acc, piece.dense, piece.rect());
-  zero_outside(acc, piece.rect());
+  image::zero_outside(acc, piece.rect());
   copy_into(acc, piece);
 }
 
@@ -227,7 +211,7 @@ Image gather_to_display(const Context& ctx, const std::vector<int>& ranks, const
   }
   // The final strips partition the screen; only what their images leave uncovered is zeroed.
   Image out(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, Image::Uninitialised{});
-  fill_uncovered(out, rects, image::Rgba{0, 0, 0, 0});
+  image::fill_uncovered(out, rects, image::Rgba{0, 0, 0, 0});
   std::vector<comm::Request> receives;
   std::vector<IncomingPiece> buffers;
   for (std::size_t u = 0; u < ranks.size(); ++u) {
@@ -257,36 +241,6 @@ void blend_background(Image& image, const Context& ctx, Stats& stats) {
   Stopwatch clock;
   image::blend_background(image.floats().data(), image.pixel_count(), bg, ctx.threads);
   stats.blend_seconds += clock.seconds();
-}
-
-void fill_rect(Image& image, const Rect& rect, image::Rgba value) {
-  if (sim::timing_only()) return;  // simulation: shared garbage pixels, nothing to write
-  const float v[4] = {value.r, value.g, value.b, value.a};
-  for (int y = rect.y0; y < rect.y1; ++y)
-    for (float* p = image.row(y) + 4 * (rect.x0 - image.rect().x0), *end = p + 4 * rect.width(); p < end; p += 4)
-      std::copy_n(v, 4, p);
-}
-
-void fill_uncovered(Image& image, std::vector<Rect> covered, image::Rgba value) {
-  std::erase_if(covered, [](const Rect& r) { return r.empty(); });
-  std::sort(covered.begin(), covered.end(), [](const Rect& a, const Rect& b) { return a.y0 < b.y0; });
-  for (std::size_t i = 1; i < covered.size(); ++i)
-    if (covered[i].y0 < covered[i - 1].y1)
-      throw InternalError(cat("fill_uncovered: rects ", covered[i - 1], " and ", covered[i], " share rows"));
-  if (sim::timing_only()) return;  // simulation: shared garbage pixels, nothing to write
-  const float v[4] = {value.r, value.g, value.b, value.a};
-  auto fill = [&](float* from, float* to) {
-    for (float* p = from; p < to; p += 4) std::copy_n(v, 4, p);
-  };
-  std::size_t next = 0;
-  for (int y = 0; y < image.height(); ++y) {
-    while (next < covered.size() && covered[next].y1 <= y) ++next;
-    float* row = image.row(y);
-    const bool in = next < covered.size() && covered[next].y0 <= y;
-    const int x0 = in ? covered[next].x0 : image.width(), x1 = in ? covered[next].x1 : image.width();
-    fill(row, row + 4 * x0);
-    fill(row + 4 * x1, row + 4 * image.width());
-  }
 }
 
 Image finish_alone(Image image, const Context& ctx) {

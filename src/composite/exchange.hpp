@@ -22,8 +22,6 @@ std::span<float> piece_floats(image::Image& image, const Rect& piece);
 // wherever that does not reach — only what it leaves uncovered is zeroed.
 void start_from(image::Image& acc, const image::Image& image, const Rect& piece);
 void start_from(image::Image& acc, const Piece& piece);
-// Every pixel of acc outside `piece` transparent.
-void zero_outside(image::Image& acc, const Rect& piece);
 
 // Blends the contributions of one group into one image as they arrive, in visibility order:
 // the group's members are positions 0..k−1 and this rank is `self`. Whenever the piece just in
@@ -77,11 +75,5 @@ image::Image finish_alone(image::Image image, const Context& ctx);
 // Blends the background under `image` (nothing to do for a transparent background).
 void blend_background(image::Image& image, const Context& ctx, Stats& stats);
 
-// Sets every pixel of `image` inside `rect` (within the image's rect) to `value`.
-void fill_rect(image::Image& image, const Rect& rect, image::Rgba value);
-
-// Sets every pixel of the full-screen `image` that no rect of `covered` reaches to `value`.
-// The rects must not share rows (final strips, or rects inside them).
-void fill_uncovered(image::Image& image, std::vector<Rect> covered, image::Rgba value);
 
 }  // namespace scrim::composite

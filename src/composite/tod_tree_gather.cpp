@@ -2,6 +2,7 @@
 #include <algorithm>
 
 #include "exchange.hpp"
+#include "scrim/image/fill.hpp"
 #include "wire.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/timer.hpp"
@@ -21,7 +22,7 @@ TodTreeGather::TodTreeGather(const TodTreePlan& plan, int channels, const Contex
   std::vector<Rect> finished;
   if (channels == 4)
     for (int region = 0; region < plan.layout.regions(); ++region) finished.push_back(plan.final_rect(region));
-  fill_uncovered(out_, finished, ctx.background);
+  image::fill_uncovered(out_, finished, ctx.background);
   // One receive per region another rank holds, in region order (a holder of several sends them
   // in that order, with one tag), into its place in the final image.
   for (int region = 0; region < plan.layout.regions(); ++region) {
@@ -59,7 +60,7 @@ image::Image TodTreeGather::receive_all() {
     in.arrived(words);
     const Piece piece = in.take(stats_);
     Stopwatch clock;
-    fill_rect(out_, rect, ctx_.background);  // the words landed there
+    image::fill_rect(out_, rect, ctx_.background);  // the words landed there
     accumulate_in_front(out_, piece, ctx_.threads);
     stats_.blend_seconds += clock.seconds();
   }

@@ -44,14 +44,7 @@ std::size_t modelled_sparse_words(const Rect& piece) {
 // has fewer), at most every 32nd — a few per cent of a pass, for a rule that needs one digit
 // (on cold caches, as every frame's images are, even that shows: issue 12's benchmark).
 double sampled_active_fraction(const Image& image, const Rect& piece) {
-  const int step = std::clamp(piece.height() / 8, 1, 32);
-  int64_t active = 0, seen = 0;
-  for (int y = piece.y0; y < piece.y1; y += step) {
-    const float* row = image.row(y) + 4 * (piece.x0 - image.rect().x0);
-    for (int x = 0; x < piece.width(); ++x) active += !image::is_transparent(row + 4 * x);
-    seen += piece.width();
-  }
-  return seen ? static_cast<double>(active) / static_cast<double>(seen) : 0.0;
+  return image::count_active(image, piece, std::clamp(piece.height() / 8, 1, 32)).fraction();
 }
 
 // The piece's rows as dense words in `format`, into `to`.
@@ -71,11 +64,16 @@ void put_dense(const Image& image, const Rect& piece, PixelFormat format, float*
 
 bool choose_sparse(const Image& image, const Rect& piece, const WireOptions& requested) {
   const WireOptions wire = effective(requested);
-  if (sim::timing_only())
-    return !piece.empty() && (wire.encoding == Encoding::sparse ||
-                              (wire.encoding == Encoding::automatic && sim::active_fraction() < wire.sparse_below));
   return !piece.empty() && (wire.encoding == Encoding::sparse ||
                             (wire.encoding == Encoding::automatic && sampled_active_fraction(image, piece) < wire.sparse_below));
+}
+
+std::optional<SparseImage> encode_runs(const Image& image, const WireOptions& wire, Stats& stats) {
+  if (sim::timing_only() || !choose_sparse(image, image.rect(), wire)) return std::nullopt;
+  Stopwatch clock;
+  std::optional<SparseImage> runs = SparseImage::encode(image, image.rect(), PixelFormat::f32);
+  stats.encode_seconds += clock.seconds();
+  return runs;
 }
 
 std::optional<OutgoingPiece> final_runs(const Image& image, const Rect& rect, int channels, const Context& ctx,
@@ -87,7 +85,7 @@ std::optional<OutgoingPiece> final_runs(const Image& image, const Rect& rect, in
     const model::Machine& m = ctx.options.machine;
     auto pays = [&](double active) { return m.beta / 4 * (channels - pixel_words(wire.pixels) * active) > m.gamma * (1 + active); };
     if (!pays(0)) return std::nullopt;  // not even an empty region would: no sample needed
-    const double active = sim::timing_only() ? sim::active_fraction() : sampled_active_fraction(image, rect);
+    const double active = sampled_active_fraction(image, rect);
     if (active >= wire.sparse_below || !pays(active)) return std::nullopt;
   }
   WireOptions sparse = ctx.options.wire;

@@ -51,6 +51,10 @@ class OutgoingPiece {
 };
 // Whether `piece` of `image` goes sparse under `wire` (the rule of Encoding::automatic).
 bool choose_sparse(const image::Image& image, const Rect& piece, const WireOptions& wire);
+// The whole of `image` as f32 runs where `wire` sends it sparse and runs are smaller (for
+// compositors that merge runs with runs, as IceT does); nothing in the simulation's timing-only
+// mode, whose pixels are garbage and whose sparse pieces are modelled on the wire.
+std::optional<image::SparseImage> encode_runs(const image::Image& image, const WireOptions& wire, Stats& stats);
 // The part of `image` inside `piece` (rows of the image's rect, or any sub-rect of whole rows).
 OutgoingPiece encode_piece(const image::Image& image, const Rect& piece, const WireOptions& wire, Stats& stats);
 // A finished region — `rect` of a blend buffer, before the background — as the wire's pieces,

@@ -6,9 +6,27 @@
 #include <cstring>
 
 #include "scrim/base/error.hpp"
+#include "scrim/base/simulation.hpp"
 #include "scrim/image/blend.hpp"
 
 namespace scrim::image {
+
+ActivePixels count_active(const Image& image, const Rect& rect, int row_step) {
+  ActivePixels n;
+  if (rect.empty()) return n;
+  if (sim::timing_only()) {  // the pixels are shared garbage; the modelled share is the truth
+    n.seen = static_cast<int64_t>((rect.height() + row_step - 1) / row_step) * rect.width();
+    n.active = static_cast<int64_t>(sim::active_fraction() * static_cast<double>(n.seen));
+    n.modelled = sim::active_fraction();
+    return n;
+  }
+  for (int y = rect.y0; y < rect.y1; y += row_step) {
+    const float* row = image.row(y) + 4 * (rect.x0 - image.rect().x0);
+    for (int x = 0; x < rect.width(); ++x) n.active += !is_transparent(row + 4 * x);
+    n.seen += rect.width();
+  }
+  return n;
+}
 
 namespace {
 

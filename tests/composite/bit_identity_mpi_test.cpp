@@ -242,7 +242,9 @@ TEST(BitIdentity, EveryCompositorGivesTheRecordedImageBytesAndMessages) {
     std::ofstream out(write_to, std::ios::app);
     out << table.str();
   }
-  if (!writing) EXPECT_GT(checked, 0);
+  if (!writing) {
+    EXPECT_GT(checked, 0);
+  }
 }
 
 }  // namespace

@@ -6,6 +6,9 @@
 
 namespace scrim {
 
+// Seconds on the clock every timing reads: the steady clock, or the simulated one.
+inline double seconds_now() { return sim::now(); }
+
 class Stopwatch {
  public:
   Stopwatch() : start_(sim::now()) {}

@@ -6,6 +6,8 @@
 
 #include <mpi.h>
 
+#include <optional>
+
 #include "scrim/base/simulation.hpp"
 
 #include <cstdint>
@@ -148,6 +150,27 @@ class PendingReduction {
   MPI_Datatype type_ = MPI_DATATYPE_NULL;
   MPI_Op op_ = MPI_OP_NULL;
   MPI_Request request_ = MPI_REQUEST_NULL;
+};
+
+// A reduction whose result is needed only later (the next frame): posted now and complete at
+// wait(), as cheaply as the transport allows — MPI_Iallreduce, which travels during the MPI
+// calls in between; under SimGrid, whose non-blocking collectives send P² messages and cost
+// each rank O(P²), a blocking all-reduce at wait(), where the ranks meet anyway.
+template <typename T, void (*Combine)(const T& in, T& inout)>
+class DeferredReduction {
+ public:
+  DeferredReduction(const Communicator& c, const T& value) : comm_(c), value_(value) {
+    if (!sim::available()) pending_.emplace(c, value, false);
+  }
+  const T& wait() {
+    if (!pending_) pending_.emplace(comm_, value_, true);
+    return pending_->wait();
+  }
+
+ private:
+  const Communicator& comm_;
+  T value_;
+  std::optional<PendingReduction<T, Combine>> pending_;
 };
 
 }  // namespace scrim::comm

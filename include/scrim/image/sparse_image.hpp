@@ -27,6 +27,20 @@ inline bool is_transparent(const float* p) {
            std::bit_cast<uint32_t>(p[3])) << 1) == 0;
 }
 
+// Active (not transparent) pixels among every `row_step`-th row of `rect` (inside the image's
+// rect), and the pixels looked at: a sample that says how sparse an image is. In the
+// simulation's timing-only mode, whose pixels are garbage, the modelled share
+// (sim::active_fraction) of the pixels looked at.
+struct ActivePixels {
+  int64_t active = 0, seen = 0;
+  double modelled = -1;  // timing-only: the modelled share itself
+  double fraction() const {
+    if (modelled >= 0) return modelled;
+    return seen ? static_cast<double>(active) / static_cast<double>(seen) : 0.0;
+  }
+};
+ActivePixels count_active(const Image& image, const Rect& rect, int row_step);
+
 class SparseImage {
  public:
   SparseImage() = default;
