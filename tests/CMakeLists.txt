@@ -35,7 +35,7 @@ scrim_test(schedule_test SOURCES comm/schedule_test.cpp comm/tod_tree_layout_tes
 scrim_test(cli_test SOURCES app/cli_test.cpp DEPS scrim_base TIMEOUT 300)
 add_dependencies(cli_test scrim)
 # Spawns mpirun itself; labelled mpi like the other multi-process tests.
-scrim_test(distributed_test SOURCES app/distributed_test.cpp DEPS scrim_image TIMEOUT 300)
+scrim_test(distributed_test SOURCES app/distributed_test.cpp DEPS scrim_composite TIMEOUT 300)
 add_dependencies(distributed_test scrim)
 scrim_test(composite_bench_test SOURCES app/composite_bench_test.cpp DEPS scrim_image TIMEOUT 300)
 add_dependencies(composite_bench_test scrim)
@@ -43,7 +43,7 @@ scrim_test(tod_tree_cli_test SOURCES app/tod_tree_cli_test.cpp DEPS scrim_image 
 add_dependencies(tod_tree_cli_test scrim)
 scrim_test(dof_cli_test SOURCES app/dof_cli_test.cpp DEPS scrim_image TIMEOUT 300)
 add_dependencies(dof_cli_test scrim)
-scrim_test(failure_injection_test SOURCES app/failure_injection_test.cpp DEPS scrim_image TIMEOUT 300)
+scrim_test(failure_injection_test SOURCES app/failure_injection_test.cpp DEPS scrim_composite TIMEOUT 300)
 add_dependencies(failure_injection_test scrim)
 scrim_test(bad_input_matrix_test SOURCES app/bad_input_matrix_test.cpp DEPS scrim_image TIMEOUT 120)
 add_dependencies(bad_input_matrix_test scrim)

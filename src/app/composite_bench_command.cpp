@@ -356,7 +356,7 @@ void run_bench(const BenchFlags& f) {
   // Each compositor with each encoding of --encodings (or just --encoding).
   std::vector<std::pair<std::string, composite::Encoding>> pairs;
   for (const std::string& name : names) {
-    if (f.encodings.empty() || name.starts_with("icet:")) {  // IceT sends its own run-length images
+    if (f.encodings.empty() || !composite::compositor_info(name).uses_wire) {  // IceT sends its own run-length images
       pairs.emplace_back(name, options.wire.encoding);
       continue;
     }
@@ -382,12 +382,13 @@ void run_bench(const BenchFlags& f) {
     Run& run = measured.emplace_back();
     run.name = name;
     run.encoding = encoding;
-    run.label = (encoding == composite::Encoding::dense && f.encodings.empty()) || name.starts_with("icet:")
+    run.label = (encoding == composite::Encoding::dense && f.encodings.empty()) || !composite::compositor_info(name).uses_wire
                     ? name
                     : cat(name, " [", composite::name_of(encoding), "]");
     ctx.options.wire.encoding = encoding;
     comm::collectively(world, [&] {
-      run.c = name == "tod-tree" ? make_compositor_on_device(name, f.compositing, run.device) : composite::make_compositor(name);
+      run.c = composite::compositor_info(name).on_device ? make_compositor_on_device(name, f.compositing, run.device)
+                                                         : composite::make_compositor(name);
     });
     comm::collectively(world, [&] { run.c->validate(ctx); });
   }
@@ -489,7 +490,7 @@ void run_bench(const BenchFlags& f) {
     std::fflush(stdout);
     results.push_back({{"compositor", c->name()},
                        {"label", label},
-                       {"encoding", name.starts_with("icet:") ? "icet" : composite::name_of(encoding)},
+                       {"encoding", composite::compositor_info(name).uses_wire ? composite::name_of(encoding) : "icet"},
                        {"pixel_format", f.compositing.pixel_format},
                        {"compression", f.compositing.compress},
                        {"wire_over_dense", ratio},

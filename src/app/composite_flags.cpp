@@ -110,14 +110,15 @@ model::Machine read_machine(const std::string& path) {
 
 std::unique_ptr<composite::Compositor> make_compositor_on_device(const std::string& name, const CompositeFlags& flags,
                                                                  std::unique_ptr<gpu::Device>& device) {
+  const composite::CompositorInfo& info = composite::compositor_info(name);
   const composite::Options o = flags.options();
-  if (!o.wire.plain() && name.starts_with("icet:"))
-    throw Error(cat(name, " sends IceT's own run-length images: --encoding, --pixel-format and --compress apply to "
-                    "scrim's compositors; drop them for ", name));
-  if (flags.device == "cpu") return composite::make_compositor(name);
+  if (!o.wire.plain() && !info.uses_wire)
+    throw Error(cat(name, " sends its own encoding: --encoding, --pixel-format and --compress apply to scrim's "
+                    "compositors; drop them for ", name));
+  if (flags.device == "cpu") return info.make();
   if (!o.wire.plain())
     throw Error(cat("--device ", flags.device, " sends dense float32 pieces: drop --encoding, --pixel-format and --compress"));
-  if (name != "tod-tree")
+  if (!info.on_device)
     throw Error(cat("--device ", flags.device, " composites with tod-tree only (ch. 5); use --compositor tod-tree, or "
                     "drop --device for ", name));
   device = gpu::make_device(flags.device);

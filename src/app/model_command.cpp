@@ -17,7 +17,7 @@
 #include "scrim/base/error.hpp"
 #include "scrim/base/strings.hpp"
 #include "scrim/comm/schedule.hpp"
-#include "scrim/comm/tod_tree_layout.hpp"
+#include "scrim/composite/compositor.hpp"
 #include "scrim/model/cost_model.hpp"
 
 namespace scrim::app {
@@ -43,45 +43,38 @@ model::Machine machine(const ModelFlags& f) {
   return m;
 }
 
-// r and k for TOD-Tree at p ranks: given, the Edison table, or minimising the model.
-model::TodParameters tod_parameters(const ModelFlags& f, int p, double n, const model::Machine& m, int height) {
-  if (f.r > 0 && f.k > 0) return {f.r, f.k};
-  model::TodParameters t = f.tod_preset == "edison" ? model::edison_preset(p) : model::best_tod_parameters(p, n, m, std::min(p, height));
-  if (f.r > 0) t.r = f.r;
-  if (f.k > 0) t.k = f.k;
-  return t;
+// The compositors with a cost model, from the registry.
+std::vector<std::string> modelled() {
+  std::vector<std::string> names;
+  for (const composite::CompositorInfo& c : composite::registry())
+    if (c.estimate) names.push_back(c.name);
+  return names;
 }
 
-struct Row {
-  model::Cost cost;            // the equation as printed
-  model::Cost integer;         // TOD-Tree: whole rounds over the localities that run
-  model::TodParameters tod;
-  std::vector<int> radix;
-};
+const composite::CompositorInfo& modelled_compositor(const std::string& name) {
+  for (const composite::CompositorInfo& c : composite::registry())
+    if (c.name == name && c.estimate) return c;
+  const std::vector<std::string> names = modelled();
+  std::string list;
+  for (std::size_t i = 0; i < names.size(); ++i) list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  throw Error(cat("--algorithm '", name, "' must be ", list, " (the compositors with a cost model)"));
+}
 
-Row evaluate(const ModelFlags& f, int p, double n, const model::Machine& m, int height) {
-  Row row;
-  if (f.algorithm == "tod-tree") {
-    row.tod = tod_parameters(f, p, n, m, height);
-    row.cost = model::tod_tree(p, n, row.tod.r, row.tod.k, m, model::Rounds::Real);
-    row.integer = model::tod_tree(p, n, row.tod.r, row.tod.k, m, model::Rounds::Integer);
-  } else if (f.algorithm == "direct-send") {
-    row.cost = model::direct_send(p, n, m);
-  } else if (f.algorithm == "binary-swap") {
-    row.cost = model::binary_swap(p, n, m);
-  } else if (f.algorithm == "radix-k") {
-    row.radix = f.radix.empty() ? comm::default_radix_factors(p) : parse_radix(f.radix);
-    row.cost = model::radix_k(p, n, row.radix, m);
-  } else {
-    throw Error(cat("--algorithm '", f.algorithm, "' must be tod-tree, direct-send, binary-swap or radix-k"));
-  }
-  return row;
+model::Estimate evaluate(const composite::CompositorInfo& c, const ModelFlags& f, int p, int w, int h, const model::Machine& m) {
+  composite::CostQuery q{p, w, h, {}};
+  q.options.machine = m;
+  q.options.tod.r = f.r;
+  q.options.tod.k = f.k;
+  if (f.tod_preset == "edison") q.options.tod.choice = composite::TodTreeOptions::Choice::edison;
+  if (!f.radix.empty()) q.options.radix = parse_radix(f.radix);
+  return c.estimate(q);
 }
 
 void run_model(const ModelFlags& f) {
   auto [w, h] = parse_size(f.size, "--size");
   const double n = double(w) * h;
   const model::Machine m = machine(f);
+  const composite::CompositorInfo& c = modelled_compositor(f.algorithm);
   if (!f.tod_preset.empty() && f.tod_preset != "edison") throw Error(cat("--tod-preset '", f.tod_preset, "' is not known; use edison"));
   if (f.r < 0 || f.k == 1 || f.k < 0) throw Error("--r must be at least 1 and --k at least 2");
   if (!f.sweep.empty()) {
@@ -91,17 +84,15 @@ void run_model(const ModelFlags& f) {
     if (first < 1 || last < first) throw Error(cat("--sweep-ranks '", f.sweep, "' needs 1 ≤ FIRST ≤ LAST"));
     std::printf("algorithm,ranks,width,height,r,k,rounds,radix,equation_s,stages_s,integer_rounds_s\n");
     for (long long p = first; p <= last; p *= 2) {
-      Row row = evaluate(f, static_cast<int>(p), n, m, h);
+      const model::Estimate e = evaluate(c, f, static_cast<int>(p), w, h, m);
       std::string radix;
-      for (int ki : row.radix) radix += (radix.empty() ? "" : "x") + std::to_string(ki);
-      const bool tod = f.algorithm == "tod-tree";
-      std::printf("%s,%lld,%d,%d,%d,%d,%d,%s,%.9g,%.9g,%.9g\n", f.algorithm.c_str(), p, w, h, tod ? row.tod.r : 0,
-                  tod ? row.tod.k : 0, tod ? comm::TodTreeLayout(static_cast<int>(p), row.tod.r, row.tod.k).tree_rounds() : 0,
-                  radix.c_str(), row.cost.total, row.cost.stages_total, tod ? row.integer.stages_total : row.cost.total);
+      for (int ki : e.radix) radix += (radix.empty() ? "" : "x") + std::to_string(ki);
+      std::printf("%s,%lld,%d,%d,%d,%d,%d,%s,%.9g,%.9g,%.9g\n", f.algorithm.c_str(), p, w, h, e.r, e.k, e.tree_rounds,
+                  radix.c_str(), e.equation.total, e.equation.stages_total, e.as_run.stages_total);
     }
     return;
   }
-  Row row = evaluate(f, f.ranks, n, m, h);
+  const model::Estimate e = evaluate(c, f, f.ranks, w, h, m);
   nlohmann::json j = {{"algorithm", f.algorithm},
                       {"ranks", f.ranks},
                       {"width", w},
@@ -111,44 +102,29 @@ void run_model(const ModelFlags& f) {
                       {"beta_s_per_pixel", m.beta},
                       {"gamma_s_per_pixel", m.gamma},
                       {"machine", m.source},
-                      {"total_s", row.cost.total},
-                      {"stages_total_s", row.cost.stages_total}};
+                      {"total_s", e.equation.total},
+                      {"stages_total_s", e.equation.stages_total}};
   nlohmann::json terms = nlohmann::json::array();
-  for (const model::Term& t : row.cost.terms) terms.push_back({{"name", t.name}, {"seconds", t.seconds}});
+  for (const model::Term& t : e.equation.terms) terms.push_back({{"name", t.name}, {"seconds", t.seconds}});
   j["terms"] = terms;
-  if (f.algorithm == "tod-tree") {
-    comm::TodTreeLayout layout(f.ranks, row.tod.r, row.tod.k);
-    j["r"] = row.tod.r;
-    j["k"] = row.tod.k;
-    j["integer_rounds"] = {{"rounds", layout.tree_rounds()},
-                           {"localities", layout.localities().size()},
-                           {"total_s", row.integer.stages_total}};
+  if (e.r > 0) {
+    j["r"] = e.r;
+    j["k"] = e.k;
+    j["integer_rounds"] = {{"rounds", e.tree_rounds}, {"localities", e.localities}, {"total_s", e.as_run.stages_total}};
   }
-  if (!row.radix.empty()) j["radix"] = row.radix;
+  if (!e.radix.empty()) j["radix"] = e.radix;
   if (f.json) {
     std::cout << j.dump(2) << "\n";
     return;
   }
   std::printf("%s, %d ranks, %dx%d (%.0f pixels)\n", f.algorithm.c_str(), f.ranks, w, h, n);
   std::printf("α = %.3g s, β = %.3g s/pixel, γ = %.3g s/pixel  (%s)\n", m.alpha, m.beta, m.gamma, m.source.c_str());
-  if (f.algorithm == "tod-tree") std::printf("r = %d, k = %d\n", row.tod.r, row.tod.k);
-  if (!row.radix.empty()) std::printf("radix %s\n", comm::RadixSchedule(f.ranks, row.radix).describe().c_str());
-  for (const model::Term& t : row.cost.terms) std::printf("  %-44s %.6g s\n", t.name.c_str(), t.seconds);
-  if (f.algorithm == "tod-tree") {
-    comm::TodTreeLayout layout(f.ranks, row.tod.r, row.tod.k);
-    std::printf("  %-44s %.6g s\n", "sum of the stages (real log_k(p/r))", row.cost.stages_total);
-    std::printf("  %-44s %.6g s\n", "eq. 4.4 as printed", row.cost.total);
-    const comm::TodTreeShape shape = comm::tod_tree_shape(f.ranks, row.tod.r, row.tod.k);
-    const std::string busiest =
-        shape.tree_regions > 1 ? cat("; the busiest member owns ", shape.tree_regions, " regions and receives ",
-                                     shape.stage1_pieces, " stage-1 pieces")
-                               : std::string();
-    std::printf("  %-44s %.6g s  (%zu localit%s, %d tree round%s%s: what the implementation runs)\n",
-                "integer rounds", row.integer.stages_total, layout.localities().size(),
-                layout.localities().size() == 1 ? "y" : "ies", layout.tree_rounds(), layout.tree_rounds() == 1 ? "" : "s",
-                busiest.c_str());
-  } else {
-    std::printf("  %-44s %.6g s\n", "total", row.cost.total);
+  if (!e.parameters.empty()) std::printf("%s\n", e.parameters.c_str());
+  for (const model::Term& t : e.equation.terms) std::printf("  %-44s %.6g s\n", t.name.c_str(), t.seconds);
+  for (const model::Estimate::Line& l : e.summary) {
+    std::printf("  %-44s %.6g s", l.name.c_str(), l.seconds);
+    if (!l.note.empty()) std::printf("  (%s)", l.note.c_str());
+    std::printf("\n");
   }
 }
 
@@ -157,7 +133,8 @@ void run_model(const ModelFlags& f) {
 Action add_model_command(CLI::App& app) {
   auto f = std::make_shared<ModelFlags>();
   CLI::App* cmd = app.add_subcommand("model", "The compositing cost models of ch. 4 (eq. 4.1-4.7)");
-  cmd->add_option("--algorithm", f->algorithm, "tod-tree, direct-send, binary-swap or radix-k")->capture_default_str();
+  cmd->add_option("--algorithm", f->algorithm, "A compositor with a cost model: tod-tree, direct-send, binary-swap or radix-k")
+      ->capture_default_str();
   cmd->add_option("--ranks", f->ranks, "Number of ranks p")->capture_default_str();
   cmd->add_option("--size", f->size, "Image size WxH")->capture_default_str();
   f->alpha_opt = cmd->add_option("--alpha", f->alpha, "Latency per message, seconds");

@@ -81,7 +81,7 @@ class AutoCompositor final : public Compositor {
 
   void start(const Context& ctx, Stats& stats) override {
     const double t0 = seconds_now();
-    gather_reports(ctx);  // here, where all ranks have just met, not after the render: DSRB's fast ranks must not wait
+    gather_reports();  // here, where all ranks have just met, not after the render: DSRB's fast ranks must not wait
     started_ctx_ = configured(ctx, planned_);
     started_as_ = planned_;
     started_ = true;
@@ -102,7 +102,7 @@ class AutoCompositor final : public Compositor {
     in.width = ctx.width;
     in.height = ctx.height;
     in.rects = ctx.rects;
-    gather_reports(ctx);
+    gather_reports();
     if (gathered_) {  // the last frame's
       const Summary all = *gathered_;
       gathered_.reset();
@@ -174,7 +174,7 @@ class AutoCompositor final : public Compositor {
  private:
   // The ranks' summary of the last frame, at the first point of this frame where every rank is
   // (start() of a frame overlapped with rendering, else compose()).
-  void gather_reports(const Context& ctx) {
+  void gather_reports() {
     if (!in_flight_) return;
     gathered_ = in_flight_->wait();
     in_flight_.reset();

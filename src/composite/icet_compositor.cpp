@@ -140,8 +140,9 @@ const Strategy kStrategies[] = {
 void add_icet_compositors(std::vector<CompositorInfo>& list) {
   for (const Strategy& s : kStrategies) {
     const bool ordered = s.strategy != ICET_STRATEGY_SPLIT && s.strategy != ICET_STRATEGY_VTREE;
-    list.push_back({s.name, s.description, "icet_compositor.cpp (IceT 2.2 from ParaView 5.11)",
-                    [s] { return std::make_unique<IceTCompositor>(s.name, s.strategy, s.single); }, ordered});
+    list.push_back({.name = s.name, .description = s.description, .source = "icet_compositor.cpp (IceT 2.2 from ParaView 5.11)",
+                    .make = [s] { return std::make_unique<IceTCompositor>(s.name, s.strategy, s.single); },
+                    .ordered = ordered, .uses_wire = false});
   }
 }
 

@@ -10,22 +10,25 @@
 
 namespace scrim::composite {
 
-std::pair<int, int> tod_tree_parameters(const Context& ctx) {
-  const TodTreeOptions& o = ctx.options.tod;
+std::pair<int, int> tod_tree_parameters(int ranks, int width, int height, const Options& options) {
+  const TodTreeOptions& o = options.tod;
   int r = o.r, k = o.k;
   if (r == 0 || k == 0) {
     const model::TodParameters chosen =
         o.choice == TodTreeOptions::Choice::edison
-            ? model::edison_preset(ctx.size())
-            : model::best_tod_parameters(ctx.size(), double(ctx.width) * ctx.height, ctx.options.machine,
-                                         std::min(ctx.size(), ctx.height));
+            ? model::edison_preset(ranks)
+            : model::best_tod_parameters(ranks, double(width) * height, options.machine, std::min(ranks, height));
     if (r == 0) r = chosen.r;
     if (k == 0) k = chosen.k;
   }
-  if (r > ctx.height) throw Error(cat("--r ", r, " regions cannot be cut from an image ", ctx.height, " rows high; use r ≤ ", ctx.height));
-  comm::TodTreeLayout check(ctx.size(), r, k);  // throws for r < 1
+  if (r > height) throw Error(cat("--r ", r, " regions cannot be cut from an image ", height, " rows high; use r ≤ ", height));
+  comm::TodTreeLayout check(ranks, r, k);  // throws for r < 1
   (void)check;
   return {r, k};
+}
+
+std::pair<int, int> tod_tree_parameters(const Context& ctx) {
+  return tod_tree_parameters(ctx.size(), ctx.width, ctx.height, ctx.options);
 }
 
 std::string describe_tod_tree_parameters(const Context& ctx) {
@@ -62,6 +65,31 @@ TodTreePlan make_tod_tree_plan(const Context& ctx, bool whole_regions) {
     plan.held.push_back(std::move(per_region));
   }
   return plan;
+}
+
+model::Estimate tod_tree_estimate(const CostQuery& q) {
+  const auto [r, k] = tod_tree_parameters(q.ranks, q.width, q.height, q.options);
+  const double n = double(q.width) * q.height;
+  const model::Machine& m = q.options.machine;
+  model::Estimate e;
+  e.equation = model::tod_tree(q.ranks, n, r, k, m, model::Rounds::Real);
+  e.as_run = model::tod_tree(q.ranks, n, r, k, m, model::Rounds::Integer);
+  const comm::TodTreeLayout layout(q.ranks, r, k);
+  e.r = r;
+  e.k = k;
+  e.tree_rounds = layout.tree_rounds();
+  e.localities = static_cast<int>(layout.localities().size());
+  e.parameters = cat("r = ", r, ", k = ", k);
+  const comm::TodTreeShape shape = comm::tod_tree_shape(q.ranks, r, k);
+  const std::string busiest = shape.tree_regions > 1 ? cat("; the busiest member owns ", shape.tree_regions,
+                                                          " regions and receives ", shape.stage1_pieces, " stage-1 pieces")
+                                                     : std::string();
+  e.summary = {{"sum of the stages (real log_k(p/r))", e.equation.stages_total, ""},
+               {"eq. 4.4 as printed", e.equation.total, ""},
+               {"integer rounds", e.as_run.stages_total,
+                cat(e.localities, e.localities == 1 ? " locality, " : " localities, ", e.tree_rounds,
+                    e.tree_rounds == 1 ? " tree round" : " tree rounds", busiest, ": what the implementation runs")}};
+  return e;
 }
 
 int tod_stage1_tag(int region) { return comm::kTodStage1 + region % 16384; }

@@ -156,9 +156,7 @@ Choice choose_compositor(const ChoiceInputs& in) {
     all.push_back(rk);
 
     Candidate bs = candidate("binary-swap", e);
-    const bool power_of_two = std::has_single_bit(static_cast<unsigned>(P));
-    const double bswap = binary_swap(static_cast<int>(std::bit_floor(static_cast<unsigned>(P))), n, s).total +
-                         (power_of_two ? 0.0 : s.alpha + (s.beta + s.gamma) * n);
+    const double bswap = binary_swap(P, n, s).total;
     bs.model_s = bswap + gather(static_cast<int>(std::bit_floor(static_cast<unsigned>(P)))) + scan(e);
     all.push_back(bs);
 

@@ -1,5 +1,6 @@
 #include "scrim/model/cost_model.hpp"
 
+#include <bit>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -90,10 +91,13 @@ Cost direct_send(int p, double n, const Machine& m) {
 
 Cost binary_swap(int p, double n, const Machine& m) {
   check(p, n);
+  const int swapping = static_cast<int>(std::bit_floor(static_cast<unsigned>(p)));
   Cost c;
-  c.terms = {{"latency", m.alpha * std::log2(static_cast<double>(p))},
-             {"bandwidth + blending", (m.beta + m.gamma) * n * (p - 1) / p}};
-  c.total = c.stages_total = c.terms[0].seconds + c.terms[1].seconds;
+  if (swapping != p) c.terms.push_back({"fold of whole images (p not a power of two)", m.alpha + (m.beta + m.gamma) * n});
+  c.terms.push_back({"latency", m.alpha * std::log2(static_cast<double>(swapping))});
+  c.terms.push_back({"bandwidth + blending", (m.beta + m.gamma) * n * (swapping - 1) / swapping});
+  for (const Term& t : c.terms) c.total += t.seconds;
+  c.stages_total = c.total;
   return c;
 }
 

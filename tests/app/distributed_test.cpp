@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "scrim/composite/compositor.hpp"
 #include "scrim/image/image_io.hpp"
 #include "test_support.hpp"
 
@@ -65,6 +66,14 @@ TEST(DistributedRender, EqualsTheSingleProcessRender) {
   }
 }
 
+// Every compositor of the registry that composites in visibility order.
+std::vector<std::string> ordered_compositors() {
+  std::vector<std::string> names;
+  for (const composite::CompositorInfo& info : composite::registry())
+    if (info.ordered) names.push_back(info.name);
+  return names;
+}
+
 TEST(DistributedRender, EveryCompositorGivesTheSameImage) {
   testing::TempDir dir;
   const std::vector<std::string> args = {testing::data_path("headsq/quarter.nhdr").string(), "--size", "90x70",
@@ -72,8 +81,7 @@ TEST(DistributedRender, EveryCompositorGivesTheSameImage) {
   auto reference = run_scrim(with(args, {"-o", (dir / "ref.npy").string()}));
   ASSERT_EQ(reference.exit_code, 0) << reference.output;
   image::Image ref = image::read_npy(dir / "ref.npy");
-  for (const char* c : {"serial-direct-send", "direct-send", "binary-tree", "binary-swap", "radix-k", "tod-tree", "dsrb",
-                        "dsrb-tod"}) {
+  for (const std::string& c : ordered_compositors()) {
     auto r = run_scrim_mpi(5, with(args, {"--compositor", c, "-o", (dir / "c.npy").string()}));
     ASSERT_EQ(r.exit_code, 0) << c << "\n" << r.output;
     EXPECT_LE(image::max_abs_difference(image::read_npy(dir / "c.npy"), ref), 1e-5f) << c;
@@ -95,7 +103,7 @@ TEST(DistributedRender, OpaquePngsFromEveryCompositorMatchTheSingleProcessOne) {
   auto reference = run_scrim(with(args, {"-o", (dir / "ref.png").string()}));
   ASSERT_EQ(reference.exit_code, 0) << reference.output;
   testing::Png ref = testing::read_png(dir / "ref.png");
-  for (const char* c : {"radix-k", "binary-swap", "tod-tree", "direct-send", "dsrb", "dsrb-tod"}) {
+  for (const std::string& c : ordered_compositors()) {
     auto r = run_scrim_mpi(6, with(args, {"--compositor", c, "-o", (dir / "c.png").string()}));
     ASSERT_EQ(r.exit_code, 0) << c << "\n" << r.output;
     testing::Png got = testing::read_png(dir / "c.png");

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "scrim/composite/compositor.hpp"
 #include "scrim/image/image_io.hpp"
 #include "test_support.hpp"
 
@@ -26,19 +27,19 @@ struct Case {
   std::vector<std::string> points;  // the compositing points it passes on 4 ranks
 };
 
-// Every compositor with the points its 4-rank run reaches (load, render and composite are common).
+// Every registered compositor with the points it passes (the registry's), run with options that
+// give each more than one round on 4 ranks; one that overlaps rendering (DSRB) also with its
+// scheduler on a compositing rank.
 const std::vector<Case>& cases() {
-  static const std::vector<Case> c = {
-      {"serial-direct-send", {"round1"}},
-      {"direct-send", {"round1", "gather"}},
-      {"binary-tree", {"round1", "round2", "gather"}},
-      {"binary-swap", {"round1", "round2", "gather"}},
-      {"radix-k --radix 2,2", {"round1", "round2", "gather"}},
-      {"tod-tree --r 2 --k 2", {"round1", "round2", "gather"}},
-      {"dsrb", {"start", "merge", "scheduler", "gather"}},
-      {"dsrb --scheduler colocated", {"start", "merge", "scheduler", "gather"}},
-      {"dsrb-tod", {"start", "merge", "scheduler", "gather"}},
-  };
+  static const std::vector<Case> c = [] {
+    std::vector<Case> all;
+    for (const composite::CompositorInfo& info : composite::registry()) {
+      if (!info.ordered) continue;
+      all.push_back({info.name + " --radix 2,2 --r 2 --k 2", info.fault_points});
+      if (info.make()->overlaps_rendering()) all.push_back({info.name + " --scheduler colocated", info.fault_points});
+    }
+    return all;
+  }();
   return c;
 }
 
@@ -99,7 +100,7 @@ TEST_P(EveryCompositor, AStallAtAnyStageOnlyDelaysTheSameImage) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Compositors, EveryCompositor, ::testing::Range(0, 9), [](const auto& param_info) {
+INSTANTIATE_TEST_SUITE_P(Compositors, EveryCompositor, ::testing::Range(0, static_cast<int>(cases().size())), [](const auto& param_info) {
   std::string name = cases()[static_cast<std::size_t>(param_info.param)].compositor;
   for (char& ch : name)
     if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';

@@ -59,7 +59,10 @@ TEST(ModelCommand, OtherAlgorithmsAndTheSweep) {
 }
 
 TEST(ModelCommand, RefusesBadValues) {
-  EXPECT_THAT(run_scrim({"model", "--algorithm", "quicksort"}).output, HasSubstr("must be tod-tree, direct-send"));
+  const std::string unknown = run_scrim({"model", "--algorithm", "quicksort"}).output;
+  for (const char* modelled : {"tod-tree", "direct-send", "binary-swap", "radix-k"})  // the registry's with a cost model
+    EXPECT_THAT(unknown, HasSubstr(modelled));
+  EXPECT_THAT(unknown, ::testing::Not(HasSubstr("dsrb")));
   EXPECT_THAT(run_scrim({"model", "--alpha", "-1"}).output, HasSubstr("non-negative"));
   EXPECT_THAT(run_scrim({"model", "--k", "1"}).output, HasSubstr("--k at least 2"));
   EXPECT_THAT(run_scrim({"model", "--sweep-ranks", "64"}).output, HasSubstr("FIRST:LAST"));

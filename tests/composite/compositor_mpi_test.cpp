@@ -46,7 +46,7 @@ TEST(Compositors, EveryWireEncodingEqualsTheSerialReference) {
       options.wire.encoding = encoding;
       options.wire.compression = compression;
       for (const composite::CompositorInfo& info : composite::registry()) {
-        if (!info.ordered || info.name.starts_with("icet:")) continue;
+        if (!info.ordered || !info.uses_wire) continue;
         for (bool holes : {true, false})
           for (const Scenario& s : kScenarios) {
             std::unique_ptr<composite::Compositor> c = info.make();
@@ -126,7 +126,7 @@ TEST(Compositors, HalfFloatTransportStaysWithinItsBound) {
   for (composite::Encoding encoding : {composite::Encoding::dense, composite::Encoding::sparse}) {
     options.wire.encoding = encoding;
     for (const composite::CompositorInfo& info : composite::registry()) {
-      if (!info.ordered || info.name.starts_with("icet:")) continue;
+      if (!info.ordered || !info.uses_wire) continue;
       for (const Scenario& s : kScenarios) {
         std::unique_ptr<composite::Compositor> c = info.make();
         const float error = compose_error(*c, s, options, world, true);

@@ -39,6 +39,8 @@ TEST(CostModel, DirectSendBinarySwapRadixKByHand) {
   // (β + γ)·n·(p − 1)/p = 11 ns · 1000 · 7/8 = 9.625 µs.
   EXPECT_NEAR(model::direct_send(8, 1000, kHand).total, 7e-6 + 9.625e-6, 1e-15);     // eq. 4.5
   EXPECT_NEAR(model::binary_swap(8, 1000, kHand).total, 3e-6 + 9.625e-6, 1e-15);     // eq. 4.6
+  // 12 ranks run as they run: a fold of whole images (1 µs + 11 µs), then eq. 4.6 over 8.
+  EXPECT_NEAR(model::binary_swap(12, 1000, kHand).total, 12e-6 + 3e-6 + 9.625e-6, 1e-15);
   EXPECT_NEAR(model::radix_k(8, 1000, {4, 2}, kHand).total, 4e-6 + 9.625e-6, 1e-15);  // eq. 4.7
   EXPECT_THROW(model::radix_k(8, 1000, {4, 4}, kHand), Error);
 }

@@ -93,16 +93,34 @@ class Compositor {
   virtual int reserved_rank(int /*ranks*/, const Options&) const { return -1; }
 };
 
+// A configuration to price: what the cost model needs of a frame (the machine is options.machine).
+struct CostQuery {
+  int ranks = 1;
+  int width = 0, height = 0;
+  Options options;
+};
+
+// One entry of the registry: everything the command line, the model, the tests and the benchmarks
+// need to know of a compositor.
 struct CompositorInfo {
   std::string name;
   std::string description;
   std::string source;  // file, and the dissertation section it implements
   std::function<std::unique_ptr<Compositor>()> make;
   bool ordered = true;  // false: cannot composite in visibility order, refused for volumes
+  // The cost model of what it runs (scrim model --algorithm NAME); empty where there is none.
+  std::function<model::Estimate(const CostQuery&)> estimate = {};
+  // The failure points (base/fault.hpp) it passes beyond load, render and composite, with
+  // options that give it more than one round.
+  std::vector<std::string> fault_points = {};
+  bool uses_wire = true;   // false: sends its own encoding (IceT); --encoding and --compress do not apply
+  bool on_device = false;  // has a version on device buffers (--device: gpu::DeviceTodTree)
 };
 
 // Every compositor, in the order the CLI lists them.
 const std::vector<CompositorInfo>& registry();
+// The entry named `name`; throws Error listing the known names when there is none.
+const CompositorInfo& compositor_info(const std::string& name);
 // Throws Error listing the known names when `name` is not one of them.
 std::unique_ptr<Compositor> make_compositor(const std::string& name);
 // `--compositor auto` whose candidates are made by `make` (make_compositor for "auto"; tests

@@ -16,6 +16,7 @@ namespace scrim::composite {
 
 // r and k for the context: --r/--k, the Edison preset, or the cost model. Throws Error for bad
 // values (the messages of --r, --k, --tod-preset).
+std::pair<int, int> tod_tree_parameters(int ranks, int width, int height, const Options& options);
 std::pair<int, int> tod_tree_parameters(const Context& ctx);
 // "r=4 k=2 (cost model; 1 tree rounds)".
 std::string describe_tod_tree_parameters(const Context& ctx);
@@ -38,6 +39,10 @@ struct TodTreePlan {
 // The regions cut what some rank covers, not the whole screen: over sparse images (a brick that
 // fills a corner) the owners then get equal shares of the pixels that exist.
 TodTreePlan make_tod_tree_plan(const Context& ctx, bool whole_regions);
+
+// The cost model of the TOD-Tree that runs with these parameters (eq. 4.1–4.4, and the whole
+// rounds over the localities it forms).
+model::Estimate tod_tree_estimate(const CostQuery& query);
 
 // Message tags of stage 1 (per region) and stage 2 (per region and round).
 int tod_stage1_tag(int region);

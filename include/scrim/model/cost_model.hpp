@@ -7,7 +7,8 @@
 //              stage 3 (4.3)  α + nβ/r
 //              total   (4.4)  (2r + (k−1)·log_k(p/r) − 1)(α + nβ/r) + (r + (k−1)·log_k(p/r) − 1)·nγ/r
 //   direct send (4.5)  α(p − 1) + (β + γ)·n(p − 1)/p
-//   binary swap (4.6)  α·log₂p + (β + γ)·n(p − 1)/p
+//   binary swap (4.6)  α·log₂p + (β + γ)·n(p − 1)/p; for p not a power of two as it runs: a fold
+//                      of whole images first, α + (β + γ)·n, then eq. 4.6 over p' = 2^⌊log₂p⌋
 //   radix-k     (4.7)  α·Σᵢ(kᵢ − 1) + (β + γ)·n(p − 1)/p
 //
 // Equation 4.4 as printed is not the sum of 4.1–4.3: its latency-bandwidth factor has 2r where
@@ -60,6 +61,22 @@ Cost tod_tree(int p, double n, int r, int k, const Machine& m, Rounds rounds = R
 Cost direct_send(int p, double n, const Machine& m);
 Cost binary_swap(int p, double n, const Machine& m);
 Cost radix_k(int p, double n, const std::vector<int>& k, const Machine& m);
+
+// What the model says of one compositor as it would run (scrim model, the compositor registry):
+// the equation as printed, the rounds the implementation runs, and what they run with.
+struct Estimate {
+  Cost equation;
+  Cost as_run;                // TOD-Tree: whole rounds over the localities it forms; else the equation
+  std::string parameters;     // "r = 16, k = 4", "radix-k 4×2 over 8 participants"
+  struct Line {
+    std::string name;
+    double seconds;
+    std::string note;  // said after the figure
+  };
+  std::vector<Line> summary;  // the totals worth printing
+  int r = 0, k = 0, tree_rounds = 0, localities = 0;  // TOD-Tree's
+  std::vector<int> radix;                              // radix-k's factors
+};
 
 struct TodParameters {
   int r = 1, k = 2;
