@@ -37,7 +37,7 @@ def add_options(parser, study_hint="<study>"):
 
 
 def fail(message):
-    sys.exit(f"{os.path.basename(sys.argv[0])}: error: {message}")
+    sys.exit(f"{shown(sys.argv[0])}: error: {message}")
 
 
 def _git(*args):
@@ -45,7 +45,7 @@ def _git(*args):
         r = subprocess.run(["git", "-C", ROOT] + list(args), capture_output=True, text=True, timeout=30)
     except (OSError, subprocess.TimeoutExpired):
         return None
-    return r.stdout.strip() if r.returncode == 0 else None
+    return r.stdout if r.returncode == 0 else None
 
 
 def is_tracked(path):
@@ -63,10 +63,10 @@ def commit_line():
     sha = _git("rev-parse", "--short=12", "HEAD")
     if sha is None:
         return "unknown (not a git checkout)"
-    line = f"`{sha}` ({_git('log', '-1', '--format=%ad %s', '--date=short')})"
+    line = f"`{sha.strip()}` ({_git('log', '-1', '--format=%ad %s', '--date=short').strip()})"
     changed = _git("status", "--porcelain", "--untracked-files=no")
     if changed:
-        names = [entry[3:] for entry in changed.splitlines()]
+        names = [entry[3:] for entry in changed.splitlines()]  # "XY path"
         shown = ", ".join(names[:10]) + (f" and {len(names) - 10} more" if len(names) > 10 else "")
         line += f", with uncommitted changes to {shown}"
     return line
@@ -94,6 +94,12 @@ def machine_line():
     system = _first("/etc/os-release", "PRETTY_NAME", "=") or sys.platform
     load = ", load average {:.2f} at the start (other work on the machine shows here)".format(os.getloadavg()[0])
     return f"{cpu}, {os.cpu_count()} CPUs{gib}; {system}{load}"
+
+
+def shown(path):
+    """A path as messages and manifests write it: relative to the repository root where it lies inside."""
+    path = os.path.abspath(path)
+    return os.path.relpath(path, ROOT) if path.startswith(ROOT + os.sep) else path
 
 
 def command_line(argv=None):
@@ -163,8 +169,7 @@ class RunFolder:
         return self
 
     def relpath(self, path=None):
-        path = path or self.path
-        return os.path.relpath(path, ROOT) if os.path.abspath(path).startswith(ROOT + os.sep) else path
+        return shown(path or self.path)
 
     def write_manifest(self):
         lines = [f"# {os.path.basename(self.path)}", "",
