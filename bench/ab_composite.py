@@ -5,6 +5,9 @@ the per-run medians and the median of the ratios B / A of adjacent runs.
 
   /usr/bin/python3 bench/ab_composite.py --ranks 4 --compositor tod-tree --runs 5 \\
       --common "--size 2048x2048 --source brick --frames 10" --a "" --b "--tod-dense"
+
+What it prints goes into a new bench/results/<date>_ab-composite/ (output.txt, with its
+manifest.md), or into --out DIR.
 """
 import argparse
 import json
@@ -14,6 +17,9 @@ import statistics
 import subprocess
 import sys
 import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import run_folder  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIM = os.path.join(ROOT, "build", "bin", "scrim")
@@ -38,7 +44,10 @@ def main():
     ap.add_argument("--common", default="")
     ap.add_argument("--a", default="")
     ap.add_argument("--b", default="")
+    run_folder.add_options(ap, "ab-composite")
     args = ap.parse_args()
+    folder = run_folder.RunFolder("ab-composite", args.out, args.force)
+    folder.tee("output.txt", "what the script printed: each side's median of the run medians, its runs, and B / A")
     common = shlex.split(args.common)
     a_times, b_times, ratios = [], [], []
     for _ in range(args.runs):

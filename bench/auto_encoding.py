@@ -8,6 +8,10 @@ figure is the median over runs of (auto's median frame / dense's median frame) f
 
   bench/auto_encoding.py [--runs 3] [--frames 15] [--ranks 4,8] [--json-dir DIR]
   bench/auto_encoding.py --from-json DIR      # the table again from saved runs
+
+A run writes its table (table.md), every run's composite-bench JSON (unless --json-dir puts them
+elsewhere) and a manifest.md into a new bench/results/<date>_auto-encoding/, or into --out DIR;
+--from-json only prints, unless --out names a folder for the table.
 """
 import argparse
 import glob
@@ -17,6 +21,9 @@ import statistics
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import run_folder  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIM = os.path.join(ROOT, "build", "bin", "scrim")
 SOURCES = {"neghip": "render:data/neghip/neghip.nhdr", "combustion": "render:synthetic:combustion", "brick": "brick"}
@@ -24,7 +31,12 @@ COMPOSITORS = ("binary-swap", "radix-k", "tod-tree", "dsrb")
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMP_NUM_THREADS="1")
 
 
-def run_case(p, source, frames, path):
+TABLE = ("the Markdown table the script printed: per case (P, source) each compositor's dense / sparse / auto medians, "
+         "auto over dense (median over runs, their range) and auto's bytes over dense")
+
+
+def run_case(p, source, frames, path, force):
+    run_folder.refuse_tracked(path, force, "--json-dir")
     cmd = ["timeout", "600", "mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(p), SCRIM, "composite-bench",
            "--size", "1024x1024", "--source", SOURCES[source], "--frames", str(frames), "--interleave", "--encodings",
            "dense,sparse,auto", "--compositors", ",".join(COMPOSITORS), "--json", path]
@@ -67,17 +79,32 @@ def main():
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--frames", type=int, default=15)
     ap.add_argument("--ranks", default="4,8")
-    ap.add_argument("--json-dir", default="/tmp/auto_encoding")
+    ap.add_argument("--json-dir", help="keep each run's composite-bench JSON here (default: the results folder)")
     ap.add_argument("--from-json", help="only print the table of runs saved in this folder")
+    run_folder.add_options(ap, "auto-encoding")
     a = ap.parse_args()
     if a.from_json:
+        if not os.path.isdir(a.from_json):
+            run_folder.fail(f"--from-json {a.from_json}: no such folder; name the folder a run kept its JSON in")
+        if a.out:
+            folder = run_folder.RunFolder("auto-encoding", a.out, a.force,
+                                          notes=[f"printed from the JSON of `{run_folder.shown(a.from_json)}`"])
+            folder.tee("table.md", TABLE)
         return table(a.from_json)
-    os.makedirs(a.json_dir, exist_ok=True)
+    folder = run_folder.RunFolder("auto-encoding", a.out, a.force)
+    folder.tee("table.md", TABLE)
+    if a.json_dir:
+        folder.note(f"the JSON of every run went to `{run_folder.shown(a.json_dir)}` (--json-dir)")
+        os.makedirs(a.json_dir, exist_ok=True)
+    else:
+        a.json_dir = folder.path
+        folder.file("*_*_*.json", "`composite-bench --json` of each case and run (`<P>_<source>_<run>.json`); "
+                                  "`bench/auto_encoding.py --from-json` on this folder prints the table again")
     for run in range(a.runs):
         for p in map(int, a.ranks.split(",")):
             for source in SOURCES:
-                run_case(p, source, a.frames, os.path.join(a.json_dir, f"{p}_{source}_{run}.json"))
-                print(f"run {run + 1}/{a.runs}: P = {p}, {source}", flush=True)
+                run_case(p, source, a.frames, os.path.join(a.json_dir, f"{p}_{source}_{run}.json"), a.force)
+                print(f"run {run + 1}/{a.runs}: P = {p}, {source}", file=sys.stderr, flush=True)
     table(a.json_dir)
 
 

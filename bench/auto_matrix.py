@@ -15,6 +15,10 @@ the repeats of each run's median.
     bench/auto_matrix.py --from-json DIR     # the table again from a run's kept JSON
     bench/auto_matrix.py --from-json DIR1,DIR2,DIR3   # several runs' repeats pooled (3 runs × 3 repeats: 9)
 
+A run writes its table (table.md), every case's composite-bench JSON (unless --json-dir puts them
+elsewhere) and a manifest.md into a new bench/results/<date>_auto-matrix/, or into --out DIR;
+--from-json only prints, unless --out names a folder for the table.
+
 "best spread" is the best fixed compositor's largest over least median among the repeats: the
 resolution of this machine for that case (a ratio to auto closer to 1 than that is noise).
 "paired" (runs with --interleave only): per repeat, the median over the second half of the frames of
@@ -28,16 +32,24 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import run_folder  # noqa: E402
 
 FIXED = ["binary-swap", "radix-k", "tod-tree", "dsrb"]
+TABLE = ("the Markdown table the script printed: per case (P, source, delay) the best fixed compositor's median and its "
+         "spread between the repeats, auto's medians over all frames and settled, their ratios, the paired ratio, IceT's "
+         "best, auto's last choice; then the counts within 10 %")
+JSONS = ("`composite-bench --json` of each case and repeat (`auto_P<P>_<source>_<delay>_<repeat>.json`); "
+         "`bench/auto_matrix.py --from-json` on this folder prints the table again")
 ICET = ["icet:sequential-radixkr", "icet:direct"]
 
 
-def run_case(ranks, size, source, delay, frames, out, names, reuse=False, interleave=False):
+def run_case(ranks, size, source, delay, frames, out, names, reuse=False, interleave=False, force=False):
     if reuse:
         with open(out) as f:
             return json.load(f)
+    run_folder.refuse_tracked(out, force, "--json-dir")
     env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     cmd = ["mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(ranks), "build/bin/scrim", "composite-bench",
            "--size", size, "--source", source, "--frames", str(frames), "--render-delay", delay,
@@ -81,10 +93,26 @@ def main():
     ap.add_argument("--from-json", default=None,
                     help="print the table from the JSON a --json-dir run kept (several runs' directories separated "
                          "by commas: their repeats pooled); runs nothing")
+    run_folder.add_options(ap, "auto-matrix")
     a = ap.parse_args()
-    kept = a.from_json.split(",") if a.from_json else [a.json_dir or tempfile.mkdtemp()]
-    for keep in kept:
-        os.makedirs(keep, exist_ok=True)
+    if a.from_json:
+        kept = a.from_json.split(",")
+        missing = [k for k in kept if not os.path.isdir(k)]
+        if missing:
+            run_folder.fail(f"--from-json {missing[0]}: no such folder; name the folder a run kept its JSON in")
+        if a.out:
+            folder = run_folder.RunFolder("auto-matrix", a.out, a.force, notes=[
+                "printed from the JSON of " + ", ".join(f"`{run_folder.shown(k)}`" for k in kept)])
+            folder.tee("table.md", TABLE)
+    else:
+        folder = run_folder.RunFolder("auto-matrix", a.out, a.force)
+        folder.tee("table.md", TABLE)
+        kept = [a.json_dir or folder.path]
+        if a.json_dir:
+            folder.note(f"the JSON of every case went to `{run_folder.shown(a.json_dir)}` (--json-dir)")
+            os.makedirs(a.json_dir, exist_ok=True)
+        else:
+            folder.file("auto_P*.json", JSONS)
     print("| P | source | delay | best fixed (ms) | best spread | auto all frames (ms) | ratio | auto settled (ms) | ratio | paired | IceT best (ms) | auto's last choice |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     ratios = []  # auto settled over the best fixed, case by case
@@ -98,7 +126,7 @@ def main():
                     order = names[rep % len(names):] + names[:rep % len(names)]
                     tag = f"{source.replace(':', '_').replace('/', '_')}_{delay.replace(':', '_').replace(',', '_')}_{rep}"
                     rows = run_case(int(p), a.size, source, delay, a.frames, os.path.join(keep, f"auto_P{p}_{tag}.json"), order,
-                                    reuse=a.from_json is not None, interleave=a.interleave)
+                                    reuse=a.from_json is not None, interleave=a.interleave, force=a.force)
                     runs.append({r["compositor"]: r for r in rows})
                     for r in rows:
                         medians.setdefault(r["compositor"], []).append(r["median_s"])

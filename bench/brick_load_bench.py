@@ -16,6 +16,9 @@ entry is the median over the runs of the slowest rank's load_s, and of the media
 files are written once (to tmpfs by default) and one untimed run per format precedes the
 timed ones, so every read comes from memory (the page cache): caches cannot be dropped here,
 and this measures the readers' own cost, not a disk's.
+
+Results: what it prints and the per-run figures (runs.json) go into a new
+bench/results/<date>_brick-load/ with its manifest.md, or into --out DIR; --json FILE too.
 """
 import argparse
 import json
@@ -27,6 +30,9 @@ import tempfile
 
 import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import run_folder  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -92,7 +98,12 @@ def main():
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--json", help="write the raw per-run figures here")
     ap.add_argument("--keep", action="store_true", help="keep the volumes in --dir afterwards")
+    run_folder.add_options(ap, "brick-load")
     a = ap.parse_args()
+    run_folder.refuse_tracked(a.json, a.force)
+    folder = run_folder.RunFolder("brick-load", a.out, a.force)
+    folder.tee("output.txt", "what the script printed: the table of load_s per format and P (slowest rank, median rank, "
+                             "every rank)")
     scrim = os.path.abspath(a.scrim)
     os.makedirs(a.dir, exist_ok=True)
     with tempfile.TemporaryDirectory() as work:
@@ -123,8 +134,9 @@ def main():
             mib = [v * 4 / 2 ** 20 for v in voxels]
             rate = min(m / t for m, t in zip(mib, per_rank) if t > 0)
             print(f"| {name} | {p} | {slowest:.3f} | {median_rank:.3f} | {', '.join(f'{t:.3f}' for t in per_rank)} | {rate:.0f} |")
-        if a.json:
-            with open(a.json, "w") as f:
+        for path in [folder.file("runs.json", "every run's load_s and voxels per rank, by format and P")] + \
+                ([a.json] if a.json else []):
+            with open(path, "w") as f:
                 json.dump([{"format": k[0], "ranks": k[1], "runs": v} for k, v in results.items()], f, indent=1)
     if not a.keep:
         for p in (raw, h5c, h5k):

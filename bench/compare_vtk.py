@@ -11,6 +11,8 @@ renderer's median frame time and the median of the per-round ratios VTK/scrim.
       [--threads 1,2] [--volumes neghip,stent,combustion] [--json out.json]
 
 Needs build/bin/raycast_bench (the release build) and python3-vtk9 + xvfb (scripts/setup).
+Results: what it prints and every case (cases.json) go into a new bench/results/<date>_compare-vtk/
+with its manifest.md, or into --out DIR; --json FILE writes the cases there too.
 """
 import argparse
 import json
@@ -19,6 +21,9 @@ import statistics
 import subprocess
 import sys
 import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import run_folder  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BENCH = os.path.join(ROOT, "build", "bin", "raycast_bench")
@@ -54,7 +59,12 @@ def main():
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--volumes", default="neghip,stent,combustion")
     ap.add_argument("--json")
+    run_folder.add_options(ap, "compare-vtk")
     args = ap.parse_args()
+    run_folder.refuse_tracked(args.json, args.force)
+    folder = run_folder.RunFolder("compare-vtk", args.out, args.force)
+    folder.tee("output.txt", "what the script printed: one line per volume, size and thread count (scrim with and "
+                             "without empty-space skipping, VTK, VTK over scrim)")
     tmp = tempfile.mkdtemp(prefix="scrim-vtk-")
     rows = []
     for name in args.volumes.split(","):
@@ -88,8 +98,10 @@ def main():
                 print(f"{name:10s} {size:5d}² {threads} thr  scrim {1e3 * row['scrim_median_s']:7.1f} ms "
                       f"(no skip {1e3 * row['scrim_noskip_median_s']:7.1f})  VTK {1e3 * row['vtk_median_s']:7.1f} ms  "
                       f"VTK/scrim {row['vtk_over_scrim']:.2f}", flush=True)
-    if args.json:
-        with open(args.json, "w") as f:
+    for path in [folder.file("cases.json", "every case: scrim's and VTK's median frame times over the rounds, the "
+                                           "median of the per-round ratios VTK / scrim, scrim's samples per second")] + \
+            ([args.json] if args.json else []):
+        with open(path, "w") as f:
             json.dump(rows, f, indent=2)
 
 

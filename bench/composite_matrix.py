@@ -15,6 +15,10 @@ the measured median of tod-tree, direct-send, binary-swap and radix-k.
 Runs `mpirun --oversubscribe -np P build/bin/scrim composite-bench ...` with one OpenMP thread
 per rank (the 2-core machine is oversubscribed: these figures measure CPU work and memory
 traffic, not network scaling).
+
+Results: what it prints and every case's figures (cases.json) go into a new
+bench/results/<date>_composite-matrix/ with its manifest.md, or into --out DIR; --json FILE
+writes the cases there too.
 """
 import argparse
 import json
@@ -23,6 +27,9 @@ import statistics
 import subprocess
 import sys
 import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import run_folder  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIM = os.path.join(ROOT, "build", "bin", "scrim")
@@ -60,7 +67,12 @@ def main():
     ap.add_argument("--json")
     ap.add_argument("--focus", help="a scrim compositor to compare with IceT's best, e.g. tod-tree")
     ap.add_argument("--params", help="α, β, γ from scrim calibrate: TOD-Tree's parameters and the model column")
+    run_folder.add_options(ap, "composite-matrix")
     args = ap.parse_args()
+    run_folder.refuse_tracked(args.json, args.force)
+    folder = run_folder.RunFolder("composite-matrix", args.out, args.force)
+    folder.tee("output.txt", "what the script printed: per case the best scrim compositor and the best IceT strategy, "
+                             "their medians and ratio (and --focus, the model with --params)")
     extra = ["--compositors", args.compositors] + (["--params", args.params] if args.params else [])
     cases = []
     for source in args.sources.split(","):
@@ -109,8 +121,11 @@ def main():
                     share = max(1.0, ranks / os.cpu_count())
                     print(f"    model {name}: {1e3 * t:.1f} ms (x{share:g} for oversubscription: {1e3 * t * share:.1f}), "
                           f"measured {1e3 * rows[name]['median_s']:.1f} ms", flush=True)
-    if args.json:
-        json.dump(cases, open(args.json, "w"), indent=2)
+    for path in [folder.file("cases.json", "every case (source, size, ranks): each compositor's median over the repeats, "
+                                           "max error, bytes sent, parameters; the best of scrim and of IceT, their ratio")] + \
+            ([args.json] if args.json else []):
+        with open(path, "w") as f:
+            json.dump(cases, f, indent=2)
 
 
 if __name__ == "__main__":

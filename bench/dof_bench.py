@@ -13,6 +13,9 @@ ratios. Quality: PSNR and SSIM (luminance over black, Gaussian window σ = 1.5) 
 slice-based image against the thin-lens reference with --reference samples, for a table of
 apertures (× the default) and focal depths (fractions of the volume's depth range), at the
 first size.
+
+Results: what it prints and every figure (results.json) go into a new
+bench/results/<date>_dof-bench/ with its manifest.md, or into --out DIR; --json FILE too.
 """
 import argparse
 import json
@@ -25,6 +28,9 @@ import tempfile
 
 import numpy as np
 from scipy.ndimage import gaussian_filter
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import run_folder  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIM = os.path.join(HERE, "..", "build", "bin", "scrim")
@@ -73,7 +79,12 @@ def main():
     ap.add_argument("--reference", type=int, default=256, help="lens samples of the quality reference")
     ap.add_argument("--no-quality", action="store_true", help="times only")
     ap.add_argument("--json")
+    run_folder.add_options(ap, "dof-bench")
     args = ap.parse_args()
+    run_folder.refuse_tracked(args.json, args.force)
+    args.folder = run_folder.RunFolder("dof-bench", args.out, args.force)
+    args.folder.tee("output.txt", "what the script printed: per size each mode's median time and dof / slices; per "
+                                  "aperture and focal depth PSNR and SSIM against the thin-lens reference")
     base = [args.volume, "--tf", args.tf]
     results = {"timing": [], "quality": []}
     with tempfile.TemporaryDirectory() as tmp:
@@ -132,8 +143,10 @@ def main():
 
 
 def finish(args, results):
-    if args.json:
-        with open(args.json, "w") as f:
+    for path in [args.folder.file("results.json", "`timing`: per size each mode's median and the dof / slices ratios; "
+                                                  "`quality`: per aperture and focal depth PSNR, SSIM and times")] + \
+            ([args.json] if args.json else []):
+        with open(path, "w") as f:
             json.dump(results, f, indent=2)
 
 

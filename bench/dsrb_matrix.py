@@ -10,6 +10,8 @@ slowest rank finished rendering to the final image on the display rank.
       [--delays none,skewed:0.25,40,uniform:0,40] [--render synthetic:combustion] [--json out.json]
 
 Ratios are taken within each run (dsrb / tod-tree), then their median over the repeats.
+Results: what it prints and every case (cases.json) go into a new bench/results/<date>_dsrb-matrix/
+with its manifest.md, or into --out DIR; --json FILE writes the cases there too.
 """
 import argparse
 import json
@@ -18,6 +20,9 @@ import statistics
 import subprocess
 import sys
 import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import run_folder  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIM = os.path.join(ROOT, "build", "bin", "scrim")
@@ -49,7 +54,12 @@ def main():
     ap.add_argument("--delays", default="none;skewed:0.25,40;uniform:0,40", help="';'-separated render-delay models")
     ap.add_argument("--render", default="synthetic:combustion", help="volume rendered for the measured-imbalance case")
     ap.add_argument("--json")
+    run_folder.add_options(ap, "dsrb-matrix")
     args = ap.parse_args()
+    run_folder.refuse_tracked(args.json, args.force)
+    folder = run_folder.RunFolder("dsrb-matrix", args.out, args.force)
+    folder.tee("output.txt", "what the script printed: one line per rank count and delay model with every compositor's "
+                             "median and the ratios to TOD-Tree")
     icet = available_icet()
     cases = [("brick", d) for d in args.delays.split(";") if d]  # --delays "" runs only the render case
     if args.render:
@@ -85,8 +95,11 @@ def main():
                   f"{best_icet} {case['best_icet_ms']:.1f} ms; dsrb/tod {case['dsrb_over_tod']:.2f}, "
                   f"dsrb-tod/tod {case['dsrb_tod_over_tod']:.2f}; colocated dsrb {case['colocated_dsrb_ms']:.1f} / "
                   f"tod {case['colocated_tod_tree_ms']:.1f} = {case['colocated_over_tod']:.2f}", flush=True)
-    if args.json:
-        json.dump(results, open(args.json, "w"), indent=2)
+    for path in [folder.file("cases.json", "every case: medians of dsrb, dsrb-tod, tod-tree, radix-k and IceT's best "
+                                           "(dedicated and colocated scheduler), ratios, frame times, bytes, the scheduler's "
+                                           "figures")] + ([args.json] if args.json else []):
+        with open(path, "w") as f:
+            json.dump(results, f, indent=2)
 
 
 if __name__ == "__main__":

@@ -164,8 +164,14 @@ class RunFolder:
     def tee(self, name, what):
         """Everything printed from now on also goes into the file `name` of this run."""
         copy = open(self.file(name, what), "w", buffering=1)  # line by line: a long run's file grows as it goes
-        atexit.register(copy.close)
-        sys.stdout = _Tee(sys.stdout, copy)
+        tee = _Tee(sys.stdout, copy)
+        sys.stdout = tee
+
+        def close():
+            if sys.stdout is tee:
+                sys.stdout = tee.stream
+            copy.close()
+        atexit.register(close)
         return self
 
     def relpath(self, path=None):

@@ -11,6 +11,9 @@ whether they stayed flat.
 Flat means: the RSS of every rank over the last 80 % of the frames grows by less than --rss-slack
 MiB (default 8) from its value at 20 %, descriptors and threads do not grow at all, and the median
 frame time of the last tenth is within 1.5x of the second tenth's. Exit status 1 otherwise.
+
+Results (rank 0): the verdict it prints and every sample (soak.json) go into a new
+bench/results/<date>_soak/ with its manifest.md, or into --out DIR; --json FILE too.
 """
 import argparse
 import json
@@ -24,6 +27,8 @@ import numpy as np
 from mpi4py import MPI
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "build" / "python"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import run_folder  # noqa: E402
 import scrim  # noqa: E402
 
 
@@ -47,10 +52,25 @@ def main():
     ap.add_argument("--shape", default="96,96,128", help="the field's shape z,y,x")
     ap.add_argument("--rss-slack", type=float, default=8.0, help="MiB of RSS growth allowed after warm-up")
     ap.add_argument("--json", help="write every sample and the verdict here (rank 0)")
+    run_folder.add_options(ap, "soak")
     args = ap.parse_args()
 
     comm = MPI.COMM_WORLD
     rank, size = comm.Get_rank(), comm.Get_size()
+    # Rank 0 makes the results folder; if it cannot, every rank stops.
+    folder, refused = None, None
+    if rank == 0:
+        try:
+            run_folder.refuse_tracked(args.json, args.force)
+            folder = run_folder.RunFolder("soak", args.out, args.force)
+            folder.tee("output.txt", "what rank 0 printed: the verdict")
+        except SystemExit as e:
+            refused = str(e.code)
+    refused = comm.bcast(refused, root=0)
+    if refused:
+        if rank == 0:
+            print(refused, file=sys.stderr)
+        return 2
     shape = tuple(int(v) for v in args.shape.split(","))
     z0, z1 = shape[0] * rank // size, shape[0] * (rank + 1) // size
     z, y, x = np.mgrid[z0:z1, 0:shape[1], 0:shape[2]].astype(np.float32)
@@ -99,8 +119,10 @@ def main():
         "rss_growth_mib": growth, "fd_growth": fds, "thread_growth": threads, "flat": flat,
     }
     print(json.dumps(verdict, indent=1))
-    if args.json:
-        Path(args.json).write_text(json.dumps({"verdict": verdict, "samples": samples}, indent=1))
+    record = json.dumps({"verdict": verdict, "samples": samples}, indent=1)
+    for path in [folder.file("soak.json", "the verdict and every sample (frame time; RSS, descriptors and threads of "
+                                          "every rank every --frames/50 frames)")] + ([args.json] if args.json else []):
+        Path(path).write_text(record)
     return 0 if flat else 1
 
 
