@@ -10,7 +10,7 @@
      - 8 GiB/s (8.59 GB/s) of MPI bandwidth per link and node injection: the "about 8GB/s" of
        NERSC's page read as the dissertation reads it, whose β = 1.86e-9 s per 16-byte pixel is
        8.6 GB/s (eq. 4.4's β and this file's links agree). Until 2026-12-15 this file had 8 GB/s
-       (8e9 B/s); the CSV files in docs/scale/ say which rows were simulated with it.
+       (8e9 B/s); the `link_bw` column of the CSV files in bench/results/ says which rows were simulated with it.
      - 0.25 µs per hop: a neighbour on the same router is 2 hops (0.5 µs), the far side of the
        machine 5-7 hops (1.3-1.8 µs); with the software overhead SMPI adds per message this spans
        the 0.25-3.7 µs measured on Edison.

@@ -55,7 +55,7 @@ TEST(CompositorChoice, StronglySkewedRendersChooseDsrb) {
 // messages arrive while the others render).
 TEST(CompositorChoice, DsrbsSchedulerCostsALatencyPerRankUnlessRendersHideIt) {
   Machine simulated = edison();
-  simulated.alpha = 1.25e-6;  // `scrim calibrate` on the simulated Edison (docs/scale/calibration_edison.json)
+  simulated.alpha = 1.25e-6;  // `scrim calibrate` on the simulated Edison (platforms/calibration_edison.json)
   auto tiles = [&](int P) {  // 32² tiles side by side, rows of 64, even renders
     ChoiceInputs in;
     in.machine = simulated;
