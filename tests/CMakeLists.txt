@@ -74,6 +74,12 @@ add_test(NAME study_analysis COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/stud
 add_test(NAME study_browser COMMAND node ${PROJECT_SOURCE_DIR}/study/tests/browser_test.mjs)
 set_tests_properties(study_stimuli study_analysis study_browser PROPERTIES TIMEOUT 180)
 
+# Results and their citations (bench/README.md): every path the docs name exists, docs/ holds no
+# results, every bench/results/ folder has its manifest; a run never writes over one unasked.
+add_test(NAME doc_paths COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/docs/doc_paths_test.py)
+add_test(NAME bench_run_folder COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/bench/run_folder_test.py)
+set_tests_properties(doc_paths bench_run_folder PROPERTIES TIMEOUT 60)
+
 # MPI tests: one CTest entry per process count, each under a timeout so that a deadlock fails.
 add_library(scrim_mpi_test_main STATIC support/mpi_main.cpp)
 target_link_libraries(scrim_mpi_test_main PUBLIC scrim_comm GTest::gmock GTest::gtest)
