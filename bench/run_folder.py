@@ -242,6 +242,8 @@ def main(argv):
     command = argv[argv.index("--") + 1:] if "--" in argv else []
     args = ap.parse_args(argv[:argv.index("--")] if "--" in argv else argv)
     if args.what == "new":
+        if command:
+            sys.argv[0] = command[0]  # errors name the script that asked
         run = RunFolder(args.study, args.out, args.force, command=command_line(command) if command else None)
         print(run.path)
         return
