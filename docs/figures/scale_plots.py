@@ -36,13 +36,22 @@ def pyplot():
         return None
 
 
-def plot_encodings(rows, out_dir):
+def panels_by_size(rows):
+    """A figure with one panel a size (the rows' sizes, smallest first), and (panel, size) pairs;
+    (None, None) without matplotlib."""
     plt = pyplot()
     if not plt:
-        return None
+        return None, None
     sizes = sorted({r["size"] for r in rows})
     fig, axes = plt.subplots(1, len(sizes), figsize=(5.5 * len(sizes), 4), squeeze=False)
-    for ax, size in zip(axes[0], sizes):
+    return fig, zip(axes[0], sizes)
+
+
+def plot_encodings(rows, out_dir):
+    fig, panels = panels_by_size(rows)
+    if not fig:
+        return None
+    for ax, size in panels:
         for comp in ("tod-tree", "dsrb"):
             for enc, style in (("dense", "-"), ("sparse", "--"), ("auto", ":")):
                 pts = sorted((r["ranks"], r["seconds"]) for r in rows if r["size"] == size and r["compositor"] == comp and r["encoding"] == enc)
@@ -58,12 +67,10 @@ def plot_encodings(rows, out_dir):
 
 
 def plot_tod_tree(rows, platform, tag, out_dir):
-    plt = pyplot()
-    if not plt:
+    fig, panels = panels_by_size(rows)
+    if not fig:
         return None
-    sizes = sorted({r["size"] for r in rows})
-    fig, axes = plt.subplots(1, len(sizes), figsize=(5.5 * len(sizes), 4), squeeze=False)
-    for ax, size in zip(axes[0], sizes):
+    for ax, size in panels:
         rs = [r for r in rows if r["size"] == size]
         ps = [r["ranks"] for r in rs]
         for key, label, style in (("tod-tree_s", "TOD-Tree (Edison preset)", "o-"), ("radix-k_s", "radix-k", "s-"),
