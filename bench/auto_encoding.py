@@ -35,8 +35,7 @@ TABLE = ("the Markdown table the script printed: per case (P, source) each compo
          "auto over dense (median over runs, their range) and auto's bytes over dense")
 
 
-def run_case(p, source, frames, path, force):
-    run_folder.refuse_tracked(path, force, "--json-dir")
+def run_case(p, source, frames, path):
     cmd = ["timeout", "600", "mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(p), SCRIM, "composite-bench",
            "--size", "1024x1024", "--source", SOURCES[source], "--frames", str(frames), "--interleave", "--encodings",
            "dense,sparse,auto", "--compositors", ",".join(COMPOSITORS), "--json", path]
@@ -91,6 +90,7 @@ def main():
                                           notes=[f"printed from the JSON of `{run_folder.shown(a.from_json)}`"])
             folder.tee("table.md", TABLE)
         return table(a.from_json)
+    run_folder.refuse_tracked_folder(a.json_dir, a.force)
     folder = run_folder.RunFolder("auto-encoding", a.out, a.force)
     folder.tee("table.md", TABLE)
     if a.json_dir:
@@ -103,7 +103,7 @@ def main():
     for run in range(a.runs):
         for p in map(int, a.ranks.split(",")):
             for source in SOURCES:
-                run_case(p, source, a.frames, os.path.join(a.json_dir, f"{p}_{source}_{run}.json"), a.force)
+                run_case(p, source, a.frames, os.path.join(a.json_dir, f"{p}_{source}_{run}.json"))
                 print(f"run {run + 1}/{a.runs}: P = {p}, {source}", file=sys.stderr, flush=True)
     table(a.json_dir)
 

@@ -45,11 +45,10 @@ JSONS = ("`composite-bench --json` of each case and repeat (`auto_P<P>_<source>_
 ICET = ["icet:sequential-radixkr", "icet:direct"]
 
 
-def run_case(ranks, size, source, delay, frames, out, names, reuse=False, interleave=False, force=False):
+def run_case(ranks, size, source, delay, frames, out, names, reuse=False, interleave=False):
     if reuse:
         with open(out) as f:
             return json.load(f)
-    run_folder.refuse_tracked(out, force, "--json-dir")
     env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     cmd = ["mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(ranks), "build/bin/scrim", "composite-bench",
            "--size", size, "--source", source, "--frames", str(frames), "--render-delay", delay,
@@ -105,6 +104,7 @@ def main():
                 "printed from the JSON of " + ", ".join(f"`{run_folder.shown(k)}`" for k in kept)])
             folder.tee("table.md", TABLE)
     else:
+        run_folder.refuse_tracked_folder(a.json_dir, a.force)
         folder = run_folder.RunFolder("auto-matrix", a.out, a.force)
         folder.tee("table.md", TABLE)
         kept = [a.json_dir or folder.path]
@@ -126,7 +126,7 @@ def main():
                     order = names[rep % len(names):] + names[:rep % len(names)]
                     tag = f"{source.replace(':', '_').replace('/', '_')}_{delay.replace(':', '_').replace(',', '_')}_{rep}"
                     rows = run_case(int(p), a.size, source, delay, a.frames, os.path.join(keep, f"auto_P{p}_{tag}.json"), order,
-                                    reuse=a.from_json is not None, interleave=a.interleave, force=a.force)
+                                    reuse=a.from_json is not None, interleave=a.interleave)
                     runs.append({r["compositor"]: r for r in rows})
                     for r in rows:
                         medians.setdefault(r["compositor"], []).append(r["median_s"])

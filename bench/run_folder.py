@@ -59,6 +59,12 @@ def refuse_tracked(path, force, option="--json"):
         fail(f"{option} {path}: git tracks that file; name another one, or add --force to overwrite it")
 
 
+def refuse_tracked_folder(path, force, option="--json-dir"):
+    """A folder a user named for results: never one that holds files git tracks unless --force."""
+    if path and os.path.isdir(path) and (_git("ls-files", "--", os.path.abspath(path)) or "").strip() and not force:
+        fail(f"{option} {path}: git tracks files in that folder; name another one, or add --force to write into it")
+
+
 def commit_line():
     sha = _git("rev-parse", "--short=12", "HEAD")
     if sha is None:

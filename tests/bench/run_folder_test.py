@@ -81,6 +81,12 @@ class RunFolderTest(unittest.TestCase):
         open(untracked, "w").close()
         self.assertIsNone(error_of(lambda: run_folder.refuse_tracked(untracked, force=False)))
 
+    def test_a_folder_of_tracked_files_is_not_written_into_without_force(self):
+        tracked = os.path.join(ROOT, "bench", "results", "2026-12-15_auto-encoding")  # a run's kept JSON
+        self.assertIn("--force", error_of(lambda: run_folder.refuse_tracked_folder(tracked, force=False)))
+        self.assertIsNone(error_of(lambda: run_folder.refuse_tracked_folder(tracked, force=True)))
+        self.assertIsNone(error_of(lambda: run_folder.refuse_tracked_folder(self.results, force=False)))
+
     def test_tee_copies_what_is_printed(self):
         run = run_folder.RunFolder("demo", results=self.results, command="x")
         saved = sys.stdout
