@@ -2,6 +2,7 @@
 """bench/run_folder.py: a run writes into a new folder with its manifest, and never into an
 existing folder or over a file git tracks unless --force says so."""
 import contextlib
+import glob
 import io
 import os
 import subprocess
@@ -82,7 +83,7 @@ class RunFolderTest(unittest.TestCase):
         self.assertIsNone(error_of(lambda: run_folder.refuse_tracked(untracked, force=False)))
 
     def test_a_folder_of_tracked_files_is_not_written_into_without_force(self):
-        tracked = os.path.join(ROOT, "bench", "results", "2026-12-15_auto-encoding")  # a run's kept JSON
+        tracked = sorted(glob.glob(os.path.join(ROOT, "bench", "results", "*", "")))[0]  # a kept run's folder
         self.assertIn("--force", error_of(lambda: run_folder.refuse_tracked_folder(tracked, force=False)))
         self.assertIsNone(error_of(lambda: run_folder.refuse_tracked_folder(tracked, force=True)))
         self.assertIsNone(error_of(lambda: run_folder.refuse_tracked_folder(self.results, force=False)))
