@@ -110,8 +110,8 @@ def shown(path):
 
 def command_line(argv=None):
     argv = list(sys.argv if argv is None else argv)
-    script = os.path.abspath(argv[0])
-    argv[0] = os.path.relpath(script, ROOT) if script.startswith(ROOT + os.sep) else argv[0]
+    if os.path.exists(argv[0]):  # a script named from the current folder: as from the repository root
+        argv[0] = shown(argv[0])
     return shlex.join(argv)
 
 
