@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "../../src/app/embedded_render.hpp"
-#include "../../src/app/scattered_volume.hpp"
+#include "scrim/app/embedded_render.hpp"
+#include "scrim/app/scattered_volume.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/strings.hpp"
 #include "scrim/comm/communicator.hpp"

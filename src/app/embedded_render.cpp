@@ -1,4 +1,4 @@
-#include "embedded_render.hpp"
+#include "scrim/app/embedded_render.hpp"
 
 #include <CLI/CLI.hpp>
 

@@ -11,7 +11,7 @@
 
 #include "cli_values.hpp"
 #include "default_scene.hpp"
-#include "scattered_volume.hpp"
+#include "scrim/app/scattered_volume.hpp"
 #include "scrim/gpu/device.hpp"
 #include "scrim/gpu/device_tod_tree.hpp"
 #ifdef SCRIM_HAVE_CUDA_GL

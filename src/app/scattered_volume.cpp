@@ -1,4 +1,4 @@
-#include "scattered_volume.hpp"
+#include "scrim/app/scattered_volume.hpp"
 
 #include <algorithm>
 #include <cstring>

@@ -35,10 +35,9 @@ namespace {
 using image::Image;
 
 // What the next frame's choice needs of every rank's last frame, reduced over the ranks in one
-// all-reduce whose size does not grow with P. An all-gather of every rank's report, used before,
-// puts P reports on every rank, P² in all: at 2,048 simulated ranks 134 MB a frame, twice the
-// 2048² image, and auto's TOD-Tree frames took 7 % longer than TOD-Tree's (2.41 ms against 2.25).
-// Maxima, minima and integer sums: the same result on every rank in any order of combining.
+// all-reduce whose size does not grow with P (an all-gather of P reports grows as P², and at
+// thousands of ranks outweighs the image: BENCHMARKS.md, "`--compositor auto` at scale"). Maxima, minima and
+// integer sums: the same result on every rank in any order of combining.
 struct Summary {
   double slowest_render;  // the longest render, s
   double least_render;    // the shortest (negative: some rank does not know its render time)
@@ -67,8 +66,7 @@ using SummaryReduction = comm::DeferredReduction<Summary, combine>;
 
 constexpr std::size_t kLearnedFrames = 5;
 // The active fraction only chooses an encoding, and is summed over every rank: a row in 32 is
-// enough, and the count is in the frame's time (every 8th row cost 0.2 ms of a 12 ms frame, P =
-// 4, 1024²).
+// enough, and the count is in the frame's time.
 constexpr int kSampledRow = 32;
 
 
@@ -151,14 +149,10 @@ class AutoCompositor final : public Compositor {
       c.prepare(mine, frame_ctx);
       out = c.compose(mine, frame_ctx, stats);
     }
-    // What the next frame's choice learns from, gathered when it composites.
-    // From the render's end where the caller says when that was: a compositor that starts after
-    // rendering also made this rank wait for the slowest one (a barrier, the context's all-gather),
-    // which the user waits for too; timed from the compose call, it looked that much cheaper
-    // than DSRB, which starts while others render.
-    // A compositor started before rendering (DSRB) spent start()'s time before the render began:
-    // it is in what the user waits for (the frame's end less the slowest render), and left out,
-    // DSRB was measured cheaper than it runs (at P = 2, 1024², 0.3–0.8 ms of a 5 ms frame).
+    // What the next frame's choice learns from: timed from the render's end where the caller says
+    // when that was, since a compositor that starts after rendering also made this rank wait for
+    // the slowest one, as the user does; and with start()'s time for one started before the
+    // render (DSRB), which is in what the user waits for too.
     const double render = ctx.render_seconds;
     const double call = ctx.render_end >= 0 ? seconds_now() - ctx.render_end : clock.seconds();
     const double before_render = overlapped ? start_seconds_ : 0.0;

@@ -120,10 +120,9 @@ Choice choose_compositor(const ChoiceInputs& in) {
   auto scan = [&](const std::string& encoding) { return encoding == "sparse" ? 0.5 * m.beta * n : 0.0; };
   // The final gather: `holders` messages into the display, which receives the finished image
   // (the bounds of every rect) less its own share. One latency, as eq. 4.3 charges TOD-Tree's:
-  // the holders send side by side. Charged once per holder (as until 2026-12-21), 2,048 holders
-  // cost 3.85 ms of α alone, twice radix-k's measured frame at 2,048 simulated ranks, and radix-k
-  // and binary swap, the fastest there, were never tried. A real network's per-message cost at
-  // the display lies in between, uncalibrated: the optimistic end lets measurement decide.
+  // the holders send side by side (a latency per holder made the compositors with many holders
+  // look slower than they run at scale). A real network's per-message cost at the display lies
+  // in between, uncalibrated: the optimistic end lets measurement decide.
   Rect covered;
   for (const Rect& r : in.rects) covered = bounding(covered, r);
   const double final_pixels = static_cast<double>(covered.area());
@@ -233,8 +232,7 @@ Choice choose_compositor(const ChoiceInputs& in) {
 }
 
 double switch_margin_for(const std::vector<double>& ratios) {
-  // Too few ratios to judge the noise: 5 %. Agreeing ones (the simulation): 2 %, where 5 % kept
-  // TOD-Tree 4 % behind radix-k at 2,048 simulated ranks.
+  // Too few ratios to judge the noise: 5 %. Agreeing ones (the simulation): 2 %.
   constexpr double kUnjudged = 0.05, kLeast = 0.02, kMost = 0.5;
   if (ratios.size() < 3) return kUnjudged;
   const double middle = median(ratios);

@@ -21,8 +21,9 @@ void collectively(const Communicator& c, F&& f);
 // The agreement step alone: `failure` is this rank's message, empty when it succeeded.
 void agree(const Communicator& c, const std::string& failure);
 
-// Prints "scrim: error: rank R: message" and terminates every rank of the job (MPI_Abort), or
-// just returns when not running under MPI.
+// Prints "scrim: error: rank R: message" and ends the job: every rank of it (MPI_Abort), or, not
+// running under MPI, this process (exit status 1). For a failure where other ranks may wait for
+// messages that will never come; a program that embeds scrim must not reach it (it never returns).
 [[noreturn]] void abort_job(const Communicator& c, const std::string& message);
 
 template <typename F>

@@ -84,12 +84,9 @@ struct TodParameters {
 
 // The largest locality the automatic choice forms. Stage 1 is an all-to-all within a locality,
 // and eq. 4.1 charges it no contention: a locality that straddles two network groups sends its
-// all-to-all over the few links between them. The model barely prefers larger r (it trades α per
-// message against tree rounds: r = 128 and 256 on 2,048 ranks, 2048², are 0.06 % apart), but on
-// the simulated Edison dragonfly (groups of 384 nodes) r = 256 ran 92.6 ms and r = 149 85.5
-// against r = 128's 19.6 (r = 192, inside the groups, 16.4: BENCHMARKS.md). The model does not
-// know the groups; 128 is the most the dissertation ran (sec. 4.3.3, up to 4,096 nodes). `--r`
-// sets any r.
+// all-to-all over the few links between them, several times slower than the model says
+// (BENCHMARKS.md, "TOD-Tree's automatic r and its gather"). The model does not know the groups; 128 is the most
+// the dissertation ran (sec. 4.3.3). `--r` sets any r.
 constexpr int kLargestAutomaticLocality = 128;
 
 // The r (1 … min(p, max_r, kLargestAutomaticLocality)) and k (2 … 64) that minimise TOD-Tree's
