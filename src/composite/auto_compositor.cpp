@@ -93,7 +93,7 @@ class AutoCompositor final : public Compositor {
   Image compose(const Image& mine, const Context& ctx, Stats& stats) override {
     const bool overlapped = started_;
     started_ = false;
-    if (ctx.size() == 1) return finish_alone(mine, ctx);
+    if (ctx.size() == 1) return final_image(mine, ctx);
     Stopwatch clock;
     model::ChoiceInputs in;
     in.machine = ctx.options.machine;

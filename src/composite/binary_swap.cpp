@@ -22,7 +22,7 @@ class BinarySwap final : public Compositor {
   image::Image compose(const image::Image& mine, const Context& ctx, Stats& stats) override {
     const comm::Communicator& comm = *ctx.comm;
     const int P = ctx.size();
-    if (P == 1) return finish_alone(mine, ctx);
+    if (P == 1) return final_image(mine, ctx);
     const int swapping = static_cast<int>(std::bit_floor(static_cast<unsigned>(P)));
     const int extra = P - swapping;
     const int v = ctx.position(comm.rank());

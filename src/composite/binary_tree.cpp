@@ -21,7 +21,7 @@ class BinaryTree final : public Compositor {
   image::Image compose(const image::Image& mine, const Context& ctx, Stats& stats) override {
     const comm::Communicator& comm = *ctx.comm;
     const int P = ctx.size();
-    if (P == 1) return finish_alone(mine, ctx);
+    if (P == 1) return final_image(mine, ctx);
     const int v = ctx.position(comm.rank());
     // The rect of the image that position u holds after merging positions [u, u + span).
     auto held_rect = [&](int u, int span) {

@@ -15,7 +15,7 @@ class DirectSend final : public Compositor {
   std::string name() const override { return "direct-send"; }
 
   image::Image compose(const image::Image& mine, const Context& ctx, Stats& stats) override {
-    if (ctx.size() == 1) return finish_alone(mine, ctx);
+    if (ctx.size() == 1) return final_image(mine, ctx);
     std::vector<Rect> rects;
     for (int r : ctx.order) rects.push_back(ctx.rects[static_cast<std::size_t>(r)]);
     comm::RadixSchedule schedule(ctx.size(), {ctx.size()});

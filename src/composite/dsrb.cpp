@@ -96,7 +96,7 @@ class Dsrb final : public Compositor {
   // The moment this rank's render ends: Algorithm 6, with the scheduler and the display served
   // from the same loop.
   Image compose(const Image& mine, const Context& ctx, Stats& stats) override {
-    if (ctx.size() == 1) return finish_alone(mine, ctx);
+    if (ctx.size() == 1) return final_image(mine, ctx);
     if (!started_) start(ctx, stats);
     started_ = false;
     dsrb::CompositingRank rank(ctx, plan_, frame_, mine, stats);

@@ -26,7 +26,7 @@ class PairMerge final : public PendingMerge {
 
   void arrived(int, int, Piece piece) override {
     blend(std::move(piece));
-    rank_.merged(m_);
+    rank_.merge_complete(m_);
   }
 
  private:
@@ -34,7 +34,7 @@ class PairMerge final : public PendingMerge {
     const Context& ctx = rank_.ctx();
     TraceScope scope(rank_.stats().trace, "blend");
     Stopwatch clock;
-    CompositingRank::Held& h = rank_.held(m_.region);
+    CompositingRank::RegionImage& h = rank_.held(m_.region);
     if (arrived.empty()) {
     } else if (h.owned && intersect(h.rect, arrived.rect()) == arrived.rect()) {
       if (behind_)
@@ -143,12 +143,12 @@ void CompositingRank::start_merge(const DsrbMerge& m) {
 
 // "If send then async send to neighbor; countActiveRegions −= 1."
 void CompositingRank::send_to_neighbor(const DsrbMerge& m, int) {
-  const Held& h = held(m.region);
+  const RegionImage& h = held(m.region);
   send_piece(*h.base, h.rect, m.members[static_cast<std::size_t>(m.receiver)].rank, exchange_tag(m.region, 0));
   leave_region();
 }
 
-void CompositingRank::merged(const DsrbMerge& m) {
+void CompositingRank::merge_complete(const DsrbMerge& m) {
   if (m.last) return finish_region(m.region);
   ready_.push_back(m.region);
 }
@@ -160,7 +160,7 @@ void CompositingRank::merged(const DsrbMerge& m) {
 // final_runs), blended over it on the display.
 void CompositingRank::finish_region(int region) {
   TraceScope scope(stats_.trace, "dsrb: background, to display");
-  Held& h = held(region);
+  RegionImage& h = held(region);
   const int channels = opaque_ ? 3 : 4;
   Stopwatch clock;
   std::optional<OutgoingPiece> runs;
@@ -203,10 +203,10 @@ void CompositingRank::send(std::span<const float> data, int to, int tag) {
   ++stats_.messages_sent;
 }
 
-const Image& CompositingRank::keep(Image image) { return kept_.emplace_back(std::move(image)); }
+const Image& CompositingRank::keep(Image image) { return owned_images_.emplace_back(std::move(image)); }
 
 void CompositingRank::adopt(int region, Image image) {
-  Image& kept = kept_.emplace_back(std::move(image));
+  Image& kept = owned_images_.emplace_back(std::move(image));
   held_[static_cast<std::size_t>(region)] = {&kept, &kept, kept.rect()};
 }
 

@@ -48,13 +48,13 @@ class CompositingRank {
   // What the merges use.
   //
   // This rank's image of `region`: a rect of its rendered image until a merge made a new one.
-  struct Held {
+  struct RegionImage {
     const image::Image* base = nullptr;
     image::Image* owned = nullptr;  // base, when a merge made it: this rank's own to blend into
     Rect rect;
     std::span<const float> floats() const { return piece_floats(*base, rect); }
   };
-  Held& held(int region) { return held_[static_cast<std::size_t>(region)]; }
+  RegionImage& held(int region) { return held_[static_cast<std::size_t>(region)]; }
   const Context& ctx() const { return ctx_; }
   Stats& stats() { return stats_; }
   // Sends the part of `image` inside `rect` (it must stay alive until finish(): held images and
@@ -70,7 +70,7 @@ class CompositingRank {
   // This rank's part in a region ends: it sent its image there.
   void leave_region() { --active_; }
   // The receiver's merge is complete: finish the region if it was the last, else report ready.
-  void merged(const comm::DsrbMerge& m);
+  void merge_complete(const comm::DsrbMerge& m);
 
  private:
   void start_merge(const comm::DsrbMerge& m);
@@ -97,8 +97,8 @@ class CompositingRank {
   Stats& stats_;
   const bool opaque_;
   int active_ = 0;  // regions this rank has yet to finish ("countActiveRegions")
-  std::vector<Held> held_;
-  std::list<image::Image> kept_;  // merged images and blended strips, alive until their sends are done
+  std::vector<RegionImage> held_;
+  std::list<image::Image> owned_images_;  // what merges made (and blended strips): alive until the frame's sends are done
   std::list<std::unique_ptr<PendingMerge>> merges_;  // alive for the frame: arrivals point to them
   std::list<AlignedBuffer<float>> finals_out_;
   std::list<OutgoingPiece> final_runs_;  // final regions sent as runs, alive until sent

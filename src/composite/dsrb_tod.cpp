@@ -41,7 +41,7 @@ class GroupedMerge final : public PendingMerge {
 
   void start() {
     const int n = static_cast<int>(m_.members.size());
-    const CompositingRank::Held& h = rank_.held(m_.region);
+    const CompositingRank::RegionImage& h = rank_.held(m_.region);
     for (int t = 0; t < n; ++t)
       if (t != self_) rank_.send_piece(*h.base, intersect(h.rect, strips_[at(t)]), rank_at(t), exchange_tag(m_.region, 0));
     if (self_ == m_.receiver) {
@@ -91,7 +91,7 @@ class GroupedMerge final : public PendingMerge {
     copy_into(*gathered_, part);
     if (--gathering_ > 0) return;
     rank_.adopt(m_.region, std::move(*gathered_));
-    rank_.merged(m_);
+    rank_.merge_complete(m_);
   }
 
   static std::size_t at(int t) { return static_cast<std::size_t>(t); }

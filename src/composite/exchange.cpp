@@ -243,7 +243,7 @@ void blend_background(Image& image, const Context& ctx, Stats& stats) {
   stats.blend_seconds += clock.seconds();
 }
 
-Image finish_alone(Image image, const Context& ctx) {
+Image final_image(Image image, const Context& ctx) {
   if (image.rect() != image.full_rect()) image = image.expanded();
   Stats ignored;
   blend_background(image, ctx, ignored);

@@ -69,8 +69,9 @@ RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const co
 image::Image gather_to_display(const Context& ctx, const std::vector<int>& ranks, const image::Image& mine,
                                const std::vector<Rect>& rects, bool participant, Stats& stats);
 
-// The final image for one rank: `image` full screen, over the background.
-image::Image finish_alone(image::Image image, const Context& ctx);
+// The final image made of `image`, which holds everything blended: widened to the full screen,
+// over the background (a single rank's, or the display's once every piece is in).
+image::Image final_image(image::Image image, const Context& ctx);
 
 // Blends the background under `image` (nothing to do for a transparent background).
 void blend_background(image::Image& image, const Context& ctx, Stats& stats);

@@ -63,7 +63,7 @@ class IceTCompositor final : public Compositor {
   }
 
   image::Image compose(const image::Image& mine, const Context& ctx, Stats& stats) override {
-    if (ctx.size() == 1) return finish_alone(mine, ctx);
+    if (ctx.size() == 1) return final_image(mine, ctx);
     SCRIM_CHECK(prepared_ == &mine);
     use_context(ctx);
     icetResetTiles();

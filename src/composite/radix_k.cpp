@@ -28,7 +28,7 @@ class RadixK final : public Compositor {
   }
 
   image::Image compose(const image::Image& mine, const Context& ctx, Stats& stats) override {
-    if (ctx.size() == 1) return finish_alone(mine, ctx);
+    if (ctx.size() == 1) return final_image(mine, ctx);
     std::vector<Rect> rects;
     for (int r : ctx.order) rects.push_back(ctx.rects[static_cast<std::size_t>(r)]);
     RadixState s = run_radix(ctx, ctx.order, schedule(ctx), mine, rects, stats);

@@ -15,7 +15,7 @@ class SerialDirectSend final : public Compositor {
 
   image::Image compose(const image::Image& mine, const Context& ctx, Stats& stats) override {
     const comm::Communicator& comm = *ctx.comm;
-    if (ctx.size() == 1) return finish_alone(mine, ctx);
+    if (ctx.size() == 1) return final_image(mine, ctx);
     fault_point_round(1, comm.rank());
     if (comm.rank() != ctx.display_rank) {
       Outbox outbox(ctx, stats);
@@ -56,7 +56,7 @@ class SerialDirectSend final : public Compositor {
       in.arrived(words);
       acc.arrive(positions[static_cast<std::size_t>(done)], in.take(stats), stats);
     }
-    return finish_alone(acc.take(), ctx);
+    return final_image(acc.take(), ctx);
   }
 };
 

@@ -144,7 +144,7 @@ class TodTree final : public Compositor {
   }
 
   Image compose(const Image& mine, const Context& ctx, Stats& stats) override {
-    if (ctx.size() == 1) return finish_alone(mine, ctx);
+    if (ctx.size() == 1) return final_image(mine, ctx);
     const bool whole = ctx.options.tod.whole_regions;
     const TodTreePlan plan = make_tod_tree_plan(ctx, whole);
     HostBackend backend(ctx, stats);

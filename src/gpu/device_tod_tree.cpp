@@ -220,9 +220,9 @@ image::Image DeviceTodTree::compose(const image::Image& mine, const Context& ctx
   return out;
 }
 
-image::Image DeviceTodTree::finish_alone(const DeviceImage& mine, const Context& ctx) {
+image::Image DeviceTodTree::final_image(const DeviceImage& mine, const Context& ctx) {
   Device& d = device_;
-  // As composite::finish_alone: the image widened to the screen, then over the background.
+  // As composite::final_image: the image widened to the screen, then over the background.
   DeviceImage full(d, ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height});
   start_from(d, full, mine, mine.rect());
   if (!transparent(ctx.background)) d.background(full.data(), full.pixel_count(), ctx.background);
@@ -231,7 +231,7 @@ image::Image DeviceTodTree::finish_alone(const DeviceImage& mine, const Context&
 
 image::Image DeviceTodTree::compose_device(const DeviceImage& input, const Context& ctx, Stats& stats) {
   SCRIM_CHECK(input.width() == ctx.width && input.height() == ctx.height);
-  if (ctx.size() == 1) return finish_alone(input, ctx);
+  if (ctx.size() == 1) return final_image(input, ctx);
   const bool whole = ctx.options.tod.whole_regions;
   DeviceImage widened;  // whole regions (--tod-dense): every rank sends them, as the original does
   if (whole && input.rect() != Rect{0, 0, ctx.width, ctx.height}) {

@@ -97,8 +97,8 @@ class TodTreeFrame {
         stats_(stats),
         rank_(ctx.rank()),
         v_(ctx.position(rank_)),
-        l_(plan.layout.locality_of(v_)),
-        locality_(plan.layout.localities()[static_cast<std::size_t>(l_)]),
+        my_locality_(plan.layout.locality_of(v_)),
+        locality_(plan.layout.localities()[static_cast<std::size_t>(my_locality_)]),
         my_regions_(plan.layout.regions_of(v_)),
         first_half_(2 * (v_ - locality_.first) < locality_.size),
         channels_(ctx.background.a == 1.0f && !ctx.options.keep_alpha ? 3 : 4),
@@ -139,8 +139,8 @@ class TodTreeFrame {
     phase.emplace(stats_.trace, "stage 1: blend buffer");
     for (int region : my_regions_) {
       long long reach = 1;
-      for (int j = 0; j < plan_.layout.tree_rounds() && l_ % (reach * plan_.layout.k()) == 0; ++j) reach *= plan_.layout.k();
-      acc_.push_back(b_.buffer(plan_.merged(region, l_, reach)));
+      for (int j = 0; j < plan_.layout.tree_rounds() && my_locality_ % (reach * plan_.layout.k()) == 0; ++j) reach *= plan_.layout.k();
+      acc_.push_back(b_.buffer(plan_.merged(region, my_locality_, reach)));
     }
     phase.reset();
     for (std::size_t m = 0; m < my_regions_.size(); ++m) {
@@ -179,16 +179,16 @@ class TodTreeFrame {
       long long step = 1;
       for (int j = 0; j < rounds; ++j, step *= k) {
         fault_point_round(2 + j, rank_);
-        if (l_ % (step * k) != 0) {  // a sender this round: everything to the receiver in front
+        if (my_locality_ % (step * k) != 0) {  // a sender this round: everything to the receiver in front
           TraceScope sending(stats_.trace, "stage 2: send");
-          const int receiver = plan_.layout.owner(static_cast<int>(l_ - l_ % (step * k)), region);
+          const int receiver = plan_.layout.owner(static_cast<int>(my_locality_ - my_locality_ % (step * k)), region);
           b_.send(acc, acc.rect(), rank_at(receiver), tod_stage2_tag(region, j));
           b_.flush();
           break;
         }
         std::vector<Incoming> from;
-        for (int c = 1; c < k && l_ + c * step < localities; ++c) {
-          const int t = static_cast<int>(l_ + c * step);
+        for (int c = 1; c < k && my_locality_ + c * step < localities; ++c) {
+          const int t = static_cast<int>(my_locality_ + c * step);
           from.push_back(b_.receive(plan_.merged(region, t, step), rank_at(plan_.layout.owner(t, region)),
                                     tod_stage2_tag(region, j)));
         }
@@ -243,7 +243,7 @@ class TodTreeFrame {
   const TodTreePlan& plan_;
   const Context& ctx_;
   Stats& stats_;
-  const int rank_, v_, l_;
+  const int rank_, v_, my_locality_;
   const comm::Locality& locality_;
   const std::vector<int> my_regions_;
   const bool first_half_;

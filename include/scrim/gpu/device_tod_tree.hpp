@@ -52,7 +52,7 @@ class DeviceTodTree final : public composite::Compositor {
   Device& device() const { return device_; }
 
  private:
-  image::Image finish_alone(const DeviceImage& mine, const composite::Context& ctx);
+  image::Image final_image(const DeviceImage& mine, const composite::Context& ctx);
 
   Device& device_;
   bool staged_;
