@@ -83,22 +83,45 @@ std::string Candidate::describe() const {
   return s + ", " + encoding;
 }
 
-Choice choose_compositor(const ChoiceInputs& in) {
-  const int P = static_cast<int>(in.rects.size());
-  if (P < 2) throw InternalError("choose_compositor: fewer than 2 ranks");
-  const Machine& m = in.machine;
+namespace {
+
+// What the frame is like, for pricing: the ranks, the mean rect (each rank's share of the work),
+// the bounds of every rect, and what DSRB can do while the slowest rank still renders.
+struct Frame {
+  int P;
+  double n;
+  Rect covered;
+  bool known_renders;
+  double overlap = 0, slowest_area;
+};
+
+Frame frame_of(const ChoiceInputs& in) {
+  Frame f;
+  f.P = static_cast<int>(in.rects.size());
+  if (f.P < 2) throw InternalError("choose_compositor: fewer than 2 ranks");
   double sum = 0;
-  for (const Rect& r : in.rects) sum += static_cast<double>(r.area());
-  const double n = std::max(1.0, sum / P);  // the mean rect: each rank's share
-  const bool known_renders = in.renders.known() && in.renders.slowest_rank < P;
+  for (const Rect& r : in.rects) {
+    sum += static_cast<double>(r.area());
+    f.covered = bounding(f.covered, r);
+  }
+  f.n = std::max(1.0, sum / f.P);
+  f.known_renders = in.renders.known() && in.renders.slowest_rank < f.P;
   // Time the others can overlap with the slowest render (DSRB only): the ranks' mean wait for it
   // (the mean, not the median: it is a sum, reduced exactly over any number of ranks), and the
   // slowest rank's rect.
-  double overlap = 0, slowest_area = n;
-  if (known_renders) {
-    overlap = std::max(0.0, in.renders.slowest - in.renders.mean);
-    slowest_area = static_cast<double>(in.rects[static_cast<std::size_t>(in.renders.slowest_rank)].area());
+  f.slowest_area = f.n;
+  if (f.known_renders) {
+    f.overlap = std::max(0.0, in.renders.slowest - in.renders.mean);
+    f.slowest_area = static_cast<double>(in.rects[static_cast<std::size_t>(in.renders.slowest_rank)].area());
   }
+  return f;
+}
+
+// Every candidate with the model's price (model_s), cheapest-first order not yet applied.
+std::vector<Candidate> priced_candidates(const ChoiceInputs& in, const Frame& fr) {
+  const int P = fr.P;
+  const double n = fr.n;
+  const Machine& m = in.machine;
   const double f = in.active_fraction;
   // The encoding, by the measured active fraction: not known yet, or in between, each piece
   // decides by sampling (auto). Dense stays a candidate beside it (listed second: the first wins
@@ -123,9 +146,7 @@ Choice choose_compositor(const ChoiceInputs& in) {
   // the holders send side by side (a latency per holder made the compositors with many holders
   // look slower than they run at scale). A real network's per-message cost at the display lies
   // in between, uncalibrated: the optimistic end lets measurement decide.
-  Rect covered;
-  for (const Rect& r : in.rects) covered = bounding(covered, r);
-  const double final_pixels = static_cast<double>(covered.area());
+  const double final_pixels = static_cast<double>(fr.covered.area());
   auto gather = [&](int holders) { return holders > 1 ? m.alpha + m.beta * final_pixels * (holders - 1) / holders : 0.0; };
 
   // TOD-Tree's r and k as the TOD-Tree compositor picks them by default (its strips cut the whole
@@ -136,7 +157,7 @@ Choice choose_compositor(const ChoiceInputs& in) {
   // DSRB's default regions, one final holder each, and its one scheduler taking its messages in
   // turn (the same in every encoding).
   const int regions = std::min(16, P);
-  const double scheduler = in.allow_overlap ? dsrb_scheduler_messages(in.rects, covered, regions) * m.alpha : 0.0;
+  const double scheduler = in.allow_overlap ? dsrb_scheduler_messages(in.rects, fr.covered, regions) * m.alpha : 0.0;
 
   std::vector<Candidate> all;
   for (const std::string& e : encodings) {
@@ -166,11 +187,19 @@ Choice choose_compositor(const ChoiceInputs& in) {
       // priced as a quarter more than binary swap (an assumption that learning corrects).
       const double balanced = 1.25 * bswap + 2 * m.alpha * levels;
       // The slowest rank's image, sent once, blended by its regions' holders side by side.
-      const double tail = 3 * m.alpha + s.beta * slowest_area + s.gamma * slowest_area / regions;
-      ds.model_s = std::max(balanced + scheduler - overlap, tail) + gather(regions) + scan(e);
+      const double tail = 3 * m.alpha + s.beta * fr.slowest_area + s.gamma * fr.slowest_area / regions;
+      ds.model_s = std::max(balanced + scheduler - fr.overlap, tail) + gather(regions) + scan(e);
       all.push_back(ds);
     }
   }
+  return all;
+}
+
+}  // namespace
+
+Choice choose_compositor(const ChoiceInputs& in) {
+  const Frame fr = frame_of(in);
+  std::vector<Candidate> all = priced_candidates(in, fr);
   // A candidate not measured yet takes its compositor's factor in another encoding (the model's
   // error is mostly the compositor's), times what switching between those two encodings did to a
   // compositor measured in both (the cost of the runs is mostly the machine's), else the default.
@@ -214,9 +243,10 @@ Choice choose_compositor(const ChoiceInputs& in) {
   });
   const bool trying = !in.correction.empty() && untried != all.end();
   if (trying) choice.best = *untried;
-  std::string why = known_renders ? "slowest render " + ms(overlap) + " after the mean one, " : "render times not known yet, ";
+  const double f = in.active_fraction;
+  std::string why = fr.known_renders ? "slowest render " + ms(fr.overlap) + " after the mean one, " : "render times not known yet, ";
   why += f < 0 ? "active fraction not known yet" : "active fraction " + std::to_string(static_cast<int>(std::lround(100 * f))) + "%";
-  why += ", mean rect " + std::to_string(static_cast<long long>(n)) + " px on " + std::to_string(P) + " ranks: " +
+  why += ", mean rect " + std::to_string(static_cast<long long>(fr.n)) + " px on " + std::to_string(fr.P) + " ranks: " +
          choice.best.describe() + " predicted " + ms(choice.best.predicted_s);
   if (trying) why += " (trying it: within " + std::to_string(static_cast<int>(std::lround(100 * in.explore_margin))) + "% of the best and not measured yet)";
   else if (stays) why += " (kept: within " + std::to_string(static_cast<int>(std::lround(100 * in.switch_margin))) + "% of " + all.front().describe() + ")";
