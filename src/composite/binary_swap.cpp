@@ -75,10 +75,7 @@ class BinarySwap final : public Compositor {
 std::unique_ptr<Compositor> make_binary_swap() { return std::make_unique<BinarySwap>(); }
 
 model::Estimate binary_swap_estimate(const CostQuery& q) {
-  model::Estimate e;
-  e.equation = e.as_run = model::binary_swap(q.ranks, double(q.width) * q.height, q.options.machine);
-  e.summary = {{"total", e.equation.total, ""}};
-  return e;
+  return model::Estimate::of(model::binary_swap(q.ranks, double(q.width) * q.height, q.options.machine));
 }
 
 }  // namespace scrim::composite

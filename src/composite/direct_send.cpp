@@ -29,10 +29,7 @@ class DirectSend final : public Compositor {
 std::unique_ptr<Compositor> make_direct_send() { return std::make_unique<DirectSend>(); }
 
 model::Estimate direct_send_estimate(const CostQuery& q) {
-  model::Estimate e;
-  e.equation = e.as_run = model::direct_send(q.ranks, double(q.width) * q.height, q.options.machine);
-  e.summary = {{"total", e.equation.total, ""}};
-  return e;
+  return model::Estimate::of(model::direct_send(q.ranks, double(q.width) * q.height, q.options.machine));
 }
 
 }  // namespace scrim::composite

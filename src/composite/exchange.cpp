@@ -84,6 +84,22 @@ Image OrderedAccumulator::take() {
   return std::move(acc_);
 }
 
+void accumulate_arrivals(std::vector<comm::Request>& requests, std::vector<IncomingPiece>& buffers,
+                         const std::vector<int>& members, OrderedAccumulator& acc, Stats& stats) {
+  while (true) {
+    int done;
+    int64_t words = 0;
+    {
+      TraceScope waiting(stats.trace, "receive / wait");
+      done = comm::wait_any(requests, &words);
+    }
+    if (done < 0) return;
+    IncomingPiece& in = buffers[static_cast<std::size_t>(done)];
+    in.arrived(words);
+    acc.arrive(members[static_cast<std::size_t>(done)], in.take(stats), stats);
+  }
+}
+
 namespace {
 
 // One round's effect on every participant's strip and rect.
@@ -172,18 +188,7 @@ RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const co
                  ranks[static_cast<std::size_t>(m)], tag);
     }
     sending.reset();
-    while (true) {
-      int done;
-      int64_t words = 0;
-      {
-        TraceScope waiting(stats.trace, "receive / wait");
-        done = comm::wait_any(receives, &words);
-      }
-      if (done < 0) break;
-      IncomingPiece& in = buffers[static_cast<std::size_t>(done)];
-      in.arrived(words);
-      acc.arrive(from[static_cast<std::size_t>(done)], in.take(stats), stats);
-    }
+    accumulate_arrivals(receives, buffers, from, acc, stats);
     {
       TraceScope waiting(stats.trace, "send completion");
       sends.wait_all();

@@ -45,6 +45,11 @@ class OrderedAccumulator {
   int front_, back_, members_, threads_;
 };
 
+// Waits for every posted receive and hands each piece, as it lands, to `acc` as member
+// `members[i]` (requests[i] fills buffers[i]).
+void accumulate_arrivals(std::vector<comm::Request>& requests, std::vector<IncomingPiece>& buffers,
+                         const std::vector<int>& members, OrderedAccumulator& acc, Stats& stats);
+
 // The state of the radix-k rounds after they ran: this rank's image for its final strip, and
 // for every participant its strip and the rect of its image (the same on every rank).
 struct RadixState {

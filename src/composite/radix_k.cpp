@@ -48,11 +48,10 @@ class RadixK final : public Compositor {
 std::unique_ptr<Compositor> make_radix_k() { return std::make_unique<RadixK>(); }
 
 model::Estimate radix_k_estimate(const CostQuery& q) {
-  model::Estimate e;
-  e.radix = q.options.radix.empty() ? comm::default_radix_factors(q.ranks) : q.options.radix;
-  e.equation = e.as_run = model::radix_k(q.ranks, double(q.width) * q.height, e.radix, q.options.machine);
-  e.parameters = "radix " + comm::RadixSchedule(q.ranks, e.radix).describe();
-  e.summary = {{"total", e.equation.total, ""}};
+  const std::vector<int> factors = q.options.radix.empty() ? comm::default_radix_factors(q.ranks) : q.options.radix;
+  model::Estimate e = model::Estimate::of(model::radix_k(q.ranks, double(q.width) * q.height, factors, q.options.machine));
+  e.radix = factors;
+  e.parameters = "radix " + comm::RadixSchedule(q.ranks, factors).describe();
   return e;
 }
 

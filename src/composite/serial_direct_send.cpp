@@ -44,18 +44,7 @@ class SerialDirectSend final : public Compositor {
       const int r = ctx.order[static_cast<std::size_t>(positions[i])];
       receives.push_back(buffers[i].receive(r, comm::kSerial, ctx, stats));
     }
-    while (true) {
-      int done;
-      int64_t words = 0;
-      {
-        TraceScope waiting(stats.trace, "receive / wait");
-        done = comm::wait_any(receives, &words);
-      }
-      if (done < 0) break;
-      IncomingPiece& in = buffers[static_cast<std::size_t>(done)];
-      in.arrived(words);
-      acc.arrive(positions[static_cast<std::size_t>(done)], in.take(stats), stats);
-    }
+    accumulate_arrivals(receives, buffers, positions, acc, stats);
     return final_image(acc.take(), ctx);
   }
 };

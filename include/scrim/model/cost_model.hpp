@@ -76,6 +76,14 @@ struct Estimate {
   std::vector<Line> summary;  // the totals worth printing
   int r = 0, k = 0, tree_rounds = 0, localities = 0;  // TOD-Tree's
   std::vector<int> radix;                              // radix-k's factors
+
+  // An equation that is also what runs, with its total.
+  static Estimate of(const Cost& c) {
+    Estimate e;
+    e.equation = e.as_run = c;
+    e.summary = {{"total", c.total, ""}};
+    return e;
+  }
 };
 
 struct TodParameters {
