@@ -11,6 +11,7 @@
 #include "scrim/base/simulation.hpp"
 #include "scrim/comm/request.hpp"
 #include "scrim/image/image_io.hpp"
+#include "scrim/image/sparse_image.hpp"
 #include "scrim/partition/kd_tree.hpp"
 #include "scrim/render/ray_caster.hpp"
 #include "scrim/scene/scene.hpp"
@@ -160,6 +161,7 @@ void rendered_inputs(BenchInputs& in, const std::string& spec, int w, int h, con
   render::PartialImage rendered = render::RayCaster(loaded.volume, owned, tf, s.render).render(camera);
   in.mine = std::move(rendered.image);
   in.render_s = rendered.stats.seconds;
+  in.row_active = std::move(rendered.row_active);
 }
 
 // dump:DIR: exactly the inputs an earlier --dump wrote (a reserved rank's image must be empty
@@ -180,12 +182,8 @@ BenchInputs dumped_inputs(const std::string& spec, int me, int P) {
   return in;
 }
 
-}  // namespace
-
-BenchInputs make_inputs(const std::string& source, unsigned seed, int w, int h, const comm::Communicator& world,
-                        int reserved) {
-  const Ranks rk{world.rank(), world.size() - (reserved >= 0 ? 1 : 0), world.rank() == reserved};
-  if (source.rfind("dump:", 0) == 0) return dumped_inputs(source, rk.me, rk.P);
+BenchInputs generated_inputs(const std::string& source, unsigned seed, int w, int h, const comm::Communicator& world,
+                             const Ranks& rk, int reserved) {
   BenchInputs in;
   if (source == "dense")
     dense_inputs(in, seed, w, h, rk);
@@ -204,6 +202,23 @@ BenchInputs make_inputs(const std::string& source, unsigned seed, int w, int h, 
   if (reserved >= 0) in.order.push_back(reserved);
   return in;
 }
+
+}  // namespace
+
+BenchInputs make_inputs(const std::string& source, unsigned seed, int w, int h, const comm::Communicator& world,
+                        int reserved) {
+  const Ranks rk{world.rank(), world.size() - (reserved >= 0 ? 1 : 0), world.rank() == reserved};
+  BenchInputs in = source.rfind("dump:", 0) == 0 ? dumped_inputs(source, rk.me, rk.P)
+                                                 : generated_inputs(source, seed, w, h, world, rk, reserved);
+  // What a renderer counts while it renders (a rendered source has them already): the active
+  // pixels of each row, for regions balanced by work. Outside the timed frames.
+  if (in.row_active.empty() && !in.mine.rect().empty() && !sim::timing_only()) {
+    in.row_active.resize(static_cast<std::size_t>(in.mine.rect().height()));
+    image::active_bounds(in.mine, in.mine.rect(), in.row_active.data());
+  }
+  return in;
+}
+
 
 // Every rank's partial image on the display rank, in visibility order (outside the timed frames).
 std::vector<image::Image> gather_inputs(const composite::Context& ctx, const image::Image& mine) {

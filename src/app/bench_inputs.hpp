@@ -17,6 +17,7 @@ struct BenchInputs {
   std::vector<int> order;
   double render_s = -1;  // this rank's render time (render:VOLUME), −1 for generated images
   double work = -1;      // this brick's visible voxels / the most of any brick (model:), −1 otherwise
+  std::vector<int32_t> row_active;  // its pixels with alpha > 0 in each row of mine.rect()
 };
 
 // The images of --source SOURCE (dense, brick, model:…, render:VOLUME, dump:DIR) for a w × h

@@ -126,7 +126,7 @@ class CompositeBench {
       ctx_ = composite::make_context(world_, in_.order, in_.mine.rect(), w_, h_,
                                      image::Rgba{static_cast<float>(bg[0]), static_cast<float>(bg[1]),
                                                  static_cast<float>(bg[2]), static_cast<float>(bg[3])},
-                                     kDisplayRank, options_, f_.threads);
+                                     kDisplayRank, options_, f_.threads, in_.row_active);
     });
     // The serial reference, for the error column (not in timing-only simulation: its pixels are
     // garbage, and P full images on one rank would not fit).

@@ -50,6 +50,10 @@ void CompositeFlags::add_to(CLI::App& cmd) {
       ->capture_default_str();
   cmd.add_option("--compress", compress, "Lossless compression of the pieces that travel: none, lz4 or zstd")
       ->capture_default_str();
+  cmd.add_option("--balance", balance,
+                 "How regions are cut from what the ranks cover: rows (equal numbers of rows), rects (equal areas of "
+                 "the ranks' rects) or active (equal numbers of pixels with alpha > 0, counted while rendering)")
+      ->capture_default_str();
   cmd.add_flag("--explain", explain, "--compositor auto: print each frame's choice, its predicted time and why");
   cmd.add_option("--sparse-below", sparse_below, "--encoding auto: sparse when less than this fraction of a piece is active")
       ->capture_default_str();
@@ -85,6 +89,7 @@ composite::Options CompositeFlags::options() const {
   o.wire.pixels = by_name<image::PixelFormat>(pixel_format, "--pixel-format", "f32 exact, f16 half the bytes");
   o.wire.compression = by_name<composite::Compression>(compress, "--compress", "lossless compression");
   o.wire.sparse_below = sparse_below;
+  o.balance = by_name<composite::Balance>(balance, "--balance", "how regions are cut");
   o.explain = explain;
   o.check();
   return o;

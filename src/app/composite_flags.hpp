@@ -22,6 +22,7 @@ struct CompositeFlags {
   std::string device = "cpu";  // where TOD-Tree's buffers live: cpu, host (the device code on host memory), gpu
   bool device_staging = false;
   std::string encoding = "dense", pixel_format = "f32", compress = "none";  // how pieces travel
+  std::string balance = "active";
   double sparse_below = 0.5;
   int r = 0, k = 0, regions = 16, group = 4;
   bool keep_alpha = false, tod_dense = false, explain = false;

@@ -179,16 +179,16 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
   composite::Stats cstats;
   cstats.trace = tracing_;
   const bool overlapped = compositor_->overlaps_rendering() && P > 1;
-  auto make_ctx = [&](const Rect& my_rect) {
+  auto make_ctx = [&](const Rect& my_rect, std::span<const int32_t> row_active) {
     comm::collectively(world_, [&] {
       ctx = composite::make_context(world_, order, my_rect, camera.width(), camera.height(), background, kDisplayRank,
-                                    options_, scene_.render.threads);
+                                    options_, scene_.render.threads, row_active);
       compositor_->validate(ctx);
     });
   };
   if (overlapped) {
     // Before anyone renders: the context from the expected rects, and the compositor started.
-    make_ctx(has_brick_ ? part.expected() : Rect{});
+    make_ctx(has_brick_ ? part.expected() : Rect{}, {});
     trace_.set_category(compositor_->name());
     try {
       compositor_->start(ctx, cstats);
@@ -233,7 +233,12 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
     record_.composite_end_s = record_.render_end_s;
     return std::move(frame.image);
   }
-  if (!overlapped) make_ctx(part.rendered_rect ? part.rendered_rect() : frame.image.rect());
+  if (!overlapped) {
+    if (part.rendered_rect)
+      make_ctx(part.rendered_rect(), {});
+    else
+      make_ctx(frame.image.rect(), frame.row_active);
+  }
   ctx.render_seconds = frame.stats.seconds;  // auto learns the imbalance from it
   ctx.render_end = render_end;                // and what the user waits for from it
 

@@ -97,6 +97,12 @@ int64_t Communicator::sum(int64_t v) const {
   return out;
 }
 
+void Communicator::sum_in_place(std::span<int64_t> values) const {
+  sim::flush();
+  if (local_ || values.empty()) return;
+  MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_INT64_T, MPI_SUM, comm_);
+}
+
 std::string Communicator::broadcast(const std::string& text, int root) const {
   sim::flush();
   if (local_) return text;

@@ -1,5 +1,6 @@
 #include "scrim/comm/schedule.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "scrim/base/error.hpp"
@@ -78,6 +79,31 @@ std::vector<int> default_radix_factors(int participants, int target) {
     left /= k;
   }
   return factors;
+}
+
+std::vector<Rect> split_rows(const Rect& strip, int k, std::span<const int64_t> work) {
+  const int h = strip.y1 - strip.y0;
+  if (work.empty() || k <= 1 || h <= 0) return split_rows(strip, k);
+  SCRIM_CHECK_LT(static_cast<std::size_t>(strip.y1), work.size());
+  const int64_t base = work[static_cast<std::size_t>(strip.y0)], total = work[static_cast<std::size_t>(strip.y1)] - base;
+  if (total <= 0) return split_rows(strip, k);
+  std::vector<Rect> parts;
+  int y = strip.y0;
+  for (int i = 0; i < k; ++i) {
+    int end = strip.y1;
+    if (i + 1 < k) {
+      // The first row boundary at which the work so far reaches (i + 1)/k of it, kept where every
+      // later strip can still have a row (when there are rows enough).
+      const int64_t target = base + total * (i + 1) / k;
+      const auto at = std::lower_bound(work.begin() + y, work.begin() + strip.y1, target);
+      end = static_cast<int>(at - work.begin());
+      const int rows_for_rest = h >= k ? k - 1 - i : 0;
+      end = std::clamp(end, h >= k ? y + 1 : y, strip.y1 - rows_for_rest);
+    }
+    parts.push_back({strip.x0, y, strip.x1, end});
+    y = end;
+  }
+  return parts;
 }
 
 std::vector<Rect> split_rows(const Rect& strip, int k) {

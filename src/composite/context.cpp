@@ -18,6 +18,7 @@ namespace {
 // What every rank must agree on, in one fixed-size value for an all-gather.
 struct Agreement {
   int width, height, display_rank, size;
+  int counted;  // this rank gave its active pixels by row
   uint64_t order_hash, options_hash;
   float background[4];
   Rect rect;
@@ -39,10 +40,39 @@ std::string problem_with(const Options& options) {
   return "";
 }
 
+// Prefix sums over the screen's rows of the rects' widths: the area every rank covers, by row.
+std::vector<int64_t> rect_rows(const std::vector<Rect>& rects, int height) {
+  std::vector<int64_t> change(static_cast<std::size_t>(height) + 1, 0);  // of the covered width, at each row
+  for (const Rect& r : rects) {
+    if (r.empty()) continue;
+    change[static_cast<std::size_t>(r.y0)] += r.width();
+    change[static_cast<std::size_t>(r.y1)] -= r.width();
+  }
+  std::vector<int64_t> work(static_cast<std::size_t>(height) + 1, 0);
+  int64_t width = 0;
+  for (std::size_t y = 0; y < static_cast<std::size_t>(height); ++y) {
+    width += change[y];
+    work[y + 1] = work[y] + width;
+  }
+  return work;
+}
+
+// Prefix sums over the screen's rows of every rank's active pixels (one all-reduce).
+std::vector<int64_t> summed_active_rows(const comm::Communicator& comm, const Rect& mine, std::span<const int32_t> rows,
+                                        int height) {
+  std::vector<int64_t> counts(static_cast<std::size_t>(height), 0);
+  for (std::size_t i = 0; i < rows.size(); ++i) counts[static_cast<std::size_t>(mine.y0) + i] = rows[i];
+  comm.sum_in_place(counts);
+  std::vector<int64_t> work(static_cast<std::size_t>(height) + 1, 0);
+  for (int y = 0; y < height; ++y) work[static_cast<std::size_t>(y) + 1] = work[static_cast<std::size_t>(y)] + counts[static_cast<std::size_t>(y)];
+  return work;
+}
+
 }  // namespace
 
 Context make_context(const comm::Communicator& comm, const std::vector<int>& order, const Rect& my_rect, int width,
-                     int height, image::Rgba background, int display_rank, const Options& options, int threads) {
+                     int height, image::Rgba background, int display_rank, const Options& options, int threads,
+                     std::span<const int32_t> row_active) {
   Context ctx;
   ctx.comm = &comm;
   ctx.order = order;
@@ -52,10 +82,12 @@ Context make_context(const comm::Communicator& comm, const std::vector<int>& ord
   ctx.display_rank = display_rank;
   ctx.options = options;
   ctx.threads = threads;
+  const bool counted = !row_active.empty() && static_cast<int>(row_active.size()) == my_rect.height();
   const Agreement mine{width,
                        height,
                        display_rank,
                        comm.size(),
+                       counted,
                        hash_ints(order),
                        hash_ints(options.fingerprint()),
                        {background.r, background.g, background.b, background.a},
@@ -93,6 +125,11 @@ Context make_context(const comm::Communicator& comm, const std::vector<int>& ord
   comm::agree(comm, failure);
   ctx.rects.reserve(all.size());
   for (const Agreement& a : all) ctx.rects.push_back(a.rect);
+  if (options.balance != Balance::rows) {
+    const bool everyone_counted =
+        options.balance == Balance::active && std::all_of(all.begin(), all.end(), [](const Agreement& a) { return a.counted; });
+    ctx.row_work = everyone_counted ? summed_active_rows(comm, my_rect, row_active, height) : rect_rows(ctx.rects, height);
+  }
   return ctx;
 }
 

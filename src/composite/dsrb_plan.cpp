@@ -21,7 +21,7 @@ Plan make_plan(const Context& ctx) {
     all = bounding(all, plan.expected.back());
   }
   // Regions cut what the ranks can cover (not the screen), at most one row each.
-  plan.regions = comm::split_rows(all, std::max(1, std::min(ctx.options.dsrb.regions, std::max(1, all.height()))));
+  plan.regions = comm::split_rows(all, std::max(1, std::min(ctx.options.dsrb.regions, std::max(1, all.height()))), ctx.row_work);
   for (const Rect& g : plan.regions) {
     bool reached = false;
     for (const Rect& e : plan.expected) reached |= !intersect(e, g).empty();

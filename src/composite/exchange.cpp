@@ -103,13 +103,14 @@ void accumulate_arrivals(std::vector<comm::Request>& requests, std::vector<Incom
 namespace {
 
 // One round's effect on every participant's strip and rect.
-void advance(const comm::RadixSchedule& schedule, int j, std::vector<Rect>& strips, std::vector<Rect>& rects) {
+void advance(const comm::RadixSchedule& schedule, int j, std::span<const int64_t> work, std::vector<Rect>& strips,
+             std::vector<Rect>& rects) {
   const int k = schedule.rounds()[static_cast<std::size_t>(j)].k;
   const int P = static_cast<int>(strips.size());
   std::vector<Rect> next_strips(strips.size()), next_rects(rects.size());
   for (int u = 0; u < P; ++u) {
     next_strips[static_cast<std::size_t>(u)] =
-        comm::split_rows(strips[static_cast<std::size_t>(u)], k)[static_cast<std::size_t>(schedule.digit(j, u))];
+        comm::split_rows(strips[static_cast<std::size_t>(u)], k, work)[static_cast<std::size_t>(schedule.digit(j, u))];
     Rect r;
     for (int m : schedule.group(j, u))
       r = bounding(r, intersect(rects[static_cast<std::size_t>(m)], next_strips[static_cast<std::size_t>(u)]));
@@ -130,9 +131,9 @@ static Rect covered_bounds(const std::vector<Rect>& rects) {
   return all;
 }
 
-RadixState radix_layout(const Context&, const comm::RadixSchedule& schedule, std::vector<Rect> rects) {
+RadixState radix_layout(const Context& ctx, const comm::RadixSchedule& schedule, std::vector<Rect> rects) {
   std::vector<Rect> strips(rects.size(), covered_bounds(rects));
-  for (int j = 0; j < static_cast<int>(schedule.rounds().size()); ++j) advance(schedule, j, strips, rects);
+  for (int j = 0; j < static_cast<int>(schedule.rounds().size()); ++j) advance(schedule, j, ctx.row_work, strips, rects);
   return {image::Image(), std::move(strips), std::move(rects)};
 }
 
@@ -152,10 +153,10 @@ RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const co
     // Every participant's next strip and image rect: the same computation on every rank, so
     // every receiver knows the size of every piece it will get.
     std::vector<Rect> next_strips = strips, next_rects = rects;
-    advance(schedule, j, next_strips, next_rects);
+    advance(schedule, j, ctx.row_work, next_strips, next_rects);
     std::optional<TraceScope> setup(std::in_place, stats.trace, "buffer setup");
     const std::vector<int> group = schedule.group(j, v);
-    const std::vector<Rect> parts = comm::split_rows(strips[static_cast<std::size_t>(v)], k);
+    const std::vector<Rect> parts = comm::split_rows(strips[static_cast<std::size_t>(v)], k, ctx.row_work);
     const int self = schedule.digit(j, v);
     const Rect& my_part = parts[static_cast<std::size_t>(self)];
     OrderedAccumulator acc(mine, piece_rect(mine, my_part), next_rects[static_cast<std::size_t>(v)], self, k,

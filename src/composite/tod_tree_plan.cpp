@@ -56,7 +56,7 @@ TodTreePlan make_tod_tree_plan(const Context& ctx, bool whole_regions) {
                                : ctx.rects[static_cast<std::size_t>(ctx.order[static_cast<std::size_t>(u)])]);
     everything = bounding(everything, plan.rects.back());
   }
-  plan.strips = comm::split_rows(everything, r);
+  plan.strips = comm::split_rows(everything, r, ctx.row_work);
   for (const comm::Locality& L : plan.layout.localities()) {
     Rect all;
     for (int u = L.first; u < L.first + L.size; ++u) all = bounding(all, plan.rects[static_cast<std::size_t>(u)]);

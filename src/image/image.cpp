@@ -1,5 +1,7 @@
 #include "scrim/image/image.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -39,6 +41,16 @@ Image Image::expanded() const {
   for (int y = rect_.y0; y < rect_.y1; ++y)
     std::memcpy(full.row(y) + 4 * rect_.x0, row(y), sizeof(float) * 4 * rect_.width());
   return full;
+}
+
+Image Image::cropped(const Rect& r, int threads) const {
+  SCRIM_CHECK(intersect(r, rect_) == r);
+  Image out(width_, height_, r, Uninitialised{});
+  const int t = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel for num_threads(t) schedule(static) if (r.area() > (1 << 16))
+  for (int y = r.y0; y < r.y1; ++y)
+    std::memcpy(out.row(y), row(y) + 4 * (r.x0 - rect_.x0), sizeof(float) * 4 * r.width());
+  return out;
 }
 
 float max_abs_difference(const Image& a, const Image& b) {

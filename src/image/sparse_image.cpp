@@ -11,6 +11,23 @@
 
 namespace scrim::image {
 
+Rect active_bounds(const Image& image, const Rect& within, int32_t* row_counts) {
+  Rect box;
+  for (int y = within.y0; y < within.y1; ++y) {
+    const float* px = image.row(y) + 4 * (within.x0 - image.rect().x0);
+    int first = -1, last = -1, count = 0;
+    for (int x = 0; x < within.width(); ++x)
+      if (px[4 * x + 3] > 0) {
+        if (first < 0) first = x;
+        last = x;
+        ++count;
+      }
+    if (row_counts) row_counts[y - within.y0] = count;
+    if (count > 0) box = bounding(box, Rect{within.x0 + first, y, within.x0 + last + 1, y + 1});
+  }
+  return box;
+}
+
 ActivePixels count_active(const Image& image, const Rect& rect, int row_step) {
   ActivePixels n;
   if (rect.empty()) return n;

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <exception>
 #include <cmath>
 #include <limits>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "lattice.hpp"
+#include "scrim/image/sparse_image.hpp"
 #include "scrim/render/macro_cells.hpp"
 #include "march_simd.hpp"
 #include "march_scalar.hpp"
@@ -282,6 +284,8 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
 
   const int tiles_x = (rect.width() + kTile - 1) / kTile, tiles_y = (rect.height() + kTile - 1) / kTile;
   const int tiles = tiles_x * tiles_y;
+  std::vector<Rect> shown(static_cast<std::size_t>(tiles));  // each tile's footprint
+  std::vector<int32_t> row_active(static_cast<std::size_t>(rect.height()), 0);
   const int threads = settings_.threads > 0 ? settings_.threads : omp_get_max_threads();
   int64_t rays = 0, samples = 0, skipped = 0, terminated = 0;
   const Slices* slice_ptr = slices ? &*slices : nullptr;
@@ -299,6 +303,13 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
                 std::min(rect.y1, rect.y0 + (ty + 1) * kTile)};
       RenderStats s;
       render_tile(c, marcher, camera, grid, step_world_, slice_ptr, hidden, ray_table, out.image, tile, s);
+      // What the tile shows, read while it is still in cache: the tight rect's share of it, and its
+      // rows' counts (tiles of the same rows run on other threads).
+      int32_t counts[kTile];
+      shown[static_cast<std::size_t>(i)] = image::active_bounds(out.image, tile, counts);
+      for (int y = tile.y0; y < tile.y1; ++y)
+        if (counts[y - tile.y0] > 0)
+          std::atomic_ref<int32_t>(row_active[static_cast<std::size_t>(y - rect.y0)]).fetch_add(counts[y - tile.y0], std::memory_order_relaxed);
       // The team's first thread is the calling thread (MPI_THREAD_FUNNELED allows it MPI).
       if (omp_get_thread_num() == 0 && progress && !progress_failure) {  // only thread 0 touches it
         try {
@@ -351,6 +362,15 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
                           {grid.dims.x - 2, grid.dims.y - 2, grid.dims.z - 2}}});
   });
   if (progress_failure) std::rethrow_exception(progress_failure);
+  // The tight rect: compositors send, receive and blend only what it holds.
+  Rect tight;
+  for (const Rect& t : shown) tight = bounding(tight, t);
+  if (tight != rect) {
+    out.image = tight.empty() ? image::Image(camera.width(), camera.height(), Rect{}) : out.image.cropped(tight, threads);
+    row_active = tight.empty() ? std::vector<int32_t>{}
+                               : std::vector<int32_t>(row_active.begin() + (tight.y0 - rect.y0), row_active.begin() + (tight.y1 - rect.y0));
+  }
+  out.row_active = std::move(row_active);
   out.stats = {rays, samples, skipped, terminated, clock.seconds()};
   return out;
 }

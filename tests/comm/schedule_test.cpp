@@ -3,6 +3,8 @@
 // participant has met all others through the rounds; default factors follow IceT's rule
 // (target k = 8) and multiply to P for P up to 4096; bad factor lists are refused.
 #include <gtest/gtest.h>
+
+#include <random>
 #include <gmock/gmock.h>
 
 #include <numeric>
@@ -79,6 +81,39 @@ TEST(RadixSchedule, RefusesFactorsThatDoNotMultiplyToP) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("--radix 4,4 multiplies to 16, not to the 8 ranks"));
   }
   EXPECT_THROW(comm::RadixSchedule(8, {8, 1}), Error);
+}
+
+// Cut by work, the strips tile the strip, keep a row each where they can, and carry about equal
+// work: none more than an even share plus the heaviest row; without work, the cut is by rows.
+TEST(SplitRows, CutsByWorkIntoStripsOfAboutEqualWork) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int height = 1 + static_cast<int>(rng() % 200);
+    std::vector<int64_t> row(static_cast<std::size_t>(height));
+    for (int64_t& w : row) w = trial % 3 == 0 ? static_cast<int64_t>(rng() % 3) : static_cast<int64_t>(rng() % 1000) * (rng() % 4 == 0);
+    std::vector<int64_t> prefix(static_cast<std::size_t>(height) + 1, 0);
+    for (int y = 0; y < height; ++y) prefix[static_cast<std::size_t>(y) + 1] = prefix[static_cast<std::size_t>(y)] + row[static_cast<std::size_t>(y)];
+    const int y0 = static_cast<int>(rng() % height), y1 = y0 + 1 + static_cast<int>(rng() % (height - y0));
+    const int k = 1 + static_cast<int>(rng() % 20);
+    const Rect strip{3, y0, 40, y1};
+    const std::vector<Rect> parts = comm::split_rows(strip, k, prefix);
+    ASSERT_EQ(static_cast<int>(parts.size()), k);
+    EXPECT_EQ(parts.front().y0, y0);
+    EXPECT_EQ(parts.back().y1, y1);
+    int64_t heaviest = 0;
+    for (int y = y0; y < y1; ++y) heaviest = std::max(heaviest, row[static_cast<std::size_t>(y)]);
+    const int64_t total = prefix[static_cast<std::size_t>(y1)] - prefix[static_cast<std::size_t>(y0)];
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      if (i > 0) EXPECT_EQ(parts[i].y0, parts[i - 1].y1);
+      EXPECT_EQ(parts[i].x0, 3);
+      EXPECT_EQ(parts[i].x1, 40);
+      if (y1 - y0 >= k) EXPECT_GE(parts[i].height(), 1) << "trial " << trial;
+      const int64_t work = prefix[static_cast<std::size_t>(parts[i].y1)] - prefix[static_cast<std::size_t>(parts[i].y0)];
+      if (total > 0 && y1 - y0 >= 2 * k) EXPECT_LE(work, total / k + 2 * heaviest + 1) << "trial " << trial << " part " << i;
+    }
+    if (total == 0) EXPECT_EQ(parts, comm::split_rows(strip, k));
+  }
+  EXPECT_EQ(comm::split_rows({0, 0, 5, 9}, 3, {}), comm::split_rows({0, 0, 5, 9}, 3));
 }
 
 TEST(SplitRows, CutsAStripIntoEvenHorizontalStrips) {

@@ -1,8 +1,10 @@
 // A restructuring of the compositors changes no bit: every registered compositor (and TOD-Tree on
 // the host device, both transports) gives the final image whose hash, bytes and messages were
-// recorded from the code before the restructuring (tests/composite/bit_identity_hashes.txt), on
-// generated partial images with and without transparent holes and on partial images rendered from
-// a synthetic volume, under the option variants each compositor reads.
+// recorded (tests/composite/bit_identity_hashes.txt), on generated partial images with and without
+// transparent holes and on partial images rendered from a synthetic volume, under the option
+// variants each compositor reads. The table was recorded from the code before issue 31's
+// restructuring; issue 30 made rendered rects tight (their entries re-recorded then, the images
+// equal to the serial reference) and added the variants whose regions are balanced by work.
 //
 // Where arrival order decides how *over* is grouped, the last bits of an image are not the same
 // from run to run of the same code: for the compositors built on the ordered accumulator only
@@ -24,6 +26,7 @@
 #include "scrim/gpu/device_tod_tree.hpp"
 #include "partial_images.hpp"
 #include "scrim/base/error.hpp"
+#include "scrim/image/sparse_image.hpp"
 #include "scrim/partition/kd_tree.hpp"
 #include "scrim/render/ray_caster.hpp"
 #include "scrim/scene/scene.hpp"
@@ -57,12 +60,17 @@ struct Scene {
   int display = 0;
   image::Rgba background;
   int width = 0, height = 0;
+  std::vector<std::vector<int32_t>> row_active = {};  // by rank: active pixels in each row of its rect
 };
 
 Scene generated(const Scenario& s, int P, bool holes) {
   Scene scene{cat(s.name, holes ? "+holes" : ""), testing::make_images(s, P), testing::make_order(s, P),
               s.display < 0 ? P - 1 : s.display, s.background, s.width, s.height};
   if (holes) testing::punch_holes(scene.images);
+  for (const Image& im : scene.images) {
+    std::vector<int32_t>& rows = scene.row_active.emplace_back(static_cast<std::size_t>(im.rect().height()));
+    image::active_bounds(im, im.rect(), rows.data());
+  }
   return scene;
 }
 
@@ -79,8 +87,11 @@ Scene rendered(const std::string& volume, int width, int height, image::Rgba bac
   const scene::Camera camera = scene::make_camera(settings.camera, grid.world_bounds(), width, height);
   Scene scene{cat(volume, "@", width, "x", height, background.a == 1 ? "+opaque" : ""), {}, tree.visibility_order(camera),
               0, background, width, height};
-  for (int r = 0; r < P; ++r)
-    scene.images.push_back(render::RayCaster(whole, tree.brick(r), tf, settings.render).render(camera).image);
+  for (int r = 0; r < P; ++r) {
+    render::PartialImage part = render::RayCaster(whole, tree.brick(r), tf, settings.render).render(camera);
+    scene.images.push_back(std::move(part.image));
+    scene.row_active.push_back(std::move(part.row_active));
+  }
   return scene;
 }
 
@@ -97,8 +108,10 @@ Outcome compose(composite::Compositor& c, const Scene& scene, const composite::O
   const int reserved = c.reserved_rank(world.size(), options);
   if (reserved >= 0) images[static_cast<std::size_t>(reserved)] = Image(scene.width, scene.height, Rect{});
   const Image& mine = images[static_cast<std::size_t>(me)];
+  const std::span<const int32_t> rows =
+      reserved == me ? std::span<const int32_t>() : std::span<const int32_t>(scene.row_active[static_cast<std::size_t>(me)]);
   composite::Context ctx = composite::make_context(world, scene.order, mine.rect(), scene.width, scene.height,
-                                                   scene.background, scene.display, options, 1);
+                                                   scene.background, scene.display, options, 1, rows);
   c.validate(ctx);
   composite::Stats stats;
   c.prepare(mine, ctx);
@@ -130,31 +143,43 @@ std::vector<Variant> variants() {
   auto scrims = [](const std::string& c) { return !c.starts_with("icet:"); };
   auto tod = [](const std::string& c) { return c == "tod-tree" || c == "tod-tree-device" || c == "tod-tree-staged"; };
   auto dsrb = [](const std::string& c) { return c == "dsrb" || c == "dsrb-tod"; };
+  // Regions cut by rows, as before issue 30 balanced them by work (the variants that name no
+  // balance keep the table recorded before issue 31's restructuring).
+  composite::Options rows;
+  rows.balance = composite::Balance::rows;
   std::vector<Variant> v;
-  v.push_back({"default", {}, all});
-  composite::Options o;
+  v.push_back({"default", rows, all});
+  composite::Options o = rows;
   o.wire.encoding = composite::Encoding::sparse;
   v.push_back({"sparse", o, scrims});
   o.wire.encoding = composite::Encoding::automatic;
   v.push_back({"auto-encoding", o, scrims});
-  o = {};
+  o = rows;
   o.keep_alpha = true;
   v.push_back({"keep-alpha", o, all});
-  o = {};
+  o = rows;
   o.tod.whole_regions = true;
   v.push_back({"tod-dense", o, tod});
-  o = {};
+  o = rows;
   o.tod.r = 2, o.tod.k = 2;
   v.push_back({"r2k2", o, tod});
   o.wire.encoding = composite::Encoding::sparse;
   v.push_back({"r2k2-sparse", o, [](const std::string& c) { return c == "tod-tree"; }});
-  o = {};
+  o = rows;
   o.dsrb.scheduler = composite::DsrbScheduler::colocated;
   v.push_back({"colocated", o, dsrb});
-  o = {};
+  o = rows;
   o.dsrb.collectors = composite::DsrbCollectors::published;
   o.dsrb.regions = 5;
   v.push_back({"published-5", o, dsrb});
+  // Regions balanced by work (issue 30): by the rects' area, by the active pixels.
+  o = {};
+  o.balance = composite::Balance::rects;
+  v.push_back({"balance-rects", o, all});
+  o.balance = composite::Balance::active;
+  v.push_back({"balance-active", o, all});
+  o.wire.encoding = composite::Encoding::sparse;
+  v.push_back({"balance-active-sparse", o, scrims});
   return v;
 }
 

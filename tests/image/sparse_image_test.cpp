@@ -126,6 +126,37 @@ TEST(SparseImage, HalfFloatPixelsStayWithinTheirBound) {
   EXPECT_LE(error, std::ldexp(1.0f, -12));  // half an ulp of values below 1
 }
 
+// The tight rect is the bounding box of the pixels with alpha > 0, brute force, on random images
+// of scattered active pixels, an empty image and one-pixel images; the row counts count them.
+TEST(ActiveBounds, IsTheBoundingBoxOfThePixelsWithAlpha) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int w = 1 + static_cast<int>(rng() % 40), h = 1 + static_cast<int>(rng() % 30);
+    const Rect rect{static_cast<int>(rng() % w), static_cast<int>(rng() % h), w, h};
+    const unsigned density = trial % 4 == 0 ? 0 : 1 + rng() % 50;  // per mille; 0: empty
+    Image im = pattern(w, h, rect, static_cast<unsigned>(trial), [&](int, int) { return rng() % 1000 < density; });
+    if (trial % 7 == 1) {  // one pixel
+      im = Image(w, h, rect);
+      const int x = rect.x0 + static_cast<int>(rng() % rect.width()), y = rect.y0 + static_cast<int>(rng() % rect.height());
+      im.row(y)[4 * (x - rect.x0) + 3] = 0.5f;
+    }
+    Rect expected;
+    std::vector<int32_t> counts(static_cast<std::size_t>(rect.height()), 0);
+    for (int y = rect.y0; y < rect.y1; ++y)
+      for (int x = rect.x0; x < rect.x1; ++x)
+        if (im.row(y)[4 * (x - rect.x0) + 3] > 0) {
+          expected = bounding(expected, Rect{x, y, x + 1, y + 1});
+          ++counts[static_cast<std::size_t>(y - rect.y0)];
+        }
+    std::vector<int32_t> got(static_cast<std::size_t>(rect.height()), -1);
+    EXPECT_EQ(active_bounds(im, rect, got.data()), expected) << "trial " << trial;
+    EXPECT_EQ(got, counts) << "trial " << trial;
+    if (trial % 4 == 0 && trial % 7 != 1) {
+      EXPECT_TRUE(active_bounds(im, rect).empty());
+    }
+  }
+}
+
 TEST(Half, EveryHalfRoundTripsThroughFloat) {
   for (uint32_t h = 0; h < 0x10000u; ++h) {
     const float f = half_to_float(static_cast<uint16_t>(h));

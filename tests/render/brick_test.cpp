@@ -1,9 +1,12 @@
 // Bricks rendered alone on the global sample lattice and composited serially in visibility
 // order equal the whole render (max abs error ≤ 1e-5, early termination off): 8 bricks and 7
-// uneven ones, perspective and orthographic, from outside and from inside the volume.
+// uneven ones, perspective and orthographic, from outside and from inside the volume. Every
+// partial image's rect is tight — the bounding box of its pixels with alpha > 0, inside the
+// brick's projection — and its row counts count those pixels.
 #include <gtest/gtest.h>
 
 #include "render_fixtures.hpp"
+#include "scrim/image/sparse_image.hpp"
 #include "scrim/scene/presets.hpp"
 #include "test_support.hpp"
 
@@ -50,7 +53,15 @@ TEST_P(BrickComposite, EqualsTheWholeRender) {
   testing::split_in_visibility_order(all, c.bricks, c.bias, grid, camera, bricks);
   ASSERT_EQ(static_cast<int>(bricks.size()), c.bricks);
   std::vector<image::Image> parts;
-  for (const Box3d& b : bricks) parts.push_back(testing::render_box(*source, b, tf, settings, camera).image);
+  for (const Box3d& b : bricks) {
+    render::PartialImage part = testing::render_box(*source, b, tf, settings, camera);
+    const Rect rect = part.image.rect();
+    EXPECT_EQ(intersect(rect, render::expected_rect(grid, b, camera)), rect);
+    std::vector<int32_t> counts(static_cast<std::size_t>(rect.height()));
+    EXPECT_EQ(image::active_bounds(part.image, rect, counts.data()), rect) << "not tight";
+    EXPECT_EQ(part.row_active, counts);
+    parts.push_back(std::move(part.image));
+  }
   image::Image composite = testing::composite_in_order(parts);
 
   // The check is only meaningful if the render shows something.

@@ -91,8 +91,9 @@ TEST_P(GlMatchesCpu, SameImage) {
   render::GlRayCaster gl_caster(data, owned, tf, settings);
   render::PartialImage gl = gl_caster.render(camera);
 
+  // The GL caster's rect is the brick's projection; the CPU caster's the tight box inside it.
   EXPECT_EQ(gl.image.rect(), render::expected_rect(grid, owned, camera));
-  EXPECT_EQ(gl.image.rect(), cpu.image.rect());
+  EXPECT_EQ(intersect(cpu.image.rect(), gl.image.rect()), cpu.image.rect());
   EXPECT_EQ(gl.depth, cpu.depth);
   EXPECT_EQ(gl.stats.rays, scalar.stats.rays);
   // The GL caster takes every lattice sample: the CPU's classified ones and its skipped ones.
@@ -185,7 +186,7 @@ TEST(GlRayCaster, RaysThatMissAreTransparent) {
   render::PartialImage gl = render::GlRayCaster(data, all, tf, settings).render(camera);
   render::PartialImage cpu = render::RayCaster(data, all, tf, settings).render(camera);
   EXPECT_EQ(gl.image.rect(), render::expected_rect(grid, all, camera));
-  EXPECT_EQ(gl.image.rect(), cpu.image.rect());
+  EXPECT_TRUE(cpu.image.rect().empty());  // nothing to show: the tight rect is empty
   EXPECT_EQ(gl.stats.rays, 0);
   EXPECT_EQ(image::max_abs_difference(gl.image, image::Image(64, 48, Rect{})), 0.0f);
 }

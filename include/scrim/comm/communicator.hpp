@@ -7,6 +7,7 @@
 #include <mpi.h>
 
 #include <optional>
+#include <span>
 
 #include "scrim/base/simulation.hpp"
 
@@ -82,6 +83,8 @@ class Communicator {
   double min(double v) const { return reduce(v, MPI_MIN); }
   double sum(double v) const { return reduce(v, MPI_SUM); }
   int64_t sum(int64_t v) const;
+  // Every rank's values added element by element, in place (the same length on every rank).
+  void sum_in_place(std::span<int64_t> values) const;
 
  private:
   Communicator() = default;

@@ -9,6 +9,8 @@
 // radix-k with every factor 2; direct send is one round with k = participants.
 #pragma once
 
+#include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -45,5 +47,9 @@ std::vector<int> default_radix_factors(int participants, int target = 8);
 
 // The k horizontal strips a strip is cut into (heights differ by at most one row).
 std::vector<Rect> split_rows(const Rect& strip, int k);
+// The same, cut so that each carries about the same work: `work` holds prefix sums over screen
+// rows (work[y] is the work of rows 0 … y − 1; size height + 1). Every strip keeps at least one
+// row where the strip has k; with no work in the strip, or no `work`, the cut is by rows.
+std::vector<Rect> split_rows(const Rect& strip, int k, std::span<const int64_t> work);
 
 }  // namespace scrim::comm

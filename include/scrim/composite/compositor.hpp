@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,10 @@ struct Context {
   // runs from there: for a compositor that starts after rendering, it includes the wait for the
   // slowest rank and the context's all-gather, which the compose call does not see.
   double render_end = -1;
+  // The work in each screen row, summed over the ranks, as prefix sums (row_work[y]: rows 0 …
+  // y − 1; options.balance says what counts); empty: regions are cut by rows. The same on every
+  // rank.
+  std::vector<int64_t> row_work;
 
   int rank() const { return comm->rank(); }
   int size() const { return comm->size(); }
@@ -60,8 +65,11 @@ struct Context {
 // checks that every rank agrees on the image size, the visibility order, the display rank and
 // the options; disagreement (or a bad order or display rank) throws the same Error on every rank
 // before any image is sent. Collective.
+// `row_active`, where this rank counted them while rendering: its pixels with alpha > 0 in each
+// row of my_rect (what Balance::active sums over the ranks).
 Context make_context(const comm::Communicator& comm, const std::vector<int>& order, const Rect& my_rect, int width,
-                     int height, image::Rgba background, int display_rank, const Options& options, int threads);
+                     int height, image::Rgba background, int display_rank, const Options& options, int threads,
+                     std::span<const int32_t> row_active = {});
 
 class Compositor {
  public:

@@ -61,8 +61,15 @@ struct DsrbOptions {
   int group = 4;  // dsrb-tod: the most ready neighbours one grouped direct send merges
 };
 
+// How regions (TOD-Tree's strips, the radix family's pieces, DSRB's regions) are cut from what
+// the ranks cover: into equal numbers of rows, or so that each carries about the same work — the
+// area of the ranks' rects in its rows, or their pixels with alpha > 0 (counted while rendering,
+// summed over the ranks; where a rank has no counts, the rects' area).
+enum class Balance { rows, rects, active };
+
 struct Options {
   std::vector<int> radix;  // radix-k factors; empty: IceT's choice (target k = 8)
+  Balance balance = Balance::active;
   TodTreeOptions tod;
   DsrbOptions dsrb;
   WireOptions wire;
@@ -101,6 +108,11 @@ template <>
 struct Names<TodTreeOptions::Choice> {
   static constexpr std::array<std::pair<TodTreeOptions::Choice, std::string_view>, 2> all{
       {{TodTreeOptions::Choice::cost_model, "cost-model"}, {TodTreeOptions::Choice::edison, "edison"}}};
+};
+template <>
+struct Names<Balance> {
+  static constexpr std::array<std::pair<Balance, std::string_view>, 3> all{
+      {{Balance::rows, "rows"}, {Balance::rects, "rects"}, {Balance::active, "active"}}};
 };
 template <>
 struct Names<DsrbScheduler> {

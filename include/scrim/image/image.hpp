@@ -46,6 +46,9 @@ class Image {
 
   // This image over the whole screen (rect = screen), transparent outside the old rect.
   Image expanded() const;
+  // The part of this image inside `rect` (which must lie in its rect), copied by `threads`
+  // threads (0: the OpenMP default).
+  Image cropped(const Rect& rect, int threads = 0) const;
 
  private:
   int width_ = 0, height_ = 0;

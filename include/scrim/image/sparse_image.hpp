@@ -41,6 +41,11 @@ struct ActivePixels {
 };
 ActivePixels count_active(const Image& image, const Rect& rect, int row_step);
 
+// The bounding box of the pixels of `within` (inside the image's rect) with alpha > 0 — the
+// tightest rect a compositor may be given — empty when there is none. With `row_counts`
+// (within.height() of them), each row's number of those pixels is stored there too.
+Rect active_bounds(const Image& image, const Rect& within, int32_t* row_counts = nullptr);
+
 class SparseImage {
  public:
   SparseImage() = default;

@@ -42,13 +42,17 @@ struct RenderStats {
   double seconds = 0;
 };
 
-// A brick's rendering: its pixels (inside the rect its box projects to), its depth (nearest
-// distance of the box along the view axis — informative; visibility order comes from the
-// k-d tree) and what it cost.
+// A brick's rendering: its pixels, its depth (nearest distance of the box along the view axis —
+// informative; visibility order comes from the k-d tree) and what it cost. The image's rect is
+// tight: the bounding box of its pixels with alpha > 0, found tile by tile while rendering (empty
+// when every pixel is transparent); it lies inside the rect the box projects to
+// (expected_rect). `row_active` counts those pixels in each row of it, for compositors that
+// balance their regions by work.
 struct PartialImage {
   image::Image image;
   double depth = 0;
   RenderStats stats;
+  std::vector<int32_t> row_active;  // by row of image.rect(), from its y0
 };
 
 // The ray marchers this build has, widest first: some of avx512, avx2, and always scalar.
