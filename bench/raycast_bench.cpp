@@ -7,6 +7,8 @@
 //                           [--azimuth 0 --elevation 0] [--json FILE]
 #include <CLI/CLI.hpp>
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -62,19 +64,30 @@ int main(int argc, char** argv) {
           .write(reinterpret_cast<const char*>(data.bytes().data()), static_cast<std::streamsize>(data.byte_count()));
     scrim::render::RayCaster caster(data, scrim::render::whole_volume_box(grid), tf, settings);
     caster.render(camera);  // warm-up
-    std::vector<double> times;
+    // CPU time as well as wall time: on a shared machine a frame's wall time includes waiting
+    // for a core, its CPU time (all threads) much less so.
+    auto cpu_seconds = [] {
+      rusage u{};
+      getrusage(RUSAGE_SELF, &u);
+      return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+             1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+    };
+    std::vector<double> times, cpu;
     scrim::render::RenderStats stats;
     for (int f = 0; f < frames; ++f) {
+      const double c0 = cpu_seconds();
       scrim::render::PartialImage frame = caster.render(camera);
+      cpu.push_back(cpu_seconds() - c0);
       times.push_back(frame.stats.seconds);
       stats = frame.stats;
     }
     std::sort(times.begin(), times.end());
+    std::sort(cpu.begin(), cpu.end());
     const double median = times[times.size() / 2], best = times.front();
     nlohmann::json j = {{"volume", volume_spec},   {"width", w},         {"height", h},
                         {"threads", threads},      {"skip", !no_skip},   {"shade", shade},
                         {"step", step},            {"frames", frames},   {"median_s", median},
-                        {"min_s", best},           {"max_s", times.back()},
+                        {"min_s", best},            {"cpu_median_s", cpu[cpu.size() / 2]},           {"max_s", times.back()},
                         {"samples", stats.samples}, {"samples_skipped", stats.samples_skipped},
                         {"samples_per_s", static_cast<double>(stats.samples) / median},
                         {"dims", {grid.dims.x, grid.dims.y, grid.dims.z}},

@@ -13,6 +13,7 @@ ClassificationTable::ClassificationTable(const scene::TransferFunction& tf, doub
   scale_ = static_cast<float>((kEntries - 1) / (hi - lo));
   offset_ = static_cast<float>(0.5 - lo * (kEntries - 1) / (hi - lo));
   entries_.resize(kEntries);
+  optical_.resize(kEntries);
   visible_prefix_.assign(kEntries + 1, 0);
   for (int i = 0; i < kEntries; ++i) {
     double s = lo + (hi - lo) * i / (kEntries - 1);
@@ -20,6 +21,8 @@ ClassificationTable::ClassificationTable(const scene::TransferFunction& tf, doub
     scene::Rgb c = tf.color(s);
     entries_[static_cast<std::size_t>(i)] = {static_cast<float>(c.r * a), static_cast<float>(c.g * a),
                                              static_cast<float>(c.b * a), static_cast<float>(a)};
+    optical_[static_cast<std::size_t>(i)] = {static_cast<float>(c.r), static_cast<float>(c.g), static_cast<float>(c.b),
+                                             static_cast<float>(-std::log2(1 - a))};
   }
   for (int i = 0; i < kEntries; ++i)
     visible_prefix_[static_cast<std::size_t>(i) + 1] =

@@ -28,6 +28,7 @@ struct MarchContext {
   float cell_first[3];         // global cell index of the grid's first cell
   float cell_stride_y, cell_stride_z;
   float min_transmittance;     // early ray termination when transmittance ≤ this (−1: off)
+  bool restep;                 // opacity re-corrected per pixel (perspective slices): optical entries
   bool shade;
   float ambient, diffuse, specular;
   const float* specular_table;  // x^power for x = i / (kSpecularEntries − 1)

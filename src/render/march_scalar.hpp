@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "lattice.hpp"
+#include "opacity_restep.hpp"
 #include "scrim/render/ray_caster.hpp"
 
 namespace scrim::render {
@@ -37,17 +38,8 @@ struct ScalarSampler {
   static float lerp(float a, float b, float t) { return std::fma(t, b - a, a); }
 };
 
-// Opacity a, corrected for step Δs, re-corrected for a step `exponent`·Δs: 1 − (1 − a)^exponent;
-// premultiplied colour scales with it.
-inline image::Rgba restep(const image::Rgba& s, float exponent) {
-  if (!(s.a < 1)) return s;
-  const float a = 1 - std::exp2(exponent * std::log2(1 - s.a));
-  const float scale = a / s.a;
-  return {s.r * scale, s.g * scale, s.b * scale, a};
-}
-
 // Marches samples k .. end (all inside the owned box). Returns true when the ray terminated.
-// `exponent` ≠ 1: the samples are `exponent`·Δs apart (view-aligned slices off the axis).
+// With c.restep, the samples are `exponent`·Δs apart (view-aligned slices off the axis).
 template <typename Sampler>
 bool march_scalar(const MarchContext& c, const Sampler& sample, const Lattice& L, const float light[3],
                   int64_t k, int64_t end, RayState& ray, RenderStats& stats, float exponent = 1) {
@@ -59,9 +51,9 @@ bool march_scalar(const MarchContext& c, const Sampler& sample, const Lattice& L
       continue;
     }
     ++stats.samples;
-    image::Rgba s = c.table->classify(sample(g[0], g[1], g[2]));
+    const float value = sample(g[0], g[1], g[2]);
+    image::Rgba s = c.restep ? restep_optical(c.table->optical(value), exponent) : c.table->classify(value);
     if (!(s.a > 0)) continue;
-    if (exponent != 1) s = restep(s, exponent);
     if (c.shade) {
       auto clampf = [](float v, float hi) { return std::clamp(v, 0.0f, hi); };
       float gx = sample.clamped(clampf(g[0] + 1, c.grid_max[0]), g[1], g[2]) -

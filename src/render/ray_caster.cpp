@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <exception>
 #include <cmath>
 #include <limits>
@@ -10,9 +11,9 @@
 #include <vector>
 
 #include "lattice.hpp"
-#include "scrim/render/macro_cells.hpp"
-#include "march_simd.hpp"
+#include "march_packet.hpp"
 #include "march_scalar.hpp"
+#include "scrim/render/macro_cells.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/render/classification.hpp"
@@ -66,23 +67,6 @@ struct ScalarMarcher {
   static RayState finish(const State& s) { return s; }
 };
 
-#ifdef SCRIM_HAVE_SIMD_MARCHER
-template <typename T, typename S>
-struct SimdMarcher {
-  using State = SimdRay<S>;
-  SimdSampler<T, S> sampler;
-  // Only ever given exponent 1: perspective slices take the scalar marcher.
-  bool march(const MarchContext& c, const Lattice& L, const float light[3], int64_t k, int64_t end, State& s,
-             RenderStats& stats, float /*exponent*/) const {
-    return march_simd(c, sampler, L, light, k, end, s, stats);
-  }
-  static RayState finish(const State& s) {
-    RayState out;
-    s.finish(out);
-    return out;
-  }
-};
-#endif
 
 // Sets up pixel (x, y)'s ray through the owned box (c.lo, c.hi).
 PixelRay setup_ray(const MarchContext& c, const scene::Camera& camera, const volume::Grid& grid, double step,
@@ -113,6 +97,14 @@ PixelRay setup_ray(const MarchContext& c, const scene::Camera& camera, const vol
   return p;
 }
 
+// Pixel (x, y)'s ray: from the frame's ray table when there is one, else set up now.
+PixelRay pixel_ray(const MarchContext& c, const scene::Camera& camera, const volume::Grid& grid, double step,
+                   const Slices* slices, const RayTable* table, int x, int y) {
+  if (table)
+    return table->rays[static_cast<std::size_t>(int64_t{y - table->rect.y0} * table->rect.width() + (x - table->rect.x0))];
+  return setup_ray(c, camera, grid, step, slices != nullptr, x, y);
+}
+
 template <typename Marcher>
 void render_tile(const MarchContext& c, const Marcher& marcher, const scene::Camera& camera, const volume::Grid& grid,
                  double step, const Slices* slices, const uint8_t* hidden, const RayTable* table, image::Image& out,
@@ -124,9 +116,7 @@ void render_tile(const MarchContext& c, const Marcher& marcher, const scene::Cam
         px[0] = px[1] = px[2] = px[3] = 0;
         continue;
       }
-      const PixelRay p = table ? table->rays[static_cast<std::size_t>(int64_t{y - table->rect.y0} * table->rect.width() +
-                                                                      (x - table->rect.x0))]
-                               : setup_ray(c, camera, grid, step, slices != nullptr, x, y);
+      const PixelRay p = pixel_ray(c, camera, grid, step, slices, table, x, y);
       const Lattice L{{p.g0[0], p.g0[1], p.g0[2]}, {p.dg[0], p.dg[1], p.dg[2]}};
       RayState result;
       int64_t first = p.first, last = p.last;
@@ -148,6 +138,78 @@ void render_tile(const MarchContext& c, const Marcher& marcher, const scene::Cam
     }
   }
 }
+
+#ifdef SCRIM_HAVE_SIMD_MARCHER
+// The tile in packets of 4 × (W / 4) pixels, one ray per lane (march_packet.hpp).
+template <typename T, typename S>
+void render_tile_packets(const MarchContext& c, const SimdSampler<T, S>& sampler, const scene::Camera& camera,
+                         const volume::Grid& grid, double step, const Slices* slices, const uint8_t* hidden,
+                         const RayTable* table, image::Image& out, const Rect& tile, RenderStats& stats) {
+  constexpr int W = S::W, kPacketWidth = 4, kPacketHeight = W / kPacketWidth;
+  enum { kG0 = 0, kDg = 3, kLight = 6, kExponent = 9, kFirst, kLast, kFields };
+  for (int y0 = tile.y0; y0 < tile.y1; y0 += kPacketHeight)
+    for (int x0 = tile.x0; x0 < tile.x1; x0 += kPacketWidth) {
+      alignas(64) float lane[kFields][W] = {};
+      int64_t first[W], last[W];
+      int64_t k0 = std::numeric_limits<int64_t>::max(), k1 = std::numeric_limits<int64_t>::min();
+      for (int l = 0; l < W; ++l) {
+        const int x = x0 + l % kPacketWidth, y = y0 + l / kPacketWidth;
+        first[l] = 1;
+        last[l] = 0;
+        lane[kExponent][l] = 1;
+        if (x >= tile.x1 || y >= tile.y1 || (hidden && hidden[int64_t{y} * out.width() + x])) continue;
+        const PixelRay p = pixel_ray(c, camera, grid, step, slices, table, x, y);
+        for (int a = 0; a < 3; ++a) {
+          lane[kG0 + a][l] = p.g0[a];
+          lane[kDg + a][l] = p.dg[a];
+          lane[kLight + a][l] = p.light[a];
+        }
+        lane[kExponent][l] = p.exponent;
+        first[l] = slices ? std::max(p.first, slices->first) : p.first;
+        last[l] = slices ? std::min(p.last, slices->last - 1) : p.last;
+        if (first[l] > last[l]) continue;
+        k0 = std::min(k0, first[l]);
+        k1 = std::max(k1, last[l]);
+        ++stats.rays;
+      }
+      PacketState<S> state;
+      if (k0 <= k1) {
+        Packet<S> packet;
+        for (int l = 0; l < W; ++l) {
+          const bool some = first[l] <= last[l];
+          lane[kFirst][l] = some ? static_cast<float>(first[l] - k0) : 1.0f;
+          lane[kLast][l] = some ? static_cast<float>(last[l] - k0) : 0.0f;
+        }
+        for (int a = 0; a < 3; ++a) {
+          packet.g0[a] = S::load(lane[kG0 + a]);
+          packet.dg[a] = S::load(lane[kDg + a]);
+          packet.light[a] = S::load(lane[kLight + a]);
+        }
+        packet.exponent = S::load(lane[kExponent]);
+        packet.first = S::load(lane[kFirst]);
+        packet.last = S::load(lane[kLast]);
+        packet.restep = c.restep;
+        packet.k0 = k0;
+        packet.k1 = k1;
+        stats.rays_terminated += std::popcount(march_packet(c, sampler, packet, state, stats));
+      }
+      alignas(64) float r[W], g[W], b[W], t[W];
+      S::store(r, state.r);
+      S::store(g, state.g);
+      S::store(b, state.b);
+      S::store(t, state.t);
+      for (int l = 0; l < W; ++l) {
+        const int x = x0 + l % kPacketWidth, y = y0 + l / kPacketWidth;
+        if (x >= tile.x1 || y >= tile.y1) continue;
+        float* px = out.row(y) + 4 * (x - out.rect().x0);
+        px[0] = r[l];
+        px[1] = g[l];
+        px[2] = b[l];
+        px[3] = 1 - t[l];
+      }
+    }
+}
+#endif
 
 }  // namespace
 
@@ -285,20 +347,20 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
   const int threads = settings_.threads > 0 ? settings_.threads : omp_get_max_threads();
   int64_t rays = 0, samples = 0, skipped = 0, terminated = 0;
   const Slices* slice_ptr = slices ? &*slices : nullptr;
-  // Off the view axis, slices need each sample's opacity re-corrected: the scalar marcher does it.
-  const bool needs_restep = slices && !camera.orthographic();
+  // Off the view axis, slices need each sample's opacity re-corrected.
+  c.restep = slices && !camera.orthographic();
   // An exception must not leave the parallel region (that terminates the process): the first
   // one that `progress` (DSRB's scheduler, a compositing step) throws is kept, later progress
   // calls are skipped, and it is rethrown after the region.
   std::exception_ptr progress_failure;
-  auto run = [&](const auto& marcher) {
+  auto run = [&](const auto& render_one) {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : rays, samples, skipped, terminated)
     for (int i = 0; i < tiles; ++i) {
       int tx = i % tiles_x, ty = i / tiles_x;
       Rect tile{rect.x0 + tx * kTile, rect.y0 + ty * kTile, std::min(rect.x1, rect.x0 + (tx + 1) * kTile),
                 std::min(rect.y1, rect.y0 + (ty + 1) * kTile)};
       RenderStats s;
-      render_tile(c, marcher, camera, grid, step_world_, slice_ptr, hidden, ray_table, out.image, tile, s);
+      render_one(tile, s);
       // The team's first thread is the calling thread (MPI_THREAD_FUNNELED allows it MPI).
       if (omp_get_thread_num() == 0 && progress && !progress_failure) {  // only thread 0 touches it
         try {
@@ -334,21 +396,26 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
                             S::set1i(static_cast<int>(grid.dims.x - 2)),
                             S::set1i(static_cast<int>(grid.dims.y - 2)),
                             S::set1i(static_cast<int>(grid.dims.z - 2))};
-        run(SimdMarcher<T, S>{s});
+        run([&](const Rect& tile, RenderStats& stats) {
+          render_tile_packets(c, s, camera, grid, step_world_, slice_ptr, hidden, ray_table, out.image, tile, stats);
+        });
       }
     };
 #endif
 #ifdef SCRIM_HAVE_AVX512
-    if (path == "avx512" && simd_fits && !needs_restep) return simd_run(simd::Avx512{});
+    if (path == "avx512" && simd_fits) return simd_run(simd::Avx512{});
 #endif
 #ifdef SCRIM_HAVE_AVX2
-    if ((path == "avx2" || path == "avx512") && simd_fits && !needs_restep) return simd_run(simd::Avx2{});
+    if ((path == "avx2" || path == "avx512") && simd_fits) return simd_run(simd::Avx2{});
 #endif
-    run(ScalarMarcher<T>{{data_.data<T>(),
-                          n.x,
-                          n.x * n.y,
-                          {region.lo.x, region.lo.y, region.lo.z},
-                          {grid.dims.x - 2, grid.dims.y - 2, grid.dims.z - 2}}});
+    const ScalarMarcher<T> marcher{{data_.data<T>(),
+                                    n.x,
+                                    n.x * n.y,
+                                    {region.lo.x, region.lo.y, region.lo.z},
+                                    {grid.dims.x - 2, grid.dims.y - 2, grid.dims.z - 2}}};
+    run([&](const Rect& tile, RenderStats& stats) {
+      render_tile(c, marcher, camera, grid, step_world_, slice_ptr, hidden, ray_table, out.image, tile, stats);
+    });
   });
   if (progress_failure) std::rethrow_exception(progress_failure);
   out.stats = {rays, samples, skipped, terminated, clock.seconds()};

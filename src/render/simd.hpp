@@ -17,6 +17,10 @@
 #endif
 
 #include <cstdint>
+#include <cstring>
+
+// The lane reads are inlined by force: GCC otherwise calls them, passing vectors through memory.
+#define SCRIM_SIMD_INLINE [[gnu::always_inline]] inline
 
 namespace scrim::render::simd {
 
@@ -45,6 +49,7 @@ struct Avx2 {
   static I to_int(F a) { return _mm256_cvttps_epi32(a); }
   static F to_float(I a) { return _mm256_cvtepi32_ps(a); }
   static F bits_as_float(I a) { return _mm256_castsi256_ps(a); }
+  static I float_bits(F a) { return _mm256_castps_si256(a); }
   static I addi(I a, I b) { return _mm256_add_epi32(a, b); }
   static I subi(I a, I b) { return _mm256_sub_epi32(a, b); }
   static I mulli(I a, I b) { return _mm256_mullo_epi32(a, b); }
@@ -70,6 +75,83 @@ struct Avx2 {
     second = _mm256_permute4x64_epi64(_mm256_castps_si256(b), _MM_SHUFFLE(3, 1, 2, 0));
   }
 
+  // Reads lane by lane instead of vpgather: on Zen 3 a vpgatherdd costs about twice eight
+  // scalar loads and inserts, and the two vpgatherdq of a 16-byte table entry four times
+  // eight 128-bit loads and a transpose (BENCHMARKS.md, issue 34). The offsets of a batch are
+  // spilled once and serve every read at a fixed distance from them.
+  struct Offsets {
+    alignas(32) int32_t v[8];
+  };
+  SCRIM_SIMD_INLINE static Offsets offsets(I idx) {
+    Offsets o;
+    _mm256_store_si256(reinterpret_cast<__m256i*>(o.v), idx);
+    // Read back from memory (one load each), not extracted from the register: GCC turns the
+    // reads into vpextrd + movslq pairs, which cost two operations a lane on Zen 3.
+    asm("" : "+m"(o));
+    return o;
+  }
+  // The `size`-byte element (2 or 4) at base + scale·offset of each lane, zero-extended.
+  template <int size, int scale>
+  SCRIM_SIMD_INLINE static I load(const void* base, const Offsets& o) {
+    static_assert(size == 2 || size == 4);
+    const auto* b = static_cast<const unsigned char*>(base);
+    auto at = [&](int k) -> int {
+      const unsigned char* p = b + int64_t{o.v[k]} * scale;
+      if constexpr (size == 2) {
+        uint16_t v;
+        std::memcpy(&v, p, 2);
+        return v;
+      } else {
+        int v;
+        std::memcpy(&v, p, 4);
+        return v;
+      }
+    };
+    __m128i lo = _mm_cvtsi32_si128(at(0)), hi = _mm_cvtsi32_si128(at(4));
+    lo = _mm_insert_epi32(lo, at(1), 1);
+    hi = _mm_insert_epi32(hi, at(5), 1);
+    lo = _mm_insert_epi32(lo, at(2), 2);
+    hi = _mm_insert_epi32(hi, at(6), 2);
+    lo = _mm_insert_epi32(lo, at(3), 3);
+    hi = _mm_insert_epi32(hi, at(7), 3);
+    return _mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1);
+  }
+  // The 32-bit elements at offsets o and o + 1 (scale 4), as gather_pairs returns them.
+  SCRIM_SIMD_INLINE static void load_pairs(const void* base, const Offsets& o, I& first, I& second) {
+    const auto* b = static_cast<const unsigned char*>(base);
+    auto at = [&](int k) {
+      long long v;
+      std::memcpy(&v, b + int64_t{o.v[k]} * 4, 8);
+      return v;
+    };
+    __m128i q0 = _mm_insert_epi64(_mm_cvtsi64_si128(at(0)), at(1), 1);
+    __m128i q1 = _mm_insert_epi64(_mm_cvtsi64_si128(at(2)), at(3), 1);
+    __m128i q2 = _mm_insert_epi64(_mm_cvtsi64_si128(at(4)), at(5), 1);
+    __m128i q3 = _mm_insert_epi64(_mm_cvtsi64_si128(at(6)), at(7), 1);
+    __m256 p0 = _mm256_castsi256_ps(_mm256_inserti128_si256(_mm256_castsi128_si256(q0), q1, 1));
+    __m256 p1 = _mm256_castsi256_ps(_mm256_inserti128_si256(_mm256_castsi128_si256(q2), q3, 1));
+    __m256 a = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(2, 0, 2, 0));
+    __m256 c = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(3, 1, 3, 1));
+    first = _mm256_permute4x64_epi64(_mm256_castps_si256(a), _MM_SHUFFLE(3, 1, 2, 0));
+    second = _mm256_permute4x64_epi64(_mm256_castps_si256(c), _MM_SHUFFLE(3, 1, 2, 0));
+  }
+  // Entry `entry` of a table of float quadruples, split into its four components.
+  SCRIM_SIMD_INLINE static void load_quads(const float* table, I entry, F& x, F& y, F& z, F& w) {
+    const Offsets o = offsets(_mm256_slli_epi32(entry, 4));  // byte offsets
+    const auto* bytes = reinterpret_cast<const unsigned char*>(table);
+    auto at = [&](int k) { return _mm_load_ps(reinterpret_cast<const float*>(bytes + o.v[k])); };
+    const __m256 ae = _mm256_insertf128_ps(_mm256_castps128_ps256(at(0)), at(4), 1);
+    const __m256 bf = _mm256_insertf128_ps(_mm256_castps128_ps256(at(1)), at(5), 1);
+    const __m256 cg = _mm256_insertf128_ps(_mm256_castps128_ps256(at(2)), at(6), 1);
+    const __m256 dh = _mm256_insertf128_ps(_mm256_castps128_ps256(at(3)), at(7), 1);
+    const __m256 t0 = _mm256_unpacklo_ps(ae, bf), t1 = _mm256_unpackhi_ps(ae, bf);  // x0 x1 y0 y1, z0 z1 w0 w1
+    const __m256 t2 = _mm256_unpacklo_ps(cg, dh), t3 = _mm256_unpackhi_ps(cg, dh);
+    x = _mm256_castpd_ps(_mm256_unpacklo_pd(_mm256_castps_pd(t0), _mm256_castps_pd(t2)));
+    y = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t0), _mm256_castps_pd(t2)));
+    z = _mm256_castpd_ps(_mm256_unpacklo_pd(_mm256_castps_pd(t1), _mm256_castps_pd(t3)));
+    w = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t1), _mm256_castps_pd(t3)));
+  }
+
   static M lt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
   static M le(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
   static M gt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
@@ -84,7 +166,12 @@ struct Avx2 {
     return _mm256_fmadd_ps(hi, _mm256_set1_ps(65536.0f), lo);
   }
   static M mask_and(M a, M b) { return _mm256_and_ps(a, b); }
+  static M mask_andnot(M a, M b) { return _mm256_andnot_ps(b, a); }  // a and not b
+  static M ge(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
   static F keep(F a, M m) { return _mm256_and_ps(a, m); }  // a where m, else 0
+  static F select(M m, F a, F b) { return _mm256_blendv_ps(b, a, m); }  // a where m, else b
+  static F load(const float* p) { return _mm256_loadu_ps(p); }
+  static void store(float* p, F v) { _mm256_storeu_ps(p, v); }
   static unsigned bits(M m) { return static_cast<unsigned>(_mm256_movemask_ps(m)); }
 
   static float lane(F v, int i) {
@@ -139,6 +226,7 @@ struct Avx512 {
   static I to_int(F a) { return _mm512_cvttps_epi32(a); }
   static F to_float(I a) { return _mm512_cvtepi32_ps(a); }
   static F bits_as_float(I a) { return _mm512_castsi512_ps(a); }
+  static I float_bits(F a) { return _mm512_castps_si512(a); }
   static I addi(I a, I b) { return _mm512_add_epi32(a, b); }
   static I subi(I a, I b) { return _mm512_sub_epi32(a, b); }
   static I mulli(I a, I b) { return _mm512_mullo_epi32(a, b); }
@@ -157,13 +245,41 @@ struct Avx512 {
     second = _mm512_permutex2var_epi32(p0, _mm512_add_epi32(even, _mm512_set1_epi32(1)), p1);
   }
 
+  // The lane-read interface of Avx2, over gathers (fast on the Intel cores that have AVX-512).
+  struct Offsets {
+    I v;
+  };
+  SCRIM_SIMD_INLINE static Offsets offsets(I idx) { return {idx}; }
+  template <int size, int scale>
+  SCRIM_SIMD_INLINE static I load(const void* base, const Offsets& o) {
+    static_assert(size == 2 || size == 4);
+    const I v = _mm512_i32gather_epi32(o.v, base, scale);
+    return size == 2 ? _mm512_and_si512(v, _mm512_set1_epi32(0xffff)) : v;
+  }
+  SCRIM_SIMD_INLINE static void load_pairs(const void* base, const Offsets& o, I& first, I& second) { gather_pairs(base, o.v, first, second); }
+  SCRIM_SIMD_INLINE static void load_quads(const float* table, I entry, F& x, F& y, F& z, F& w) {
+    const I e = _mm512_slli_epi32(entry, 2);
+    I bx, by, bz, bw;
+    gather_pairs(table, e, bx, by);
+    gather_pairs(table, _mm512_add_epi32(e, _mm512_set1_epi32(2)), bz, bw);
+    x = _mm512_castsi512_ps(bx);
+    y = _mm512_castsi512_ps(by);
+    z = _mm512_castsi512_ps(bz);
+    w = _mm512_castsi512_ps(bw);
+  }
+
   static M lt(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
   static M le(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
   static M gt(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
   static M nonzero(I a) { return _mm512_test_epi32_mask(a, a); }
   static F from_uint(I a) { return _mm512_cvtepu32_ps(a); }
   static M mask_and(M a, M b) { return static_cast<M>(a & b); }
+  static M mask_andnot(M a, M b) { return static_cast<M>(a & ~b); }
+  static M ge(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GE_OQ); }
   static F keep(F a, M m) { return _mm512_maskz_mov_ps(m, a); }
+  static F select(M m, F a, F b) { return _mm512_mask_blend_ps(m, b, a); }
+  static F load(const float* p) { return _mm512_loadu_ps(p); }
+  static void store(float* p, F v) { _mm512_storeu_ps(p, v); }
   static unsigned bits(M m) { return static_cast<unsigned>(m); }
 
   static float lane(F v, int i) {

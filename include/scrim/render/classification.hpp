@@ -32,16 +32,20 @@ class ClassificationTable {
   }
   // Premultiplied, corrected RGBA of scalar value s (clamped to the table's range).
   const image::Rgba& classify(float s) const { return entries_[static_cast<std::size_t>(index(s))]; }
+  // The same entry as straight colour and optical depth per step, τ = −log₂(1 − α) (in .a): what
+  // re-correcting the opacity for another step needs (opacity_restep.hpp).
+  const image::Rgba& optical(float s) const { return optical_[static_cast<std::size_t>(index(s))]; }
 
   // False only when every value in [lo, hi] classifies to opacity 0.
   bool visible(float lo, float hi) const;
 
   const float* entry_floats() const { return &entries_[0].r; }
+  const float* optical_floats() const { return &optical_[0].r; }
   float scale() const { return scale_; }
   float offset() const { return offset_; }  // −lo·scale + 0.5: rounds to the nearest entry
 
  private:
-  std::vector<image::Rgba> entries_;
+  std::vector<image::Rgba> entries_, optical_;
   std::vector<int> visible_prefix_;  // visible_prefix_[i]: entries before i with opacity > 0
   float scale_ = 1, offset_ = 0.5f;
 };

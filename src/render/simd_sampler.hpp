@@ -1,0 +1,99 @@
+// Trilinear interpolation of W samples at once (8 lanes with AVX2, 16 with AVX-512), written
+// once over the traits of simd.hpp: the same operations, in the same order, as ScalarSampler,
+// so that every lane's value equals the scalar one exactly. 8- and 16-bit voxels come two per
+// 32-bit read (a cell's x-neighbours are adjacent in memory), 32-bit ones as 64-bit pairs.
+#pragma once
+
+#include "simd.hpp"
+
+#if defined(SCRIM_HAVE_AVX2)
+#define SCRIM_HAVE_SIMD_MARCHER 1
+
+#include <algorithm>
+#include <cstdint>
+#include <type_traits>
+
+#include "lattice.hpp"
+#include "scrim/render/ray_caster.hpp"
+
+namespace scrim::render {
+
+template <typename T, typename S>
+struct SimdSampler {
+  static_assert(sizeof(T) <= 4, "float64 volumes use the scalar marcher");
+  using F = typename S::F;
+  using I = typename S::I;
+  const unsigned char* bytes;  // the brick's voxels
+  int nx, nxy;                 // strides in voxels (the brick has < 2³¹ voxels)
+  I lo_x, lo_y, lo_z;          // global index of the brick's first voxel
+  I last_x, last_y, last_z;    // dims − 2: the last interpolation cell of the whole grid
+
+  static F from_int(I v) {
+    if constexpr (std::is_same_v<T, float>) {
+      return S::bits_as_float(v);
+    } else if constexpr (std::is_same_v<T, uint32_t>) {
+      return S::from_uint(v);
+    } else {
+      return S::to_float(v);
+    }
+  }
+
+  // The voxels at element offsets o + shift and o + shift + 1, as floats.
+  void pair(const typename S::Offsets& o, int shift, F& first, F& second) const {
+    const unsigned char* base = bytes + int64_t{shift} * static_cast<int64_t>(sizeof(T));
+    if constexpr (sizeof(T) == 1) {
+      I v = S::template load<2, 1>(base, o);
+      if constexpr (std::is_signed_v<T>) {
+        first = S::to_float(S::template sar<24>(S::template shl<24>(v)));
+        second = S::to_float(S::template sar<24>(S::template shl<16>(v)));
+      } else {
+        first = S::to_float(S::andi(v, S::set1i(0xff)));
+        second = S::to_float(S::template shr<8>(v));
+      }
+    } else if constexpr (sizeof(T) == 2) {
+      I v = S::template load<4, 2>(base, o);
+      if constexpr (std::is_signed_v<T>) {
+        first = S::to_float(S::template sar<16>(S::template shl<16>(v)));
+        second = S::to_float(S::template sar<16>(v));
+      } else {
+        first = S::to_float(S::andi(v, S::set1i(0xffff)));
+        second = S::to_float(S::template shr<16>(v));
+      }
+    } else {
+      I lo, hi;
+      S::load_pairs(base, o, lo, hi);
+      first = from_int(lo);
+      second = from_int(hi);
+    }
+  }
+
+  // Positions inside the owned box: g ≥ 0, so truncation is floor, and floor(g) + 1 lies in
+  // the brick (the box is half-open and ends at most at dims − 1).
+  F operator()(F gx, F gy, F gz) const {
+    return interpolate(gx, gy, gz, S::to_int(gx), S::to_int(gy), S::to_int(gz));
+  }
+  // Positions anywhere in [0, dims − 1] (gradient samples, clamped to the grid): at the last
+  // plane the cell index is held at dims − 2, so nothing past the data is read.
+  F clamped(F gx, F gy, F gz) const {
+    return interpolate(gx, gy, gz, S::mini(S::to_int(gx), last_x), S::mini(S::to_int(gy), last_y),
+                       S::mini(S::to_int(gz), last_z));
+  }
+  F interpolate(F gx, F gy, F gz, I ix, I iy, I iz) const {
+    F fx = S::sub(gx, S::to_float(ix)), fy = S::sub(gy, S::to_float(iy)), fz = S::sub(gz, S::to_float(iz));
+    I idx = S::addi(S::addi(S::mulli(S::subi(iz, lo_z), S::set1i(nxy)), S::mulli(S::subi(iy, lo_y), S::set1i(nx))),
+                    S::subi(ix, lo_x));
+    F a0, a1, b0, b1, c0, c1, d0, d1;
+    const typename S::Offsets o = S::offsets(idx);
+    pair(o, 0, a0, a1);
+    pair(o, nx, b0, b1);
+    pair(o, nxy, c0, c1);
+    pair(o, nxy + nx, d0, d1);
+    F e00 = lerp(a0, a1, fx), e10 = lerp(b0, b1, fx), e01 = lerp(c0, c1, fx), e11 = lerp(d0, d1, fx);
+    return lerp(lerp(e00, e10, fy), lerp(e01, e11, fy), fz);
+  }
+  static F lerp(F a, F b, F t) { return S::fmadd(t, S::sub(b, a), a); }
+};
+
+}  // namespace scrim::render
+
+#endif
