@@ -39,7 +39,7 @@ struct SimdSampler {
   }
 
   // The voxels at element offsets o + shift and o + shift + 1, as floats.
-  void pair(const typename S::Offsets& o, int shift, F& first, F& second) const {
+  SCRIM_SIMD_INLINE void pair(const typename S::Offsets& o, int shift, F& first, F& second) const {
     const unsigned char* base = bytes + int64_t{shift} * static_cast<int64_t>(sizeof(T));
     if constexpr (sizeof(T) == 1) {
       I v = S::template load<2, 1>(base, o);
@@ -69,16 +69,16 @@ struct SimdSampler {
 
   // Positions inside the owned box: g ≥ 0, so truncation is floor, and floor(g) + 1 lies in
   // the brick (the box is half-open and ends at most at dims − 1).
-  F operator()(F gx, F gy, F gz) const {
+  SCRIM_SIMD_INLINE F operator()(F gx, F gy, F gz) const {
     return interpolate(gx, gy, gz, S::to_int(gx), S::to_int(gy), S::to_int(gz));
   }
   // Positions anywhere in [0, dims − 1] (gradient samples, clamped to the grid): at the last
   // plane the cell index is held at dims − 2, so nothing past the data is read.
-  F clamped(F gx, F gy, F gz) const {
+  SCRIM_SIMD_INLINE F clamped(F gx, F gy, F gz) const {
     return interpolate(gx, gy, gz, S::mini(S::to_int(gx), last_x), S::mini(S::to_int(gy), last_y),
                        S::mini(S::to_int(gz), last_z));
   }
-  F interpolate(F gx, F gy, F gz, I ix, I iy, I iz) const {
+  SCRIM_SIMD_INLINE F interpolate(F gx, F gy, F gz, I ix, I iy, I iz) const {
     F fx = S::sub(gx, S::to_float(ix)), fy = S::sub(gy, S::to_float(iy)), fz = S::sub(gz, S::to_float(iz));
     I idx = S::addi(S::addi(S::mulli(S::subi(iz, lo_z), S::set1i(nxy)), S::mulli(S::subi(iy, lo_y), S::set1i(nx))),
                     S::subi(ix, lo_x));
