@@ -227,9 +227,10 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
   record_.samples += frame.stats.samples;
   record_.skipped += frame.stats.samples_skipped;
   record_.terminated += frame.stats.rays_terminated;
-  if (P == 1 && background.a == 0 && !part.compose) {
-    // Alone and over nothing, the partial image is the final one (a depth-of-field slab or lens
-    // sample): no compositor call, no full-screen copy.
+  if (P == 1 && !part.compose) {
+    // Alone, the partial image is the final one: no compositor call, no full-screen copy. Over
+    // an opaque background it is an opaque PNG's frame, and the PNG writer blends the background
+    // (session.write): once, as the compositor would have.
     record_.composite_end_s = record_.render_end_s;
     return std::move(frame.image);
   }

@@ -78,7 +78,7 @@ class RenderSession {
 
   // The frame without depth of field: ray casting, or view-aligned slices when `slices`. The
   // final image on the display rank (empty elsewhere); over the background when the output is
-  // an opaque PNG.
+  // an opaque PNG and ranks composited (alone, the PNG writer adds the background).
   image::Image render(const scene::Camera& camera, bool slices);
   // Slice-based depth of field (Schott et al.); alpha kept (the writer adds the background).
   image::Image render_depth_of_field(const scene::Camera& camera, const render::Lens& lens, double quantum,
