@@ -1,4 +1,4 @@
-scrim_part(render SOURCES classification.cpp macro_cells.cpp ray_caster.cpp depth_of_field.cpp
+scrim_part(render SOURCES classification.cpp macro_cells.cpp ray_caster.cpp row_pairs.cpp depth_of_field.cpp
            DEPS scrim_scene scrim_volume scrim_image OpenMP::OpenMP_CXX)
 
 # The GLSL ray caster (scrim/render/gl_ray_caster.hpp): an OpenGL 4.3 compute shader in a headless

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "lattice.hpp"
+#include "row_pairs.hpp"
 #include "march_packet.hpp"
 #include "march_scalar.hpp"
 #include "scrim/render/macro_cells.hpp"
@@ -235,6 +236,17 @@ std::string marcher_path(const std::string& requested) {
                   list, " — use --simd auto"));
 }
 
+namespace {
+
+// The marcher `requested` resolves to, without throwing for one this build lacks (render() does).
+std::string marcher_path_or_scalar(const std::string& requested) {
+  const std::vector<std::string> paths = available_marchers();
+  if (requested == "auto") return paths.front();
+  return std::find(paths.begin(), paths.end(), requested) != paths.end() ? requested : "scalar";
+}
+
+}  // namespace
+
 Box3d whole_volume_box(const volume::Grid& grid) { return {{0, 0, 0}, Vec3d(grid.dims - Vec3i{1, 1, 1})}; }
 
 Box3i required_region(const Box3d& owned, const volume::Grid& grid, bool shade) {
@@ -257,6 +269,9 @@ RayCaster::RayCaster(const volume::Volume& data, const Box3d& owned, const scene
     throw InternalError(cat("brick data ", data.region(), " does not hold the voxels ", need,
                             " that rendering the box ", owned, " reads"));
   if (settings.empty_space_skipping && !owned.empty()) cells_ = std::make_shared<const MacroCellGrid>(data, owned);
+  // The SIMD marcher reads 8- and 16-bit voxels four at a time from rows interleaved in pairs.
+  if (marcher_path_or_scalar(settings.simd) != "scalar" && !owned.empty() && RowPairs::fits(data))
+    row_pairs_ = std::make_shared<const RowPairs>(data, settings.threads);
   const double unit = settings_.opacity_unit_distance.value_or(min_component(g.spacing));
   table_ = std::make_shared<const ClassificationTable>(tf_, step_world_, unit);
   if (cells_) {
@@ -388,6 +403,7 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
       using S = decltype(traits);
       if constexpr (sizeof(T) <= 4) {
         SimdSampler<T, S> s{reinterpret_cast<const unsigned char*>(data_.data<T>()),
+                            row_pairs_ ? row_pairs_->bytes() : nullptr,
                             static_cast<int>(n.x),
                             static_cast<int>(n.x * n.y),
                             S::set1i(static_cast<int>(region.lo.x)),

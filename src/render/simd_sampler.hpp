@@ -23,7 +23,8 @@ struct SimdSampler {
   static_assert(sizeof(T) <= 4, "float64 volumes use the scalar marcher");
   using F = typename S::F;
   using I = typename S::I;
-  const unsigned char* bytes;  // the brick's voxels
+  const unsigned char* bytes;      // the brick's voxels
+  const unsigned char* row_pairs;  // the same as RowPairs (8- and 16-bit voxels), or null
   int nx, nxy;                 // strides in voxels (the brick has < 2³¹ voxels)
   I lo_x, lo_y, lo_z;          // global index of the brick's first voxel
   I last_x, last_y, last_z;    // dims − 2: the last interpolation cell of the whole grid
@@ -67,6 +68,41 @@ struct SimdSampler {
     }
   }
 
+  // From RowPairs: the voxels (x, y), (x, y + 1), (x + 1, y), (x + 1, y + 1) of the plane at
+  // element offset o + shift, as floats, from one read a lane.
+  SCRIM_SIMD_INLINE void quad(const typename S::Offsets& o, int shift, F& v00, F& v01, F& v10, F& v11) const {
+    if constexpr (sizeof(T) == 1) {
+      const I v = S::template load<4, 2>(row_pairs + 2 * int64_t{shift}, o);
+      if constexpr (std::is_signed_v<T>) {
+        v00 = S::to_float(S::template sar<24>(S::template shl<24>(v)));
+        v01 = S::to_float(S::template sar<24>(S::template shl<16>(v)));
+        v10 = S::to_float(S::template sar<24>(S::template shl<8>(v)));
+        v11 = S::to_float(S::template sar<24>(v));
+      } else {
+        const I byte = S::set1i(0xff);
+        v00 = S::to_float(S::andi(v, byte));
+        v01 = S::to_float(S::andi(S::template shr<8>(v), byte));
+        v10 = S::to_float(S::andi(S::template shr<16>(v), byte));
+        v11 = S::to_float(S::template shr<24>(v));
+      }
+    } else if constexpr (sizeof(T) == 2) {
+      I first, second;
+      S::load_pairs(row_pairs + 4 * int64_t{shift}, o, first, second);
+      if constexpr (std::is_signed_v<T>) {
+        v00 = S::to_float(S::template sar<16>(S::template shl<16>(first)));
+        v01 = S::to_float(S::template sar<16>(first));
+        v10 = S::to_float(S::template sar<16>(S::template shl<16>(second)));
+        v11 = S::to_float(S::template sar<16>(second));
+      } else {
+        const I half = S::set1i(0xffff);
+        v00 = S::to_float(S::andi(first, half));
+        v01 = S::to_float(S::template shr<16>(first));
+        v10 = S::to_float(S::andi(second, half));
+        v11 = S::to_float(S::template shr<16>(second));
+      }
+    }
+  }
+
   // Positions inside the owned box: g ≥ 0, so truncation is floor, and floor(g) + 1 lies in
   // the brick (the box is half-open and ends at most at dims − 1).
   SCRIM_SIMD_INLINE F operator()(F gx, F gy, F gz) const {
@@ -84,6 +120,15 @@ struct SimdSampler {
                     S::subi(ix, lo_x));
     F a0, a1, b0, b1, c0, c1, d0, d1;
     const typename S::Offsets o = S::offsets(idx);
+    if constexpr (sizeof(T) <= 2) {
+      if (row_pairs) {
+        F v00, v01, v10, v11, w00, w01, w10, w11;  // planes z and z + 1
+        quad(o, 0, v00, v01, v10, v11);
+        quad(o, nxy, w00, w01, w10, w11);
+        F e00 = lerp(v00, v10, fx), e10 = lerp(v01, v11, fx), e01 = lerp(w00, w10, fx), e11 = lerp(w01, w11, fx);
+        return lerp(lerp(e00, e10, fy), lerp(e01, e11, fy), fz);
+      }
+    }
     pair(o, 0, a0, a1);
     pair(o, nx, b0, b1);
     pair(o, nxy, c0, c1);

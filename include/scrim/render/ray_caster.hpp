@@ -33,6 +33,7 @@ namespace scrim::render {
 
 class MacroCellGrid;
 class ClassificationTable;
+class RowPairs;
 
 struct RenderStats {
   int64_t rays = 0;             // pixels whose ray meets the brick
@@ -141,6 +142,7 @@ class RayCaster {
   // a brick once per slab).
   std::shared_ptr<const ClassificationTable> table_;
   std::vector<int> visibility_;  // per macro cell; empty: no skipping
+  std::shared_ptr<const RowPairs> row_pairs_;  // the SIMD marcher's voxel layout (built once), or null
   std::vector<float> specular_;
 };
 
