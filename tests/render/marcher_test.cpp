@@ -1,4 +1,4 @@
-// Every ray marcher this build has (AVX-512, AVX2, scalar) renders the same image, within 1e-5,
+// Every ray marcher this build has (AVX-512, AVX2, scalar) renders the same image, bit for bit,
 // for every voxel type, with and without shading, empty-space skipping and early termination;
 // and bricks composite to the whole render on each of them.
 #include <gtest/gtest.h>
@@ -69,7 +69,7 @@ TEST(Marchers, AllPathsRenderTheSameImage) {
             for (int x = 0; x < reference.width(); ++x) peak = std::max(peak, reference.at(x, y).a);
           ASSERT_GT(peak, 0.3f) << volume::scalar_name(type);
           for (const std::string& path : paths)
-            EXPECT_LE(image::max_abs_difference(render_on(data, path, shade, skip, ert, all), reference), 1e-5f)
+            EXPECT_EQ(image::max_abs_difference(render_on(data, path, shade, skip, ert, all), reference), 0.0f)
                 << path << " " << volume::scalar_name(type) << " shade " << shade << " skip " << skip << " ert " << ert;
         }
   }
