@@ -2,6 +2,8 @@
 # records them with the command line and the machine.
 add_executable(raycast_bench raycast_bench.cpp)
 target_link_libraries(raycast_bench PRIVATE scrim_render CLI11::CLI11)
+add_executable(lane_reads_bench lane_reads_bench.cpp)
+target_link_libraries(lane_reads_bench PRIVATE scrim_flags)
 add_executable(blend_bench blend_bench.cpp)
 target_link_libraries(blend_bench PRIVATE scrim_image CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(sparse_encode_bench sparse_encode_bench.cpp)

@@ -9,6 +9,12 @@ renderer's median frame time and the median of the per-round ratios VTK/scrim.
 
   /usr/bin/python3 bench/compare_vtk.py [--rounds 5] [--frames 7] [--sizes 512,1024]
       [--threads 1,2] [--volumes neghip,stent,combustion] [--json out.json]
+      [--baseline OTHER/raycast_bench] [--oneshot]
+
+--baseline also times another build's raycast_bench in every round (an A/B of two versions of
+scrim, interleaved with VTK); --oneshot also times the one-shot `scrim render` of the same scene
+(its --timings frame_s: from the loaded volume to the final image, the frame a user waits for)
+against VTK's warm frames.
 
 Needs build/bin/raycast_bench (the release build) and python3-vtk9 + xvfb (scripts/setup).
 """
@@ -22,6 +28,7 @@ import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BENCH = os.path.join(ROOT, "build", "bin", "raycast_bench")
+SCRIM = os.path.join(ROOT, "build", "bin", "scrim")
 VOLUMES = {
     "neghip": os.path.join(ROOT, "data", "neghip", "neghip.nhdr"),
     "stent": os.path.join(ROOT, "data", "stent", "stent.nhdr"),
@@ -31,9 +38,20 @@ VOLUMES = {
 SMALLEST_SPACING = {"headsq": 1.5}
 
 
-def scrim_run(volume, size, threads, frames, skip, extra=()):
-    cmd = [BENCH, volume, "--size", f"{size}x{size}", "--threads", str(threads), "--frames", str(frames)] + (["--no-skip"] if not skip else []) + list(extra)
+def scrim_run(volume, size, threads, frames, skip, extra=(), bench=BENCH):
+    cmd = [bench, volume, "--size", f"{size}x{size}", "--threads", str(threads), "--frames", str(frames)] + (["--no-skip"] if not skip else []) + list(extra)
     return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+
+
+def oneshot_run(volume, size, threads, extra, tmp):
+    """frame_s of one `scrim render` of the benchmark's scene (orbit azimuth 0, elevation 0)."""
+    timings = os.path.join(tmp, "oneshot.json")
+    cmd = [SCRIM, "render", volume, "--azimuth", "0", "--elevation", "0", "--tf", "Grayscale", "--opacity", "ramp",
+           "--size", f"{size}x{size}", "--threads", str(threads), "-o", os.path.join(tmp, "oneshot.png"),
+           "--timings", timings] + list(extra)
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
+    with open(timings) as f:
+        return json.load(f)["frame_s"]
 
 
 def vtk_run(volume_args, size, threads, frames, camera, sample_distance):
@@ -54,6 +72,8 @@ def main():
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--volumes", default="neghip,stent,combustion")
     ap.add_argument("--json")
+    ap.add_argument("--baseline", help="another build's raycast_bench, timed in every round too")
+    ap.add_argument("--oneshot", action="store_true", help="also time one-shot `scrim render` frames")
     args = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="scrim-vtk-")
     rows = []
@@ -72,6 +92,7 @@ def main():
         for size in map(int, args.sizes.split(",")):
             for threads in map(int, args.threads.split(",")):
                 ours, ours_noskip, theirs, ratios = [], [], [], []
+                base, base_ratios, oneshot, oneshot_ratios = [], [], [], []
                 for _ in range(args.rounds):
                     a = scrim_run(volume, size, threads, args.frames, True, scrim_extra)
                     b = vtk_run(vtk_volume, size, threads, args.frames, a["camera"], step_world)
@@ -80,14 +101,32 @@ def main():
                     ours_noskip.append(c["median_s"])
                     theirs.append(b["median_s"])
                     ratios.append(b["median_s"] / a["median_s"])
+                    if args.baseline:
+                        d = scrim_run(volume, size, threads, args.frames, True, scrim_extra, args.baseline)
+                        base.append(d["median_s"])
+                        base_ratios.append(d["median_s"] / a["median_s"])
+                    if args.oneshot:
+                        o = oneshot_run(volume, size, threads, scrim_extra, tmp)
+                        oneshot.append(o)
+                        oneshot_ratios.append(b["median_s"] / o)
                 row = {"volume": name, "size": size, "threads": threads, "rounds": args.rounds,
                        "scrim_median_s": statistics.median(ours), "scrim_noskip_median_s": statistics.median(ours_noskip),
                        "vtk_median_s": statistics.median(theirs), "vtk_over_scrim": statistics.median(ratios),
                        "scrim_samples_per_s": a["samples_per_s"]}
+                extra_text = ""
+                if args.baseline:
+                    row.update(baseline_median_s=statistics.median(base), baseline_over_scrim=statistics.median(base_ratios))
+                    extra_text += (f"  baseline {1e3 * row['baseline_median_s']:7.1f} ms "
+                                   f"(baseline/scrim {row['baseline_over_scrim']:.2f})")
+                if args.oneshot:
+                    row.update(oneshot_frame_median_s=statistics.median(oneshot),
+                               vtk_over_oneshot=statistics.median(oneshot_ratios))
+                    extra_text += (f"  one-shot frame {1e3 * row['oneshot_frame_median_s']:7.1f} ms "
+                                   f"(VTK warm/one-shot {row['vtk_over_oneshot']:.2f})")
                 rows.append(row)
                 print(f"{name:10s} {size:5d}² {threads} thr  scrim {1e3 * row['scrim_median_s']:7.1f} ms "
                       f"(no skip {1e3 * row['scrim_noskip_median_s']:7.1f})  VTK {1e3 * row['vtk_median_s']:7.1f} ms  "
-                      f"VTK/scrim {row['vtk_over_scrim']:.2f}", flush=True)
+                      f"VTK/scrim {row['vtk_over_scrim']:.2f}" + extra_text, flush=True)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=2)

@@ -272,19 +272,25 @@ RayCaster::RayCaster(const volume::Volume& data, const Box3d& owned, const scene
   // The SIMD marcher reads 8- and 16-bit voxels four at a time from rows interleaved in pairs.
   if (marcher_path_or_scalar(settings.simd) != "scalar" && !owned.empty() && RowPairs::fits(data))
     row_pairs_ = std::make_shared<const RowPairs>(data, settings.threads);
-  const double unit = settings_.opacity_unit_distance.value_or(min_component(g.spacing));
-  table_ = std::make_shared<const ClassificationTable>(tf_, step_world_, unit);
-  if (cells_) {
-    visibility_ = cells_->classify(*table_);
-    // Testing a batch's cells costs about an eighth of sampling it: below a fifth of the cells
-    // invisible, skipping cannot pay for itself.
-    const auto invisible = std::count(visibility_.begin(), visibility_.end(), 0);
-    if (5 * invisible < cells_->cell_count()) visibility_.clear();
-  }
+  set_transfer_function(tf);
   specular_.resize(kSpecularEntries);
   for (int i = 0; i < kSpecularEntries; ++i)
     specular_[static_cast<std::size_t>(i)] = static_cast<float>(
         std::pow(static_cast<double>(i) / (kSpecularEntries - 1), settings_.lighting.specular_power));
+}
+
+void RayCaster::set_transfer_function(const scene::TransferFunction& tf) {
+  tf_ = tf;
+  const double unit = settings_.opacity_unit_distance.value_or(min_component(data_.grid().spacing));
+  table_ = std::make_shared<const ClassificationTable>(tf_, step_world_, unit);
+  visibility_.clear();
+  if (cells_) {
+    visibility_ = cells_->classify(*table_);
+    // Testing a step's cells costs about an eighth of sampling it: below a fifth of the cells
+    // invisible, skipping cannot pay for itself.
+    const auto invisible = std::count(visibility_.begin(), visibility_.end(), 0);
+    if (5 * invisible < cells_->cell_count()) visibility_.clear();
+  }
 }
 
 Rect expected_rect(const volume::Grid& grid, const Box3d& owned, const scene::Camera& camera) {

@@ -2,7 +2,8 @@
 // 16-bit voxels, opacity re-corrected through the optical-depth table for perspective slices)
 // give exactly the scalar marcher's image — bit for bit — on random volumes, transfer functions
 // and cameras with odd image and volume sizes, for ray casting and view-aligned slices; and
-// random bricks composite to the whole render on every path, slices included.
+// random bricks composite to the whole render on every path, slices included; a caster given a
+// new transfer function renders as a fresh one.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -132,6 +133,19 @@ TEST(PacketMarcher, RandomBricksCompositeToTheWholeRenderForRaysAndSlices) {
             << path << " trial " << trial << (slices ? " slices" : " rays");
       }
   }
+}
+
+TEST(RayCaster, ANewTransferFunctionRendersAsAFreshCaster) {
+  std::mt19937 rng(35);
+  const Scene first = random_scene(rng, volume::ScalarType::UInt8);
+  const Scene second = random_scene(rng, volume::ScalarType::UInt8);  // another transfer function
+  const Box3d all = render::whole_volume_box(first.data.grid());
+  render::RayCaster reused(first.data, all, first.tf, first.settings);
+  const image::Image before = reused.render(first.camera).image;
+  reused.set_transfer_function(second.tf);
+  const image::Image fresh = render::RayCaster(first.data, all, second.tf, first.settings).render(first.camera).image;
+  EXPECT_EQ(image::max_abs_difference(reused.render(first.camera).image, fresh), 0.0f);
+  EXPECT_GT(image::max_abs_difference(before, fresh), 0.01f) << "the two transfer functions must differ";
 }
 
 }  // namespace

@@ -103,11 +103,20 @@ struct RayTable {
   std::vector<PixelRay> rays;  // row-major over rect
 };
 
+// What a RayCaster builds once and every frame reuses (a render session keeps the RayCaster):
+// per brick, the macro cells' value ranges and the SIMD marcher's voxel layout (RowPairs); per
+// transfer function, the classification table and the macro cells' visibility
+// (set_transfer_function rebuilds only these); per camera, the rays (ray_table, which the caller
+// may keep while the camera stays). Nothing else outlives a render.
 class RayCaster {
  public:
-  // `data` must hold required_region(owned, ...). `owned` is in global voxel coordinates.
+  // `data` must hold required_region(owned, ...) and outlive the RayCaster. `owned` is in global
+  // voxel coordinates.
   RayCaster(const volume::Volume& data, const Box3d& owned, const scene::TransferFunction& tf,
             const scene::RenderSettings& settings);
+
+  // Renders with `tf` from now on; keeps what depends on the voxels only.
+  void set_transfer_function(const scene::TransferFunction& tf);
 
   // `progress`, when given, is called now and then from the calling thread while the tiles are
   // rendered (DSRB's colocated scheduler serves other ranks from it).
