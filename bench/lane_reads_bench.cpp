@@ -4,39 +4,18 @@
 // macro-cell flag per lane. Indices are random within `--span` 32-bit words (16 KiB: L1).
 //
 //   build/bin/lane_reads_bench [--span 4096] [--rounds 5]
-#include <immintrin.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
 
-#if defined(__AVX2__)
-namespace {
+#include "../src/render/simd.hpp"
 
-int32_t read32(const char* p) {
-  int32_t v;
-  std::memcpy(&v, p, 4);
-  return v;
-}
-
-__m256i inserted(const char* base, const int32_t* lane, int offset) {
-  auto at = [&](int k) { return read32(base + lane[k] + offset); };
-  __m128i lo = _mm_cvtsi32_si128(at(0)), hi = _mm_cvtsi32_si128(at(4));
-  lo = _mm_insert_epi32(lo, at(1), 1);
-  hi = _mm_insert_epi32(hi, at(5), 1);
-  lo = _mm_insert_epi32(lo, at(2), 2);
-  hi = _mm_insert_epi32(hi, at(6), 2);
-  lo = _mm_insert_epi32(lo, at(3), 3);
-  hi = _mm_insert_epi32(hi, at(7), 3);
-  return _mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1);
-}
-
-}  // namespace
+#if defined(SCRIM_HAVE_AVX2)
+using scrim::render::simd::Avx2;
 
 int main(int argc, char** argv) {
   int span = 4096, rounds = 5;
@@ -70,49 +49,32 @@ int main(int argc, char** argv) {
   time("offsets only (the loop)", [](__m256i ix) { return ix; });
   time("voxels: 4 vpgatherdd", [&](__m256i ix) {
     const int* b = reinterpret_cast<const int*>(base);
-    __m256i a = _mm256_i32gather_epi32(b, _mm256_slli_epi32(ix, 2), 1);
-    __m256i c = _mm256_i32gather_epi32(b + ny, _mm256_slli_epi32(ix, 2), 1);
-    __m256i d = _mm256_i32gather_epi32(b + nz, _mm256_slli_epi32(ix, 2), 1);
-    __m256i e = _mm256_i32gather_epi32(b + nyz, _mm256_slli_epi32(ix, 2), 1);
+    __m256i a = _mm256_i32gather_epi32(b, ix, 4), c = _mm256_i32gather_epi32(b + ny, ix, 4);
+    __m256i d = _mm256_i32gather_epi32(b + nz, ix, 4), e = _mm256_i32gather_epi32(b + nyz, ix, 4);
     return _mm256_add_epi32(_mm256_add_epi32(a, c), _mm256_add_epi32(d, e));
   });
-  time("voxels: 4 × 8 loads + inserts", [&](__m256i ix) {
-    alignas(32) int32_t lane[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(lane), _mm256_slli_epi32(ix, 2));
-    asm("" : "+m"(lane));  // read the offsets back from memory, as render/simd.hpp does
-    __m256i a = inserted(base, lane, 0), c = inserted(base, lane, 4 * ny), d = inserted(base, lane, 4 * nz),
-            e = inserted(base, lane, 4 * nyz);
+  time("voxels: 4 × 8 loads + inserts (Avx2::load)", [&](__m256i ix) {
+    const Avx2::Offsets o = Avx2::offsets(ix);
+    __m256i a = Avx2::load<4, 4>(base, o), c = Avx2::load<4, 4>(base + 4 * ny, o), d = Avx2::load<4, 4>(base + 4 * nz, o),
+            e = Avx2::load<4, 4>(base + 4 * nyz, o);
     return _mm256_add_epi32(_mm256_add_epi32(a, c), _mm256_add_epi32(d, e));
   });
   time("table entry: 4 vpgatherdq", [&](__m256i ix) {
     const auto* q = reinterpret_cast<const long long*>(base);
-    const __m256i e = ix, e2 = _mm256_add_epi32(ix, _mm256_set1_epi32(2));
+    const __m256i e = ix, e2 = _mm256_add_epi32(ix, _mm256_set1_epi32(2));  // ix: a multiple of 4 floats
     __m256i a = _mm256_i32gather_epi64(q, _mm256_castsi256_si128(e), 4);
     __m256i b = _mm256_i32gather_epi64(q, _mm256_extracti128_si256(e, 1), 4);
     __m256i c = _mm256_i32gather_epi64(q, _mm256_castsi256_si128(e2), 4);
     __m256i d = _mm256_i32gather_epi64(q, _mm256_extracti128_si256(e2, 1), 4);
     return _mm256_add_epi32(_mm256_add_epi32(a, b), _mm256_add_epi32(c, d));
   });
-  time("table entry: 8 × 128-bit loads + transpose", [&](__m256i ix) {
-    alignas(32) int32_t lane[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(lane), ix);
-    asm("" : "+m"(lane));
-    const int* b = reinterpret_cast<const int*>(base);
-    auto at = [&](int k) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + lane[k])); };
-    const __m256i ae = _mm256_set_m128i(at(4), at(0)), bf = _mm256_set_m128i(at(5), at(1));
-    const __m256i cg = _mm256_set_m128i(at(6), at(2)), dh = _mm256_set_m128i(at(7), at(3));
-    const __m256i t0 = _mm256_unpacklo_epi32(ae, bf), t1 = _mm256_unpackhi_epi32(ae, bf);
-    const __m256i t2 = _mm256_unpacklo_epi32(cg, dh), t3 = _mm256_unpackhi_epi32(cg, dh);
-    return _mm256_add_epi32(_mm256_add_epi32(_mm256_unpacklo_epi64(t0, t2), _mm256_unpackhi_epi64(t0, t2)),
-                            _mm256_add_epi32(_mm256_unpacklo_epi64(t1, t3), _mm256_unpackhi_epi64(t1, t3)));
+  time("table entry: 8 × 128-bit loads + transpose (Avx2::load_quads)", [&](__m256i ix) {
+    __m256 x, y, z, w;
+    Avx2::load_quads(reinterpret_cast<const float*>(base), _mm256_srli_epi32(ix, 2), x, y, z, w);
+    return _mm256_castps_si256(_mm256_add_ps(_mm256_add_ps(x, y), _mm256_add_ps(z, w)));
   });
   time("cell flag: 1 vpgatherdd", [&](__m256i ix) { return _mm256_i32gather_epi32(reinterpret_cast<const int*>(base), ix, 4); });
-  time("cell flag: 8 loads + inserts", [&](__m256i ix) {
-    alignas(32) int32_t lane[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(lane), _mm256_slli_epi32(ix, 2));
-    asm("" : "+m"(lane));  // read the offsets back from memory, as render/simd.hpp does
-    return inserted(base, lane, 0);
-  });
+  time("cell flag: 8 loads + inserts (Avx2::load)", [&](__m256i ix) { return Avx2::load<4, 4>(base, Avx2::offsets(ix)); });
   return 0;
 }
 #else

@@ -148,36 +148,48 @@ void render_tile_packets(const MarchContext& c, const SimdSampler<T, S>& sampler
                          const RayTable* table, image::Image& out, const Rect& tile, RenderStats& stats) {
   constexpr int W = S::W, kPacketWidth = 4, kPacketHeight = W / kPacketWidth;
   enum { kG0 = 0, kDg = 3, kLight = 6, kExponent = 9, kFirst, kLast, kFields };
+  PixelRay own[W];  // the rays set up here when there is no ray table
   for (int y0 = tile.y0; y0 < tile.y1; y0 += kPacketHeight)
     for (int x0 = tile.x0; x0 < tile.x1; x0 += kPacketWidth) {
-      alignas(64) float lane[kFields][W] = {};
+      // First each lane's samples (most pixels of a thin slab have none in it), then the rest
+      // of the lanes' rays, only for a packet with some samples.
+      const PixelRay* ray[W];
       int64_t first[W], last[W];
       int64_t k0 = std::numeric_limits<int64_t>::max(), k1 = std::numeric_limits<int64_t>::min();
       for (int l = 0; l < W; ++l) {
         const int x = x0 + l % kPacketWidth, y = y0 + l / kPacketWidth;
         first[l] = 1;
         last[l] = 0;
-        lane[kExponent][l] = 1;
+        ray[l] = nullptr;
         if (x >= tile.x1 || y >= tile.y1 || (hidden && hidden[int64_t{y} * out.width() + x])) continue;
-        const PixelRay p = pixel_ray(c, camera, grid, step, slices, table, x, y);
-        for (int a = 0; a < 3; ++a) {
-          lane[kG0 + a][l] = p.g0[a];
-          lane[kDg + a][l] = p.dg[a];
-          lane[kLight + a][l] = p.light[a];
+        if (table) {
+          ray[l] = &table->rays[static_cast<std::size_t>(int64_t{y - table->rect.y0} * table->rect.width() + (x - table->rect.x0))];
+        } else {
+          own[l] = setup_ray(c, camera, grid, step, slices != nullptr, x, y);
+          ray[l] = &own[l];
         }
-        lane[kExponent][l] = p.exponent;
-        first[l] = slices ? std::max(p.first, slices->first) : p.first;
-        last[l] = slices ? std::min(p.last, slices->last - 1) : p.last;
-        if (first[l] > last[l]) continue;
-        k0 = std::min(k0, first[l]);
-        k1 = std::max(k1, last[l]);
+        const int64_t f = slices ? std::max(ray[l]->first, slices->first) : ray[l]->first;
+        const int64_t e = slices ? std::min(ray[l]->last, slices->last - 1) : ray[l]->last;
+        if (f > e) continue;
+        first[l] = f;
+        last[l] = e;
+        k0 = std::min(k0, f);
+        k1 = std::max(k1, e);
         ++stats.rays;
       }
       PacketState<S> state;
       if (k0 <= k1) {
         Packet<S> packet;
+        alignas(64) float lane[kFields][W];
         for (int l = 0; l < W; ++l) {
           const bool some = first[l] <= last[l];
+          // A lane without samples gets finite values: masked lanes still compute (0 · NaN is NaN).
+          for (int a = 0; a < 3; ++a) {
+            lane[kG0 + a][l] = some ? ray[l]->g0[a] : 0.0f;
+            lane[kDg + a][l] = some ? ray[l]->dg[a] : 0.0f;
+            lane[kLight + a][l] = some ? ray[l]->light[a] : 0.0f;
+          }
+          lane[kExponent][l] = some ? ray[l]->exponent : 1.0f;
           lane[kFirst][l] = some ? static_cast<float>(first[l] - k0) : 1.0f;
           lane[kLast][l] = some ? static_cast<float>(last[l] - k0) : 0.0f;
         }
