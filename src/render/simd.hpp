@@ -1,6 +1,6 @@
 // The few SIMD operations the marcher needs, for two widths: Avx2 (8 float lanes) and Avx512
-// (16 lanes). Written once in march_simd.hpp against these traits; masks are vectors on AVX2
-// and mask registers on AVX-512, hidden behind select/mask_and/bits.
+// (16 lanes). march_packet.hpp and simd_sampler.hpp are written once against these traits;
+// masks are vectors on AVX2 and mask registers on AVX-512, hidden behind select/mask_and/bits.
 #pragma once
 
 // GCC 12's AVX-512 intrinsics start many results from _mm512_undefined_*(), which it reports as
@@ -34,7 +34,6 @@ struct Avx2 {
 
   static F set1(float v) { return _mm256_set1_ps(v); }
   static I set1i(int v) { return _mm256_set1_epi32(v); }
-  static F iota() { return _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7); }
   static F zero() { return _mm256_setzero_ps(); }
   static F add(F a, F b) { return _mm256_add_ps(a, b); }
   static F sub(F a, F b) { return _mm256_sub_ps(a, b); }
@@ -58,22 +57,6 @@ struct Avx2 {
   template <int n> static I shl(I a) { return _mm256_slli_epi32(a, n); }
   template <int n> static I shr(I a) { return _mm256_srli_epi32(a, n); }
   template <int n> static I sar(I a) { return _mm256_srai_epi32(a, n); }
-  template <int scale> static I gather(const void* base, I idx) {
-    return _mm256_i32gather_epi32(static_cast<const int*>(base), idx, scale);
-  }
-  static F gatherf(const float* base, I idx) { return _mm256_i32gather_ps(base, idx, 4); }
-  // The 32-bit elements at idx and idx + 1, one 64-bit gather per pair (half the loads of two
-  // 32-bit gathers), returned as raw bits in `first` and `second`.
-  static void gather_pairs(const void* base, I idx, I& first, I& second) {
-    const auto* q = static_cast<const long long*>(base);
-    __m256 p0 = _mm256_castsi256_ps(_mm256_i32gather_epi64(q, _mm256_castsi256_si128(idx), 4));
-    __m256 p1 = _mm256_castsi256_ps(_mm256_i32gather_epi64(q, _mm256_extracti128_si256(idx, 1), 4));
-    // p0 = a0 b0 a1 b1 | a2 b2 a3 b3, p1 = a4 b4 a5 b5 | a6 b6 a7 b7
-    __m256 a = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(2, 0, 2, 0));  // a0 a1 a4 a5 | a2 a3 a6 a7
-    __m256 b = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(3, 1, 3, 1));
-    first = _mm256_permute4x64_epi64(_mm256_castps_si256(a), _MM_SHUFFLE(3, 1, 2, 0));
-    second = _mm256_permute4x64_epi64(_mm256_castps_si256(b), _MM_SHUFFLE(3, 1, 2, 0));
-  }
 
   // Reads lane by lane instead of vpgather: on Zen 3 a vpgatherdd costs about twice eight
   // scalar loads and inserts, and the two vpgatherdq of a 16-byte table entry four times
@@ -116,7 +99,7 @@ struct Avx2 {
     hi = _mm_insert_epi32(hi, at(7), 3);
     return _mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1);
   }
-  // The 32-bit elements at offsets o and o + 1 (scale 4), as gather_pairs returns them.
+  // The 32-bit elements at offsets o and o + 1 (scale 4): `first` and `second`, as raw bits.
   SCRIM_SIMD_INLINE static void load_pairs(const void* base, const Offsets& o, I& first, I& second) {
     const auto* b = static_cast<const unsigned char*>(base);
     auto at = [&](int k) {
@@ -152,7 +135,6 @@ struct Avx2 {
     w = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t1), _mm256_castps_pd(t3)));
   }
 
-  static M lt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
   static M le(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
   static M gt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
   static M nonzero(I a) {  // bitwise: any bit set, whatever the sign
@@ -174,30 +156,6 @@ struct Avx2 {
   static void store(float* p, F v) { _mm256_storeu_ps(p, v); }
   static unsigned bits(M m) { return static_cast<unsigned>(_mm256_movemask_ps(m)); }
 
-  static float lane(F v, int i) {
-    alignas(32) float f[8];
-    _mm256_store_ps(f, v);
-    return f[i];
-  }
-  static F broadcast_last(F v) { return _mm256_permutevar8x32_ps(v, _mm256_set1_epi32(7)); }
-  static float sum(F v) {
-    __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
-    s = _mm_add_ps(s, _mm_movehl_ps(s, s));
-    s = _mm_add_ss(s, _mm_movehdup_ps(s));
-    return _mm_cvtss_f32(s);
-  }
-  // Lanes moved up by `shift`, the vacated low lanes filled with 1.
-  template <int shift>
-  static F shift_in_ones(F v) {
-    const __m256i idx = _mm256_setr_epi32(0, 1 - shift < 0 ? 0 : 1 - shift, 2 - shift < 0 ? 0 : 2 - shift,
-                                          3 - shift < 0 ? 0 : 3 - shift, 4 - shift, 5 - shift, 6 - shift, 7 - shift);
-    return _mm256_blend_ps(_mm256_permutevar8x32_ps(v, idx), _mm256_set1_ps(1.0f), (1 << shift) - 1);
-  }
-  static F prefix_product(F v) {
-    v = mul(v, shift_in_ones<1>(v));
-    v = mul(v, shift_in_ones<2>(v));
-    return mul(v, shift_in_ones<4>(v));
-  }
 };
 #endif
 
@@ -211,7 +169,6 @@ struct Avx512 {
 
   static F set1(float v) { return _mm512_set1_ps(v); }
   static I set1i(int v) { return _mm512_set1_epi32(v); }
-  static F iota() { return _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15); }
   static F zero() { return _mm512_setzero_ps(); }
   static F add(F a, F b) { return _mm512_add_ps(a, b); }
   static F sub(F a, F b) { return _mm512_sub_ps(a, b); }
@@ -235,8 +192,6 @@ struct Avx512 {
   template <int n> static I shl(I a) { return _mm512_slli_epi32(a, n); }
   template <int n> static I shr(I a) { return _mm512_srli_epi32(a, n); }
   template <int n> static I sar(I a) { return _mm512_srai_epi32(a, n); }
-  template <int scale> static I gather(const void* base, I idx) { return _mm512_i32gather_epi32(idx, base, scale); }
-  static F gatherf(const float* base, I idx) { return _mm512_i32gather_ps(idx, base, 4); }
   static void gather_pairs(const void* base, I idx, I& first, I& second) {
     I p0 = _mm512_i32gather_epi64(_mm512_castsi512_si256(idx), base, 4);        // a0 b0 ... a7 b7
     I p1 = _mm512_i32gather_epi64(_mm512_extracti64x4_epi64(idx, 1), base, 4);  // a8 b8 ... a15 b15
@@ -256,7 +211,9 @@ struct Avx512 {
     const I v = _mm512_i32gather_epi32(o.v, base, scale);
     return size == 2 ? _mm512_and_si512(v, _mm512_set1_epi32(0xffff)) : v;
   }
-  SCRIM_SIMD_INLINE static void load_pairs(const void* base, const Offsets& o, I& first, I& second) { gather_pairs(base, o.v, first, second); }
+  SCRIM_SIMD_INLINE static void load_pairs(const void* base, const Offsets& o, I& first, I& second) {
+    gather_pairs(base, o.v, first, second);
+  }
   SCRIM_SIMD_INLINE static void load_quads(const float* table, I entry, F& x, F& y, F& z, F& w) {
     const I e = _mm512_slli_epi32(entry, 2);
     I bx, by, bz, bw;
@@ -268,7 +225,6 @@ struct Avx512 {
     w = _mm512_castsi512_ps(bw);
   }
 
-  static M lt(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
   static M le(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
   static M gt(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
   static M nonzero(I a) { return _mm512_test_epi32_mask(a, a); }
@@ -282,26 +238,6 @@ struct Avx512 {
   static void store(float* p, F v) { _mm512_storeu_ps(p, v); }
   static unsigned bits(M m) { return static_cast<unsigned>(m); }
 
-  static float lane(F v, int i) {
-    alignas(64) float f[16];
-    _mm512_store_ps(f, v);
-    return f[i];
-  }
-  static F broadcast_last(F v) { return _mm512_permutexvar_ps(_mm512_set1_epi32(15), v); }
-  static float sum(F v) { return _mm512_reduce_add_ps(v); }
-  template <int shift>
-  static F shift_in_ones(F v) {
-    const __m512i idx = _mm512_sub_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
-                                         _mm512_set1_epi32(shift));
-    const M keep_moved = static_cast<M>(0xffffu << shift);
-    return _mm512_mask_permutexvar_ps(_mm512_set1_ps(1.0f), keep_moved, idx, v);
-  }
-  static F prefix_product(F v) {
-    v = mul(v, shift_in_ones<1>(v));
-    v = mul(v, shift_in_ones<2>(v));
-    v = mul(v, shift_in_ones<4>(v));
-    return mul(v, shift_in_ones<8>(v));
-  }
 };
 #endif
 
