@@ -4,11 +4,15 @@
 
 #include <cstring>
 
+#include "scrim/base/memory.hpp"
+
 namespace scrim::render {
 
 bool RowPairs::fits(const volume::Volume& brick) {
   const std::size_t size = volume::scalar_size(brick.type());
-  return (size == 1 || size == 2) && brick.voxel_count() > 0 && 2 * static_cast<uint64_t>(brick.byte_count()) <= kBudgetBytes;
+  const uint64_t bytes = 2 * static_cast<uint64_t>(brick.byte_count());
+  // A speed-up only: where memory is short, the marcher reads the voxels directly instead.
+  return (size == 1 || size == 2) && brick.voxel_count() > 0 && bytes <= kBudgetBytes && 4 * bytes <= available_memory_bytes();
 }
 
 RowPairs::RowPairs(const volume::Volume& brick, int threads) : pairs_(2 * brick.byte_count() + 64) {

@@ -4,7 +4,8 @@
 // (x + 1, y), (x + 1, y + 1). The SIMD marcher then reads a sample's voxels with two reads a
 // lane (planes z and z + 1) instead of four. Element (x, y, z) sits where voxel (x, y, z) sits,
 // so the sampler computes one index for either layout; the values are the brick's own, so the
-// interpolated floats are the same. Twice the brick's bytes: built below kBudgetBytes only.
+// interpolated floats are the same. Twice the brick's bytes: built below kBudgetBytes, and only
+// while four times that is available.
 #pragma once
 
 #include <cstddef>
@@ -19,7 +20,7 @@ class RowPairs {
  public:
   static constexpr uint64_t kBudgetBytes = uint64_t{1} << 30;
 
-  // Whether `brick` has 8- or 16-bit voxels and its pairs fit the budget.
+  // Whether `brick` has 8- or 16-bit voxels and its pairs fit the budget and the free memory.
   static bool fits(const volume::Volume& brick);
   RowPairs(const volume::Volume& brick, int threads);
 
