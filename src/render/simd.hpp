@@ -1,6 +1,6 @@
 // The few SIMD operations the marcher needs, for two widths: Avx2 (8 float lanes) and Avx512
-// (16 lanes). Written once in march_simd.hpp against these traits; masks are vectors on AVX2
-// and mask registers on AVX-512, hidden behind select/mask_and/bits.
+// (16 lanes). march_packet.hpp and simd_sampler.hpp are written once against these traits;
+// masks are vectors on AVX2 and mask registers on AVX-512, hidden behind select/mask_and/bits.
 #pragma once
 
 // GCC 12's AVX-512 intrinsics start many results from _mm512_undefined_*(), which it reports as
@@ -17,6 +17,10 @@
 #endif
 
 #include <cstdint>
+#include <cstring>
+
+// The lane reads are inlined by force: GCC otherwise calls them, passing vectors through memory.
+#define SCRIM_SIMD_INLINE [[gnu::always_inline]] inline
 
 namespace scrim::render::simd {
 
@@ -30,7 +34,6 @@ struct Avx2 {
 
   static F set1(float v) { return _mm256_set1_ps(v); }
   static I set1i(int v) { return _mm256_set1_epi32(v); }
-  static F iota() { return _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7); }
   static F zero() { return _mm256_setzero_ps(); }
   static F add(F a, F b) { return _mm256_add_ps(a, b); }
   static F sub(F a, F b) { return _mm256_sub_ps(a, b); }
@@ -45,6 +48,7 @@ struct Avx2 {
   static I to_int(F a) { return _mm256_cvttps_epi32(a); }
   static F to_float(I a) { return _mm256_cvtepi32_ps(a); }
   static F bits_as_float(I a) { return _mm256_castsi256_ps(a); }
+  static I float_bits(F a) { return _mm256_castps_si256(a); }
   static I addi(I a, I b) { return _mm256_add_epi32(a, b); }
   static I subi(I a, I b) { return _mm256_sub_epi32(a, b); }
   static I mulli(I a, I b) { return _mm256_mullo_epi32(a, b); }
@@ -53,24 +57,84 @@ struct Avx2 {
   template <int n> static I shl(I a) { return _mm256_slli_epi32(a, n); }
   template <int n> static I shr(I a) { return _mm256_srli_epi32(a, n); }
   template <int n> static I sar(I a) { return _mm256_srai_epi32(a, n); }
-  template <int scale> static I gather(const void* base, I idx) {
-    return _mm256_i32gather_epi32(static_cast<const int*>(base), idx, scale);
+
+  // Reads lane by lane instead of vpgather: on Zen 3 a vpgatherdd costs about twice eight
+  // scalar loads and inserts, and the two vpgatherdq of a 16-byte table entry four times
+  // eight 128-bit loads and a transpose (BENCHMARKS.md, issue 34). The offsets of a batch are
+  // spilled once and serve every read at a fixed distance from them.
+  struct Offsets {
+    alignas(32) int32_t v[8];
+  };
+  SCRIM_SIMD_INLINE static Offsets offsets(I idx) {
+    Offsets o;
+    _mm256_store_si256(reinterpret_cast<__m256i*>(o.v), idx);
+    // Read back from memory (one load each), not extracted from the register: GCC turns the
+    // reads into vpextrd + movslq pairs, which cost two operations a lane on Zen 3.
+    asm("" : "+m"(o));
+    return o;
   }
-  static F gatherf(const float* base, I idx) { return _mm256_i32gather_ps(base, idx, 4); }
-  // The 32-bit elements at idx and idx + 1, one 64-bit gather per pair (half the loads of two
-  // 32-bit gathers), returned as raw bits in `first` and `second`.
-  static void gather_pairs(const void* base, I idx, I& first, I& second) {
-    const auto* q = static_cast<const long long*>(base);
-    __m256 p0 = _mm256_castsi256_ps(_mm256_i32gather_epi64(q, _mm256_castsi256_si128(idx), 4));
-    __m256 p1 = _mm256_castsi256_ps(_mm256_i32gather_epi64(q, _mm256_extracti128_si256(idx, 1), 4));
-    // p0 = a0 b0 a1 b1 | a2 b2 a3 b3, p1 = a4 b4 a5 b5 | a6 b6 a7 b7
-    __m256 a = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(2, 0, 2, 0));  // a0 a1 a4 a5 | a2 a3 a6 a7
-    __m256 b = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(3, 1, 3, 1));
+  // The `size`-byte element (2 or 4) at base + scale·offset of each lane, zero-extended.
+  template <int size, int scale>
+  SCRIM_SIMD_INLINE static I load(const void* base, const Offsets& o) {
+    static_assert(size == 2 || size == 4);
+    const auto* b = static_cast<const unsigned char*>(base);
+    auto at = [&](int k) -> int {
+      const unsigned char* p = b + int64_t{o.v[k]} * scale;
+      if constexpr (size == 2) {
+        uint16_t v;
+        std::memcpy(&v, p, 2);
+        return v;
+      } else {
+        int v;
+        std::memcpy(&v, p, 4);
+        return v;
+      }
+    };
+    __m128i lo = _mm_cvtsi32_si128(at(0)), hi = _mm_cvtsi32_si128(at(4));
+    lo = _mm_insert_epi32(lo, at(1), 1);
+    hi = _mm_insert_epi32(hi, at(5), 1);
+    lo = _mm_insert_epi32(lo, at(2), 2);
+    hi = _mm_insert_epi32(hi, at(6), 2);
+    lo = _mm_insert_epi32(lo, at(3), 3);
+    hi = _mm_insert_epi32(hi, at(7), 3);
+    return _mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1);
+  }
+  // The 32-bit elements at offsets o and o + 1 (scale 4): `first` and `second`, as raw bits.
+  SCRIM_SIMD_INLINE static void load_pairs(const void* base, const Offsets& o, I& first, I& second) {
+    const auto* b = static_cast<const unsigned char*>(base);
+    auto at = [&](int k) {
+      long long v;
+      std::memcpy(&v, b + int64_t{o.v[k]} * 4, 8);
+      return v;
+    };
+    __m128i q0 = _mm_insert_epi64(_mm_cvtsi64_si128(at(0)), at(1), 1);
+    __m128i q1 = _mm_insert_epi64(_mm_cvtsi64_si128(at(2)), at(3), 1);
+    __m128i q2 = _mm_insert_epi64(_mm_cvtsi64_si128(at(4)), at(5), 1);
+    __m128i q3 = _mm_insert_epi64(_mm_cvtsi64_si128(at(6)), at(7), 1);
+    __m256 p0 = _mm256_castsi256_ps(_mm256_inserti128_si256(_mm256_castsi128_si256(q0), q1, 1));
+    __m256 p1 = _mm256_castsi256_ps(_mm256_inserti128_si256(_mm256_castsi128_si256(q2), q3, 1));
+    __m256 a = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(2, 0, 2, 0));
+    __m256 c = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(3, 1, 3, 1));
     first = _mm256_permute4x64_epi64(_mm256_castps_si256(a), _MM_SHUFFLE(3, 1, 2, 0));
-    second = _mm256_permute4x64_epi64(_mm256_castps_si256(b), _MM_SHUFFLE(3, 1, 2, 0));
+    second = _mm256_permute4x64_epi64(_mm256_castps_si256(c), _MM_SHUFFLE(3, 1, 2, 0));
+  }
+  // Entry `entry` of a table of float quadruples, split into its four components.
+  SCRIM_SIMD_INLINE static void load_quads(const float* table, I entry, F& x, F& y, F& z, F& w) {
+    const Offsets o = offsets(_mm256_slli_epi32(entry, 4));  // byte offsets
+    const auto* bytes = reinterpret_cast<const unsigned char*>(table);
+    auto at = [&](int k) { return _mm_load_ps(reinterpret_cast<const float*>(bytes + o.v[k])); };
+    const __m256 ae = _mm256_insertf128_ps(_mm256_castps128_ps256(at(0)), at(4), 1);
+    const __m256 bf = _mm256_insertf128_ps(_mm256_castps128_ps256(at(1)), at(5), 1);
+    const __m256 cg = _mm256_insertf128_ps(_mm256_castps128_ps256(at(2)), at(6), 1);
+    const __m256 dh = _mm256_insertf128_ps(_mm256_castps128_ps256(at(3)), at(7), 1);
+    const __m256 t0 = _mm256_unpacklo_ps(ae, bf), t1 = _mm256_unpackhi_ps(ae, bf);  // x0 x1 y0 y1, z0 z1 w0 w1
+    const __m256 t2 = _mm256_unpacklo_ps(cg, dh), t3 = _mm256_unpackhi_ps(cg, dh);
+    x = _mm256_castpd_ps(_mm256_unpacklo_pd(_mm256_castps_pd(t0), _mm256_castps_pd(t2)));
+    y = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t0), _mm256_castps_pd(t2)));
+    z = _mm256_castpd_ps(_mm256_unpacklo_pd(_mm256_castps_pd(t1), _mm256_castps_pd(t3)));
+    w = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t1), _mm256_castps_pd(t3)));
   }
 
-  static M lt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
   static M le(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
   static M gt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
   static M nonzero(I a) {  // bitwise: any bit set, whatever the sign
@@ -84,33 +148,14 @@ struct Avx2 {
     return _mm256_fmadd_ps(hi, _mm256_set1_ps(65536.0f), lo);
   }
   static M mask_and(M a, M b) { return _mm256_and_ps(a, b); }
+  static M mask_andnot(M a, M b) { return _mm256_andnot_ps(b, a); }  // a and not b
+  static M ge(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
   static F keep(F a, M m) { return _mm256_and_ps(a, m); }  // a where m, else 0
+  static F select(M m, F a, F b) { return _mm256_blendv_ps(b, a, m); }  // a where m, else b
+  static F load(const float* p) { return _mm256_loadu_ps(p); }
+  static void store(float* p, F v) { _mm256_storeu_ps(p, v); }
   static unsigned bits(M m) { return static_cast<unsigned>(_mm256_movemask_ps(m)); }
 
-  static float lane(F v, int i) {
-    alignas(32) float f[8];
-    _mm256_store_ps(f, v);
-    return f[i];
-  }
-  static F broadcast_last(F v) { return _mm256_permutevar8x32_ps(v, _mm256_set1_epi32(7)); }
-  static float sum(F v) {
-    __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
-    s = _mm_add_ps(s, _mm_movehl_ps(s, s));
-    s = _mm_add_ss(s, _mm_movehdup_ps(s));
-    return _mm_cvtss_f32(s);
-  }
-  // Lanes moved up by `shift`, the vacated low lanes filled with 1.
-  template <int shift>
-  static F shift_in_ones(F v) {
-    const __m256i idx = _mm256_setr_epi32(0, 1 - shift < 0 ? 0 : 1 - shift, 2 - shift < 0 ? 0 : 2 - shift,
-                                          3 - shift < 0 ? 0 : 3 - shift, 4 - shift, 5 - shift, 6 - shift, 7 - shift);
-    return _mm256_blend_ps(_mm256_permutevar8x32_ps(v, idx), _mm256_set1_ps(1.0f), (1 << shift) - 1);
-  }
-  static F prefix_product(F v) {
-    v = mul(v, shift_in_ones<1>(v));
-    v = mul(v, shift_in_ones<2>(v));
-    return mul(v, shift_in_ones<4>(v));
-  }
 };
 #endif
 
@@ -124,7 +169,6 @@ struct Avx512 {
 
   static F set1(float v) { return _mm512_set1_ps(v); }
   static I set1i(int v) { return _mm512_set1_epi32(v); }
-  static F iota() { return _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15); }
   static F zero() { return _mm512_setzero_ps(); }
   static F add(F a, F b) { return _mm512_add_ps(a, b); }
   static F sub(F a, F b) { return _mm512_sub_ps(a, b); }
@@ -139,6 +183,7 @@ struct Avx512 {
   static I to_int(F a) { return _mm512_cvttps_epi32(a); }
   static F to_float(I a) { return _mm512_cvtepi32_ps(a); }
   static F bits_as_float(I a) { return _mm512_castsi512_ps(a); }
+  static I float_bits(F a) { return _mm512_castps_si512(a); }
   static I addi(I a, I b) { return _mm512_add_epi32(a, b); }
   static I subi(I a, I b) { return _mm512_sub_epi32(a, b); }
   static I mulli(I a, I b) { return _mm512_mullo_epi32(a, b); }
@@ -147,8 +192,6 @@ struct Avx512 {
   template <int n> static I shl(I a) { return _mm512_slli_epi32(a, n); }
   template <int n> static I shr(I a) { return _mm512_srli_epi32(a, n); }
   template <int n> static I sar(I a) { return _mm512_srai_epi32(a, n); }
-  template <int scale> static I gather(const void* base, I idx) { return _mm512_i32gather_epi32(idx, base, scale); }
-  static F gatherf(const float* base, I idx) { return _mm512_i32gather_ps(idx, base, 4); }
   static void gather_pairs(const void* base, I idx, I& first, I& second) {
     I p0 = _mm512_i32gather_epi64(_mm512_castsi512_si256(idx), base, 4);        // a0 b0 ... a7 b7
     I p1 = _mm512_i32gather_epi64(_mm512_extracti64x4_epi64(idx, 1), base, 4);  // a8 b8 ... a15 b15
@@ -157,35 +200,44 @@ struct Avx512 {
     second = _mm512_permutex2var_epi32(p0, _mm512_add_epi32(even, _mm512_set1_epi32(1)), p1);
   }
 
-  static M lt(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
+  // The lane-read interface of Avx2, over gathers (fast on the Intel cores that have AVX-512).
+  struct Offsets {
+    I v;
+  };
+  SCRIM_SIMD_INLINE static Offsets offsets(I idx) { return {idx}; }
+  template <int size, int scale>
+  SCRIM_SIMD_INLINE static I load(const void* base, const Offsets& o) {
+    static_assert(size == 2 || size == 4);
+    const I v = _mm512_i32gather_epi32(o.v, base, scale);
+    return size == 2 ? _mm512_and_si512(v, _mm512_set1_epi32(0xffff)) : v;
+  }
+  SCRIM_SIMD_INLINE static void load_pairs(const void* base, const Offsets& o, I& first, I& second) {
+    gather_pairs(base, o.v, first, second);
+  }
+  SCRIM_SIMD_INLINE static void load_quads(const float* table, I entry, F& x, F& y, F& z, F& w) {
+    const I e = _mm512_slli_epi32(entry, 2);
+    I bx, by, bz, bw;
+    gather_pairs(table, e, bx, by);
+    gather_pairs(table, _mm512_add_epi32(e, _mm512_set1_epi32(2)), bz, bw);
+    x = _mm512_castsi512_ps(bx);
+    y = _mm512_castsi512_ps(by);
+    z = _mm512_castsi512_ps(bz);
+    w = _mm512_castsi512_ps(bw);
+  }
+
   static M le(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
   static M gt(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
   static M nonzero(I a) { return _mm512_test_epi32_mask(a, a); }
   static F from_uint(I a) { return _mm512_cvtepu32_ps(a); }
   static M mask_and(M a, M b) { return static_cast<M>(a & b); }
+  static M mask_andnot(M a, M b) { return static_cast<M>(a & ~b); }
+  static M ge(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GE_OQ); }
   static F keep(F a, M m) { return _mm512_maskz_mov_ps(m, a); }
+  static F select(M m, F a, F b) { return _mm512_mask_blend_ps(m, b, a); }
+  static F load(const float* p) { return _mm512_loadu_ps(p); }
+  static void store(float* p, F v) { _mm512_storeu_ps(p, v); }
   static unsigned bits(M m) { return static_cast<unsigned>(m); }
 
-  static float lane(F v, int i) {
-    alignas(64) float f[16];
-    _mm512_store_ps(f, v);
-    return f[i];
-  }
-  static F broadcast_last(F v) { return _mm512_permutexvar_ps(_mm512_set1_epi32(15), v); }
-  static float sum(F v) { return _mm512_reduce_add_ps(v); }
-  template <int shift>
-  static F shift_in_ones(F v) {
-    const __m512i idx = _mm512_sub_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
-                                         _mm512_set1_epi32(shift));
-    const M keep_moved = static_cast<M>(0xffffu << shift);
-    return _mm512_mask_permutexvar_ps(_mm512_set1_ps(1.0f), keep_moved, idx, v);
-  }
-  static F prefix_product(F v) {
-    v = mul(v, shift_in_ones<1>(v));
-    v = mul(v, shift_in_ones<2>(v));
-    v = mul(v, shift_in_ones<4>(v));
-    return mul(v, shift_in_ones<8>(v));
-  }
 };
 #endif
 
