@@ -12,3 +12,9 @@ add_executable(dsrb_scheduler_bench dsrb_scheduler_bench.cpp)
 target_link_libraries(dsrb_scheduler_bench PRIVATE scrim_schedule scrim_partition scrim_scene CLI11::CLI11)
 add_executable(choice_bench choice_bench.cpp)
 target_link_libraries(choice_bench PRIVATE scrim_model CLI11::CLI11)
+# The bare icetCompositeImage loop (IceT timed as its own users run it), which the icet:*
+# adapter's figures are checked against (bench/icet_check.py).
+if(TARGET scrim_icet)
+  add_executable(icet_bare icet_bare.cpp)
+  target_link_libraries(icet_bare PRIVATE scrim_icet scrim_image nlohmann_json::nlohmann_json CLI11::CLI11)
+endif()

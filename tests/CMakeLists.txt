@@ -174,3 +174,14 @@ foreach(t gl_ray_caster_test gl_cli_test fuzz_regression_test)
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/${t}_env.cmake)
   endif()
 endforeach()
+
+# The IceT adapter against a bare icetCompositeImage loop on the same images (bench/icet_bare.cpp).
+if(TARGET scrim_icet)  # bench/ builds icet_bare with it
+  add_test(NAME icet_adapter_check COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/icet_check_test.py
+           ${PROJECT_BINARY_DIR})
+else()
+  add_test(NAME icet_adapter_check COMMAND ${CMAKE_COMMAND} -E echo
+           "icet_adapter_check: skipped: IceT is absent (scripts/setup --install-only unpacks it)")
+  set_tests_properties(icet_adapter_check PROPERTIES SKIP_REGULAR_EXPRESSION "skipped: IceT is absent")
+endif()
+set_tests_properties(icet_adapter_check PROPERTIES TIMEOUT 300 PROCESSORS 2 LABELS mpi)

@@ -166,14 +166,24 @@ void rendered_inputs(BenchInputs& in, const std::string& spec, int w, int h, con
 
 // dump:DIR: exactly the inputs an earlier --dump wrote (a reserved rank's image must be empty
 // there: the compositor checks).
-BenchInputs dumped_inputs(const std::string& spec, int me, int P) {
+nlohmann::json dump_layout(const fs::path& dir) {
+  return nlohmann::json::parse(read_text_file(dir / "layout.json", "dump layout"));
+}
+
+BenchInputs dumped_inputs(const std::string& spec, int me, int P, int w, int h) {
   BenchInputs in;
   const fs::path dir = spec.substr(5);
-  nlohmann::json layout = nlohmann::json::parse(read_text_file(dir / "layout.json", "dump layout"));
+  nlohmann::json layout = dump_layout(dir);
   if (layout["ranks"].get<int>() != P)
     throw Error(cat("dump '", dir.string(), "' holds ", layout["ranks"].get<int>(), " ranks' images; run with -np ",
                     layout["ranks"].get<int>()));
+  const int dw = layout["width"].get<int>(), dh = layout["height"].get<int>();
+  if (dw != w || dh != h)
+    throw Error(cat("dump '", dir.string(), "' holds ", dw, "x", dh, " images; run with --size ", dw, "x", dh));
   image::Image full = image::read_npy(dir / cat("rank_", me, ".npy"));
+  if (full.width() != w || full.height() != h)
+    throw Error(cat("dump '", dir.string(), "': rank_", me, ".npy is ", full.width(), "x", full.height(),
+                    ", its layout.json says ", w, "x", h, "; dump it again"));
   auto r = layout["rects"][static_cast<std::size_t>(me)];
   Rect rect{r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>()};
   in.mine = image::Image(full.width(), full.height(), rect, image::Image::Uninitialised{});
@@ -205,10 +215,15 @@ BenchInputs generated_inputs(const std::string& source, unsigned seed, int w, in
 
 }  // namespace
 
+std::pair<int, int> dumped_size(const std::string& source) {
+  nlohmann::json layout = dump_layout(fs::path(source.substr(5)));
+  return {layout["width"].get<int>(), layout["height"].get<int>()};
+}
+
 BenchInputs make_inputs(const std::string& source, unsigned seed, int w, int h, const comm::Communicator& world,
                         int reserved) {
   const Ranks rk{world.rank(), world.size() - (reserved >= 0 ? 1 : 0), world.rank() == reserved};
-  BenchInputs in = source.rfind("dump:", 0) == 0 ? dumped_inputs(source, rk.me, rk.P)
+  BenchInputs in = source.rfind("dump:", 0) == 0 ? dumped_inputs(source, rk.me, rk.P, w, h)
                                                  : generated_inputs(source, seed, w, h, world, rk, reserved);
   // What a renderer counts while it renders (a rendered source has them already): the active
   // pixels of each row, for regions balanced by work. Outside the timed frames.

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "scrim/comm/communicator.hpp"
@@ -19,6 +20,9 @@ struct BenchInputs {
   double work = -1;      // this brick's visible voxels / the most of any brick (model:), −1 otherwise
   std::vector<int32_t> row_active;  // its pixels with alpha > 0 in each row of mine.rect()
 };
+
+// The screen size of a dump:DIR source, from its layout.json.
+std::pair<int, int> dumped_size(const std::string& source);
 
 // The images of --source SOURCE (dense, brick, model:…, render:VOLUME, dump:DIR) for a w × h
 // screen. `reserved`: a rank that holds no image (−1: none); the others then hold the images of

@@ -102,7 +102,10 @@ class CompositeBench {
   // The options, the inputs, the context and the serial reference; --dump. Collective.
   void set_up() {
     comm::collectively(world_, [&] {
-      std::tie(w_, h_) = parse_size(f_.size, "--size");
+      const bool dumped = f_.source.rfind("dump:", 0) == 0;
+      if (!f_.size.empty()) std::tie(w_, h_) = parse_size(f_.size, "--size");
+      else if (dumped) std::tie(w_, h_) = dumped_size(f_.source);
+      else std::tie(w_, h_) = std::pair{1024, 1024};
       if (f_.frames < 1) throw Error("--frames must be at least 1");
       if (f_.warmup < 0) throw Error("--warmup must be 0 or more");
       if (f_.start != "synchronous" && f_.start != "asynchronous")
@@ -209,9 +212,15 @@ class CompositeBench {
     ctx_.render_seconds = rendered;
     ctx_.render_end = seconds_now();
     if (!overlaps && f_.start == "synchronous") world_.barrier();
-    run.out = c->compose(in_.mine, ctx_, stats);
+    try {
+      run.out = c->compose(in_.mine, ctx_, stats);
+    } catch (const std::exception& e) {  // mid-communication: the other ranks may wait for this one
+      comm::abort_job(world_, cat("compositing with ", run.label, " failed: ", e.what()));
+    }
     whole.reset();
-    const double done = world_.wtime() - t0;
+    // The final image is complete when the compositor says (IceT: when icetCompositeImage returns,
+    // before the adapter copies it out of IceT's buffer), else when compose() returns.
+    const double done = (stats.complete_wtime >= 0 ? stats.complete_wtime : world_.wtime()) - t0;
     // Ch. 6's compositing time: the final image on the display, less the slowest render.
     const double slowest_render = world_.max(rendered);
     const double final_image = world_.broadcast(done, ctx_.display_rank);

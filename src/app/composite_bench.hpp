@@ -28,7 +28,7 @@
 namespace scrim::app {
 
 struct BenchFlags {
-  std::string size = "1024x1024", source = "dense", compositors = "all", json, dump, background = "0,0,0,0", trace;
+  std::string size, source = "dense", compositors = "all", json, dump, background = "0,0,0,0", trace;
   std::string render_delay = "none", start = "synchronous";
   std::string encodings;  // several --encoding values, each compositor run with each, in one run
   CompositeFlags compositing;

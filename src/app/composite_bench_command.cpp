@@ -13,7 +13,7 @@ namespace scrim::app {
 Action add_composite_bench_command(CLI::App& app) {
   auto f = std::make_shared<BenchFlags>();
   CLI::App* cmd = app.add_subcommand("composite-bench", "Time every compositor on the same partial images (under mpirun)");
-  cmd->add_option("--size", f->size, "Image size WxH")->capture_default_str();
+  cmd->add_option("--size", f->size, "Image size WxH (default 1024x1024; a dump:DIR source's own size)");
   cmd->add_option("--source", f->source,
                   "Partial images: dense (every pixel), brick (k-d footprints of a cube), model:box|sphere|combustion[:N] "
                   "(footprints of the visible part of each brick, computed), render:VOLUME (rendered), or dump:DIR "

@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "scrim/base/error.hpp"
+#include "scrim/comm/collective_error.hpp"
 #include "scrim/comm/communicator.hpp"
 
 int main(int argc, char** argv) {
@@ -51,7 +52,10 @@ int main(int argc, char** argv) {
   } catch (const std::bad_alloc&) {
     if (speaker) std::fprintf(stderr, "scrim: error: out of memory; use a smaller image or volume, or render distributed\n");
   } catch (const std::exception& e) {
-    if (speaker) std::fprintf(stderr, "scrim: internal error: %s\n(please report this with the command line)\n", e.what());
+    // A bug is never known to be shared: other ranks may wait for this one for ever.
+    const std::string message = scrim::cat("internal error: ", e.what(), "\n(please report this with the command line)");
+    if (scrim::comm::Communicator::world().size() > 1) scrim::comm::abort_job(scrim::comm::Communicator::world(), message);
+    std::fprintf(stderr, "scrim: %s\n", message.c_str());
   }
   return 1;
 }

@@ -1,13 +1,15 @@
 // IceT (Moreland et al.), the compositing library of ParaView and VisIt, behind scrim's
 // Compositor interface, for side-by-side comparisons on the same partial images.
 //
-// Settings, chosen to give IceT its best: ordered compositing (ICET_ORDERED_COMPOSITE with
-// the k-d visibility order), float RGBA colour and no depth, one tile covering the image on the
-// display rank, and every rank's valid-pixel viewport (its active rect) passed to
-// icetCompositeImage, which lets IceT skip the empty parts. The background is blended by scrim
-// after IceT, as for every scrim compositor (IceT's own background handling differs between
-// strategies unless ICET_CORRECT_COLORED_BACKGROUND is set). IceT reads a full-screen colour
-// buffer: prepare() copies the active rect into one, outside the timed frame.
+// Settings, chosen to give IceT its best and timed as its best users run it: ordered compositing
+// (ICET_ORDERED_COMPOSITE with the k-d visibility order), float RGBA colour and no depth, one
+// tile covering the image on the display rank, and every rank's valid-pixel viewport — its tight
+// active rect, the bounding box of its pixels with alpha > 0 — passed to icetCompositeImage,
+// which lets IceT skip the empty parts. IceT blends the background itself
+// (ICET_CORRECT_COLORED_BACKGROUND, which every strategy honours), once, as scrim's compositors
+// do. IceT reads a full-screen colour buffer: prepare() copies the active rect into one, outside
+// the timed frame. The frame ends when icetCompositeImage returns (Stats::complete_wtime): the
+// copy of IceT's image into scrim's, which IceT's users do not make, comes after it.
 //
 // IceT's split and vtree strategies do not support ordered compositing and would return wrong
 // images; they are listed but refused for volume rendering.
@@ -60,11 +62,7 @@ class IceTCompositor final : public Compositor {
       std::memcpy(buffer_.data() + 4 * (int64_t{y} * w + r.x0), mine.row(y), sizeof(float) * 4 * r.width());
     previous_ = r;
     prepared_ = &mine;
-  }
-
-  image::Image compose(const image::Image& mine, const Context& ctx, Stats& stats) override {
-    if (ctx.size() == 1) return final_image(mine, ctx);
-    SCRIM_CHECK(prepared_ == &mine);
+    // IceT's state, set as its users set it: before the frame, not inside it.
     use_context(ctx);
     icetResetTiles();
     icetAddTile(0, 0, ctx.width, ctx.height, ctx.display_rank);
@@ -75,12 +73,19 @@ class IceTCompositor final : public Compositor {
     icetCompositeOrder(ctx.order.data());
     icetStrategy(strategy_);
     icetSingleImageStrategy(single_);
+    icetEnable(ICET_CORRECT_COLORED_BACKGROUND);
+  }
+
+  image::Image compose(const image::Image& mine, const Context& ctx, Stats& stats) override {
+    if (ctx.size() == 1) return final_image(mine, ctx);
+    SCRIM_CHECK(prepared_ == &mine);
     const Rect& r = mine.rect();
     // IceT wants a viewport even for an empty image; a 0×0 one at the origin means "nothing".
     const IceTInt viewport[4] = {r.x0, r.y0, r.width(), r.height()};
     const IceTDouble identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-    const IceTFloat background[4] = {0, 0, 0, 0};
+    const IceTFloat background[4] = {ctx.background.r, ctx.background.g, ctx.background.b, ctx.background.a};
     IceTImage result = icetCompositeImage(buffer_.data(), nullptr, viewport, identity, identity, background);
+    stats.complete_wtime = ctx.comm->wtime();
     IceTInt sent = 0;
     icetGetIntegerv(ICET_BYTES_SENT, &sent);
     stats.bytes_sent += sent;
@@ -89,7 +94,6 @@ class IceTCompositor final : public Compositor {
     if (icetImageIsNull(result)) throw Error(cat(name_, ": IceT returned no image on the display rank"));
     image::Image out(ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height}, image::Image::Uninitialised{});
     icetImageCopyColorf(result, out.floats().data(), ICET_IMAGE_COLOR_RGBA_FLOAT);
-    image::blend_background(out.floats().data(), out.pixel_count(), ctx.background, ctx.threads);
     return out;
   }
 

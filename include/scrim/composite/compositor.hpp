@@ -32,6 +32,10 @@ struct Stats {
   // times), by name, for reports.
   std::map<std::string, double> figures;
   std::string decision;  // auto: what it chose this frame and why
+  // When the final image was complete on this rank (Communicator::wtime()), where compose() goes on
+  // after that to hand it over: the IceT adapter copies it out of IceT's own buffer, which IceT's
+  // users read in place. −1: when compose() returns.
+  double complete_wtime = -1;
 };
 
 struct Context {
