@@ -136,6 +136,23 @@ class CompositeBench {
     const std::vector<image::Image> inputs = f_.timing_only ? std::vector<image::Image>{} : gather_inputs(ctx_, in_.mine);
     if (display_ && !f_.timing_only) reference_ = composite::serial_reference(inputs, ctx_.background, f_.threads);
     if (!f_.dump.empty()) comm::collectively(world_, [&] { dump_inputs(f_.dump, ctx_, in_.mine); });
+    encode_inputs();
+    slowest_encode_ = world_.max(encode_seconds_);
+  }
+
+  // Under a sparse or automatic encoding, the inputs' runs, made as the renderer makes them (on
+  // its threads, after its last tile; scrim render pays it in its render time), outside the
+  // timed frames; how long it took is reported. --encode-in-frame: none.
+  void encode_inputs() {
+    bool wanted = options_.wire.encoding != composite::Encoding::dense;
+    for (const std::string& e : split(f_.encodings, ",")) wanted |= e != "dense";
+    if (!wanted || f_.encode_in_frame || f_.timing_only || in_.mine.rect().empty() ||
+        options_.wire.pixels != image::PixelFormat::f32 || options_.wire.compression != composite::Compression::none)
+      return;
+    Stopwatch clock;
+    runs_of_inputs_ = image::SparseImage::encode(in_.mine, in_.mine.rect(), image::PixelFormat::f32, SIZE_MAX, f_.threads);
+    encode_seconds_ = clock.seconds();
+    ctx_.encoded = {&in_.mine, &*runs_of_inputs_};
   }
 
   // Each compositor with each encoding of --encodings (or just --encoding).
@@ -177,6 +194,9 @@ class CompositeBench {
                   f_.render_delay.c_str(), f_.delay_seed, f_.start.c_str());
     else
       std::printf("; times are the slowest rank's");
+    if (slowest_encode_ >= 0)
+      std::printf("\ninputs encoded as runs beforehand, as the renderer does (slowest rank %.3f ms; --encode-in-frame: not)",
+                  1e3 * slowest_encode_);
     std::printf("\n%-30s %10s %10s %10s %10s %12s %12s %10s %9s %9s %9s %10s  %s\n", "compositor", "median ms", "min ms",
                 "max ms", "frame ms", "sent max MB", "sent all MB", "wire/dense", "encode ms", "blend ms", "comm ms",
                 "max error", "parameters");
@@ -284,6 +304,7 @@ class CompositeBench {
                         {"wire_over_dense", ratio},
                         {"dense_bytes_total", dense_all},
                         {"encode_median_s", encode_med},
+                        {"inputs_encode_s", slowest_encode_ >= 0 ? nlohmann::json(slowest_encode_) : nlohmann::json(nullptr)},
                         {"blend_median_s", blend_med},
                         {"transport", compositor_transport(c)},
                         {"parameters", c.parameters(ctx_)},
@@ -348,6 +369,8 @@ class CompositeBench {
   std::optional<RenderDelay> delay_;
   composite::Context ctx_;
   image::Image reference_;
+  std::optional<image::SparseImage> runs_of_inputs_;  // ctx_.encoded's
+  double encode_seconds_ = -1, slowest_encode_ = -1;
   Trace trace_;  // the last timed frame of every compositor, on one timeline
   std::vector<Run> runs_;
   nlohmann::json results_ = nlohmann::json::array();

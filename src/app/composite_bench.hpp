@@ -36,6 +36,7 @@ struct BenchFlags {
   unsigned seed = 1, delay_seed = 1;
   bool interleave = false;   // frame by frame through the compositors, not one compositor's frames in a row
   bool timing_only = false;  // SMPI builds: shared pixel buffers, blending charged as γ per pixel
+  bool encode_in_frame = false;  // sparse encodings: no runs made with the inputs (as a renderer makes them)
   double gamma = -1;         // s/pixel for --timing-only (default: the machine's, --params)
   double sim_active = 1;     // --timing-only: the modelled active share of every piece (sparse encodings)
 };

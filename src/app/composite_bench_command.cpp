@@ -46,6 +46,9 @@ Action add_composite_bench_command(CLI::App& app) {
                   "When compositors that do not overlap rendering start: synchronous (after every rank rendered, as in "
                   "scrim render) or asynchronous (each rank as its render ends)")
       ->capture_default_str();
+  cmd->add_flag("--encode-in-frame", f->encode_in_frame,
+                "Sparse and auto encodings: make no runs with the inputs, as the renderer makes them on its threads; every "
+                "compositor then encodes what it sends inside the timed frame");
   cmd->add_flag("--timing-only", f->timing_only,
                 "Simulation (the smpi build under smpirun): real message sizes, shared garbage pixels, blending charged "
                 "as --gamma per pixel of simulated time; no error column");

@@ -78,8 +78,11 @@ class HostBackend {
   Final finish(Image& acc, int region, bool may_send_runs) {
     Stopwatch clock;
     Final out{region, {}, {}, {}};
-    if (may_send_runs) {  // runs before the background, where they pay (final_runs)
-      if (std::optional<OutgoingPiece> runs = final_runs(acc, acc.rect(), opaque_ ? 3 : 4, ctx_, stats_)) {
+    if (may_send_runs) {  // runs before the background, where they pay (final_runs; its encoding is counted there)
+      const double encoding_before = stats_.encode_seconds;
+      std::optional<OutgoingPiece> runs = final_runs(acc, acc.rect(), opaque_ ? 3 : 4, ctx_, stats_);
+      stats_.blend_seconds -= stats_.encode_seconds - encoding_before;
+      if (runs) {
         out.runs = std::move(*runs);
         out.rgba = std::move(acc);  // what the runs were cut from
         stats_.blend_seconds += clock.seconds();

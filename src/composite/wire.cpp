@@ -47,6 +47,8 @@ double sampled_active_fraction(const Image& image, const Rect& piece) {
   return image::count_active(image, piece, std::clamp(piece.height() / 8, 1, 32)).fraction();
 }
 
+constexpr double kDenseEnough = 0.95;  // Encoding::sparse sends denser pieces dense
+
 // The piece's rows as dense words in `format`, into `to`.
 void put_dense(const Image& image, const Rect& piece, PixelFormat format, float* to) {
   const int w = piece.width();
@@ -64,14 +66,17 @@ void put_dense(const Image& image, const Rect& piece, PixelFormat format, float*
 
 bool choose_sparse(const Image& image, const Rect& piece, const WireOptions& requested) {
   const WireOptions wire = effective(requested);
-  return !piece.empty() && (wire.encoding == Encoding::sparse ||
-                            (wire.encoding == Encoding::automatic && sampled_active_fraction(image, piece) < wire.sparse_below));
+  if (piece.empty() || wire.encoding == Encoding::dense) return false;
+  const double active = sampled_active_fraction(image, piece);
+  // Under sparse, not a piece whose runs could save no more than a few per cent: encoding it
+  // would cost a pass over its pixels for nothing.
+  return wire.encoding == Encoding::sparse ? active < kDenseEnough : active < wire.sparse_below;
 }
 
-std::optional<SparseImage> encode_runs(const Image& image, const WireOptions& wire, Stats& stats) {
+std::optional<SparseImage> encode_runs(const Image& image, const WireOptions& wire, Stats& stats, int threads) {
   if (sim::timing_only() || !choose_sparse(image, image.rect(), wire)) return std::nullopt;
   Stopwatch clock;
-  std::optional<SparseImage> runs = SparseImage::encode(image, image.rect(), PixelFormat::f32);
+  std::optional<SparseImage> runs = SparseImage::encode(image, image.rect(), PixelFormat::f32, SIZE_MAX, threads);
   stats.encode_seconds += clock.seconds();
   return runs;
 }
@@ -80,22 +85,22 @@ std::optional<OutgoingPiece> final_runs(const Image& image, const Rect& rect, in
                                         Stats& stats) {
   const WireOptions wire = effective(ctx.options.wire);
   if (rect.empty() || wire.encoding == Encoding::dense) return std::nullopt;
-  if (wire.encoding == Encoding::automatic) {
-    // Per pixel: β is a 4-word pixel's time on the wire; the runs carry the active share.
-    const model::Machine& m = ctx.options.machine;
-    auto pays = [&](double active) { return m.beta / 4 * (channels - pixel_words(wire.pixels) * active) > m.gamma * (1 + active); };
-    if (!pays(0)) return std::nullopt;  // not even an empty region would: no sample needed
-    const double active = sampled_active_fraction(image, rect);
-    if (active >= wire.sparse_below || !pays(active)) return std::nullopt;
-  }
+  // Under sparse as under automatic: runs of finished pixels only where the bytes they save take
+  // longer to send than the display's extra work on them. Per pixel: β is a 4-word pixel's time
+  // on the wire; the runs carry the active share.
+  const model::Machine& m = ctx.options.machine;
+  auto pays = [&](double active) { return m.beta / 4 * (channels - pixel_words(wire.pixels) * active) > m.gamma * (1 + active); };
+  if (!pays(0)) return std::nullopt;  // not even an empty region would: no sample needed
+  const double active = sampled_active_fraction(image, rect);
+  if (active >= (wire.encoding == Encoding::sparse ? kDenseEnough : wire.sparse_below) || !pays(active)) return std::nullopt;
   WireOptions sparse = ctx.options.wire;
-  sparse.encoding = Encoding::sparse;  // sampled once, above
-  OutgoingPiece runs = encode_piece(image, rect, sparse, stats);
+  sparse.encoding = Encoding::sparse;
+  OutgoingPiece runs = encode_piece(image, rect, sparse, stats, ctx.threads);
   if (static_cast<int64_t>(runs.words().size()) >= int64_t{channels} * rect.area()) return std::nullopt;
   return runs;
 }
 
-OutgoingPiece encode_piece(const Image& image, const Rect& piece, const WireOptions& requested, Stats& stats) {
+OutgoingPiece encode_piece(const Image& image, const Rect& piece, const WireOptions& requested, Stats& stats, int threads) {
   const WireOptions wire = effective(requested);
   OutgoingPiece out;
   const bool whole_rows = piece.empty() || (piece.x0 == image.rect().x0 && piece.x1 == image.rect().x1);
@@ -119,12 +124,11 @@ OutgoingPiece encode_piece(const Image& image, const Rect& piece, const WireOpti
   }
   std::optional<SparseImage> sparse;
   if (choose_sparse(image, piece, wire))
-    sparse = SparseImage::encode(image, piece, wire.pixels, dense - 1);  // strictly smaller, or dense
+    sparse = SparseImage::encode(image, piece, wire.pixels, dense - 1, threads);  // strictly smaller, or dense
   const std::size_t raw_words = sparse ? sparse->words().size() : dense;
   if (wire.compression == Compression::none) {
     if (sparse) {
-      out.owned_ = AlignedBuffer<float>(raw_words);
-      std::copy_n(sparse->words().data(), raw_words, out.owned_.data());
+      out.owned_ = std::move(*sparse).release_words();
     } else if (wire.pixels == PixelFormat::f32 && whole_rows) {
       out.view_ = std::span<const float>(image.row(piece.y0), dense);
       stats.encode_seconds += clock.seconds();
@@ -172,9 +176,31 @@ OutgoingPiece encode_piece(const Image& image, const Rect& piece, const WireOpti
   return out;
 }
 
+// The slice of the image's runs (ctx.encoded) that is `piece`, when there is one to send and it
+// is smaller than the dense rows: under a sparse or automatic encoding, f32, uncompressed (the
+// runs cost the frame nothing, so a smaller slice is always the better message).
+std::optional<std::span<const float>> encoded_slice(const Context& ctx, const Image& image, const Rect& piece) {
+  const WireOptions& wire = ctx.options.wire;
+  const SparseImage* runs = ctx.encoded.runs;
+  if (!runs || ctx.encoded.of != &image || sim::timing_only() || wire.encoding == Encoding::dense ||
+      wire.pixels != PixelFormat::f32 || wire.compression != Compression::none)
+    return std::nullopt;
+  if (piece.x0 != runs->rect().x0 || piece.x1 != runs->rect().x1 || intersect(piece, runs->rect()) != piece)
+    return std::nullopt;
+  const std::span<const float> words = runs->rows(piece.y0, piece.y1);
+  if (words.size() >= dense_words(piece, PixelFormat::f32)) return std::nullopt;
+  return words;
+}
+
 void Outbox::send(const Image& image, const Rect& piece, int to, int tag) {
   if (piece.empty()) return;
-  pieces_.push_back(encode_piece(image, piece, ctx_.options.wire, stats_));
+  if (std::optional<std::span<const float>> slice = encoded_slice(ctx_, image, piece)) {
+    OutgoingPiece out;
+    out.view_ = *slice;
+    pieces_.push_back(std::move(out));
+  } else {
+    pieces_.push_back(encode_piece(image, piece, ctx_.options.wire, stats_, ctx_.threads));
+  }
   const std::span<const float> words = pieces_.back().words();
   requests_.push_back(comm::Request::send(*ctx_.comm, words, to, tag));
   stats_.bytes_sent += static_cast<int64_t>(words.size_bytes());

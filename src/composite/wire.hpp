@@ -43,24 +43,28 @@ class OutgoingPiece {
   std::span<const float> words() const { return owned_.size() ? std::span<const float>(owned_.data(), used_) : view_; }
 
  private:
-  friend OutgoingPiece encode_piece(const image::Image&, const Rect&, const WireOptions&, Stats&);
+  friend OutgoingPiece encode_piece(const image::Image&, const Rect&, const WireOptions&, Stats&, int);
   friend class Outbox;
   std::span<const float> view_;
   AlignedBuffer<float> owned_;
   std::size_t used_ = 0;
 };
-// Whether `piece` of `image` goes sparse under `wire` (the rule of Encoding::automatic).
+// Whether `piece` of `image` goes sparse under `wire`: under automatic when the sampled active
+// share is below wire.sparse_below, under sparse unless it is nearly dense (≥ 95 %).
 bool choose_sparse(const image::Image& image, const Rect& piece, const WireOptions& wire);
 // The whole of `image` as f32 runs where `wire` sends it sparse and runs are smaller (for
 // compositors that merge runs with runs, as IceT does); nothing in the simulation's timing-only
 // mode, whose pixels are garbage and whose sparse pieces are modelled on the wire.
-std::optional<image::SparseImage> encode_runs(const image::Image& image, const WireOptions& wire, Stats& stats);
-// The part of `image` inside `piece` (rows of the image's rect, or any sub-rect of whole rows).
-OutgoingPiece encode_piece(const image::Image& image, const Rect& piece, const WireOptions& wire, Stats& stats);
+std::optional<image::SparseImage> encode_runs(const image::Image& image, const WireOptions& wire, Stats& stats,
+                                             int threads = 1);
+// The part of `image` inside `piece` (rows of the image's rect, or any sub-rect of whole rows);
+// runs are encoded on up to `threads` threads.
+OutgoingPiece encode_piece(const image::Image& image, const Rect& piece, const WireOptions& wire, Stats& stats,
+                           int threads = 1);
 // A finished region — `rect` of a blend buffer, before the background — as the wire's pieces,
 // when they should go to the display instead of the finished pixels (`channels` floats a pixel,
-// which land there in place with no work): under sparse whenever they are smaller; under
-// automatic only where the sample is sparse and the cost model (ctx.options.machine) says the
+// which land there in place with no work): under sparse or automatic only where the sample is
+// sparse (automatic's threshold; under sparse, not nearly dense) and the cost model (ctx.options.machine) says the
 // bytes saved take longer to send than the display's extra work on them, which is on the
 // critical path: laying the region out over the background and blending the runs, about
 // (1 + active share) blends a pixel. Over shared memory (β ≈ γ) that is never; on a network
@@ -72,7 +76,8 @@ std::optional<OutgoingPiece> final_runs(const image::Image& image, const Rect& r
 class Outbox {
  public:
   Outbox(const Context& ctx, Stats& stats) : ctx_(ctx), stats_(stats) {}
-  // Encodes the part of `image` inside `piece` and sends it to rank `to`; an empty piece is not sent.
+  // Encodes the part of `image` inside `piece` and sends it to rank `to` (a slice of ctx.encoded's
+  // runs where they describe `image` and the slice is the smaller message); an empty piece is not sent.
   void send(const image::Image& image, const Rect& piece, int to, int tag);
   // A sparse image as it is (f32 runs, uncompressed, smaller than dense), else re-encoded; it must
   // outlive the send.

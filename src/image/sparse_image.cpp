@@ -143,43 +143,96 @@ class SparseWriter {
   uint32_t skip_ = 0, count_ = 0;
 };
 
+namespace {
+
+std::size_t sat_add(std::size_t a, std::size_t b) { return a > SIZE_MAX - b ? SIZE_MAX : a + b; }
+
+// The most words one row of `w` pixels can take: a run header for every other pixel.
+std::size_t row_bound(int w, PixelFormat format) {
+  return 2 * (static_cast<std::size_t>(w) / 2 + 1) + static_cast<std::size_t>(w) * pixel_words(format);
+}
+
+// One row's runs at `to` (room for row_bound words): first which pixels are active (a loop the
+// compiler vectorises), then the runs, found eight mask bytes at a time. Returns the words.
+std::size_t encode_row(const float* row, int w, PixelFormat format, uint8_t* active, float* to, int64_t& actives) {
+  mark_active(row, w, active);
+  std::size_t o = 0;
+  for (int x = 0;;) {
+    const int s = x;
+    x = next_change(active, x, w, 0);
+    const int a = x;
+    x = next_change(active, x, w, 1);
+    to[o] = std::bit_cast<float>(static_cast<uint32_t>(a - s));
+    to[o + 1] = std::bit_cast<float>(static_cast<uint32_t>(x - a));
+    o += 2;
+    put_pixels(row + 4 * a, x - a, format, to + o);
+    o += static_cast<std::size_t>(x - a) * pixel_words(format);
+    actives += x - a;
+    if (x >= w) return o;
+  }
+}
+
+}  // namespace
+
 std::optional<SparseImage> SparseImage::encode(const Image& image, const Rect& piece, PixelFormat format,
-                                               std::size_t max_words) {
+                                               std::size_t max_words, int threads) {
   SCRIM_CHECK(piece.empty() || intersect(image.rect(), piece) == piece);
   SparseImage out;
   out.width_ = image.width();
   out.height_ = image.height();
   out.rect_ = piece.empty() ? Rect{} : piece;
   out.format_ = format;
-  // The most words any encoding of the piece can take: a run header for every other pixel.
-  const std::size_t bound = static_cast<std::size_t>(piece.height()) *
-                            (2 * (static_cast<std::size_t>(piece.width()) / 2 + 1) +
-                             static_cast<std::size_t>(piece.width()) * pixel_words(format));
-  SparseWriter writer(out, std::min(bound, max_words));
-  out.row_start_.reserve(static_cast<std::size_t>(piece.height()));
-  const int w = piece.width();
-  // Per row, first which pixels are active (a loop the compiler vectorises), then the runs, found
-  // eight mask bytes at a time.
-  std::vector<uint8_t> active(static_cast<std::size_t>(w) + 8);
-  for (int y = out.rect_.y0; y < out.rect_.y1; ++y) {
-    if (!writer.start_row()) return std::nullopt;
-    const float* row = image.row(y) + 4 * (piece.x0 - image.rect().x0);
-    mark_active(row, w, active.data());
-    for (int x = 0; x < w;) {
-      const int s = x;
-      x = next_change(active.data(), x, w, 0);
-      if (x > s && !writer.transparent(x - s)) return std::nullopt;
-      const int a = x;
-      x = next_change(active.data(), x, w, 1);
-      if (x == a) continue;
-      float* to = writer.active(x - a);
-      if (!to) return std::nullopt;
-      put_pixels(row + 4 * a, x - a, format, to);
+  const int w = piece.width(), h = out.rect_.height();
+  out.row_start_.resize(static_cast<std::size_t>(h));
+  // Blocks of rows, one a thread, each encoded into a part of the buffer of its own (pages
+  // are touched only where written), then moved down to follow the block before.
+  const int t = h == 0 ? 1 : std::min(row_threads(threads, int64_t{w} * h), h);
+  const std::size_t bound = row_bound(w, format);
+  std::vector<std::size_t> base(static_cast<std::size_t>(t) + 1), used(static_cast<std::size_t>(t), 0);
+  std::vector<int64_t> actives(static_cast<std::size_t>(t), 0);
+  auto first_row = [&](int b) { return static_cast<int>(int64_t{h} * b / t); };
+  for (int b = 0; b < t; ++b)
+    base[static_cast<std::size_t>(b) + 1] =
+        base[static_cast<std::size_t>(b)] +
+        std::min(bound * static_cast<std::size_t>(first_row(b + 1) - first_row(b)), sat_add(max_words, bound));
+  out.words_ = AlignedBuffer<float>(std::max<std::size_t>(base.back(), 2));
+  bool fits = true;
+#pragma omp parallel for num_threads(t) schedule(static, 1) if (t > 1) reduction(&& : fits)
+  for (int b = 0; b < t; ++b) {
+    std::vector<uint8_t> active(static_cast<std::size_t>(w) + 8);
+    const std::size_t begin = base[static_cast<std::size_t>(b)];
+    std::size_t o = begin;
+    for (int y = out.rect_.y0 + first_row(b); y < out.rect_.y0 + first_row(b + 1); ++y) {
+      if (o - begin > max_words) {  // this block alone is over: no room kept for another row
+        fits = false;
+        break;
+      }
+      out.row_start_[static_cast<std::size_t>(y - out.rect_.y0)] = o;
+      o += encode_row(image.row(y) + 4 * (piece.x0 - image.rect().x0), w, format, active.data(), out.words_.data() + o,
+                      actives[static_cast<std::size_t>(b)]);
     }
-    writer.end_row();
+    used[static_cast<std::size_t>(b)] = o - begin;
   }
-  writer.finish();
+  if (!fits) return std::nullopt;
+  std::size_t total = 0;
+  for (int b = 0; b < t; ++b) {
+    const std::size_t from = base[static_cast<std::size_t>(b)], n = used[static_cast<std::size_t>(b)];
+    if (total + n > max_words) return std::nullopt;
+    if (from != total) {
+      std::memmove(out.words_.data() + total, out.words_.data() + from, n * sizeof(float));
+      for (int y = first_row(b); y < first_row(b + 1); ++y) out.row_start_[static_cast<std::size_t>(y)] -= from - total;
+    }
+    total += n;
+    out.active_ += actives[static_cast<std::size_t>(b)];
+  }
+  out.used_ = total;
   return out;
+}
+
+std::span<const float> SparseImage::rows(int y0, int y1) const {
+  SCRIM_CHECK(rect_.y0 <= y0 && y0 <= y1 && y1 <= rect_.y1);
+  auto at = [&](int y) { return y == rect_.y1 ? used_ : row_start_[static_cast<std::size_t>(y - rect_.y0)]; };
+  return {words_.data() + at(y0), at(y1) - at(y0)};
 }
 
 SparseImage SparseImage::from_words(int width, int height, Rect rect, PixelFormat format, AlignedBuffer<float> words,

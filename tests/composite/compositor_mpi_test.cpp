@@ -35,7 +35,8 @@ TEST(Compositors, EqualTheSerialReference) {
 }
 
 // Every encoding, compression and (f32) pixel format is exact, on images with transparent holes
-// (so that pieces do go sparse) and without (so that they fall back to dense).
+// (so that pieces do go sparse) and without (so that they fall back to dense); uncompressed, also
+// with the runs made beforehand (as the renderer makes them), of which slices are sent.
 TEST(Compositors, EveryWireEncodingEqualsTheSerialReference) {
   comm::Communicator world = comm::Communicator::world();
   using composite::Compression;
@@ -48,12 +49,16 @@ TEST(Compositors, EveryWireEncodingEqualsTheSerialReference) {
       for (const composite::CompositorInfo& info : composite::registry()) {
         if (!info.ordered || !info.uses_wire) continue;
         for (bool holes : {true, false})
-          for (const Scenario& s : kScenarios) {
-            std::unique_ptr<composite::Compositor> c = info.make();
-            const float error = compose_error(*c, s, options, world, holes);
-            EXPECT_LE(error, 1e-5f) << info.name << " on " << s.name << (holes ? " with holes" : "") << ", encoding "
-                                    << static_cast<int>(encoding) << ", compression " << static_cast<int>(compression)
-                                    << ", " << world.size() << " ranks";
+          for (bool encoded : {false, true}) {
+            if (encoded && compression != Compression::none) continue;
+            for (const Scenario& s : kScenarios) {
+              std::unique_ptr<composite::Compositor> c = info.make();
+              const float error = compose_error(*c, s, options, world, holes, encoded);
+              EXPECT_LE(error, 1e-5f) << info.name << " on " << s.name << (holes ? " with holes" : "")
+                                      << (encoded ? ", runs made beforehand" : "") << ", encoding "
+                                      << static_cast<int>(encoding) << ", compression " << static_cast<int>(compression)
+                                      << ", " << world.size() << " ranks";
+            }
           }
       }
     }

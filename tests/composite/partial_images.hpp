@@ -95,8 +95,10 @@ inline void punch_holes(std::vector<Image>& images) {
         if (y % 5 == 2 || (x * 7 + y * 3) % 11 < 4 || (x + y) % 13 == 0) std::fill_n(im.row(y) + 4 * (x - im.rect().x0), 4, 0.0f);
 }
 
+// `encoded`: this rank's image also as runs, made beforehand as the renderer makes them
+// (Context::encoded), which compositors send slices of.
 inline float compose_error(composite::Compositor& c, const Scenario& s, const composite::Options& options,
-                           const comm::Communicator& world, bool holes = false) {
+                           const comm::Communicator& world, bool holes = false, bool encoded = false) {
   const int P = world.size(), me = world.rank();
   std::vector<Image> images = make_images(s, P);
   if (holes) punch_holes(images);
@@ -108,6 +110,12 @@ inline float compose_error(composite::Compositor& c, const Scenario& s, const co
   composite::Context ctx = composite::make_context(world, order, images[static_cast<std::size_t>(me)].rect(), s.width,
                                                    s.height, s.background, display, options, 1);
   c.validate(ctx);
+  std::optional<image::SparseImage> runs;
+  if (encoded) {
+    const Image& mine = images[static_cast<std::size_t>(me)];
+    runs = image::SparseImage::encode(mine, mine.rect(), image::PixelFormat::f32, SIZE_MAX, 2);
+    ctx.encoded = {&mine, &*runs};
+  }
   composite::Stats stats;
   c.prepare(images[static_cast<std::size_t>(me)], ctx);
   Image result = c.compose(images[static_cast<std::size_t>(me)], ctx, stats);

@@ -2,8 +2,11 @@
 // images equals blending the dense ones exactly, and f16 rounds as IEEE binary16 does.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include "scrim/base/error.hpp"
 #include "scrim/image/blend.hpp"
@@ -80,6 +83,45 @@ TEST(SparseImage, GivesUpWhenRunsWouldNotBeSmaller) {
   EXPECT_FALSE(SparseImage::encode(full, full.rect(), PixelFormat::f32, dense_words - 1));
   const Image mostly_empty = pattern(16, 4, Rect{0, 0, 16, 4}, 3, [](int x, int) { return x == 3; });
   EXPECT_TRUE(SparseImage::encode(mostly_empty, mostly_empty.rect(), PixelFormat::f32, dense_words - 1));
+}
+
+// Rows encoded on several threads, each into a block of its own moved down after, give the
+// words one thread gives, and the same limit on their number.
+TEST(SparseImage, ThreadsGiveTheWordsOfOneThread) {
+  for (const Case& c : kCases) {
+    const Image dense = pattern(c.w, c.h, c.rect, 4, c.keep);
+    const std::optional<SparseImage> one = SparseImage::encode(dense, dense.rect(), PixelFormat::f32, SIZE_MAX, 1);
+    ASSERT_TRUE(one) << c.name;
+    for (int threads : {2, 3, 7}) {
+      const std::optional<SparseImage> many = SparseImage::encode(dense, dense.rect(), PixelFormat::f32, SIZE_MAX, threads);
+      ASSERT_TRUE(many) << c.name;
+      ASSERT_EQ(many->words().size(), one->words().size()) << c.name << " threads " << threads;
+      EXPECT_TRUE(std::equal(one->words().begin(), one->words().end(), many->words().begin(),
+                             [](float a, float b) { return std::bit_cast<uint32_t>(a) == std::bit_cast<uint32_t>(b); }))
+          << c.name << " threads " << threads;
+      EXPECT_EQ(many->active_pixels(), one->active_pixels()) << c.name;
+      const std::size_t n = one->words().size();
+      EXPECT_TRUE(SparseImage::encode(dense, dense.rect(), PixelFormat::f32, n, threads)) << c.name;  // exactly fits
+      if (!dense.rect().empty())
+        EXPECT_FALSE(SparseImage::encode(dense, dense.rect(), PixelFormat::f32, n - 1, threads)) << c.name;
+    }
+  }
+}
+
+// A slice of whole rows of the runs is itself the encoding of those rows: what a compositor sends
+// when the renderer made the runs.
+TEST(SparseImage, RowsOfTheRunsAreTheRunsOfThoseRows) {
+  const Image dense = pattern(23, 15, Rect{2, 1, 21, 14}, 5, [](int x, int y) { return (x * y) % 5 < 2; });
+  const SparseImage runs = *SparseImage::encode(dense, dense.rect(), PixelFormat::f32, SIZE_MAX, 3);
+  for (auto [y0, y1] : {std::pair{1, 14}, std::pair{1, 2}, std::pair{5, 9}, std::pair{13, 14}, std::pair{7, 7}}) {
+    const Rect piece{2, y0, 21, y1};
+    const std::span<const float> slice = runs.rows(y0, y1);
+    const SparseImage alone = *SparseImage::encode(dense, piece, PixelFormat::f32);
+    ASSERT_EQ(slice.size(), alone.words().size()) << y0 << ".." << y1;
+    EXPECT_TRUE(std::equal(slice.begin(), slice.end(), alone.words().begin(),
+                           [](float a, float b) { return std::bit_cast<uint32_t>(a) == std::bit_cast<uint32_t>(b); }));
+  }
+  EXPECT_THROW(static_cast<void>(runs.rows(0, 3)), InternalError);
 }
 
 TEST(SparseImage, RefusesRunsThatDoNotCoverTheRows) {

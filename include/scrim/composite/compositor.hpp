@@ -16,6 +16,7 @@
 #include "scrim/comm/communicator.hpp"
 #include "scrim/composite/options.hpp"
 #include "scrim/image/image.hpp"
+#include "scrim/image/sparse_image.hpp"
 
 namespace scrim::composite {
 
@@ -58,6 +59,15 @@ struct Context {
   // y − 1; options.balance says what counts); empty: regions are cut by rows. The same on every
   // rank.
   std::vector<int64_t> row_work;
+  // This rank's image as run lengths, made by whoever made the image (the renderer, on its
+  // threads), or none: `of` is the image they encode. A compositor then sends a piece of whole
+  // rows of it under a sparse or automatic encoding as a slice of the runs, when smaller than the
+  // dense rows: no pass over its pixels inside the frame (wire.hpp's Outbox). Set after
+  // make_context; both must outlive compose().
+  struct EncodedImage {
+    const image::Image* of = nullptr;
+    const image::SparseImage* runs = nullptr;
+  } encoded;
 
   int rank() const { return comm->rank(); }
   int size() const { return comm->size(); }

@@ -52,8 +52,9 @@ class SparseImage {
 
   // The part of `image` inside `piece` (piece ⊆ image.rect()), as runs. Returns nothing when the
   // runs would take more than `max_words` words (then the dense piece is the smaller message).
+  // Rows are encoded on up to `threads` OpenMP threads (0: the default; 1 for small pieces).
   static std::optional<SparseImage> encode(const Image& image, const Rect& piece, PixelFormat format,
-                                           std::size_t max_words = SIZE_MAX);
+                                           std::size_t max_words = SIZE_MAX, int threads = 1);
   // The first `used` words of `words`, received from another rank, for `rect` of a width × height
   // screen. Checks that the runs cover every row exactly; throws InternalError otherwise.
   static SparseImage from_words(int width, int height, Rect rect, PixelFormat format, AlignedBuffer<float> words,
@@ -66,6 +67,10 @@ class SparseImage {
   int64_t active_pixels() const { return active_; }
   // The encoded words (floats holding the bit patterns of the run lengths and pixels).
   std::span<const float> words() const { return {words_.data(), used_}; }
+  // The words of rows [y0, y1) of the rect: themselves the runs of that piece, to send as they are.
+  std::span<const float> rows(int y0, int y1) const;
+  // The encoded words, given up (for a message that owns them).
+  AlignedBuffer<float> release_words() && { return std::move(words_); }
 
   // The same runs with float32 pixels (a copy; itself when already f32).
   SparseImage to_f32() const;
