@@ -5,12 +5,17 @@
 Each rank computes only its own z slab, as a simulation would; scrim.render(..., comm=) is
 collective, moves to each rank the voxels of its own k-d brick, renders, composites with
 TOD-Tree, and returns the image on rank 0."""
+import os
 import sys
 
-import numpy as np
-from mpi4py import MPI
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _python  # noqa: E402  (numpy and mpi4py from Debian's python3; the module from build/python)
 
-import scrim
+_python.ensure(("numpy", "mpi4py"))
+import numpy as np  # noqa: E402
+from mpi4py import MPI  # noqa: E402
+
+import scrim  # noqa: E402
 
 comm = MPI.COMM_WORLD
 out = sys.argv[1] if len(sys.argv) > 1 else "insitu.png"

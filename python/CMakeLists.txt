@@ -6,6 +6,7 @@ find_package(pybind11 2.6 CONFIG REQUIRED)
 # lengthened the link).
 pybind11_add_module(_scrim NO_EXTRAS src/module.cpp)
 target_link_libraries(_scrim PRIVATE scrim_app)
+target_compile_definitions(_scrim PRIVATE SCRIM_VERSION="${PROJECT_VERSION}")
 set(package_dir ${PROJECT_BINARY_DIR}/python/scrim)
 set_target_properties(_scrim PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 add_custom_command(TARGET _scrim POST_BUILD

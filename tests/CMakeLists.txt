@@ -32,7 +32,7 @@ scrim_test(render_test SOURCES render/slab_test.cpp render/brick_test.cpp render
 scrim_test(model_test SOURCES model/cost_model_test.cpp model/compositor_choice_test.cpp DEPS scrim_model)
 scrim_test(partition_test SOURCES partition/kd_tree_test.cpp DEPS scrim_partition)
 scrim_test(schedule_test SOURCES comm/schedule_test.cpp comm/tod_tree_layout_test.cpp comm/dsrb_scheduler_test.cpp DEPS scrim_schedule)
-scrim_test(cli_test SOURCES app/cli_test.cpp DEPS scrim_base TIMEOUT 300)
+scrim_test(cli_test SOURCES app/cli_test.cpp app/scene_round_trip_test.cpp DEPS scrim_base TIMEOUT 300)
 add_dependencies(cli_test scrim)
 # Spawns mpirun itself; labelled mpi like the other multi-process tests.
 scrim_test(distributed_test SOURCES app/distributed_test.cpp DEPS scrim_image TIMEOUT 300)

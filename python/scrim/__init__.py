@@ -33,7 +33,10 @@ import numpy as np
 
 from . import _scrim
 
-__all__ = ["Error", "Volume", "render", "read_volume", "presets", "compositors", "render_args"]
+__all__ = ["Error", "Volume", "render", "read_volume", "presets", "compositors", "render_args", "__version__"]
+
+__version__ = _scrim.__version__
+"""scrim's version (the C++ library's, which this module is)."""
 
 Error = _scrim.Error
 """Raised for bad input and failures, with the message `scrim render` prints."""
@@ -81,6 +84,12 @@ class Volume:
     @property
     def dtype(self):
         return self.array.dtype
+
+    def __array__(self, dtype=None, copy=None):
+        """numpy.asarray(volume): the voxels, indexed [z, y, x] (the piece, for a piece)."""
+        if dtype is None or np.dtype(dtype) == self.array.dtype:
+            return self.array
+        return self.array.astype(dtype)
 
     def __repr__(self):
         piece = "" if self.shape == self.array.shape else f", piece {self.array.shape} at {self.offset}"

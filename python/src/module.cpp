@@ -147,6 +147,8 @@ py::tuple read_volume(const std::string& spec, std::optional<std::vector<int64_t
 
 PYBIND11_MODULE(_scrim, m) {
   m.doc() = "scrim's C++ core (use the scrim package)";
+  m.attr("__version__") = SCRIM_VERSION;
+
   py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
   m.def("render", &render, py::arg("args"), py::arg("array"), py::arg("global_shape"), py::arg("offset"),
         py::arg("spacing"), py::arg("origin"), py::arg("comm"), py::arg("verbose"));

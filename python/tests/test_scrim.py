@@ -8,6 +8,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -34,8 +35,11 @@ def cli_npy(tmp_path, *args):
 
 
 def cli_error(*args):
-    r = subprocess.run([SCRIM, "render", *map(str, args), "-o", "/nonexistent-dir/x.npy"], capture_output=True, text=True)
-    assert r.returncode != 0
+    """The message of a `scrim render ARGS` that fails (into a folder of its own: outputs are checked first)."""
+    with tempfile.TemporaryDirectory() as d:
+        r = subprocess.run([SCRIM, "render", *map(str, args), "-o", os.path.join(d, "x.npy")], capture_output=True,
+                           text=True)
+        assert r.returncode != 0 and not os.listdir(d)
     return r.stderr.strip().removeprefix("scrim: error: ")
 
 

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "thread_limit.hpp"
 #include "scrim/base/aligned_buffer.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/files.hpp"
@@ -63,7 +64,9 @@ void run_calibrate(const CalibrateFlags& f) {
     if (world.size() < 2)
       throw Error("scrim calibrate measures messages between ranks: run it under mpirun with at least 2 ranks "
                   "(one per node, on the nodes you will render on)");
-    if (f.repeats < 3) throw Error("--repeats must be at least 3");
+    if (f.repeats < 3 || f.repeats > 100000)
+      throw Error(cat("--repeats ", f.repeats, " must be between 3 and 100000 (round trips per measurement)"));
+    check_threads(f.threads, "--threads");
     if (world.rank() == 0) AtomicFile probe(f.output);  // fail now, not after measuring, if unwritable
   });
   const double alpha = round_trip(world, 1, f.repeats) / 2;

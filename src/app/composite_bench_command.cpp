@@ -52,6 +52,8 @@
 #include "scrim/render/ray_caster.hpp"
 #include "render_delay.hpp"
 #include "scrim/base/simulation.hpp"
+#include "exact_sampling.hpp"
+#include "thread_limit.hpp"
 #include "volume_loading.hpp"
 
 namespace scrim::app {
@@ -146,14 +148,15 @@ Inputs make_inputs(const BenchFlags& f, int w, int h, const comm::Communicator& 
     int64_t count = 0;
     double lo = std::numeric_limits<double>::infinity();
     volume::Volume brick;
-    if (!idle) {
+    comm::collectively(world, [&] {  // a rank's failed read stops every rank before the collectives below
+      if (idle) return;
       brick = source->read_region(render::required_region(tree.brick(me), grid, false));
       volume::dispatch(brick.type(), [&](auto t) {
         using T = decltype(t);
         const T* v = brick.data<T>();
         for (int64_t i = 0; i < brick.voxel_count(); ++i) lo = std::min(lo, static_cast<double>(v[i]));
       });
-    }
+    });
     lo = world.min(lo);
     if (!idle) {
       const Box3d owned = tree.brick(me);
@@ -197,12 +200,19 @@ Inputs make_inputs(const BenchFlags& f, int w, int h, const comm::Communicator& 
     s.volume.path = f.source.substr(7);
     s.width = w;
     s.height = h;
-    std::unique_ptr<volume::VolumeSource> source = open_scene_volume(s.volume);
+    // A rank that fails to open or read stops every rank before the collectives below.
+    std::unique_ptr<volume::VolumeSource> source;
+    comm::collectively(world, [&] {
+      source = open_scene_volume(s.volume);
+      check_renderable_grid(source->info().grid, source->info().name, "");
+    });
     const volume::Grid& grid = source->info().grid;
     partition::KdTree tree(grid, P);
     const Box3d owned = idle ? Box3d{} : tree.brick(me);
     LoadedVolume loaded;
-    if (!idle) loaded = load_region(*source, render::required_region(owned, grid, false), s.volume);
+    comm::collectively(world, [&] {
+      if (!idle) loaded = load_region(*source, render::required_region(owned, grid, false), s.volume);
+    });
     const bool any = !idle && loaded.range.lo <= loaded.range.hi;
     const double lo = world.min(any ? loaded.range.lo : std::numeric_limits<double>::infinity());
     const double hi = world.max(any ? loaded.range.hi : -std::numeric_limits<double>::infinity());
@@ -221,19 +231,39 @@ Inputs make_inputs(const BenchFlags& f, int w, int h, const comm::Communicator& 
   if (f.source.rfind("dump:", 0) == 0) {
     // Exactly the inputs an earlier --dump wrote.
     const fs::path dir = f.source.substr(5);
-    nlohmann::json layout = nlohmann::json::parse(read_text_file(dir / "layout.json", "dump layout"));
-    if (layout["ranks"].get<int>() != P)
-      throw Error(cat("dump '", dir.string(), "' holds ", layout["ranks"].get<int>(), " ranks' images; run with -np ",
-                      layout["ranks"].get<int>()));
-    image::Image full = image::read_npy(dir / cat("rank_", me, ".npy"));
-    auto r = layout["rects"][static_cast<std::size_t>(me)];
-    Rect rect{r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>()};
-    in.mine = image::Image(full.width(), full.height(), rect, image::Image::Uninitialised{});
-    for (int y = rect.y0; y < rect.y1; ++y) std::copy_n(full.row(y) + 4 * rect.x0, 4 * rect.width(), in.mine.row(y));
-    in.order = layout["order"].get<std::vector<int>>();
+    comm::collectively(world, [&] {  // a rank that cannot read its part stops every rank
+      nlohmann::json layout = nlohmann::json::parse(read_text_file(dir / "layout.json", "dump layout"));
+      if (layout["ranks"].get<int>() != P)
+        throw Error(cat("dump '", dir.string(), "' holds ", layout["ranks"].get<int>(), " ranks' images; run with -np ",
+                        layout["ranks"].get<int>()));
+      image::Image full = image::read_npy(dir / cat("rank_", me, ".npy"));
+      auto r = layout["rects"][static_cast<std::size_t>(me)];
+      Rect rect{r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>()};
+      in.mine = image::Image(full.width(), full.height(), rect, image::Image::Uninitialised{});
+      for (int y = rect.y0; y < rect.y1; ++y) std::copy_n(full.row(y) + 4 * rect.x0, 4 * rect.width(), in.mine.row(y));
+      in.order = layout["order"].get<std::vector<int>>();
+    });
     return in;  // as dumped (a reserved rank's image must be empty there: the compositor checks)
   }
   throw Error(cat("--source '", f.source, "' must be dense, brick, model:box|sphere|combustion[:N], render:VOLUME or dump:DIR"));
+}
+
+// --json and --trace against each other and against every file the run reads (--params, a
+// file: render delay, a render: volume, a dump: directory's files); --dump must not be the
+// dump: source it reads.
+void check_bench_outputs(const BenchFlags& f) {
+  std::vector<fs::path> inputs{f.compositing.params};
+  if (f.render_delay.rfind("file:", 0) == 0) inputs.emplace_back(f.render_delay.substr(5));
+  if (f.source.rfind("render:", 0) == 0) inputs.emplace_back(f.source.substr(7));
+  if (f.source.rfind("dump:", 0) == 0) {
+    const fs::path dir = f.source.substr(5);
+    std::error_code ec;
+    if (!f.dump.empty() && fs::exists(dir, ec) && fs::equivalent(dir, f.dump, ec))
+      throw Error(cat("--dump '", f.dump, "' is the --source dump:", dir.string(), " directory that this run reads; "
+                      "choose another directory"));
+    for (const auto& e : fs::directory_iterator(dir, ec)) inputs.push_back(e.path());
+  }
+  check_outputs({{"--json", f.json}, {"--trace", f.trace}}, inputs);
 }
 
 // Every rank's partial image on the display rank, in visibility order (outside the timed frames).
@@ -291,25 +321,40 @@ void run_bench(const BenchFlags& f) {
   composite::Options options;
   int reserved = -1;
   std::optional<RenderDelay> delay;
-  comm::collectively(world, [&] {
+  // Every rank runs the same frames of the same compositors (a rank given other --frames would
+  // wait for ever in a frame the others never start).
+  const std::string loops = cat(f.size, "|", f.compositors, "|", f.encodings, "|", f.frames, "|", f.warmup, "|", f.interleave,
+                                "|", f.json.empty(), f.trace.empty(), f.dump.empty(), f.timing_only);
+  comm::agree(world, world.broadcast(loops, kDisplayRank) == loops
+                         ? std::string()
+                         : "this rank was given other parameters than rank 0 (size, compositors, frames or outputs differ); "
+                           "every rank must run the same command line");
+  comm::collectively(world, [&] {  // every check on every rank, before the inputs' collectives
     std::tie(w, h) = parse_size(f.size, "--size");
+    const std::vector<double> bg = parse_doubles(f.background, 4, "--background");
+    if (!std::all_of(bg.begin(), bg.end(), [](double v) { return v >= 0 && v <= 1; }) || bg[0] > bg[3] || bg[1] > bg[3] ||
+        bg[2] > bg[3])
+      throw Error(cat("--background ", f.background, " must be premultiplied r,g,b,a in [0, 1] with r, g, b ≤ a"));
     if (f.frames < 1) throw Error("--frames must be at least 1");
     if (f.warmup < 0) throw Error("--warmup must be 0 or more");
     if (f.start != "synchronous" && f.start != "asynchronous")
       throw Error(cat("--start '", f.start, "' must be synchronous (after every rank rendered) or asynchronous"));
     options = f.compositing.options();
     names = chosen(f.compositors);
+    if (names.empty()) throw Error(cat("--compositors '", f.compositors, "' names no compositor; give names or all"));
     for (const std::string& n : names) reserved = std::max(reserved, composite::make_compositor(n)->reserved_rank(P, options));
-    if (!f.dump.empty() && display && !fs::is_directory(f.dump))
+    check_threads(f.threads, "--threads");
+    if (!f.dump.empty() && !fs::is_directory(f.dump))
       throw Error(cat("--dump '", f.dump, "' is not a directory; create it first"));
+    check_bench_outputs(f);
     if (f.timing_only) sim::enable_timing_only(f.gamma >= 0 ? f.gamma : options.machine.gamma);
     if (f.sim_active != 1) {
       if (!f.timing_only) throw Error("--sim-active-fraction models pieces without pixels: it needs --timing-only");
       sim::set_active_fraction(f.sim_active);
     }
-    in = make_inputs(f, w, h, world, reserved);
-    delay.emplace(f.render_delay, f.delay_seed, in.render_s, in.work);
   });
+  in = make_inputs(f, w, h, world, reserved);  // each rank's reads in collectives of their own
+  comm::collectively(world, [&] { delay.emplace(f.render_delay, f.delay_seed, in.render_s, in.work); });
   composite::Context ctx;
   comm::collectively(world, [&] {
     std::vector<double> bg = parse_doubles(f.background, 4, "--background");

@@ -38,13 +38,10 @@ image::Image render_embedded(const EmbeddedOptions& options, std::unique_ptr<vol
     else if (!image::is_image_extension(f.output))
       throw Error(cat("output '", f.output, "': unknown image extension; use .png (8-bit) or .npy (float32 RGBA)"));
   });
-  check_render_flags(f, world);
-  std::vector<std::filesystem::path> outputs;
-  for (const std::string& path : {f.output, f.timings}) if (!path.empty()) outputs.emplace_back(path);
-  RenderSession session(f, world, outputs, std::move(source));
+  RenderSession session(f, world, {{"output", f.output}, {"--timings", f.timings}, {"--trace", f.trace}}, std::move(source));
   session.set_quiet(!options.verbose);
   Stopwatch frame_clock;
-  image::Image image = render_frame(session, f, !options.verbose);
+  image::Image image = render_frame(session, !options.verbose);
   session.record().frame_s = frame_clock.seconds();
   if (!f.output.empty()) session.write(f.output, image);
   session.report(f, f.output.empty() ? std::string("an array") : f.output, total.seconds());

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <limits>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -78,7 +79,11 @@ Row evaluate(const ModelFlags& f, int p, double n, const model::Machine& m, int 
   return row;
 }
 
+// More ranks than any machine has; radix-k's schedule for a prime count beyond it takes minutes.
+constexpr long long kMaxRanks = 1 << 24;
+
 void run_model(const ModelFlags& f) {
+  if (f.ranks > kMaxRanks) throw Error(cat("--ranks ", f.ranks, " must be at most ", kMaxRanks, " (2^24)"));
   auto [w, h] = parse_size(f.size, "--size");
   const double n = double(w) * h;
   const model::Machine m = machine(f);
@@ -89,6 +94,8 @@ void run_model(const ModelFlags& f) {
     if (ends.size() != 2) throw Error(cat("--sweep-ranks '", f.sweep, "' must be FIRST:LAST, e.g. 32:4096"));
     const long long first = parse_integer(ends[0], "--sweep-ranks"), last = parse_integer(ends[1], "--sweep-ranks");
     if (first < 1 || last < first) throw Error(cat("--sweep-ranks '", f.sweep, "' needs 1 ≤ FIRST ≤ LAST"));
+    if (last > kMaxRanks)
+      throw Error(cat("--sweep-ranks '", f.sweep, "': LAST must be at most ", kMaxRanks, " ranks (2^24)"));
     std::printf("algorithm,ranks,width,height,r,k,rounds,radix,equation_s,stages_s,integer_rounds_s\n");
     for (long long p = first; p <= last; p *= 2) {
       Row row = evaluate(f, static_cast<int>(p), n, m, h);

@@ -31,6 +31,7 @@
 #include "scrim/base/error.hpp"
 #include "scrim/base/fault.hpp"
 #include "scrim/base/files.hpp"
+#include "scrim/base/strings.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/base/trace.hpp"
 #include "scrim/comm/collective_error.hpp"
@@ -46,6 +47,21 @@ namespace scrim::app {
 
 namespace {
 
+// The scene with its file names absolute: --print-scene's output is saved anywhere, and a
+// scene file's relative names are read relative to its own folder.
+scene::Scene portable(scene::Scene s) {
+  namespace fs = std::filesystem;
+  auto absolute = [](const std::string& name) { return name.empty() ? name : fs::absolute(name).lexically_normal().string(); };
+  if (!s.volume.path.empty() && s.volume.path.rfind("synthetic:", 0) != 0) s.volume.path = absolute(s.volume.path);
+  scene::TransferFunctionSpec& t = s.transfer_function;
+  if (!t.inline_function && !scene::builtin_preset(t.preset)) {
+    const auto pos = to_lower(t.preset).rfind(".json:");
+    t.preset = pos == std::string::npos ? absolute(t.preset) : absolute(t.preset.substr(0, pos + 5)) + t.preset.substr(pos + 5);
+  }
+  if (auto p = s.compositing.options.find("params"); p != s.compositing.options.end()) p->second = absolute(p->second);
+  return s;
+}
+
 void list_compositors() {
   for (const composite::CompositorInfo& c : composite::registry())
     std::printf("%-20s %s  [%s]\n", c.name.c_str(), c.description.c_str(), c.source.c_str());
@@ -54,6 +70,12 @@ void list_compositors() {
 void run_render(const RenderFlags& f) {
   const comm::Communicator world = comm::Communicator::world();
   const bool display = world.rank() == kDisplayRank;
+  // A rank that listed and left alone would leave the others waiting in their first collective.
+  const std::string lists = cat(f.list_presets, f.list_compositors);
+  comm::agree(world, world.broadcast(lists, kDisplayRank) == lists
+                         ? std::string()
+                         : "this rank was given other parameters than rank 0 (--list-presets, --list-compositors); "
+                           "every rank must run the same command line");
   if (f.list_presets || f.list_compositors) {
     if (display && f.list_presets)
       for (const std::string& name : scene::builtin_preset_names()) std::cout << name << "\n";
@@ -66,16 +88,13 @@ void run_render(const RenderFlags& f) {
     if (!image::is_image_extension(f.output))
       throw Error(cat("output '", f.output, "': unknown image extension; use .png (8-bit) or .npy (float32 RGBA)"));
   });
-  check_render_flags(f, world);
-  std::vector<std::filesystem::path> outputs{f.output};
-  if (!f.timings.empty()) outputs.emplace_back(f.timings);
-  RenderSession session(f, world, outputs);
+  RenderSession session(f, world, {{"output", f.output}, {"--timings", f.timings}, {"--trace", f.trace}});
   if (session.print_only()) {
-    if (display) std::cout << scene::to_json(session.scene()).dump(2) << "\n";
+    if (display) std::cout << scene::to_json(portable(session.scene())).dump(2) << "\n";
     return;
   }
   Stopwatch frame_clock;
-  image::Image image = render_frame(session, f);
+  image::Image image = render_frame(session);
   session.record().frame_s = frame_clock.seconds();
   session.write(f.output, image);
   session.report(f, f.output, total.seconds());

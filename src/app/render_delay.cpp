@@ -34,6 +34,15 @@ std::pair<double, double> two_numbers(const std::string& spec, const std::string
   return {v[0], v[1]};
 }
 
+// A simulated render longer than this is a typo, not an experiment (the benchmark would sleep it).
+constexpr double kMaxDelayMs = 600000;
+
+void check_delay(const std::string& spec, double ms) {
+  if (!(ms <= kMaxDelayMs))
+    throw Error(cat("--render-delay '", spec, "': a delay of ", ms, " ms is more than ", kMaxDelayMs,
+                    " ms (10 minutes) that a benchmark frame may sleep; give milliseconds"));
+}
+
 }  // namespace
 
 RenderDelay::RenderDelay(const std::string& spec, unsigned seed, double measured_s, double work)
@@ -51,6 +60,7 @@ RenderDelay::RenderDelay(const std::string& spec, unsigned seed, double measured
   if (kind == "model" && colon != std::string::npos) {
     a_ = parse_double(rest, cat("--render-delay ", spec, ": MS"));
     if (!(a_ >= 0)) throw Error(cat("--render-delay '", spec, "': MS must be a non-negative number of milliseconds"));
+    check_delay(spec, a_);
     if (work < 0)
       throw Error(cat("--render-delay ", spec, " takes each brick's work from the volume: use it with --source "
                       "model:box|sphere|combustion"));
@@ -60,12 +70,14 @@ RenderDelay::RenderDelay(const std::string& spec, unsigned seed, double measured
   if (kind == "uniform" && colon != std::string::npos) {
     std::tie(a_, b_) = two_numbers(spec, rest);
     if (a_ > b_) throw Error(cat("--render-delay '", spec, "': MIN_MS must not exceed MAX_MS"));
+    check_delay(spec, b_);
     kind_ = Kind::kUniform;
     return;
   }
   if (kind == "skewed" && colon != std::string::npos) {
     std::tie(a_, b_) = two_numbers(spec, rest);
     if (a_ > 1) throw Error(cat("--render-delay '", spec, "': FRACTION is of the ranks, between 0 and 1"));
+    check_delay(spec, b_);
     kind_ = Kind::kSkewed;
     return;
   }
@@ -85,6 +97,7 @@ RenderDelay::RenderDelay(const std::string& spec, unsigned seed, double measured
       for (const nlohmann::json& v : row) {
         if (!v.is_number() || !(v.get<double>() >= 0))
           throw Error(cat("render delay file '", rest, "': every delay must be a non-negative number of milliseconds"));
+        check_delay(spec, v.get<double>());
         ms.push_back(v.get<double>());
       }
       table_ms_.push_back(std::move(ms));

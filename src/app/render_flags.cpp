@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "cli_values.hpp"
@@ -13,18 +14,28 @@ namespace scrim::app {
 
 bool RenderFlags::given(const std::string& name) const { return opts.at(name)->count() > 0; }
 
-void RenderFlags::check_lens_values() const {
-  if (given("--dof-reference") && dof_reference < 1)
-    throw Error(cat("--dof-reference ", dof_reference, " must be at least 1 lens sample (e.g. 64)"));
-  if (given("--aperture") && !(aperture >= 0 && std::isfinite(aperture)))
-    throw Error(cat("--aperture ", aperture, " must be a lens diameter ≥ 0 in world units"));
-  if (!(dof_slab_blur >= 0 && std::isfinite(dof_slab_blur)))
-    throw Error(cat("--dof-slab-blur ", dof_slab_blur, " must be ≥ 0 (pixels; 0 blurs after every slice)"));
+namespace {
+
+// "X,Y,Z" as three whole numbers (voxel counts), each within int64.
+std::array<int64_t, 3> parse_dims(const std::string& text) {
+  const std::vector<std::string> parts = split(text, ", \t");
+  const std::string usage = cat("--dims '", text, "' must be three whole numbers X,Y,Z (voxels along x, y and z)");
+  if (parts.size() != 3) throw Error(usage);
+  std::array<int64_t, 3> d{};
+  for (std::size_t a = 0; a < 3; ++a) {
+    const std::string& p = parts[a];
+    if (p.empty() || p.find_first_not_of("+-0123456789") != std::string::npos) throw Error(usage);
+    try {
+      d[a] = parse_integer(p, "--dims");
+    } catch (const Error& e) {
+      if (std::string(e.what()).find("too large") == std::string::npos) throw Error(usage);
+      throw Error(cat("--dims '", text, "': ", p, " voxels is too large; check the sizes"));
+    }
+  }
+  return d;
 }
 
-double RenderFlags::slab_blur(int image_height) const {
-  return given("--dof-slab-blur") ? dof_slab_blur : 0.25 * std::max(1.0, image_height / 512.0);
-}
+}  // namespace
 
 void add_render_options(CLI::App& app, RenderFlags& flags) {
   RenderFlags* f = &flags;
@@ -51,7 +62,7 @@ void add_render_options(CLI::App& app, RenderFlags& flags) {
   add("--type", f->type, "Raw voxel type: uint8 int8 uint16 int16 uint32 int32 float32 float64");
   add("--endian", f->endian, "Raw byte order: little (default) or big");
   add("--spacing", f->spacing, "Raw voxel spacing sx,sy,sz (default 1,1,1)");
-  add("--header-skip", f->header_skip, "Bytes to skip at the start of a raw file");
+  add("--header-skip", f->header_skip, "Bytes to skip at the start of a raw file (default 0)");
   add("--nan-value", f->nan_value, "Value that NaN/Inf voxels are replaced with (default 0)");
 
   add("--size", f->size, "Image size WxH (default 512x512)");
@@ -75,7 +86,12 @@ void add_render_options(CLI::App& app, RenderFlags& flags) {
   cmd->add_flag("--list-presets", f->list_presets, "List the built-in transfer-function presets and exit");
 
   add("--step", f->step, "Sample distance in voxels (default 0.5)");
-  add("--ert-threshold", f->ert, "Early ray termination opacity (default 0.99; 1 switches it off)");
+  add("--ert-threshold", f->ert,
+      "Early ray termination opacity (default 0.99; 1 switches it off). Each brick stops its rays on its own opacity, so "
+      "a distributed image may differ from the single-process one by up to 1 minus this");
+  o["--exact"] = cmd->add_flag("--exact", f->exact,
+                               "Early ray termination at 0.99999: a distributed image equals the single-process one "
+                               "within 1e-5 (the default 0.99 allows 0.01), at nearly the same speed");
   cmd->add_flag("--no-skip", f->no_skip, "Switch empty-space skipping off (it never changes the image)");
   cmd->add_flag("--skip", f->skip, "Switch empty-space skipping on (the default)");
   cmd->add_flag("--shade", f->shade, "Blinn-Phong headlight shading from gradients");
@@ -91,14 +107,17 @@ void add_render_options(CLI::App& app, RenderFlags& flags) {
   cmd->add_flag("--transparent", f->transparent, "PNG with alpha instead of a background");
 
   add("--compositor", f->compositor, "Compositing algorithm under mpirun (--list-compositors)")->capture_default_str();
+  const std::size_t before = cmd->get_options().size();
   f->compositing.add_to(*cmd);
+  const std::vector<CLI::Option*> all = cmd->get_options();
+  f->compositing_options.assign(all.begin() + static_cast<std::ptrdiff_t>(before), all.end());
   cmd->add_flag("--list-compositors", f->list_compositors, "List the compositing algorithms and exit");
   add("--renderer", f->renderer,
       "ray: ray casting; slice: view-aligned slices (what --dof uses; without it, the same image within sampling); "
       "gl: ray casting on the GPU (GLSL compute shader, headless EGL)")
       ->check(CLI::IsMember({"ray", "slice", "gl"}))
       ->capture_default_str();
-  cmd->add_flag("--dof", f->dof, "Depth of field, slice-based (Schott et al., ch. 3); focus with --focus-*");
+  o["--dof"] = cmd->add_flag("--dof", f->dof, "Depth of field, slice-based (Schott et al., ch. 3); focus with --focus-*");
   add("--aperture", f->aperture,
       "Lens diameter in world units (default with --dof: the largest circle of confusion is 1/40 of the image height)");
   add("--focus-depth", f->focus_depth, "Focal plane at this view depth (distance from the eye along the view)");
@@ -107,7 +126,7 @@ void add_render_options(CLI::App& app, RenderFlags& flags) {
       "Focus on the feature under pixel X,Y: the depth where its ray reaches 0.5 accumulated opacity");
   add("--dof-reference", f->dof_reference,
       "Thin-lens reference instead: N ray-cast lens samples over the aperture, averaged");
-  cmd->add_flag("--flip", f->flip,
+  o["--flip"] = cmd->add_flag("--flip", f->flip,
                 "Turn the camera 180 degrees about the volume centre so that the focused feature comes to the front");
   add("--dof-slab-blur", f->dof_slab_blur,
       "Slices whose blur σ differ by at most this (pixels) are blurred as one slab; 0: every slice alone "
@@ -117,20 +136,15 @@ void add_render_options(CLI::App& app, RenderFlags& flags) {
 
 void apply_flags(const RenderFlags& f, scene::Scene& s) {
   if (!f.volume.empty()) s.volume.path = f.volume;
-  if (f.given("--dims")) {
-    Vec3d d = parse_vec3(f.dims, "--dims");
-    for (int a = 0; a < 3; ++a)  // before the cast: a double beyond int64's range does not convert
-      if (!(std::abs(d[a]) < 4.6e18) || d[a] != std::floor(d[a]))
-        throw Error(cat("--dims '", f.dims, "' must be three whole numbers"));
-    s.volume.dims = std::array<int64_t, 3>{static_cast<int64_t>(d.x), static_cast<int64_t>(d.y),
-                                           static_cast<int64_t>(d.z)};
-    if (Vec3d(Vec3i{(*s.volume.dims)[0], (*s.volume.dims)[1], (*s.volume.dims)[2]}) != d)
-      throw Error(cat("--dims '", f.dims, "' must be three whole numbers"));
-  }
+  if (f.given("--dims")) s.volume.dims = parse_dims(f.dims);
   if (f.given("--type")) s.volume.type = f.type;
   if (f.given("--endian")) s.volume.endian = f.endian;
   if (f.given("--spacing")) s.volume.spacing = parse_vec3(f.spacing, "--spacing");
-  if (f.given("--header-skip")) s.volume.header_skip = f.header_skip;
+  if (f.given("--header-skip")) {
+    const long long skip = parse_integer(f.header_skip, "--header-skip");
+    if (skip < 0) throw Error(cat("--header-skip ", skip, " must not be negative"));
+    s.volume.header_skip = skip;
+  }
   if (f.given("--nan-value")) s.volume.nan_value = f.nan_value;
 
   if (f.given("--size")) std::tie(s.width, s.height) = parse_size(f.size, "--size");
@@ -166,7 +180,10 @@ void apply_flags(const RenderFlags& f, scene::Scene& s) {
 
   scene::RenderSettings& r = s.render;
   if (f.given("--step")) r.step = f.step;
+  if (f.exact && f.given("--ert-threshold"))
+    throw Error("give --exact (early ray termination at 0.999995) or --ert-threshold, not both");
   if (f.given("--ert-threshold")) r.ert_threshold = f.ert;
+  if (f.exact) r.ert_threshold = scene::kExactErtThreshold;
   if (f.no_skip) r.empty_space_skipping = false;
   if (f.skip) r.empty_space_skipping = true;
   if (f.shade) r.shade = true;
@@ -183,6 +200,74 @@ void apply_flags(const RenderFlags& f, scene::Scene& s) {
     s.background = {b.x, b.y, b.z};
   }
   if (f.transparent) s.transparent = true;
+  if (f.given("--renderer")) s.renderer = f.renderer;
+
+  scene::DepthOfFieldSpec& d = s.depth_of_field;
+  if (f.dof) {
+    d.slices = true;
+    d.reference_samples.reset();
+  }
+  if (f.given("--dof-reference")) {
+    d.reference_samples = f.dof_reference;
+    if (!f.dof) d.slices = false;
+  }
+  if (f.dof_implied && !d.any()) d.slices = true;
+  if (f.given("--aperture")) d.aperture = f.aperture;
+  // One way to focus: a --focus-* flag replaces the scene's.
+  const int focus_flags = f.given("--focus-depth") + f.given("--focus-point") + f.given("--focus-pixel");
+  if (focus_flags > 1) throw Error("give one of --focus-depth, --focus-point and --focus-pixel, not several");
+  if (focus_flags == 1) {
+    d.focus_depth.reset();
+    d.focus_point.reset();
+    d.focus_pixel.reset();
+  }
+  if (f.given("--focus-depth")) d.focus_depth = f.focus_depth;
+  if (f.given("--focus-point")) d.focus_point = parse_vec3(f.focus_point, "--focus-point");
+  if (f.given("--focus-pixel")) {
+    const std::vector<double> v = parse_doubles(f.focus_pixel, 2, "--focus-pixel");
+    d.focus_pixel = std::array<double, 2>{v[0], v[1]};
+  }
+  if (f.flip) d.flip = true;
+  if (f.given("--dof-slab-blur")) d.slab_blur = f.dof_slab_blur;
+
+  if (f.given("--compositor")) s.compositing.compositor = f.compositor;
+  for (const CLI::Option* opt : f.compositing_options) {
+    if (opt->count() == 0) continue;
+    const std::string key = opt->get_name().substr(2);  // "--radix" → "radix"
+    s.compositing.options[key] = opt->get_expected_max() == 0 ? "true" : opt->results().back();
+  }
+}
+
+CompositeFlags compositing_flags(const scene::CompositingSpec& spec, CLI::App& parser) {
+  CompositeFlags flags;
+  flags.add_to(parser);
+  std::vector<std::string> args;
+  for (const auto& [key, value] : spec.options) {
+    const CLI::Option* opt = key == "help" ? nullptr : parser.get_option_no_throw("--" + key);
+    if (!opt) {
+      std::string known;
+      for (const CLI::Option* o : parser.get_options())
+        if (o->get_name().rfind("--", 0) == 0 && o->get_name() != "--help")
+          known += (known.empty() ? "" : ", ") + o->get_name().substr(2);
+      throw Error(cat("compositing option \"", key, "\" is not an option of scrim render; the compositing options are ",
+                      known));
+    }
+    if (opt->get_expected_max() == 0) {
+      if (value != "true" && value != "false")
+        throw Error(cat("compositing option \"", key, "\" is a flag: give true or false, not '", value, "'"));
+      if (value == "true") args.push_back("--" + key);
+    } else {
+      args.push_back("--" + key);
+      args.push_back(value);
+    }
+  }
+  std::reverse(args.begin(), args.end());  // CLI11 takes a vector of arguments last first
+  try {
+    parser.parse(args);
+  } catch (const CLI::ParseError& e) {
+    throw Error(cat("compositing options: ", e.what()));
+  }
+  return flags;
 }
 
 }  // namespace scrim::app

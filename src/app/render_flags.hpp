@@ -3,6 +3,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "composite_flags.hpp"
 #include "scrim/scene/scene.hpp"
@@ -20,9 +21,9 @@ struct RenderFlags {
   // Distributed rendering.
   std::string compositor = "radix-k";
   CompositeFlags compositing;
+  std::vector<CLI::Option*> compositing_options;  // the options CompositeFlags registered
   // Volume reading.
-  std::string dims, type, endian, spacing;
-  int64_t header_skip = 0;
+  std::string dims, type, endian, spacing, header_skip;
   double nan_value = 0;
   // Image and camera.
   std::string size, eye, at, up;
@@ -34,6 +35,7 @@ struct RenderFlags {
   bool preset_range = false;
   // Rendering.
   double step = 0.5, ert = 0.99, opacity_unit = 1;
+  bool exact = false;
   bool no_skip = false, skip = false, shade = false, no_shade = false;
   double ambient = 0, diffuse = 0, specular = 0, specular_power = 0;
   int threads = 0;
@@ -44,13 +46,9 @@ struct RenderFlags {
   std::string renderer = "ray";
   bool dof = false, flip = false;
   double aperture = 0, focus_depth = 0, dof_slab_blur = 0.25;
-  // --dof-slab-blur as given, or 0.25 px per 512 pixels of image height: the same slabs, and
-  // the same blur error relative to the image, at any resolution.
-  double slab_blur(int image_height) const;
-  // Throws Error for a bad --dof-reference, --aperture or --dof-slab-blur (render and sweep).
-  void check_lens_values() const;
   std::string focus_point, focus_pixel;
   int dof_reference = 0;
+  bool dof_implied = false;  // scrim sweep: depth of field always (slices, unless the thin-lens reference is asked for)
 
   std::map<std::string, CLI::Option*> opts;
   bool given(const std::string& name) const;  // whether the option was on the command line
@@ -61,5 +59,10 @@ void add_render_options(CLI::App& cmd, RenderFlags& flags);
 
 // The flags given on the command line override the scene field by field.
 void apply_flags(const RenderFlags& flags, scene::Scene& scene);
+
+// The compositing flags a scene asks for: its options read by the command line's own parser (the
+// scene's values, with the command line's applied over them by apply_flags). `parser` must
+// outlive the flags' use of it (CompositeFlags keeps pointers into it).
+CompositeFlags compositing_flags(const scene::CompositingSpec& spec, CLI::App& parser);
 
 }  // namespace scrim::app

@@ -9,7 +9,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <CLI/CLI.hpp>
+
 #include "cli_values.hpp"
+#include "clock_offset.hpp"
+#include "exact_sampling.hpp"
+#include "thread_limit.hpp"
 #include "default_scene.hpp"
 #include "scattered_volume.hpp"
 #include "../gpu/device.hpp"
@@ -74,10 +79,26 @@ nlohmann::json timings_json(const std::vector<RankRecord>& ranks) {
   return {{"per_rank", per_rank}, {"max", max}, {"median", med}};
 }
 
+// The file a transfer-function spec reads (FILE.json or FILE.json:NAME), or "" for a preset.
+std::string transfer_function_file(const scene::TransferFunctionSpec& spec) {
+  if (spec.inline_function || scene::builtin_preset(spec.preset)) return {};
+  const std::string lower = to_lower(spec.preset);
+  const auto pos = lower.rfind(".json:");
+  return pos == std::string::npos ? spec.preset : spec.preset.substr(0, pos + 5);
+}
+
+// --dims, --type, --endian, --spacing and --header-skip describe a headerless raw file; for a
+// file with a header (or a generated volume) they would be silently ignored.
+void refuse_raw_options_for(const scene::VolumeSpec& spec, const volume::VolumeInfo& info) {
+  if (info.format == "raw") return;
+  if (!spec.dims && spec.type.empty() && spec.endian == "little" && !spec.spacing && spec.header_skip == 0) return;
+  throw Error(cat("--dims, --type, --endian, --spacing and --header-skip describe headerless raw files; '", info.name,
+                  "' (", info.format, ") gives its own sizes, type and spacing: drop them"));
+}
+
 }  // namespace
 
-RenderSession::RenderSession(const RenderFlags& f, const comm::Communicator& world,
-                             const std::vector<std::filesystem::path>& outputs,
+RenderSession::RenderSession(const RenderFlags& f, const comm::Communicator& world, const std::vector<NamedPath>& outputs,
                              std::unique_ptr<volume::VolumeSource> given)
     : world_(world) {
   const int P = world.size();
@@ -90,29 +111,41 @@ RenderSession::RenderSession(const RenderFlags& f, const comm::Communicator& wor
     if (scene_.volume.path.empty())
       throw Error(cat("scene '", f.scene_file, "' names no volume; give one as the first argument"));
     scene::validate(scene_);
+    check_threads(scene_.render.threads, "--threads");
+    // The compositing options, the scene's with the command line's over them, read by the
+    // command line's own parser (which must live while the flags are read).
+    CLI::App parser;
+    const CompositeFlags compositing = compositing_flags(scene_.compositing, parser);
+    options_ = compositing.options();  // also reads and checks --params
     if (f.print_scene) return;
     // A partial and a final image at least (premultiplied RGBA float32), before anything is read.
     require_memory(2 * uint64_t(scene_.width) * uint64_t(scene_.height) * 16,
                    cat("a ", scene_.width, "×", scene_.height, " image (a partial and a final RGBA float32 buffer)"),
                    "choose a smaller --size");
-    compositor_ = make_compositor_on_device(f.compositor, f.compositing, device_);
-    options_ = f.compositing.options();
+    compositor_ = make_compositor_on_device(scene_.compositing.compositor, compositing, device_);
+    device_name_ = compositing.device;
     source_ = given ? std::move(given) : open_scene_volume(scene_.volume);
+    refuse_raw_options_for(scene_.volume, source_->info());
+    // Every output against every input, before anything is rendered: all are written, or none.
     std::vector<std::filesystem::path> inputs = source_->files();
     if (!f.scene_file.empty()) inputs.push_back(f.scene_file);
-    if (std::filesystem::exists(scene_.transfer_function.preset)) inputs.push_back(scene_.transfer_function.preset);
-    for (const std::filesystem::path& out : outputs) refuse_overwriting_inputs(out, inputs);
+    if (const std::string tf = transfer_function_file(scene_.transfer_function); !tf.empty()) inputs.push_back(tf);
+    if (!compositing.params.empty()) inputs.push_back(compositing.params);
+    check_outputs(outputs, inputs);
     const volume::Grid& grid = source_->info().grid;
+    check_renderable_grid(grid, source_->info().name, f.given("--spacing") ? "--spacing" : "");
     reserved_ = compositor_->reserved_rank(P, options_);
     tree_.emplace(grid, reserved_ >= 0 ? P - 1 : P);
     camera_ = scene::make_camera(scene_.camera, grid.world_bounds(), scene_.width, scene_.height);
+    check_exact_sampling(camera_, scene_.camera, grid, scene_.render.step);
   });
   if (f.print_scene) {
     print_only_ = true;
     return;
   }
   // Every rank must have been given the same parameters.
-  const std::string mine = scene::to_json(scene_).dump() + "|" + f.output + "|" + f.compositor;
+  std::string mine = scene::to_json(scene_).dump();
+  for (const NamedPath& out : outputs) mine += "|" + out.path.string();
   const std::string first = world.broadcast(mine, 0);
   comm::agree(world, mine == first ? std::string()
                                    : "this rank was given other parameters than rank 0 (scene, output or compositing "
@@ -123,7 +156,6 @@ RenderSession::RenderSession(const RenderFlags& f, const comm::Communicator& wor
   has_brick_ = me != reserved_;
   owned_ = has_brick_ ? tree_->brick(me) : Box3d{};
   tracing_ = f.trace.empty() ? nullptr : &trace_;
-  if (tracing_) refuse_overwriting_inputs(f.trace, source_->files());
   // Ranks start their clocks and timelines together, just after a barrier.
   world.barrier();
   t0_ = world.wtime();
@@ -149,10 +181,15 @@ RenderSession::RenderSession(const RenderFlags& f, const comm::Communicator& wor
   non_finite_ = world.sum(loaded_.non_finite);
   comm::collectively(world, [&] {
     if (!has_brick_) return;
-    const scene::TransferFunction tf = scene::make_transfer_function(
-        scene_.transfer_function, std::isfinite(lo) ? lo : 0, std::isfinite(hi) ? hi : 0);
+    const scene::TransferFunctionSpec& spec = scene_.transfer_function;
+    const scene::TransferFunction tf =
+        scene::make_transfer_function(spec, std::isfinite(lo) ? lo : 0, std::isfinite(hi) ? hi : 0);
+    check_classification_range(tf.lo(), tf.hi(),
+                               spec.range           ? "--range"
+                               : spec.preset_range ? "the preset's own range (--preset-range)"
+                                                   : "the transfer function spans the volume's values, from");
     caster_ = std::make_unique<render::RayCaster>(loaded_.volume, owned_, tf, scene_.render);
-    if (f.renderer == "gl") {
+    if (scene_.renderer == "gl") {
 #ifdef SCRIM_HAVE_GL
       auto gl = std::make_shared<render::GlRayCaster>(loaded_.volume, owned_, tf, scene_.render);
       gl_device_ = gl->device();
@@ -411,28 +448,15 @@ std::vector<render::OpacitySample> RenderSession::whole_ray(const scene::Camera&
   return all;
 }
 
-FocusChoice RenderSession::resolve_focus(const RenderFlags& f, const scene::Camera& camera) {
+FocusChoice RenderSession::resolve_focus(const scene::Camera& camera) {
+  const scene::DepthOfFieldSpec& d = scene_.depth_of_field;
   const volume::Grid& grid = source_->info().grid;
   const Vec3d centre = (grid.world_bounds().lo + grid.world_bounds().hi) * 0.5;
   auto depth_of = [&](const Vec3d& p) { return dot(p - camera.eye(), camera.forward()); };
   FocusChoice out;
-  int given = f.given("--focus-depth") + f.given("--focus-point") + f.given("--focus-pixel");
-  comm::collectively(world_, [&] {
-    if (given > 1) throw Error("give one of --focus-depth, --focus-point and --focus-pixel, not several");
-  });
-  // The pixel a feature lies on, for the occlusion check.
-  std::optional<std::pair<double, double>> feature_pixel;
-  if (f.given("--focus-pixel")) {
-    std::pair<int, int> xy;
-    comm::collectively(world_, [&] {
-      std::vector<double> v = parse_doubles(f.focus_pixel, 2, "--focus-pixel");
-      if (!(v[0] >= 0 && v[0] < camera.width() && v[1] >= 0 && v[1] < camera.height()) || v[0] != std::floor(v[0]) ||
-          v[1] != std::floor(v[1]))
-        throw Error(cat("--focus-pixel ", f.focus_pixel, " must be a pixel X,Y of the ", camera.width(), "x",
-                        camera.height(), " image (whole numbers, 0 ≤ X < ", camera.width(), ", 0 ≤ Y < ", camera.height(), ")"));
-      xy = {static_cast<int>(v[0]), static_cast<int>(v[1])};
-    });
-    const double px = xy.first + 0.5, py = xy.second + 0.5;
+  if (d.focus_pixel) {
+    const std::string pixel = cat((*d.focus_pixel)[0], ",", (*d.focus_pixel)[1]);
+    const double px = (*d.focus_pixel)[0] + 0.5, py = (*d.focus_pixel)[1] + 0.5;
     const std::vector<render::OpacitySample> ray = whole_ray(camera, px, py);
     double transmittance = 1;
     std::optional<double> t_hit;
@@ -445,29 +469,21 @@ FocusChoice RenderSession::resolve_focus(const RenderFlags& f, const scene::Came
     }
     comm::collectively(world_, [&] {
       if (!t_hit)
-        throw Error(cat("--focus-pixel ", f.focus_pixel, ": the ray of that pixel gathers only ",
+        throw Error(cat("--focus-pixel ", pixel, ": the ray of that pixel gathers only ",
                         std::to_string(1 - transmittance).substr(0, 5), " opacity, never 0.5; pick a pixel on a visible feature"));
     });
     const scene::Ray r = camera.ray(px, py);
     out.point = r.origin + r.direction * *t_hit;
-    out.how = cat("--focus-pixel ", f.focus_pixel);
+    out.how = cat("--focus-pixel ", pixel);
     out.feature = true;
-    feature_pixel = std::make_pair(px, py);
-  } else if (f.given("--focus-point")) {
-    comm::collectively(world_, [&] { out.point = parse_vec3(f.focus_point, "--focus-point"); });
-    out.how = cat("--focus-point ", f.focus_point);
+  } else if (d.focus_point) {
+    out.point = *d.focus_point;
+    out.how = cat("--focus-point ", *d.focus_point);
     out.feature = true;
-    const Vec3d p = camera.project(out.point);
-    if (p.x >= 0 && p.x < camera.width() && p.y >= 0 && p.y < camera.height())
-      feature_pixel = std::make_pair(std::floor(p.x) + 0.5, std::floor(p.y) + 0.5);
-  } else if (f.given("--focus-depth")) {
-    comm::collectively(world_, [&] {
-      if (!(f.focus_depth > 0) || !std::isfinite(f.focus_depth))
-        throw Error(cat("--focus-depth ", f.focus_depth, " must be a positive distance from the eye"));
-    });
+  } else if (d.focus_depth) {
     const scene::Ray r = camera.ray(camera.width() / 2.0, camera.height() / 2.0);
-    out.point = r.origin + r.direction * ((f.focus_depth - depth_of(r.origin)) / dot(r.direction, camera.forward()));
-    out.how = cat("--focus-depth ", f.focus_depth);
+    out.point = r.origin + r.direction * ((*d.focus_depth - depth_of(r.origin)) / dot(r.direction, camera.forward()));
+    out.how = cat("--focus-depth ", *d.focus_depth);
   } else {
     out.point = centre;
     out.how = "the volume centre (no --focus-* given)";
@@ -478,19 +494,28 @@ FocusChoice RenderSession::resolve_focus(const RenderFlags& f, const scene::Came
       throw Error(cat("the focal plane (", out.how, ") lies at depth ", out.depth,
                       ", at or behind the eye; focus on something in front of the camera"));
   });
-  if (feature_pixel) {
-    // Material clearly in front of the feature: what its ray gathers before 5 % of the
-    // volume's depth ahead of the focal plane.
-    const auto [near, far] = depth_range(camera);
-    const double gap = 0.05 * (far - near);
-    const scene::Ray r = camera.ray(feature_pixel->first, feature_pixel->second);
-    const double cos_theta = dot(r.direction, camera.forward()), z_origin = depth_of(r.origin);
-    double transmittance = 1;
-    for (const render::OpacitySample& s : whole_ray(camera, feature_pixel->first, feature_pixel->second))
-      if (z_origin + s.t * cos_theta < out.depth - gap) transmittance *= 1 - s.alpha;
-    out.occluding = 1 - transmittance;
-  }
   return out;
+}
+
+double RenderSession::occluding(const scene::Camera& camera, const Vec3d& point) {
+  const Vec3d p = camera.project(point);
+  if (!(p.x >= 0 && p.x < camera.width() && p.y >= 0 && p.y < camera.height())) return 0;
+  const double px = std::floor(p.x) + 0.5, py = std::floor(p.y) + 0.5;
+  // Material clearly in front of the point: what its ray gathers before 5 % of the volume's
+  // depth ahead of it.
+  const auto [near, far] = depth_range(camera);
+  const double gap = 0.05 * (far - near), depth = p.z;
+  const scene::Ray r = camera.ray(px, py);
+  const double cos_theta = dot(r.direction, camera.forward()), z_origin = dot(r.origin - camera.eye(), camera.forward());
+  double transmittance = 1;
+  for (const render::OpacitySample& s : whole_ray(camera, px, py))
+    if (z_origin + s.t * cos_theta < depth - gap) transmittance *= 1 - s.alpha;
+  return 1 - transmittance;
+}
+
+double RenderSession::centre_depth(const scene::Camera& camera) const {
+  const Box3d b = source_->info().grid.world_bounds();
+  return dot((b.lo + b.hi) * 0.5 - camera.eye(), camera.forward());
 }
 
 scene::Camera RenderSession::flipped(const scene::Camera& camera) const {
@@ -517,14 +542,29 @@ void RenderSession::write(const std::filesystem::path& path, const image::Image&
     image::PngOptions png{{static_cast<float>(scene_.background.r), static_cast<float>(scene_.background.g),
                            static_cast<float>(scene_.background.b), 1.0f},
                           scene_.transparent};
-    image::write_image(path, image, png);
+    auto file = std::make_unique<AtomicFile>(path);
+    image::write_image(*file, image, png);
+    file->close();
+    pending_.push_back(std::move(file));
     record_.write_s += clock.seconds();
+  });
+}
+
+void RenderSession::commit() {
+  comm::collectively(world_, [&] {
+    for (std::unique_ptr<AtomicFile>& file : pending_) file->commit();
+    pending_.clear();
   });
 }
 
 void RenderSession::report(const RenderFlags& f, const std::string& wrote, double total_s) {
   const int P = world_.size();
-  std::vector<RankRecord> all = world_.allgather(record_);
+  // The ranks' timestamps on the display rank's clock, from its start.
+  const double shift = t0_ + clock_offset(world_, kDisplayRank) - world_.broadcast(t0_, kDisplayRank);
+  RankRecord mine = record_;
+  mine.render_end_s += shift;
+  mine.composite_end_s += shift;
+  std::vector<RankRecord> all = world_.allgather(mine);
   double render_max = 0, composite_max = 0, slowest_render_end = 0;
   int64_t rays = 0, samples = 0, skipped = 0, terminated = 0;
   for (const RankRecord& r : all) {
@@ -540,28 +580,14 @@ void RenderSession::report(const RenderFlags& f, const std::string& wrote, doubl
   // image being complete on the display rank (what overlapping with rendering shortens). For a
   // frame of several composites, that of the last one.
   const double after_slowest = all[kDisplayRank].composite_end_s - slowest_render_end;
-  if (display() && !quiet_) {
-    if (P == 1)
-      std::printf("scrim: wrote %s (%dx%d) — rendered in %.3f s (load %.3f s, write %.3f s)\n", wrote.c_str(),
-                  scene_.width, scene_.height, record_.render_s, record_.load_s, record_.write_s);
-    else if (record_.composites > 1)  // one composite per slab or lens sample
-      std::printf("scrim: wrote %s (%dx%d) — %d ranks: rendered in %.3f s, composited (%s, %lld composites) in %.3f s "
-                  "(the slowest rank's compositing calls)\n",
-                  wrote.c_str(), scene_.width, scene_.height, P, render_max, compositor_->name().c_str(),
-                  static_cast<long long>(record_.composites), composite_max);
-    else
-      std::printf("scrim: wrote %s (%dx%d) — %d ranks: rendered in %.3f s, composited (%s) in %.3f s after the slowest "
-                  "render (%.3f s the slowest rank's compositing call)\n",
-                  wrote.c_str(), scene_.width, scene_.height, P, render_max, compositor_->name().c_str(), after_slowest,
-                  composite_max);
-  }
   const std::vector<std::string> traces = tracing_ ? world_.gather(trace_.to_json(world_.rank()), 0) : std::vector<std::string>{};
   comm::collectively(world_, [&] {
     if (!display() || !tracing_) return;
-    AtomicFile file(f.trace);
+    auto file = std::make_unique<AtomicFile>(f.trace);
     const std::string text = trace_file(traces);
-    file.write(text.data(), text.size());
-    file.commit();
+    file->write(text.data(), text.size());
+    file->close();
+    pending_.push_back(std::move(file));
   });
   comm::collectively(world_, [&] {
     if (!display() || f.timings.empty()) return;
@@ -570,10 +596,13 @@ void RenderSession::report(const RenderFlags& f, const std::string& wrote, doubl
                         {"height", scene_.height},
                         {"ranks", P},
                         {"compositor", compositor_->name()},
-                        {"renderer", f.dof_reference > 0 ? "thin-lens" : f.dof ? "slice+dof" : f.renderer},
+                        {"renderer", scene_.depth_of_field.thin_lens() ? "thin-lens"
+                                     : scene_.depth_of_field.slices  ? "slice+dof"
+                                     : scene_.renderer.empty()       ? "ray"
+                                                                     : scene_.renderer},
                         {"gl_device", gl_device_},
                         {"gl_handover", gl_handover_},
-                        {"device", f.compositing.device},
+                        {"device", device_name_},
                         {"transport", compositor_transport(*compositor_)},
                         {"composites", record_.composites},
                         {"threads", scene_.render.threads},
@@ -591,11 +620,29 @@ void RenderSession::report(const RenderFlags& f, const std::string& wrote, doubl
                         {"non_finite_voxels", non_finite_}};
     if (!decisions_.empty()) j["compositor_decisions"] = decisions_;  // auto: the same on every rank
     j.update(timings_json(all));
-    AtomicFile file(f.timings);
+    auto file = std::make_unique<AtomicFile>(f.timings);
     std::string text = j.dump(2) + "\n";
-    file.write(text.data(), text.size());
-    file.commit();
+    file->write(text.data(), text.size());
+    file->close();
+    pending_.push_back(std::move(file));
   });
+  // All outputs are written: now they take their names, and only then is "wrote" true.
+  commit();
+  if (display() && !quiet_) {
+    if (P == 1)
+      std::printf("scrim: wrote %s (%dx%d) — rendered in %.3f s (load %.3f s, write %.3f s)\n", wrote.c_str(),
+                  scene_.width, scene_.height, record_.render_s, record_.load_s, record_.write_s);
+    else if (record_.composites > 1)  // one composite per slab or lens sample
+      std::printf("scrim: wrote %s (%dx%d) — %d ranks: rendered in %.3f s, composited (%s, %lld composites) in %.3f s "
+                  "(the slowest rank's compositing calls)\n",
+                  wrote.c_str(), scene_.width, scene_.height, P, render_max, compositor_->name().c_str(),
+                  static_cast<long long>(record_.composites), composite_max);
+    else
+      std::printf("scrim: wrote %s (%dx%d) — %d ranks: rendered in %.3f s, composited (%s) in %.3f s after the slowest "
+                  "render (%.3f s the slowest rank's compositing call)\n",
+                  wrote.c_str(), scene_.width, scene_.height, P, render_max, compositor_->name().c_str(), after_slowest,
+                  composite_max);
+  }
 }
 
 }  // namespace scrim::app

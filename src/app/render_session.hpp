@@ -18,6 +18,7 @@
 
 #include "../gpu/device.hpp"
 #include "render_flags.hpp"
+#include "scrim/base/files.hpp"
 #include "scrim/base/trace.hpp"
 #include "scrim/comm/communicator.hpp"
 #include "scrim/composite/compositor.hpp"
@@ -55,15 +56,16 @@ struct FocusChoice {
   Vec3d point;        // the world point focused on (on the centre ray for a bare depth)
   std::string how;    // for the report: "--focus-pixel 120,80", "the volume centre", ...
   bool feature = false;    // focused on a feature (a pixel or a point), not a bare depth
-  double occluding = 0;    // opacity in front of the feature on its pixel (see resolve_focus)
+  double occluding = 0;    // opacity in front of the feature on its pixel (see RenderSession::occluding)
 };
 
 class RenderSession {
  public:
-  // Sets up and loads. `outputs`: the files this command will write (checked against inputs).
+  // Sets up and loads. `outputs`: the files this command will write, with the options that name
+  // them (checked against each other and against every input before anything is rendered).
   // `source`: the voxels, when they do not come from the scene's volume file (the Python
   // module's arrays; a ScatteredVolume is redistributed to the k-d bricks before loading).
-  RenderSession(const RenderFlags& flags, const comm::Communicator& world, const std::vector<std::filesystem::path>& outputs,
+  RenderSession(const RenderFlags& flags, const comm::Communicator& world, const std::vector<NamedPath>& outputs,
                 std::unique_ptr<volume::VolumeSource> source = nullptr);
 
   bool print_only() const { return print_only_; }  // --print-scene: nothing loaded
@@ -86,12 +88,16 @@ class RenderSession {
   // The thin-lens reference: `samples` ray-cast lens samples, each composited exactly, averaged.
   image::Image render_thin_lens(const scene::Camera& camera, const render::Lens& lens, int samples);
 
-  // The focal plane the flags ask for (--focus-depth, --focus-point, --focus-pixel; the volume
-  // centre by default). For a feature, `occluding` is the opacity its pixel's ray gathers in
-  // front of it — more than 5 % of the volume's depth before the focal depth.
-  FocusChoice resolve_focus(const RenderFlags& flags, const scene::Camera& camera);
+  // The focal plane the scene asks for (--focus-depth, --focus-point, --focus-pixel; the volume
+  // centre by default), seen through `camera`.
+  FocusChoice resolve_focus(const scene::Camera& camera);
+  // The opacity that `point`'s pixel ray gathers in front of it — more than 5 % of the volume's
+  // depth before the point's depth (0 when the point lies outside the image).
+  double occluding(const scene::Camera& camera, const Vec3d& point);
   // The camera turned 180° about the volume centre (about the camera's up).
   scene::Camera flipped(const scene::Camera& camera) const;
+  // The view depth of the volume centre.
+  double centre_depth(const scene::Camera& camera) const;
   // Near and far view depth of the whole volume.
   std::pair<double, double> depth_range(const scene::Camera& camera) const;
   // The aperture whose largest circle of confusion over the volume is 1/40 of the image height.
@@ -99,11 +105,19 @@ class RenderSession {
   // The largest circle of confusion over the volume, in pixels.
   double largest_circle_px(const scene::Camera& camera, const render::Lens& lens) const;
 
-  // Writes on the display rank (collective: a failure stops every rank).
+  // Writes the image on the display rank into a temporary file beside `path`, renamed into
+  // place by commit() (collective: a failure stops every rank).
   void write(const std::filesystem::path& path, const image::Image& image);
+  // Renames every file written so far into place (collective).
+  void commit();
+  // An output written by other means (ffmpeg's video), committed with the others (display rank).
+  void adopt(std::unique_ptr<AtomicFile> file) {
+    if (file) pending_.push_back(std::move(file));
+  }
   // Leaves out the summary line of report() (the Python module, unless verbose).
   void set_quiet(bool quiet) { quiet_ = quiet; }
-  // The summary line, --timings and --trace, after the last frame.
+  // After the last frame: --trace and --timings written, every output committed, then the
+  // summary line.
   void report(const RenderFlags& flags, const std::string& wrote, double total_s);
 
  private:
@@ -149,6 +163,8 @@ class RenderSession {
   double t0_ = 0;
   int64_t non_finite_ = 0;
   bool quiet_ = false;
+  std::string device_name_ = "cpu";  // --device
+  std::vector<std::unique_ptr<AtomicFile>> pending_;  // written, not yet renamed into place (display rank)
 };
 
 }  // namespace scrim::app

@@ -15,7 +15,9 @@
 #include "commands.hpp"
 #include "render_flags.hpp"
 #include "render_session.hpp"
+#include "frame.hpp"
 #include "scrim/base/error.hpp"
+#include "scrim/base/files.hpp"
 #include "scrim/base/strings.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/comm/collective_error.hpp"
@@ -25,6 +27,8 @@ namespace scrim::app {
 namespace {
 
 namespace fs = std::filesystem;
+
+constexpr int kMaxFrames = 10000;
 
 struct SweepFlags {
   RenderFlags render;
@@ -63,6 +67,13 @@ void progress_bar(int done, int total, double depth) {
   std::fflush(stderr);
 }
 
+// The focal plane's place in frame i of n, from 0 (front) to 1 (back) and back to 0: a
+// triangle wave that reaches the back at frame n / 2 (two frames: front, back).
+double sweep_position(int i, int n) {
+  const int back = n / 2;
+  return i <= back ? static_cast<double>(i) / back : static_cast<double>(n - 1 - i) / std::max(1, n - 1 - back);
+}
+
 void run_sweep(SweepFlags& f) {
   const comm::Communicator world = comm::Communicator::world();
   const bool display = world.rank() == kDisplayRank;
@@ -70,25 +81,35 @@ void run_sweep(SweepFlags& f) {
   Stopwatch total;
   const bool mp4 = ends_with(f.out, ".mp4");
   comm::collectively(world, [&] {
-    if (f.frames < 2) throw Error(cat("--frames ", f.frames, " must be at least 2 (front and back)"));
-    if (!(f.fps > 0) || !std::isfinite(f.fps)) throw Error(cat("--fps ", f.fps, " must be positive"));
-    if (r.given("--focus-depth") || r.given("--focus-point") || r.given("--focus-pixel") || r.flip)
-      throw Error("scrim sweep moves the focal plane itself; drop --focus-depth/--focus-point/--focus-pixel/--flip");
-    r.check_lens_values();
+    if (f.frames < 2 || f.frames > kMaxFrames)
+      throw Error(cat("--frames ", f.frames, " must be between 2 (front and back) and ", kMaxFrames,
+                      " (each frame is a depth-of-field render; the study's sweep has 85)"));
+    if (!(f.fps > 0 && f.fps <= 1000)) throw Error(cat("--fps ", f.fps, " must be positive and at most 1000"));
     if (mp4 && display && !have_program("ffmpeg"))
       throw Error(cat("--out ", f.out, ": making an MP4 needs ffmpeg, which is not installed (scripts/setup installs "
                       "it); or give a directory for PNG frames"));
     if (!mp4 && fs::exists(f.out) && (!fs::is_directory(f.out) || !fs::is_empty(f.out)))
       throw Error(cat("--out ", f.out, ": ", fs::is_directory(f.out) ? "the directory is not empty" : "a file of that name exists",
                       "; give a new or empty directory for the frames, or FILE.mp4"));
+    if (!mp4) {
+      const fs::path parent = fs::absolute(f.out).parent_path();
+      if (!fs::is_directory(parent))
+        throw Error(cat("--out ", f.out, ": directory '", parent.string(), "' does not exist; create it first"));
+    }
   });
-  r.dof = r.dof_reference == 0;
-  RenderSession session(r, world, {fs::path(f.out)});
+  r.dof_implied = true;
+  RenderSession session(r, world, mp4 ? std::vector<NamedPath>{{"--out", f.out}} : std::vector<NamedPath>{});
   if (session.print_only()) return;
+  const scene::DepthOfFieldSpec& d = session.scene().depth_of_field;
+  comm::collectively(world, [&] {
+    if (d.focus_depth || d.focus_point || d.focus_pixel || d.flip)
+      throw Error("scrim sweep moves the focal plane itself; drop --focus-depth/--focus-point/--focus-pixel/--flip");
+  });
   const scene::Camera& camera = session.camera();
 
   // Frames go to DIR, or to a scratch directory beside the MP4 that is removed afterwards.
   fs::path dir = f.out;
+  std::unique_ptr<ScratchDirectory> scratch, made;
   comm::collectively(world, [&] {
     if (!display) return;
     if (mp4) {
@@ -96,40 +117,50 @@ void run_sweep(SweepFlags& f) {
       std::string pattern = (parent / ".scrim-sweep-XXXXXX").string();
       if (!::mkdtemp(pattern.data())) throw Error(cat("cannot create a scratch directory in ", parent, " for the frames"));
       dir = pattern;
-    } else {
+      scratch = std::make_unique<ScratchDirectory>(dir);
+    } else if (!fs::exists(dir)) {
+      // A directory this run makes goes again if the run fails (or is killed).
       fs::create_directories(dir);
+      made = std::make_unique<ScratchDirectory>(dir);
     }
   });
   auto [near, far] = session.depth_range(camera);
   if (!camera.orthographic()) near = std::max(near, 1e-6 * far);
-  const double aperture = r.given("--aperture") ? r.aperture : session.default_aperture(camera, 0.5 * (near + far));
+  const double aperture = d.aperture ? *d.aperture : session.default_aperture(camera, 0.5 * (near + far));
   if (display)
     std::printf("scrim sweep: %d frames, focal depth %.4g → %.4g → %.4g, aperture %.4g%s\n", f.frames, near, far, near,
-                aperture, r.given("--aperture") ? "" : " (default)");
+                aperture, d.aperture ? "" : " (default)");
   std::fflush(stdout);
   for (int i = 0; i < f.frames; ++i) {
-    // Front → back → front: a triangle wave over the frames.
-    const double u = 1 - std::fabs(1 - 2.0 * i / (f.frames - 1));
-    const render::Lens lens{aperture, near + (far - near) * u};
-    const image::Image frame = r.dof_reference > 0 ? session.render_thin_lens(camera, lens, r.dof_reference)
-                                                   : session.render_depth_of_field(camera, lens, r.slab_blur(camera.height()));
+    const render::Lens lens{aperture, near + (far - near) * sweep_position(i, f.frames)};
+    const image::Image frame = d.thin_lens() ? session.render_thin_lens(camera, lens, *d.reference_samples)
+                                             : session.render_depth_of_field(camera, lens, slab_blur(d, camera.height()));
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.png", i);
     session.write(dir / name, frame);
     if (display) progress_bar(i + 1, f.frames, lens.focal_depth);
   }
-  comm::collectively(world, [&] {
-    if (!display || !mp4) return;
-    // Even dimensions for yuv420p; the frame rate of the input is the video's.
-    const std::string command = cat("ffmpeg -y -loglevel error -framerate ", f.fps, " -i ",
-                                    quoted((dir / "frame_%04d.png").string()),
-                                    " -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p ", quoted(f.out));
-    const int rc = std::system(command.c_str());
-    std::error_code ignored;
-    fs::remove_all(dir, ignored);
-    if (rc != 0) throw Error(cat("ffmpeg failed (exit status ", rc, ") making ", f.out, " from the frames"));
-  });
+  if (mp4) {
+    session.commit();  // the frames into the scratch directory, for ffmpeg
+    std::unique_ptr<AtomicFile> video;
+    comm::collectively(world, [&] {
+      if (!display) return;
+      // ffmpeg writes the video into the temporary file, which takes its name with the others.
+      video = std::make_unique<AtomicFile>(f.out);
+      video->close();
+      // Even dimensions for yuv420p; the frame rate of the input is the video's.
+      const std::string command = cat("ffmpeg -y -loglevel error -framerate ", f.fps, " -i ",
+                                      quoted((dir / "frame_%04d.png").string()),
+                                      " -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -f mp4 ",
+                                      quoted(video->temp_path().string()));
+      const int rc = std::system(command.c_str());
+      if (rc != 0) throw Error(cat("ffmpeg failed (exit status ", rc, ") making ", f.out, " from the frames"));
+    });
+    session.adopt(std::move(video));
+    scratch.reset();
+  }
   session.report(r, mp4 ? f.out : cat(f.out, "/frame_*.png"), total.seconds());
+  if (made) made->keep();
 }
 
 }  // namespace
@@ -139,10 +170,13 @@ Action add_sweep_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "sweep", "Focal-plane sweep: depth-of-field frames, the focal plane front → back → front (PNG frames or MP4)");
   add_render_options(*cmd, f->render);
+  // The frames go to --out: render's -o/--output would be ignored here, so -o means --out.
+  cmd->remove_option(f->render.opts.at("--output"));
+  f->render.opts.erase("--output");
   cmd->add_option("--frames", f->frames, "Frames in the sweep")->capture_default_str();
   cmd->add_option("--fps", f->fps, "Frames per second of the MP4 (85 frames at 5 fps: the study's 17 s)")
       ->capture_default_str();
-  cmd->add_option("--out", f->out, "A new or empty directory for PNG frames, or FILE.mp4 (needs ffmpeg)")->required();
+  cmd->add_option("-o,--out", f->out, "A new or empty directory for PNG frames, or FILE.mp4 (needs ffmpeg)")->required();
   return [f] { run_sweep(*f); };
 }
 

@@ -1,6 +1,8 @@
 #include "volume_loading.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "scrim/base/error.hpp"
 
@@ -20,6 +22,9 @@ LoadedVolume load_region(const volume::VolumeSource& source, const Box3i& box, c
   LoadedVolume out;
   out.volume = source.read_region(box);
   out.range = out.volume.range();
+  if (out.volume.type() == volume::ScalarType::Float32 && !(std::fabs(spec.nan_value) <= std::numeric_limits<float>::max()))
+    throw Error(cat("--nan-value ", spec.nan_value, " does not fit the float32 voxels of '", source.info().name,
+                    "' (at most ±3.4e38)"));
   out.non_finite = out.volume.replace_non_finite(spec.nan_value);
   if (out.non_finite > 0)
     std::fprintf(stderr,

@@ -3,6 +3,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "scrim/base/error.hpp"
@@ -51,9 +52,18 @@ long long parse_integer(std::string_view text, std::string_view what) {
   if (!t.empty() && t.front() == '+') t.remove_prefix(1);
   long long v = 0;
   auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (ec == std::errc::result_out_of_range && ptr == t.data() + t.size())
+    throw Error(cat(what, ": '", trim(text), "' is too large (a whole number from -9223372036854775808 to ",
+                    "9223372036854775807)"));
   if (t.empty() || ec != std::errc() || ptr != t.data() + t.size())
     throw Error(cat(what, ": '", trim(text), "' is not an integer"));
   return v;
+}
+
+std::string precise(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.10g", v);
+  return text;
 }
 
 std::vector<double> parse_doubles(std::string_view text, std::size_t count, std::string_view what) {

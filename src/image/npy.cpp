@@ -14,6 +14,12 @@ namespace scrim::image {
 static_assert(std::endian::native == std::endian::little, "the .npy writer assumes little endian");
 
 void write_npy(const std::filesystem::path& path, const Image& image) {
+  AtomicFile file(path);
+  write_npy(file, image);
+  file.commit();
+}
+
+void write_npy(AtomicFile& file, const Image& image) {
   std::string header = cat("{'descr': '<f4', 'fortran_order': False, 'shape': (", image.height(),
                            ", ", image.width(), ", 4), }");
   // Magic (6) + version (2) + header length (2) + header, padded with spaces to a multiple of
@@ -26,13 +32,11 @@ void write_npy(const std::filesystem::path& path, const Image& image) {
   prefix.push_back(static_cast<char>(len & 0xff));
   prefix.push_back(static_cast<char>(len >> 8));
 
-  AtomicFile file(path);
   file.write(prefix.data(), prefix.size());
   file.write(header.data(), header.size());
   Image full = image.rect() == image.full_rect() ? Image() : image.expanded();
   const Image& src = full.width() ? full : image;
   file.write(src.floats().data(), src.floats().size() * sizeof(float));
-  file.commit();
 }
 
 Image read_npy(const std::filesystem::path& path) {

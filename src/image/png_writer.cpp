@@ -2,6 +2,8 @@
 #include <png.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <csetjmp>
 #include <vector>
@@ -22,6 +24,13 @@ uint8_t to_byte(float v) {
 }  // namespace
 
 void write_png(const std::filesystem::path& path, const Image& image, const PngOptions& options) {
+  AtomicFile file(path);
+  write_png(file, image, options);
+  file.commit();
+}
+
+void write_png(AtomicFile& file, const Image& image, const PngOptions& options) {
+  const std::filesystem::path& path = file.path();
   const int w = image.width(), h = image.height();
   if (w <= 0 || h <= 0) throw Error(cat("cannot write an empty image (", w, "x", h, ") to PNG"));
   const int channels = options.transparent ? 4 : 3;
@@ -45,7 +54,6 @@ void write_png(const std::filesystem::path& path, const Image& image, const PngO
       }
     }
 
-  AtomicFile file(path);
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info) {
@@ -54,8 +62,10 @@ void write_png(const std::filesystem::path& path, const Image& image, const PngO
   }
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    throw Error(cat("writing PNG '", path.string(), "' failed"));
+    const int error = errno;  // a failed fwrite's (ENOSPC, EFBIG), when libpng gave up on one
+    throw Error(cat("writing PNG '", path.string(), "' failed", error ? cat(": ", std::strerror(error)) : std::string()));
   }
+  errno = 0;
   png_init_io(png, file.stream());
   png_set_IHDR(png, info, static_cast<png_uint_32>(w), static_cast<png_uint_32>(h), 8,
                options.transparent ? PNG_COLOR_TYPE_RGBA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
@@ -65,7 +75,6 @@ void write_png(const std::filesystem::path& path, const Image& image, const PngO
     png_write_row(png, bytes.data() + static_cast<std::size_t>(y) * w * channels);
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  file.commit();
 }
 
 }  // namespace scrim::image

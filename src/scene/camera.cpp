@@ -2,16 +2,29 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <limits>
 #include <numbers>
 
 #include "scrim/base/error.hpp"
+#include "scrim/base/strings.hpp"
 
 namespace scrim::scene {
 
 namespace {
+
 constexpr double kDegree = std::numbers::pi / 180.0;
+
+
+// `up` scaled to unit length without overflow (--up 1e308,1e308,0 is the direction 1,1,0).
+Vec3d unit_up(const Vec3d& up) {
+  const double largest = std::max({std::fabs(up.x), std::fabs(up.y), std::fabs(up.z)});
+  if (!(largest > 0)) throw Error("camera up vector is zero; give --up x,y,z (e.g. 0,1,0)");
+  return normalize(up / largest);
 }
+
+}  // namespace
 
 Camera::Camera(Vec3d eye, Vec3d at, Vec3d up, int width, int height, double fov_deg,
                bool orthographic, double ortho_height)
@@ -22,14 +35,26 @@ Camera::Camera(Vec3d eye, Vec3d at, Vec3d up, int width, int height, double fov_
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(eye[a]) || !std::isfinite(at[a]) || !std::isfinite(up[a]))
       throw Error(cat("camera has a non-finite eye (", eye, "), look-at point (", at, ") or up (", up, ")"));
+  for (int a = 0; a < 3; ++a)
+    if (!(std::fabs(eye[a]) <= kMaxWorldDistance && std::fabs(at[a]) <= kMaxWorldDistance))
+      throw Error(cat("camera eye (", eye, ") or look-at point (", at, ") lies beyond ±", kMaxWorldDistance,
+                      " world units, where the camera's double arithmetic (squares of distances) overflows; give "
+                      "--eye and --at nearer the volume"));
   Vec3d view = at - eye;
   double distance = length(view);
-  if (!(distance > 1e-12 * std::max(1.0, length(eye))))
+  // Relative tests only: a volume of spacing 1e-12 has its eye 1e-11 from its centre.
+  if (!(distance > 1e-12 * std::max(length(eye), length(at))) || !(distance > 0))
     throw Error(cat("camera eye (", eye, ") equals the look-at point; move --eye or --at apart"));
+  if (!(distance <= kMaxWorldDistance))
+    throw Error(cat("camera eye (", eye, ") and look-at point (", at, ") lie more than ", kMaxWorldDistance,
+                    " world units apart, beyond what the camera's double arithmetic (squares of distances) holds; "
+                    "bring --eye closer"));
   w_ = view / distance;
-  if (!(length(up) > 0)) throw Error("camera up vector is zero; give --up x,y,z (e.g. 0,1,0)");
-  Vec3d right = cross(w_, up);
-  if (!(length(right) > 1e-9 * length(up)))
+  // An up vector whose length overflows (1e308,1e308,0) is used as its direction.
+  const Vec3d up_used = std::isnormal(length(up)) ? up : unit_up(up);
+  if (!(length(up_used) > 0)) throw Error("camera up vector is zero; give --up x,y,z (e.g. 0,1,0)");
+  Vec3d right = cross(w_, up_used);
+  if (!(length(right) > 1e-9 * length(up_used)))
     throw Error(cat("camera up vector (", up, ") is parallel to the view direction (", w_,
                     "); choose another --up"));
   u_ = normalize(right);
@@ -50,15 +75,18 @@ Camera::Camera(Vec3d eye, Vec3d at, Vec3d up, int width, int height, double fov_
 Camera Camera::orbit(const Box3d& bounds, double azimuth_deg, double elevation_deg, double zoom,
                      Vec3d up, int width, int height, double fov_deg, bool orthographic) {
   if (!(zoom > 0) || !std::isfinite(zoom)) throw Error(cat("--zoom ", zoom, " must be positive"));
-  if (!(std::fabs(elevation_deg) < 90))
-    throw Error(cat("--elevation ", elevation_deg,
+  if (!std::isfinite(azimuth_deg)) throw Error(cat("--azimuth ", azimuth_deg, " must be a finite angle in degrees"));
+  // Within 1e-6° of ±90 the view direction and the up vector are parallel to double precision.
+  if (!(std::fabs(elevation_deg) < 90 - 1e-6))
+    throw Error(cat("--elevation ", precise(elevation_deg),
                     " must lie strictly between -90 and 90 degrees (at ±90 the up vector is the view "
                     "direction; use --eye/--at/--up for such views)"));
-  if (!(length(up) > 0)) throw Error("camera up vector is zero; give --up x,y,z (e.g. 0,1,0)");
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(up[a])) throw Error(cat("camera up vector (", up, ") is not finite; give --up x,y,z (e.g. 0,1,0)"));
   if (width <= 0 || height <= 0)
     throw Error(cat("image size ", width, "x", height, " is empty; give --size WxH with W, H ≥ 1"));
   // A frame around `up`: y = up, z = the part of +z perpendicular to it (+x if up is ±z).
-  Vec3d y = normalize(up);
+  Vec3d y = std::isnormal(length(up)) ? normalize(up) : unit_up(up);
   Vec3d z0 = Vec3d{0, 0, 1} - y * dot(Vec3d{0, 0, 1}, y);
   if (length(z0) < 1e-6) z0 = Vec3d{1, 0, 0} - y * dot(Vec3d{1, 0, 0}, y);
   z0 = normalize(z0);
@@ -67,10 +95,16 @@ Camera Camera::orbit(const Box3d& bounds, double azimuth_deg, double elevation_d
   Vec3d dir = x0 * (std::sin(az) * std::cos(el)) + y * std::sin(el) + z0 * (std::cos(az) * std::cos(el));
 
   Vec3d centre = (bounds.lo + bounds.hi) * 0.5;
-  double radius = std::max(length(bounds.hi - bounds.lo) * 0.5, 1e-9);
+  // A single point has no size to frame: a unit one stands in (relative to the box, not an
+  // absolute floor, which would push the eye far from a volume of spacing 1e-12).
+  double radius = length(bounds.hi - bounds.lo) * 0.5;
+  if (!(radius > 0)) radius = std::max(1.0, length(centre));
   double aspect = static_cast<double>(width) / height;
   if (orthographic) {
     double h = 2 * radius / zoom / std::min(1.0, aspect);
+    if (!(h <= kMaxWorldDistance))
+      throw Error(cat("--zoom ", zoom, " makes the orthographic view ", h, " world units high, beyond what the camera's "
+                      "double arithmetic holds; use a larger --zoom"));
     return Camera(centre + dir * (3 * radius), centre, up, width, height, fov_deg, true, h);
   }
   if (!(fov_deg > 0 && fov_deg < 180))
@@ -78,6 +112,14 @@ Camera Camera::orbit(const Box3d& bounds, double azimuth_deg, double elevation_d
   double half = fov_deg * kDegree / 2;
   double half_x = std::atan(std::tan(half) * aspect);
   double distance = radius / std::sin(std::min(half, half_x)) / zoom;
+  if (!(distance <= kMaxWorldDistance))
+    throw Error(cat("--zoom ", zoom, " and --fov ", fov_deg, " put the orbiting eye ", distance,
+                    " world units from the volume centre, beyond what the camera's double arithmetic holds; use a "
+                    "larger --zoom or a wider --fov"));
+  if (!(distance > 1e-9 * std::max(radius, length(centre))))
+    throw Error(cat("--zoom ", zoom, " puts the orbiting eye ", distance,
+                    " world units from the volume centre, too close to tell apart from it; use a --zoom of at most ",
+                    zoom * distance / (1e-9 * std::max(radius, length(centre)))));
   return Camera(centre + dir * distance, centre, up, width, height, fov_deg, false, 1.0);
 }
 
@@ -158,7 +200,7 @@ Rect Camera::screen_rect(std::span<const Vec3d> points) const {
   if (points.empty()) return {};
   double lo_x = std::numeric_limits<double>::infinity(), hi_x = -lo_x, lo_y = lo_x, hi_y = -lo_x;
   for (const Vec3d& point : points) {
-    if (!ortho_ && dot(point - eye_, w_) <= 1e-9 * std::max(1.0, length(point - eye_)))
+    if (!ortho_ && dot(point - eye_, w_) <= 1e-9 * length(point - eye_))
       return full;  // a point at or behind the eye: the hull may cover any pixel
     Vec3d p = project(point);
     lo_x = std::min(lo_x, p.x);

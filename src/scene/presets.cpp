@@ -130,9 +130,12 @@ TransferFunction paraview_preset(const nlohmann::json& j, const std::string& sou
 
 TransferFunction load_paraview_preset(const std::filesystem::path& path, const std::optional<std::string>& name) {
   std::string text = read_text_file(path, "transfer function");
-  nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_discarded())
-    throw Error(cat("transfer function '", path.string(), "' is not valid JSON"));
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {  // parse_error says where: "at line 2, column 9"
+    throw Error(cat("transfer function '", path.string(), "' is not valid JSON: ", e.what()));
+  }
   std::string source = cat("'", path.string(), "'");
   if (j.is_array()) {
     if (j.empty()) throw Error(cat("transfer function ", source, " holds an empty list of presets"));
@@ -145,6 +148,13 @@ TransferFunction load_paraview_preset(const std::filesystem::path& path, const s
     std::string list;
     for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
     throw Error(cat("transfer function ", source, " has no preset named '", *name, "'; it has: ", list));
+  }
+  if (name && j.is_object()) {
+    // One preset, asked for by name: it must be that one.
+    const std::string n = string_field(j, "Name", "", source);
+    if (to_lower(n) != to_lower(*name))
+      throw Error(cat("transfer function ", source, " holds one preset, named '", n, "', not '", *name, "'; give ",
+                      path.string(), n.empty() ? "" : ":" + n, " (or the file alone)"));
   }
   return paraview_preset(j, source);
 }

@@ -1,6 +1,8 @@
 #include "scrim/scene/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <set>
 #include <type_traits>
@@ -124,6 +126,7 @@ class Fields {
 
 json vec(const Vec3d& v) { return json::array({v.x, v.y, v.z}); }
 
+
 std::string resolve(const std::string& name, const fs::path& base) {
   if (name.empty() || name.rfind("synthetic:", 0) == 0) return name;
   fs::path p(name);
@@ -200,12 +203,39 @@ Scene scene_from_json(const json& j, const fs::path& base, const std::string& so
     f.get("threads", r.threads);
     f.get("simd", r.simd);
     f.get("opacity_unit_distance", r.opacity_unit_distance);
+    f.get("renderer", s.renderer);
     if (f.has("lighting")) {
       Fields l(f["lighting"], cat("scene ", source, " \"render\".\"lighting\""));
       l.get("ambient", r.lighting.ambient);
       l.get("diffuse", r.lighting.diffuse);
       l.get("specular", r.lighting.specular);
       l.get("specular_power", r.lighting.specular_power);
+    }
+  }
+  if (top.has("depth_of_field")) {
+    Fields f(top["depth_of_field"], cat("scene ", source, " \"depth_of_field\""));
+    DepthOfFieldSpec& d = s.depth_of_field;
+    f.get("slices", d.slices);
+    f.get("reference_samples", d.reference_samples);
+    f.get("aperture", d.aperture);
+    f.get("focus_depth", d.focus_depth);
+    f.get("focus_point", d.focus_point);
+    f.get("focus_pixel", d.focus_pixel);
+    f.get("flip", d.flip);
+    f.get("slab_blur", d.slab_blur);
+  }
+  if (top.has("compositing")) {
+    Fields f(top["compositing"], cat("scene ", source, " \"compositing\""));
+    f.get("compositor", s.compositing.compositor);
+    if (f.has("options")) {
+      const json& options = f["options"];
+      if (!options.is_object())
+        throw Error(cat("scene ", source, ": \"compositing\".\"options\" must be an object of option names and values"));
+      for (const auto& [key, value] : options.items()) {
+        if (!value.is_string() && !value.is_number() && !value.is_boolean())
+          throw Error(cat("scene ", source, ": compositing option \"", key, "\" must be a string, a number or true/false"));
+        s.compositing.options[key] = value.is_string() ? value.get<std::string>() : value.dump();
+      }
     }
   }
   if (top.has("background")) {
@@ -282,7 +312,20 @@ json to_json(const Scene& s) {
                    {"specular", r.lighting.specular},
                    {"specular_power", r.lighting.specular_power}}}};
   if (r.opacity_unit_distance) render["opacity_unit_distance"] = *r.opacity_unit_distance;
+  if (!s.renderer.empty()) render["renderer"] = s.renderer;
   j["render"] = render;
+  const DepthOfFieldSpec& d = s.depth_of_field;
+  if (d.any() || d.aperture || d.focus_depth || d.focus_point || d.focus_pixel || d.flip || d.slab_blur) {
+    json dof = {{"slices", d.slices}, {"flip", d.flip}};
+    if (d.reference_samples) dof["reference_samples"] = *d.reference_samples;
+    if (d.aperture) dof["aperture"] = *d.aperture;
+    if (d.focus_depth) dof["focus_depth"] = *d.focus_depth;
+    if (d.focus_point) dof["focus_point"] = vec(*d.focus_point);
+    if (d.focus_pixel) dof["focus_pixel"] = {(*d.focus_pixel)[0], (*d.focus_pixel)[1]};
+    if (d.slab_blur) dof["slab_blur"] = *d.slab_blur;
+    j["depth_of_field"] = dof;
+  }
+  j["compositing"] = {{"compositor", s.compositing.compositor}, {"options", s.compositing.options}};
   j["background"] = {s.background.r, s.background.g, s.background.b};
   j["transparent"] = s.transparent;
   return j;
@@ -297,22 +340,92 @@ void validate(const Scene& s) {
   if (r.step < 1e-3)
     throw Error(cat("--step ", r.step, " is too small (more than 1000 samples per voxel); use 0.001 or more"));
   if (!(r.ert_threshold > 0 && r.ert_threshold <= 1))
-    throw Error(cat("--ert-threshold ", r.ert_threshold, " must lie in (0, 1]; 1 switches early ray termination off"));
+    throw Error(cat("--ert-threshold ", precise(r.ert_threshold), " must lie in (0, 1]; 1 switches early ray termination off"));
   if (r.threads < 0) throw Error(cat("--threads ", r.threads, " must be 0 (all) or more"));
   if (r.simd != "auto" && r.simd != "avx512" && r.simd != "avx2" && r.simd != "scalar")
     throw Error(cat("--simd '", r.simd, "' must be auto, avx512, avx2 or scalar"));
-  if (r.opacity_unit_distance && !(*r.opacity_unit_distance > 0))
-    throw Error(cat("--opacity-unit ", *r.opacity_unit_distance, " must be positive"));
+  if (r.opacity_unit_distance && !(*r.opacity_unit_distance > 0 && std::isfinite(*r.opacity_unit_distance)))
+    throw Error(cat("--opacity-unit ", *r.opacity_unit_distance, " must be a positive, finite distance (world units)"));
   const Lighting& l = r.lighting;
   for (double v : {l.ambient, l.diffuse, l.specular})
     if (!(v >= 0) || !std::isfinite(v)) throw Error("lighting coefficients must be non-negative");
-  if (!(l.specular_power >= 0)) throw Error("lighting specular_power must be non-negative");
+  if (!(l.specular_power >= 0) || !std::isfinite(l.specular_power))
+    throw Error(cat("--specular-power ", l.specular_power, " must be a non-negative, finite exponent"));
+  if (!std::isfinite(s.volume.nan_value))
+    throw Error(cat("--nan-value ", s.volume.nan_value, " must be a finite value (what NaN and Inf voxels become)"));
+  // A lit sample's colour is c·(ambient + diffuse·n·l) + specular·α: with c ≤ α (premultiplied)
+  // it stays at or below α only while the three sum to at most 1.
+  if (r.shade && l.ambient + l.diffuse + l.specular > 1 + 1e-9)
+    throw Error(cat("--ambient ", l.ambient, " + --diffuse ", l.diffuse, " + --specular ", l.specular, " = ",
+                    l.ambient + l.diffuse + l.specular,
+                    " exceeds 1: a lit sample would be brighter than its opacity allows (premultiplied colour above "
+                    "alpha); choose coefficients that sum to at most 1 (the defaults 0.1, 0.7, 0.2 sum to 1)"));
+  if (!s.renderer.empty() && s.renderer != "ray" && s.renderer != "slice" && s.renderer != "gl")
+    throw Error(cat("--renderer '", s.renderer, "' must be ray, slice or gl"));
+  validate_depth_of_field(s);
   for (double c : {s.background.r, s.background.g, s.background.b})
     if (!(c >= 0 && c <= 1)) throw Error("--background r,g,b values must lie in [0, 1]");
   if (s.transfer_function.range) {
     auto [lo, hi] = *s.transfer_function.range;
     if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi))
       throw Error(cat("--range ", lo, ",", hi, " must be two finite values with lo < hi"));
+    if (const std::string why = classification_range_problem(lo, hi); !why.empty())
+      throw Error(cat("--range ", lo, ",", hi, ": ", why));
+  }
+}
+
+std::string classification_range_problem(double lo, double hi) {
+  // Samples are interpolated and looked up in float32: the table's scale 4095 / (hi − lo) and
+  // every value of the range must be float numbers, and 4,096 entries must be told apart.
+  constexpr double kFloatMax = 3.4e38;
+  const double magnitude = std::max(std::fabs(lo), std::fabs(hi)), span = hi - lo;
+  if (!(magnitude <= kFloatMax))
+    return cat("values beyond ±3.4e38 do not fit float32, in which scrim interpolates and classifies samples; "
+               "rescale the data or the range");
+  if (!(span <= kFloatMax))
+    return "the span hi − lo exceeds 3.4e38, more than float32 (in which samples are classified) can hold; "
+           "choose a narrower range";
+  // The table index v·scale + offset is computed in float32: its rounding, about
+  // |v|·scale·2^-24 entries, must stay within 8 of the 4,096.
+  if (!(span >= 1e-30) || !(span >= magnitude * 0x1p-15))
+    return "the span hi − lo is too narrow for float32 (in which samples are classified) to tell its 4,096 "
+           "transfer-function entries apart; choose a wider range";
+  return {};
+}
+
+void validate_depth_of_field(const Scene& s) {
+  const DepthOfFieldSpec& d = s.depth_of_field;
+  const int focus = d.focus_depth.has_value() + d.focus_point.has_value() + d.focus_pixel.has_value();
+  if (d.slices && d.reference_samples)
+    throw Error("give --dof (slice-based depth of field) or --dof-reference N (the thin-lens reference), not both");
+  if ((focus > 0 || d.aperture || d.flip) && !d.any())
+    throw Error("--aperture, --focus-depth, --focus-point, --focus-pixel and --flip need --dof (or --dof-reference N)");
+  if (d.reference_samples && s.renderer == "gl")
+    throw Error("--dof-reference ray casts its lens samples on the CPU; it cannot use --renderer gl (drop --renderer)");
+  if (d.slices && !s.renderer.empty() && s.renderer != "slice")
+    throw Error(cat("--dof renders view-aligned slices; it cannot use --renderer ", s.renderer, " (drop --renderer)"));
+  if (d.reference_samples && *d.reference_samples < 1)
+    throw Error(cat("--dof-reference ", *d.reference_samples, " must be at least 1 lens sample (e.g. 64)"));
+  if (d.reference_samples && *d.reference_samples > kMaxLensSamples)
+    throw Error(cat("--dof-reference ", *d.reference_samples, " is more than ", kMaxLensSamples,
+                    " lens samples: each is a whole render of the volume (the README's reference takes 64); "
+                    "give at most ", kMaxLensSamples));
+  if (d.aperture && !(*d.aperture >= 0 && std::isfinite(*d.aperture)))
+    throw Error(cat("--aperture ", *d.aperture, " must be a lens diameter ≥ 0 in world units"));
+  if (d.slab_blur && !(*d.slab_blur >= 0 && std::isfinite(*d.slab_blur)))
+    throw Error(cat("--dof-slab-blur ", *d.slab_blur, " must be ≥ 0 (pixels; 0 blurs after every slice)"));
+  if (focus > 1) throw Error("give one of --focus-depth, --focus-point and --focus-pixel, not several");
+  if (d.focus_depth && !(*d.focus_depth > 0 && std::isfinite(*d.focus_depth)))
+    throw Error(cat("--focus-depth ", *d.focus_depth, " must be a positive distance from the eye"));
+  if (d.focus_point)
+    for (int a = 0; a < 3; ++a)
+      if (!std::isfinite((*d.focus_point)[a]))
+        throw Error(cat("--focus-point ", *d.focus_point, " must be a finite world point x,y,z"));
+  if (d.focus_pixel) {
+    const double x = (*d.focus_pixel)[0], y = (*d.focus_pixel)[1];
+    if (!(x >= 0 && x < s.width && y >= 0 && y < s.height) || x != std::floor(x) || y != std::floor(y))
+      throw Error(cat("--focus-pixel ", x, ",", y, " must be a pixel X,Y of the ", s.width, "x", s.height,
+                      " image (whole numbers, 0 ≤ X < ", s.width, ", 0 ≤ Y < ", s.height, ")"));
   }
 }
 

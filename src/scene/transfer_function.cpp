@@ -20,6 +20,11 @@ void TransferFunction::validate(const std::string& source) const {
     if (!std::isfinite(c.x) || !std::isfinite(c.color.r) || !std::isfinite(c.color.g) ||
         !std::isfinite(c.color.b))
       throw Error(cat("transfer function ", source, ": colour point ", i, " is not finite"));
+    for (double v : {c.color.r, c.color.g, c.color.b})
+      if (!(v >= 0 && v <= 1))
+        throw Error(cat("transfer function ", source, ": colour point ", i, " (x ", c.x, ", r ", c.color.r, ", g ", c.color.g,
+                        ", b ", c.color.b, ") has a component outside [0, 1]; colours are fractions of full intensity "
+                        "(a premultiplied image never has a channel above its alpha)"));
     if (i > 0 && c.x < colors[i - 1].x)
       throw Error(cat("transfer function ", source, ": colour points must be in increasing x order (point ",
                       i, " at ", c.x, " comes after ", colors[i - 1].x, ")"));

@@ -5,6 +5,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -14,6 +17,7 @@
 
 #include "gzip_stream.hpp"
 #include "scrim/base/error.hpp"
+#include "scrim/base/strings.hpp"
 
 namespace scrim::volume {
 
@@ -104,6 +108,20 @@ void truncated(const DataLayout& layout, const fs::path& path, int64_t have, int
                                 "skip a header with --header-skip / 'byte skip:')"));
 }
 
+// The skips before the voxels (line skip to `after_lines`, then the byte skip to `data`) that
+// leave no voxel data in a file of `size` bytes: named, instead of "holds 0 bytes".
+void skips_past_end(const DataLayout& layout, const fs::path& path, int64_t size, int64_t after_lines, int64_t data,
+                    int64_t need) {
+  if (need == 0 || data < size) return;
+  std::string skips;
+  if (layout.line_skip > 0 && after_lines >= size) skips = cat("'line skip: ", layout.line_skip, "'");
+  else if (data > after_lines) skips = cat(layout.byte_skip_name, " ", layout.byte_skip);
+  else return;  // nothing skipped: an empty data part, which `truncated` reports
+  throw Error(cat("'", path.string(), "' is ", size, " bytes long, and ", skips, " skips to byte ", data,
+                  ", past its end, before any voxel data (", dims_text(layout.dims), " ", scalar_name(layout.type), " needs ",
+                  need, " bytes); check the skip"));
+}
+
 void read_raw(const DataLayout& layout, const std::vector<Run>& runs, std::byte* dst) {
   const int64_t es = element_bytes(layout);
   std::vector<int64_t> offsets(layout.files.size(), -1);
@@ -158,9 +176,13 @@ void read_gzip(const DataLayout& layout, std::vector<Run> runs, std::byte* dst) 
                                layout);
     GzipStream gz(layout.files[f], start);
     auto need_bytes = [&](int64_t have) { truncated(layout, layout.files[f], have, per_file * es); };
-    if (layout.byte_skip > 0 && gz.skip(static_cast<std::size_t>(layout.byte_skip)) <
-                                    static_cast<std::size_t>(layout.byte_skip))
-      need_bytes(0);
+    if (layout.byte_skip > 0) {
+      const std::size_t skipped = gz.skip(static_cast<std::size_t>(layout.byte_skip));
+      if (skipped < static_cast<std::size_t>(layout.byte_skip))
+        throw Error(cat("'", layout.files[f].string(), "' decompresses to ", skipped, " bytes, and ", layout.byte_skip_name, " ",
+                        layout.byte_skip, " skips past their end, before any voxel data (", dims_text(layout.dims), " ",
+                        scalar_name(layout.type), " needs ", per_file * es, " bytes); check the skip"));
+    }
     int64_t pos = file_begin;  // logical voxel the stream is at
     while (run_index < runs.size() && runs[run_index].src < file_end) {
       Run& run = runs[run_index];
@@ -192,31 +214,76 @@ void read_gzip(const DataLayout& layout, std::vector<Run> runs, std::byte* dst) 
   }
 }
 
+// The text of one ascii data file from `offset`, its values one token at a time (separated by
+// white space or commas), with the line each is on — for messages that name a bad token.
+class AsciiTokens {
+ public:
+  AsciiTokens(const fs::path& path, int64_t offset) : in_(path, std::ios::binary) {
+    // The line the data starts on: the newlines before it, plus one.
+    std::string before(static_cast<std::size_t>(std::max<int64_t>(offset, 0)), '\0');
+    in_.read(before.data(), static_cast<std::streamsize>(before.size()));
+    line_ = 1 + std::count(before.begin(), before.end(), '\n');
+    in_.clear();
+    in_.seekg(offset);
+  }
+  // The next token, or false at the end of the file.
+  bool next(std::string& token) {
+    token.clear();
+    int c;
+    while ((c = in_.get()) != EOF && separator(c))
+      if (c == '\n') ++line_;
+    if (c == EOF) return false;
+    token_line_ = line_;
+    do token.push_back(static_cast<char>(c));
+    while ((c = in_.get()) != EOF && !separator(c));
+    if (c == '\n') ++line_;
+    return true;
+  }
+  int64_t line() const { return token_line_; }  // of the last token
+
+ private:
+  static bool separator(int c) { return c == ',' || std::isspace(c); }
+  std::ifstream in_;
+  int64_t line_ = 1, token_line_ = 1;
+};
+
 void read_ascii(const DataLayout& layout, const std::vector<Run>& runs, std::byte* dst) {
   const int64_t es = element_bytes(layout);
   const int64_t per_file = layout.elements_per_file;
   std::vector<std::byte> all(static_cast<std::size_t>(per_file * es));
   for (std::size_t f = 0; f < layout.files.size(); ++f) {
-    std::ifstream in(layout.files[f], std::ios::binary);
-    in.seekg(skip_lines(layout.files[f], f == 0 ? layout.start_offset : 0, layout.line_skip, layout));
+    const std::string name = layout.files[f].string();
+    AsciiTokens tokens(layout.files[f], skip_lines(layout.files[f], f == 0 ? layout.start_offset : 0, layout.line_skip, layout));
     dispatch(layout.type, [&](auto t) {
       using T = decltype(t);
       T* values = reinterpret_cast<T*>(all.data());
+      std::string token;
       for (int64_t i = 0; i < per_file; ++i) {
-        double v;
-        if (!(in >> v))
-          throw Error(cat("'", layout.files[f].string(), "' holds ", i, " ascii values, ",
-                          dims_text(layout.dims), " needs ", per_file,
+        if (!tokens.next(token))
+          throw Error(cat("'", name, "' holds ", i, " ascii values, ", dims_text(layout.dims), " needs ", per_file,
                           layout.files.size() > 1 ? " per file" : ""));
+        const std::string where = cat("'", name, "':", tokens.line(), ": ascii value ",
+                                      token.size() > 40 ? token.substr(0, 37) + "..." : token, " (number ", i + 1, ")");
+        errno = 0;
+        char* end = nullptr;
+        const double v = std::strtod(token.c_str(), &end);
+        if (end != token.c_str() + token.size())
+          throw Error(cat(where, " is not a number; fix it, or check that the data is ascii ('encoding: ascii')"));
+        const bool nan_or_inf = to_lower(token).find_first_of("ni") != std::string::npos;  // nan, inf, infinity
         if constexpr (std::is_integral_v<T>) {
           if (!(v >= static_cast<double>(std::numeric_limits<T>::lowest()) &&
                 v <= static_cast<double>(std::numeric_limits<T>::max())))
-            throw Error(cat("'", layout.files[f].string(), "': ascii value ", v, " (number ", i + 1,
-                            ") does not fit the header's type ", scalar_name(layout.type),
+            throw Error(cat(where, " does not fit the header's type ", scalar_name(layout.type),
+                            "; fix the value or declare a wider type"));
+        } else {
+          // NaN and Inf are data (replaced like a raw file's, with a warning); a number beyond
+          // the type's range is an error.
+          if (!nan_or_inf && (errno == ERANGE || std::fabs(v) > static_cast<double>(std::numeric_limits<T>::max())) &&
+              std::fabs(v) >= 1)
+            throw Error(cat(where, " is beyond the range of the header's type ", scalar_name(layout.type),
                             "; fix the value or declare a wider type"));
         }
         values[i] = static_cast<T>(v);
-        if (in.peek() == ',') in.get();
       }
     });
     const int64_t file_begin = static_cast<int64_t>(f) * per_file;
@@ -240,6 +307,7 @@ void check_layout(const DataLayout& layout) {
     // Compressed and text data are checked while reading, but a file too small to hold the
     // voxels at all is rejected now, before a read allocates what the header claims.
     const auto stored = static_cast<uint64_t>(std::max<int64_t>(size - start, 0));
+    if (layout.encoding != Encoding::Raw) skips_past_end(layout, layout.files[f], size, start, start, need);
     if (layout.encoding == Encoding::Gzip) {
       // Deflate's largest ratio is 1032:1 (258-byte matches in under two bits each).
       const uint64_t inflated = static_cast<uint64_t>(need) + static_cast<uint64_t>(std::max<int64_t>(layout.byte_skip, 0));
@@ -265,6 +333,7 @@ void check_layout(const DataLayout& layout) {
       if (size - start < need) truncated(layout, layout.files[f], size - start, need);
       continue;
     }
+    skips_past_end(layout, layout.files[f], size, start, start + layout.byte_skip, need);
     int64_t have = size - start - layout.byte_skip;
     if (have != need) truncated(layout, layout.files[f], std::max<int64_t>(have, 0), need);
   }

@@ -27,6 +27,7 @@ struct DataLayout {
   int64_t line_skip = 0;     // text lines skipped at the start of each file's data part
   int64_t byte_skip = 0;     // bytes skipped after those lines; -1: the data ends the file (raw)
   std::string source;        // for messages: the header or raw file the user named
+  std::string byte_skip_name = "'byte skip:'";  // for messages: what set byte_skip (--header-skip for raw files)
 };
 
 // Checks that every file exists and holds exactly the bytes the layout needs (raw encoding;

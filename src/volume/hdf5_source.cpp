@@ -31,6 +31,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <regex>
 #include <mutex>
 #include <optional>
 #include <utility>
@@ -334,7 +335,12 @@ Id open_file(const fs::path& path) {
   Id file(H5Fopen(name.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
   if (file.valid()) return file;
   if (why.empty()) why = reason();
-  if (why.find("lock") != std::string::npos)
+  // HDF5 says "truncated file: eof = 2000, ..., stored_eof = 20606" (whose "sblock" also holds
+  // the word "lock"): the file is shorter than its superblock says.
+  if (why.find("truncated file") != std::string::npos)
+    throw Error(cat("HDF5 file '", name, "' is truncated", why, ": it is shorter than its header says (an interrupted "
+                    "copy or download?); copy it again, or check it with `h5dump -H ", name, "`"));
+  if (std::regex_search(why, std::regex("\\block")) || why.find("unable to lock") != std::string::npos)
     throw Error(cat("cannot open HDF5 file '", name, "'", why, ": another program holds it open for writing; close ",
                     "it there, or (on a file system without locks) set HDF5_USE_FILE_LOCKING=FALSE"));
   throw Error(cat("cannot open HDF5 file '", name, "'", why,

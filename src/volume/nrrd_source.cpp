@@ -24,6 +24,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A header line for a message: control bytes (a NUL would end the message) as '?'.
+std::string printable(std::string text) {
+  if (text.size() > 60) text = text.substr(0, 57) + "...";
+  for (char& c : text)
+    if (static_cast<unsigned char>(c) < 32) c = '?';
+  return text;
+}
+
 // More data files than this (one per slice at most) is a header error, not a volume.
 constexpr long long kMaxDataFiles = 1 << 20;
 
@@ -61,6 +69,8 @@ class HeaderParser {
   std::vector<std::string> data_files_;
   long long subdim_ = -1;
   bool have_data_file_ = false;
+  std::vector<std::string> kinds_;
+  int kinds_line_ = 0;
 };
 
 std::vector<double> HeaderParser::numbers(int line, const std::string& field,
@@ -154,9 +164,16 @@ Header HeaderParser::parse() {
   int line_no = 1;
   if (!std::getline(in, line) || line.rfind("NRRD", 0) != 0)
     throw Error(cat(name_, ": not a NRRD file (its first line must be the magic NRRD0001..NRRD0005)"));
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (!std::regex_match(line, std::regex("NRRD000[1-5]")))
+    throw Error(cat(name_, ":1: the magic '", printable(line), "' is not a NRRD version scrim reads; it must be one of "
+                    "NRRD0001..NRRD0005"));
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find('\0') != std::string::npos)
+      fail(line_no, cat("'", printable(line), "' holds a NUL byte: the header is damaged, or binary data begins before "
+                        "the blank line that ends it"));
     if (trim(line).empty()) break;  // the blank line that ends an attached header
     if (line[0] == '#') continue;
     if (line.find(":=") != std::string::npos) continue;  // key/value pairs carry no geometry
@@ -219,11 +236,14 @@ Header HeaderParser::parse() {
     } else if (field == "byte skip" || field == "byteskip") {
       h_.layout.byte_skip = parse_integer(value, cat(name_, ":", line_no, ": byte skip"));
       if (h_.layout.byte_skip < -1) fail(line_no, "'byte skip:' must be -1 or more");
+    } else if (field == "kinds") {
+      kinds_ = split(value, " \t");
+      kinds_line_ = line_no;
     } else if (field == "block size" || field == "blocksize") {
       fail(line_no, "'block size:' (type block) is not supported");
     } else if (field == "content" || field == "min" || field == "max" || field == "old min" ||
                field == "oldmin" || field == "old max" || field == "oldmax" || field == "centers" ||
-               field == "centerings" || field == "kinds" || field == "labels" || field == "units" ||
+               field == "centerings" || field == "labels" || field == "units" ||
                field == "space units" || field == "space" || field == "space dimension" ||
                field == "measurement frame" || field == "thicknesses" || field == "number" ||
                field == "sample units" || field == "sampleunits") {
@@ -234,6 +254,18 @@ Header HeaderParser::parse() {
   }
 
   if (dimension_ == 0) throw Error(cat(name_, ": header has no 'dimension:' field"));
+  if (kinds_line_ > 0) {
+    // Every axis must be a spatial one: '3-vector space space' is a 2-D image of vectors.
+    if (static_cast<long long>(kinds_.size()) != dimension_)
+      fail(kinds_line_, cat("'kinds:' gives ", kinds_.size(), " kinds for ", dimension_, " axes; give one per axis"));
+    for (std::size_t a = 0; a < kinds_.size(); ++a) {
+      const std::string k = to_lower(kinds_[a]);
+      if (k != "domain" && k != "space" && k != "time" && k != "???" && k != "none")
+        fail(kinds_line_, cat("axis ", a, " has kind '", kinds_[a], "', not a spatial axis (domain or space): the data is not ",
+                              "a scalar 3-D volume; scrim renders scalar volumes (extract one component first, e.g. "
+                              "with 'unu slice -a ", a, " -p 0')"));
+    }
+  }
   if (!type_) throw Error(cat(name_, ": header has no 'type:' field"));
   if (!sizes_) throw Error(cat(name_, ": header has no 'sizes:' field"));
   if (encoding_.empty()) throw Error(cat(name_, ": header has no 'encoding:' field"));

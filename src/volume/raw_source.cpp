@@ -28,6 +28,7 @@ class RawSource final : public VolumeSource {
     layout_.elements_per_file = grid.voxel_count();
     layout_.byte_skip = o.header_skip;
     layout_.source = name;
+    layout_.byte_skip_name = "--header-skip";
     info_ = {grid, *o.type, name, "raw"};
     check_layout(layout_);
   }

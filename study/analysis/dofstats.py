@@ -28,6 +28,11 @@ COLORS = {"ortho": "#9e9e9e", "ortho-dof-front": "#64b5f6", "ortho-dof-back": "#
 
 
 # --- loading ------------------------------------------------------------------------------------
+# The columns of a participant's CSV that the analysis reads.
+REQUIRED_COLUMNS = ("participant", "phase", "trial", "dataset", "condition", "separation", "separation_bin", "answer",
+                    "correct", "rt_ms")
+
+
 def load_results(folder: str) -> tuple[pd.DataFrame, list[str]]:
     """All participants' CSVs in `folder` (one per participant). Returns (trials, notes)."""
     files = sorted(glob.glob(os.path.join(folder, "*.csv")))
@@ -39,6 +44,11 @@ def load_results(folder: str) -> tuple[pd.DataFrame, list[str]]:
         if "participant" not in df.columns:
             notes.append(f"{os.path.basename(f)}: not a results file (no participant column), left out")
             continue
+        missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
+        if missing:
+            raise SystemExit(f"analyze: {f} lacks the column{'s' if len(missing) > 1 else ''} {', '.join(missing)} that "
+                             f"the analysis reads (a results file of the experiment has {', '.join(REQUIRED_COLUMNS)}); "
+                             "was it written by an older version of the experiment, or edited?")
         pid = str(df["participant"].dropna().iloc[0]) if df["participant"].notna().any() else os.path.splitext(
             os.path.basename(f))[0]
         if pid in seen:

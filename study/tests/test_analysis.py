@@ -269,11 +269,28 @@ def test_no_effect(tmp):
     check("no significant effect of condition on correctness" in report, "the report says there is no effect")
 
 
+def test_missing_column(tmp):
+    """A results file without a column the analysis reads: a message naming the file and the column, no traceback."""
+    folder = os.path.join(tmp, "old")
+    os.makedirs(folder)
+    simulate(folder, n=2, seed=3)
+    name = sorted(f for f in os.listdir(folder) if f.endswith(".csv"))[1]
+    d = pd.read_csv(os.path.join(folder, name))
+    d.drop(columns=["separation_bin"]).to_csv(os.path.join(folder, name), index=False)
+    py = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
+    proc = subprocess.run([py, os.path.join(STUDY, "analysis", "analyze.py"), folder, "-o", os.path.join(tmp, "old_report")],
+                          capture_output=True, text=True)
+    check(proc.returncode != 0, "analyze.py fails on a file that lacks a column")
+    check(name in proc.stderr and "separation_bin" in proc.stderr, f"the message names the file and the column: {proc.stderr}")
+    check("Traceback" not in proc.stderr, f"no traceback: {proc.stderr[-500:]}")
+
+
 def main():
     t0 = time.time()
     with tempfile.TemporaryDirectory() as tmp:
         test_effect(tmp)
         test_no_effect(tmp)
+        test_missing_column(tmp)
     print(f"analysis tests: {time.time() - t0:.1f} s")
     print(f"{passed} passed, {failed} failed")
     return 1 if failed else 0

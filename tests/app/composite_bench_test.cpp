@@ -116,10 +116,11 @@ TEST(CompositeBench, RenderedPartialImagesAndDumpsRoundTrip) {
   ASSERT_EQ(again.exit_code, 0) << again.output;
   nlohmann::json results = nlohmann::json::parse(testing::read_file(dir / "again.json"));
   EXPECT_LE(results[0]["max_abs_error"].get<double>(), 1e-5);
+  std::filesystem::create_directories(dir / "d2");  // not d: scrim never writes into what it reads
   auto redo = run_scrim_mpi(4, {"composite-bench", "--size", "64x48", "--source", "dump:" + (dir / "d").string(),
-                                "--frames", "1", "--compositors", "direct-send", "--dump", (dir / "d").string()});
+                                "--frames", "1", "--compositors", "direct-send", "--dump", (dir / "d2").string()});
   ASSERT_EQ(redo.exit_code, 0) << redo.output;
-  EXPECT_LE(image::max_abs_difference(image::read_npy(dir / "d" / "final_direct-send.npy"),
+  EXPECT_LE(image::max_abs_difference(image::read_npy(dir / "d2" / "final_direct-send.npy"),
                                       image::read_npy(dir / "d" / "final_radix-k.npy")),
             1e-5f);
 }

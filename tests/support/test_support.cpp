@@ -102,6 +102,11 @@ CommandResult run_mpi_script(int ranks, const std::string& script, int timeout_s
                    shell_quote(script));
 }
 
+CommandResult run_script(const std::string& script, int timeout_s) {
+  return run_shell("SCRIM=" + shell_quote(SCRIM_BINARY) + " OMP_NUM_THREADS=1 timeout " + std::to_string(timeout_s) +
+                   " sh -c " + shell_quote(script));
+}
+
 CommandResult run_scrim(const std::vector<std::string>& args, const fs::path& cwd, int timeout_s) {
   std::string cmd;
   if (!cwd.empty()) cmd += "cd " + shell_quote(cwd.string()) + " && ";

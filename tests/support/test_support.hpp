@@ -43,6 +43,8 @@ CommandResult run_scrim_mpi(int ranks, const std::vector<std::string>& args, int
 // The same with a shell command line per rank: `script` may use $OMPI_COMM_WORLD_RANK and
 // $SCRIM (the scrim executable).
 CommandResult run_mpi_script(int ranks, const std::string& script, int timeout_s = 120);
+// The same in one process, without a launcher (one OpenMP thread).
+CommandResult run_script(const std::string& script, int timeout_s = 120);
 
 std::string shell_quote(const std::string& s);
 

@@ -7,6 +7,10 @@
 
 #include "scrim/image/image.hpp"
 
+namespace scrim {
+class AtomicFile;
+}
+
 namespace scrim::image {
 
 struct PngOptions {
@@ -21,6 +25,11 @@ Image read_npy(const std::filesystem::path& path);
 
 // Picks the writer by extension; throws Error for extensions it does not know.
 void write_image(const std::filesystem::path& path, const Image& image, const PngOptions& options);
+// The same into an open output file (by its path's extension), left uncommitted: a command that
+// writes several files commits them together, once all are written.
+void write_image(AtomicFile& file, const Image& image, const PngOptions& options);
+void write_png(AtomicFile& file, const Image& image, const PngOptions& options);
+void write_npy(AtomicFile& file, const Image& image);
 // True when write_image knows the extension of `path`.
 bool is_image_extension(const std::filesystem::path& path);
 bool is_png(const std::filesystem::path& path);

@@ -24,6 +24,10 @@ struct Ray {
   double t_min;
 };
 
+// The farthest apart two points of a scene may lie, in world units: the camera squares
+// distances in double (1e150² is still finite).
+constexpr double kMaxWorldDistance = 1e150;
+
 class Camera {
  public:
   Camera() = default;

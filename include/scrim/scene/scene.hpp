@@ -5,6 +5,7 @@
 
 #include <array>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -67,12 +68,46 @@ struct RenderSettings {
   std::optional<double> opacity_unit_distance;  // default: the smallest voxel spacing
 };
 
+// --exact: early ray termination this close to 1 bounds the difference between a distributed
+// image and the single-process one by 1 − 0.999995 = 5e-6 (each brick stops its rays on its own
+// opacity: what it leaves out is at most the transmittance at which it stopped).
+constexpr double kExactErtThreshold = 0.999995;
+
+// The thin-lens reference's largest lens-sample count: each sample is a whole render.
+constexpr int kMaxLensSamples = 4096;
+
+// Depth of field (ch. 3): slice-based (Schott et al.), or the thin-lens reference; at most one
+// way to focus.
+struct DepthOfFieldSpec {
+  bool slices = false;        // --dof
+  std::optional<int> reference_samples;  // --dof-reference N: N ray-cast lens samples instead
+  std::optional<double> aperture;  // world units; default: the largest circle of confusion is 1/40 of the image height
+  std::optional<double> focus_depth;
+  std::optional<Vec3d> focus_point;
+  std::optional<std::array<double, 2>> focus_pixel;  // X, Y (whole numbers inside the image)
+  bool flip = false;  // view the focused feature from the other side of the volume centre
+  std::optional<double> slab_blur;  // pixels; default 0.25 per 512 pixels of image height
+  bool any() const { return slices || reference_samples.has_value(); }
+  bool thin_lens() const { return reference_samples.has_value(); }
+};
+
+// How the ranks composite under mpirun: the compositor and its options, as the command line's
+// option names (without "--") and values ("true" for a flag); the app reads them with the same
+// parser as the command line.
+struct CompositingSpec {
+  std::string compositor = "radix-k";
+  std::map<std::string, std::string> options;
+};
+
 struct Scene {
   VolumeSpec volume;
   int width = 512, height = 512;
   CameraSpec camera;
   TransferFunctionSpec transfer_function;
   RenderSettings render;
+  std::string renderer;  // ray, slice or gl; empty: ray (slices with depth of field)
+  DepthOfFieldSpec depth_of_field;
+  CompositingSpec compositing;
   Rgb background{0, 0, 0};
   bool transparent = false;
 };
@@ -84,8 +119,14 @@ Scene scene_from_json(const nlohmann::json& j, const std::filesystem::path& base
 Scene load_scene(const std::filesystem::path& path);
 nlohmann::json to_json(const Scene& scene);
 
-// Checks the values a user can get wrong (step, thresholds, sizes, lighting).
+// Checks the values a user can get wrong (step, thresholds, sizes, lighting, range, depth of
+// field).
 void validate(const Scene& scene);
+// The checks of the depth-of-field settings alone (part of validate).
+void validate_depth_of_field(const Scene& scene);
+// Why samples classified over [lo, hi] in float32 would not be right (values or span beyond
+// float32, a span too narrow to tell the table's entries apart); empty when they are.
+std::string classification_range_problem(double lo, double hi);
 
 // The camera of `spec` for a volume with world bounds `bounds`.
 Camera make_camera(const CameraSpec& spec, const Box3d& bounds, int width, int height);
