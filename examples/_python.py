@@ -14,8 +14,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 def ensure(modules=("numpy",)):
     missing = [m for m in modules if importlib.util.find_spec(m) is None]
     system = "/usr/bin/python3"
-    if missing and os.environ.get("SCRIM_EXAMPLE_REEXEC") != "1" and os.path.exists(system) and \
-            os.path.realpath(sys.executable) != os.path.realpath(system):
+    # (Not by comparing interpreters: a venv's python is Debian's binary without Debian's packages.)
+    if missing and os.environ.get("SCRIM_EXAMPLE_REEXEC") != "1" and os.path.exists(system):
         os.environ["SCRIM_EXAMPLE_REEXEC"] = "1"
         os.execv(system, [system, *sys.argv])
     if missing:

@@ -114,6 +114,23 @@ def test_a_scene_file_and_output(tmp_path):
     assert img.shape == (40, 48, 4)
 
 
+def test_version_and_arrays_of_volumes():
+    assert scrim.__version__.count(".") == 2
+    head = np.asarray(scrim.read_volume(ROOT / "data" / "headsq" / "quarter.nhdr"))
+    assert head.dtype == np.int16 and head.shape == (93, 64, 64)
+    assert np.asarray(scrim.Volume(field((4, 5, 6))), dtype=np.float64).dtype == np.float64
+
+
+def test_the_readme_snippet_runs_as_written(tmp_path):
+    """The README's first Python block, run from the repository's folder under this Python."""
+    readme = (ROOT / "README.md").read_text()
+    snippet = readme.split("```python\n", 1)[1].split("```", 1)[0]
+    r = subprocess.run([sys.executable, "-c", snippet], cwd=ROOT, capture_output=True, text=True, timeout=120,
+                       env=dict(os.environ, OMP_NUM_THREADS="1"))
+    assert r.returncode == 0, r.stderr
+    assert "(600, 800, 4) (93, 64, 64) int16" in r.stdout
+
+
 def test_presets_and_compositors():
     assert "Cool to Warm" in scrim.presets()
     names = [c["name"] for c in scrim.compositors()]
@@ -192,6 +209,20 @@ def test_example_numpy_field(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "field.png").stat().st_size > 1000
+    # The coverage it reports is the volume's (alpha kept), not the background's 100 %.
+    covered = float(r.stdout.rsplit(", ", 1)[1].split(" %")[0])
+    assert 5 < covered < 95, r.stdout
+
+
+def test_examples_run_under_a_python_without_numpy(tmp_path):
+    """A python3 without numpy first (a venv, pyenv): the example re-runs itself under Debian's."""
+    subprocess.run(["/usr/bin/python3", "-m", "venv", "--without-pip", str(tmp_path / "venv")], check=True)
+    bare = str(tmp_path / "venv" / "bin" / "python3")
+    assert subprocess.run([bare, "-c", "import numpy"], capture_output=True).returncode != 0
+    r = subprocess.run([bare, str(ROOT / "examples" / "render_numpy.py"), str(tmp_path / "f.png")],
+                       capture_output=True, text=True, timeout=120, env={"PATH": os.environ["PATH"], "OMP_NUM_THREADS": "1"})
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "f.png").exists()
 
 
 def test_example_in_situ_mpi4py(tmp_path):

@@ -10,7 +10,11 @@ namespace scrim::app {
 
 // What to add to this rank's world.wtime() to read `root`'s clock, by Cristian's method: the
 // fastest of a few round trips from `root`, whose midpoint is taken as the moment this rank
-// read its clock (error at most half that round trip). 0 on `root` and without MPI. Collective.
-double clock_offset(const comm::Communicator& world, int root);
+// read its clock, and the most that can be off: half that round trip. 0 and 0 on `root` and
+// without MPI. Collective.
+struct ClockOffset {
+  double offset = 0, uncertainty = 0;
+};
+ClockOffset clock_offset(const comm::Communicator& world, int root);
 
 }  // namespace scrim::app

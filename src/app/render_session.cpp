@@ -55,6 +55,7 @@ nlohmann::json timings_json(const std::vector<RankRecord>& ranks) {
                         {"composite_s", t.composite_s},
                         {"render_end_s", t.render_end_s},
                         {"composite_end_s", t.composite_end_s},
+                        {"clock_uncertainty_s", t.clock_uncertainty_s},
                         {"write_s", t.write_s},
                         {"bytes_sent", t.bytes_sent},
                         {"bytes_received", t.bytes_received},
@@ -560,10 +561,12 @@ void RenderSession::commit() {
 void RenderSession::report(const RenderFlags& f, const std::string& wrote, double total_s) {
   const int P = world_.size();
   // The ranks' timestamps on the display rank's clock, from its start.
-  const double shift = t0_ + clock_offset(world_, kDisplayRank) - world_.broadcast(t0_, kDisplayRank);
+  const ClockOffset clock = clock_offset(world_, kDisplayRank);
+  const double shift = t0_ + clock.offset - world_.broadcast(t0_, kDisplayRank);
   RankRecord mine = record_;
   mine.render_end_s += shift;
   mine.composite_end_s += shift;
+  mine.clock_uncertainty_s = clock.uncertainty;
   std::vector<RankRecord> all = world_.allgather(mine);
   double render_max = 0, composite_max = 0, slowest_render_end = 0;
   int64_t rays = 0, samples = 0, skipped = 0, terminated = 0;

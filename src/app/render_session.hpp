@@ -43,7 +43,8 @@ constexpr int kDisplayRank = 0;
 // What one rank measured (summed over the composites of a frame); all-gathered for --timings.
 struct RankRecord {
   double load_s = 0, render_s = 0, composite_s = 0, write_s = 0;
-  double render_end_s = 0, composite_end_s = 0;  // since the common start (after a barrier)
+  // On the display rank's clock, from its start (see clock_offset), and how far that may be off.
+  double render_end_s = 0, composite_end_s = 0, clock_uncertainty_s = 0;
   int64_t bytes_sent = 0, bytes_received = 0, messages_sent = 0, rays = 0, samples = 0, skipped = 0, terminated = 0;
   int64_t voxels = 0;
   double frame_s = 0;  // the frame from loaded data to the final image (set by the command)

@@ -55,6 +55,24 @@ TEST(Cli, PrintedSceneRendersTheSameImage) {
   EXPECT_EQ(nlohmann::json::parse(c.output)["camera"]["azimuth"], 10);
 }
 
+// An image does not depend on the unit of length: the same volume with every spacing 2^-40 (a
+// power of two, so that every world coordinate scales exactly) renders the same bytes. An
+// absolute floor of 1e-9 in the camera's framing once pushed the eye far away (a blank image).
+TEST(Cli, ATinySpacingRendersTheSameImage) {
+  testing::TempDir dir;
+  const std::string raw = testing::data_path("neghip/neghip.raw").string();
+  std::vector<std::string> args = {"render", raw, "--dims", "66,66,66", "--type", "uint8", "--size", "32x24", "--shade"};
+  auto unit = run_scrim([&] { auto a = args; a.insert(a.end(), {"--spacing", "1,1,1", "-o", (dir / "a.npy").string()}); return a; }());
+  auto tiny = run_scrim([&] {
+    auto a = args;
+    a.insert(a.end(), {"--spacing", "0x1p-40,0x1p-40,0x1p-40", "-o", (dir / "b.npy").string()});
+    return a;
+  }());
+  ASSERT_EQ(unit.exit_code, 0) << unit.output;
+  ASSERT_EQ(tiny.exit_code, 0) << tiny.output;
+  EXPECT_TRUE(testing::read_file(dir / "a.npy") == testing::read_file(dir / "b.npy"));
+}
+
 TEST(Cli, WritesTimings) {
   testing::TempDir dir;
   auto r = run_scrim({"render", kNeghip, "--size", "32x32", "-o", (dir / "x.png").string(), "--timings",

@@ -1,10 +1,12 @@
 // `mpirun -np P scrim render` equals the single-process render of the same scene (early ray
-// termination off, max abs error ≤ 1e-5) for P = 1, 2, 3, 8, on a shared dataset and on
+// termination off or --exact, max abs error ≤ 1e-5; within 1 − threshold with it) for P = 1, 2, 3, 8, on a shared dataset and on
 // synthetic:combustion, perspective and orthographic, with the eye inside the volume among the
 // k-d split planes, and with every compositor; and a failure on any rank ends every rank with
 // that rank's message, a non-zero exit and no output file.
 #include <gtest/gtest.h>
 #include <gmock/gmock.h>
+
+#include <algorithm>
 
 #include <nlohmann/json.hpp>
 
@@ -123,6 +125,34 @@ TEST(DistributedRender, WritesPerRankTimings) {
   }
   // Each rank loaded only its brick (plus ghost layer): far fewer voxels than the whole 40³.
   for (const auto& rank : t["per_rank"]) EXPECT_LT(rank["voxels_loaded"].get<int64_t>(), 40 * 40 * 40 * 3 / 4);
+  // One clock for every rank's moments: compositing ends after the slowest render (up to what
+  // the clocks' offsets may be off), never before it.
+  double uncertainty = 0;
+  for (const auto& rank : t["per_rank"]) uncertainty = std::max(uncertainty, rank["clock_uncertainty_s"].get<double>());
+  EXPECT_GE(t["composite_after_slowest_render_s"].get<double>(), -uncertainty) << r.output;
+}
+
+// Early ray termination stops each brick's rays on the opacity that brick gathered: the
+// distributed image differs from the single-process one by at most 1 − threshold (0.01 by
+// default), and --exact (0.999995) brings that within the 1e-5 of the other tests.
+TEST(DistributedRender, EarlyTerminationIsBoundedAndExactModeIsExact) {
+  testing::TempDir dir;
+  const std::vector<std::string> scene = {"synthetic:combustion:40", "--size", "64x64", "--opacity", "0,0, 0.3,0.3, 1,1"};
+  for (const bool exact : {false, true}) {
+    std::vector<std::string> more = {"-o", (dir / "one.npy").string()};
+    if (exact) more.push_back("--exact");
+    ASSERT_EQ(run_scrim(with(scene, more)).exit_code, 0);
+    more[1] = (dir / "three.npy").string();
+    auto r = run_scrim_mpi(3, with(scene, more));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const float diff = image::max_abs_difference(image::read_npy(dir / "three.npy"), image::read_npy(dir / "one.npy"));
+    if (exact) {
+      EXPECT_LE(diff, 1e-5f);
+    } else {
+      EXPECT_LE(diff, 0.01f + 1e-6f);
+      EXPECT_GT(diff, 1e-4f) << "the scene no longer shows the bound: its rays do not terminate inside a brick";
+    }
+  }
 }
 
 struct Failure {

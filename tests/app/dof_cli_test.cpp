@@ -91,6 +91,30 @@ TEST(DepthOfFieldCli, ABackFeatureWarnsAndFlipBringsItToTheFront) {
   EXPECT_LE(after, 158.5);
 }
 
+TEST(DepthOfFieldCli, FlipLeavesAFrontFeatureInFront) {
+  testing::TempDir dir;
+  // The near sheet (depth 155) lies in front of the volume centre (depth 168): turning the camera
+  // would put it behind, so the camera stays, and says why.
+  const std::string v = write_sheets(dir, "two.raw", {{44, 45, 4, 32, 1.0f}, {20, 21, 33, 61, 1.0f}});
+  auto plain = run_scrim(view(v, {"--dof", "--focus-pixel", "40,64", "-o", (dir / "a.png").string()}));
+  auto flip = run_scrim(view(v, {"--dof", "--focus-pixel", "40,64", "--flip", "-o", (dir / "b.png").string()}));
+  ASSERT_EQ(flip.exit_code, 0) << flip.output;
+  EXPECT_THAT(flip.output, HasSubstr("already lies in front of the volume centre"));
+  EXPECT_EQ(printed(flip.output, "focal depth ([0-9.]+) \\("), printed(plain.output, "focal depth ([0-9.]+) \\("));
+  EXPECT_EQ(testing::read_file(dir / "a.png"), testing::read_file(dir / "b.png"));
+}
+
+TEST(DepthOfFieldCli, ASweepOfTwoFramesFocusesFrontThenBack) {
+  testing::TempDir dir;
+  auto r = run_scrim({"sweep", "synthetic:sphere:16", "--size", "16x16", "--frames", "2", "-o", (dir / "f").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const double near = printed(r.output, "focal depth ([0-9.]+) →"), far = printed(r.output, "→ ([0-9.]+) →");
+  EXPECT_LT(near, far);
+  EXPECT_EQ(printed(r.output, "1/2 frames, focal depth ([0-9.]+)"), near);
+  EXPECT_EQ(printed(r.output, "2/2 frames, focal depth ([0-9.]+)"), far);
+  EXPECT_TRUE(std::filesystem::exists(dir / "f" / "frame_0001.png"));
+}
+
 image::Image npy(const std::filesystem::path& p) { return image::read_npy(p); }
 
 TEST(DepthOfFieldCli, DistributedEqualsTheSingleProcessImage) {
