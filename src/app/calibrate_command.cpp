@@ -60,6 +60,13 @@ double round_trip(const comm::Communicator& c, std::size_t floats, int repeats) 
 
 void run_calibrate(const CalibrateFlags& f) {
   const comm::Communicator world = comm::Communicator::world();
+  // Both ranks send the same messages as many times: other --repeats would pair a 4-byte receive
+  // with a 16 MiB send.
+  const std::string mine = cat(f.repeats, "|", f.threads, "|", f.output);
+  comm::agree(world, world.broadcast(mine, 0) == mine
+                         ? std::string()
+                         : "this rank was given other parameters than rank 0 (--repeats, --threads or -o differ); every "
+                           "rank must run the same command line");
   comm::collectively(world, [&] {
     if (world.size() < 2)
       throw Error("scrim calibrate measures messages between ranks: run it under mpirun with at least 2 ranks "

@@ -10,6 +10,25 @@ Vec3d parse_vec3(const std::string& text, const std::string& option) {
   return {v[0], v[1], v[2]};
 }
 
+// "X,Y,Z" as three whole numbers (voxel counts), each within int64.
+std::array<int64_t, 3> parse_dims(const std::string& text) {
+  const std::vector<std::string> parts = split(text, ", \t");
+  const std::string usage = cat("--dims '", text, "' must be three whole numbers X,Y,Z (voxels along x, y and z)");
+  if (parts.size() != 3) throw Error(usage);
+  std::array<int64_t, 3> d{};
+  for (std::size_t a = 0; a < 3; ++a) {
+    const std::string& p = parts[a];
+    if (p.empty() || p.find_first_not_of("+-0123456789") != std::string::npos) throw Error(usage);
+    try {
+      d[a] = parse_integer(p, "--dims");
+    } catch (const Error& e) {
+      if (std::string(e.what()).find("too large") == std::string::npos) throw Error(usage);
+      throw Error(cat("--dims '", text, "': ", p, " voxels is too large; check the sizes"));
+    }
+  }
+  return d;
+}
+
 std::pair<int, int> parse_size(const std::string& text, const std::string& option) {
   std::vector<std::string> parts = split(text, "xX×,");
   if (parts.size() != 2) throw Error(cat(option, " '", text, "' must be WxH, e.g. 1024x768"));

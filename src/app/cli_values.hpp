@@ -1,6 +1,8 @@
 // Parsing the textual values of command-line options ("x,y,z", "WxH").
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <utility>
 
@@ -10,5 +12,7 @@ namespace scrim::app {
 
 Vec3d parse_vec3(const std::string& text, const std::string& option);
 std::pair<int, int> parse_size(const std::string& text, const std::string& option);
+// --dims "X,Y,Z": three whole voxel counts within int64 (the grid's checks come later).
+std::array<int64_t, 3> parse_dims(const std::string& text);
 
 }  // namespace scrim::app

@@ -340,6 +340,11 @@ void run_bench(const BenchFlags& f) {
     if (f.start != "synchronous" && f.start != "asynchronous")
       throw Error(cat("--start '", f.start, "' must be synchronous (after every rank rendered) or asynchronous"));
     options = f.compositing.options();
+    for (const std::string& e : split(f.encodings, ",")) {  // each --encodings value, before anything runs
+      CompositeFlags one = f.compositing;
+      one.encoding = e;
+      (void)one.options();
+    }
     names = chosen(f.compositors);
     if (names.empty()) throw Error(cat("--compositors '", f.compositors, "' names no compositor; give names or all"));
     for (const std::string& n : names) reserved = std::max(reserved, composite::make_compositor(n)->reserved_rank(P, options));

@@ -31,8 +31,8 @@ image::Image render_embedded(const EmbeddedOptions& options, std::unique_ptr<vol
     if (source && !f.volume.empty())
       throw Error(cat("give the volume as an array or as a file ('", f.volume, "'), not both"));
     if (f.print_scene || f.list_presets || f.list_compositors)
-      throw Error("--print-scene, --list-presets and --list-compositors have Python functions of their own "
-                  "(scrim.scene_json, scrim.presets, scrim.compositors)");
+      throw Error("print_scene is the command's (scrim render … --print-scene); list_presets and list_compositors have "
+                  "Python functions of their own: scrim.presets() and scrim.compositors()");
     // No --output: nothing written, alpha kept (as `scrim render -o FILE.npy` gives it).
     if (!f.given("--output")) f.output.clear();
     else if (!image::is_image_extension(f.output))

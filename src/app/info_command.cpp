@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/memory.hpp"
+#include "scrim/comm/communicator.hpp"
 #include "volume_loading.hpp"
 
 namespace scrim::app {
@@ -24,12 +25,10 @@ struct InfoFlags {
 };
 
 void run_info(const InfoFlags& f) {
+  if (comm::Communicator::world().rank() != 0) return;  // under mpirun, one description, not one per rank
   scene::VolumeSpec spec;
   spec.path = f.volume;
-  if (!f.dims.empty()) {
-    Vec3d d = parse_vec3(f.dims, "--dims");
-    spec.dims = std::array<int64_t, 3>{static_cast<int64_t>(d.x), static_cast<int64_t>(d.y), static_cast<int64_t>(d.z)};
-  }
+  if (!f.dims.empty()) spec.dims = parse_dims(f.dims);
   spec.type = f.type;
   spec.endian = f.endian;
   if (!f.spacing.empty()) spec.spacing = parse_vec3(f.spacing, "--spacing");

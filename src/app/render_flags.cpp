@@ -14,29 +14,6 @@ namespace scrim::app {
 
 bool RenderFlags::given(const std::string& name) const { return opts.at(name)->count() > 0; }
 
-namespace {
-
-// "X,Y,Z" as three whole numbers (voxel counts), each within int64.
-std::array<int64_t, 3> parse_dims(const std::string& text) {
-  const std::vector<std::string> parts = split(text, ", \t");
-  const std::string usage = cat("--dims '", text, "' must be three whole numbers X,Y,Z (voxels along x, y and z)");
-  if (parts.size() != 3) throw Error(usage);
-  std::array<int64_t, 3> d{};
-  for (std::size_t a = 0; a < 3; ++a) {
-    const std::string& p = parts[a];
-    if (p.empty() || p.find_first_not_of("+-0123456789") != std::string::npos) throw Error(usage);
-    try {
-      d[a] = parse_integer(p, "--dims");
-    } catch (const Error& e) {
-      if (std::string(e.what()).find("too large") == std::string::npos) throw Error(usage);
-      throw Error(cat("--dims '", text, "': ", p, " voxels is too large; check the sizes"));
-    }
-  }
-  return d;
-}
-
-}  // namespace
-
 void add_render_options(CLI::App& app, RenderFlags& flags) {
   RenderFlags* f = &flags;
   CLI::App* cmd = &app;
@@ -135,6 +112,11 @@ void add_render_options(CLI::App& app, RenderFlags& flags) {
 
 
 void apply_flags(const RenderFlags& f, scene::Scene& s) {
+  // A file option given an empty name (an unset shell variable) would be dropped without a word.
+  for (const char* option : {"volume", "--scene", "--timings", "--trace", "--tf"})
+    if (f.opts.count(option) && f.given(option) && f.opts.at(option)->results().back().empty())
+      throw Error(cat(option == std::string("volume") ? "the volume" : option, " is given an empty name; give a file",
+                      option == std::string("volume") ? " (or leave it out for the built-in scene)" : ""));
   if (!f.volume.empty()) s.volume.path = f.volume;
   if (f.given("--dims")) s.volume.dims = parse_dims(f.dims);
   if (f.given("--type")) s.volume.type = f.type;
@@ -257,6 +239,7 @@ CompositeFlags compositing_flags(const scene::CompositingSpec& spec, CLI::App& p
         throw Error(cat("compositing option \"", key, "\" is a flag: give true or false, not '", value, "'"));
       if (value == "true") args.push_back("--" + key);
     } else {
+      if (value.empty()) throw Error(cat("--", key, " is given an empty value; give one, or leave the option out"));
       args.push_back("--" + key);
       args.push_back(value);
     }

@@ -80,6 +80,12 @@ void run_sweep(SweepFlags& f) {
   RenderFlags& r = f.render;
   Stopwatch total;
   const bool mp4 = ends_with(f.out, ".mp4");
+  // Every rank renders the same frames (a rank given other --frames would wait for ever).
+  const std::string mine = cat(f.frames, "|", f.fps, "|", f.out);
+  comm::agree(world, world.broadcast(mine, kDisplayRank) == mine
+                         ? std::string()
+                         : "this rank was given other parameters than rank 0 (--frames, --fps or --out differ); every "
+                           "rank must run the same command line");
   comm::collectively(world, [&] {
     if (f.frames < 2 || f.frames > kMaxFrames)
       throw Error(cat("--frames ", f.frames, " must be between 2 (front and back) and ", kMaxFrames,
@@ -98,7 +104,9 @@ void run_sweep(SweepFlags& f) {
     }
   });
   r.dof_implied = true;
-  RenderSession session(r, world, mp4 ? std::vector<NamedPath>{{"--out", f.out}} : std::vector<NamedPath>{});
+  std::vector<NamedPath> outputs{{"--timings", r.timings}, {"--trace", r.trace}};
+  if (mp4) outputs.push_back({"--out", f.out});
+  RenderSession session(r, world, outputs);
   if (session.print_only()) return;
   const scene::DepthOfFieldSpec& d = session.scene().depth_of_field;
   comm::collectively(world, [&] {

@@ -480,7 +480,8 @@ TransferFunction make_transfer_function(const TransferFunctionSpec& spec, double
   tf.validate(source);
   if (spec.range) return tf.rescaled(spec.range->first, spec.range->second);
   if (spec.preset_range) return tf;
-  if (!(data_hi > data_lo)) data_hi = data_lo + 1;  // a constant volume still gets a usable range
+  // A constant volume still gets a usable range, one float32 can classify however large its value.
+  if (!(data_hi > data_lo)) data_hi = data_lo + std::max(1.0, std::fabs(data_lo) * 0x1p-10);
   return tf.rescaled(data_lo, data_hi);
 }
 

@@ -175,6 +175,14 @@ const std::vector<Row>& rows() {
       {"too many threads on one rank", "if [ $OMPI_COMM_WORLD_RANK = 1 ]; then t=65536; else t=1; fi; exec $SCRIM render synthetic:box:16 --size 16x16 --threads $t -o $D/out.png", "rank 1: --threads 65536 is more than the ", 2, 1},
       {"a missing params file on one rank", "if [ $OMPI_COMM_WORLD_RANK = 1 ]; then p=$D/nothere.json; else p=$D/params.json; fi; exec $SCRIM render synthetic:box:16 --size 16x16 --params $p -o $D/out.png", "rank 1: cannot open calibration file '$D/nothere.json': No such file or directory", 2, 1},
       {"an unwritable output directory on one rank", "if [ $OMPI_COMM_WORLD_RANK = 1 ]; then o=$D/missing/out.png; else o=$D/out.png; fi; exec $SCRIM render synthetic:box:16 --size 16x16 -o $o", "rank 1: cannot write '$D/missing/out.png': directory '$D/missing' does not exist", 2, 1},
+      {"sweep timings equal to its volume", "$SCRIM sweep $D/short.raw --dims 10,10,10 --type uint8 --size 8x8 --frames 2 --timings $D/short.raw -o $D/frames", "--timings '$D/short.raw' is the input file '$D/short.raw'; scrim never overwrites its inputs"},
+      {"an empty volume name", "$SCRIM render '' --size 16x16 -o $D/out.png", "the volume is given an empty name; give a file (or leave it out for the built-in scene)"},
+      {"an empty timings name", "$SCRIM render synthetic:box:16 --size 16x16 --timings '' -o $D/out.png", "--timings is given an empty name; give a file"},
+      {"an empty compositing value", "$SCRIM render synthetic:box:16 --size 16x16 --params '' -o $D/out.png", "--params is given an empty value; give one, or leave the option out"},
+      {"composite-bench encodings with an unknown one", "$SCRIM composite-bench --size 16x16 --frames 1 --encodings dense,bogus", "--encoding 'bogus' must be dense, sparse or auto"},
+      {"ranks given other sweep frames", "if [ $OMPI_COMM_WORLD_RANK = 1 ]; then n=3; else n=2; fi; exec $SCRIM sweep synthetic:sphere:8 --size 8x8 --frames $n -o $D/frames", "rank 1: this rank was given other parameters than rank 0 (--frames, --fps or --out differ)", 2, 1},
+      {"ranks given other calibration repeats", "if [ $OMPI_COMM_WORLD_RANK = 1 ]; then r=5; else r=3; fi; exec $SCRIM calibrate --repeats $r -o $D/t.json", "rank 1: this rank was given other parameters than rank 0 (--repeats, --threads or -o differ)", 2, 1},
+      {"info dims not whole numbers", "$SCRIM info $D/short.raw --dims 1e30,1,1 --type uint8", "--dims '1e30,1,1' must be three whole numbers X,Y,Z"},
   };
   return r;
 }
