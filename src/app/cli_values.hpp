@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "scrim/base/vec.hpp"
 
@@ -14,5 +15,7 @@ Vec3d parse_vec3(const std::string& text, const std::string& option);
 std::pair<int, int> parse_size(const std::string& text, const std::string& option);
 // --dims "X,Y,Z": three whole voxel counts within int64 (the grid's checks come later).
 std::array<int64_t, 3> parse_dims(const std::string& text);
+// Radix-k factors "4,2" (or "4x2"); throws Error naming --radix.
+std::vector<int> parse_radix(const std::string& text);
 
 }  // namespace scrim::app

@@ -22,8 +22,6 @@ std::span<float> piece_floats(image::Image& image, const Rect& piece);
 // wherever that does not reach — only what it leaves uncovered is zeroed.
 void start_from(image::Image& acc, const image::Image& image, const Rect& piece);
 void start_from(image::Image& acc, const Piece& piece);
-// Every pixel of acc outside `piece` transparent.
-void zero_outside(image::Image& acc, const Rect& piece);
 
 // Blends the contributions of one group into one image as they arrive, in visibility order:
 // the group's members are positions 0..k−1 and this rank is `self`. Whenever the piece just in
@@ -46,6 +44,11 @@ class OrderedAccumulator {
   std::vector<bool> arrived_;
   int front_, back_, members_, threads_;
 };
+
+// Waits for every posted receive and hands each piece, as it lands, to `acc` as member
+// `members[i]` (requests[i] fills buffers[i]).
+void accumulate_arrivals(std::vector<comm::Request>& requests, std::vector<IncomingPiece>& buffers,
+                         const std::vector<int>& members, OrderedAccumulator& acc, Stats& stats);
 
 // The state of the radix-k rounds after they ran: this rank's image for its final strip, and
 // for every participant its strip and the rect of its image (the same on every rank).
@@ -71,17 +74,12 @@ RadixState run_radix(const Context& ctx, const std::vector<int>& ranks, const co
 image::Image gather_to_display(const Context& ctx, const std::vector<int>& ranks, const image::Image& mine,
                                const std::vector<Rect>& rects, bool participant, Stats& stats);
 
-// The final image for one rank: `image` full screen, over the background.
-image::Image finish_alone(image::Image image, const Context& ctx);
+// The final image made of `image`, which holds everything blended: widened to the full screen,
+// over the background (a single rank's, or the display's once every piece is in).
+image::Image final_image(image::Image image, const Context& ctx);
 
 // Blends the background under `image` (nothing to do for a transparent background).
 void blend_background(image::Image& image, const Context& ctx, Stats& stats);
 
-// Sets every pixel of `image` inside `rect` (within the image's rect) to `value`.
-void fill_rect(image::Image& image, const Rect& rect, image::Rgba value);
-
-// Sets every pixel of the full-screen `image` that no rect of `covered` reaches to `value`.
-// The rects must not share rows (final strips, or rects inside them).
-void fill_uncovered(image::Image& image, std::vector<Rect> covered, image::Rgba value);
 
 }  // namespace scrim::composite

@@ -15,7 +15,7 @@ class SerialDirectSend final : public Compositor {
 
   image::Image compose(const image::Image& mine, const Context& ctx, Stats& stats) override {
     const comm::Communicator& comm = *ctx.comm;
-    if (ctx.size() == 1) return finish_alone(mine, ctx);
+    if (ctx.size() == 1) return final_image(mine, ctx);
     fault_point_round(1, comm.rank());
     if (comm.rank() != ctx.display_rank) {
       Outbox outbox(ctx, stats);
@@ -44,19 +44,8 @@ class SerialDirectSend final : public Compositor {
       const int r = ctx.order[static_cast<std::size_t>(positions[i])];
       receives.push_back(buffers[i].receive(r, comm::kSerial, ctx, stats));
     }
-    while (true) {
-      int done;
-      int64_t words = 0;
-      {
-        TraceScope waiting(stats.trace, "receive / wait");
-        done = comm::wait_any(receives, &words);
-      }
-      if (done < 0) break;
-      IncomingPiece& in = buffers[static_cast<std::size_t>(done)];
-      in.arrived(words);
-      acc.arrive(positions[static_cast<std::size_t>(done)], in.take(stats), stats);
-    }
-    return finish_alone(acc.take(), ctx);
+    accumulate_arrivals(receives, buffers, positions, acc, stats);
+    return final_image(acc.take(), ctx);
   }
 };
 
