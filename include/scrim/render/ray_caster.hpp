@@ -33,6 +33,7 @@ namespace scrim::render {
 
 class MacroCellGrid;
 class ClassificationTable;
+class RowPairs;
 
 struct RenderStats {
   int64_t rays = 0;             // pixels whose ray meets the brick
@@ -42,13 +43,17 @@ struct RenderStats {
   double seconds = 0;
 };
 
-// A brick's rendering: its pixels (inside the rect its box projects to), its depth (nearest
-// distance of the box along the view axis — informative; visibility order comes from the
-// k-d tree) and what it cost.
+// A brick's rendering: its pixels, its depth (nearest distance of the box along the view axis —
+// informative; visibility order comes from the k-d tree) and what it cost. The image's rect is
+// tight: the bounding box of its pixels with alpha > 0, found tile by tile while rendering (empty
+// when every pixel is transparent); it lies inside the rect the box projects to
+// (expected_rect). `row_active` counts those pixels in each row of it, for compositors that
+// balance their regions by work.
 struct PartialImage {
   image::Image image;
   double depth = 0;
   RenderStats stats;
+  std::vector<int32_t> row_active;  // by row of image.rect(), from its y0
 };
 
 // The ray marchers this build has, widest first: some of avx512, avx2, and always scalar.
@@ -102,11 +107,20 @@ struct RayTable {
   std::vector<PixelRay> rays;  // row-major over rect
 };
 
+// What a RayCaster builds once and every frame reuses (a render session keeps the RayCaster):
+// per brick, the macro cells' value ranges and the SIMD marcher's voxel layout (RowPairs); per
+// transfer function, the classification table and the macro cells' visibility
+// (set_transfer_function rebuilds only these); per camera, the rays (ray_table, which the caller
+// may keep while the camera stays). Nothing else outlives a render.
 class RayCaster {
  public:
-  // `data` must hold required_region(owned, ...). `owned` is in global voxel coordinates.
+  // `data` must hold required_region(owned, ...) and outlive the RayCaster. `owned` is in global
+  // voxel coordinates.
   RayCaster(const volume::Volume& data, const Box3d& owned, const scene::TransferFunction& tf,
             const scene::RenderSettings& settings);
+
+  // Renders with `tf` from now on; keeps what depends on the voxels only.
+  void set_transfer_function(const scene::TransferFunction& tf);
 
   // `progress`, when given, is called now and then from the calling thread while the tiles are
   // rendered (DSRB's colocated scheduler serves other ranks from it).
@@ -141,6 +155,7 @@ class RayCaster {
   // a brick once per slab).
   std::shared_ptr<const ClassificationTable> table_;
   std::vector<int> visibility_;  // per macro cell; empty: no skipping
+  std::shared_ptr<const RowPairs> row_pairs_;  // the SIMD marcher's voxel layout (built once), or null
   std::vector<float> specular_;
 };
 
