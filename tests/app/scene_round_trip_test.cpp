@@ -39,7 +39,7 @@ const std::vector<Case>& cases() {
        {"render", "vol.nrrd", "--width", "20", "--height", "16", "--eye", "80,30,90", "--at", "30,33,32", "--ortho",
         "--ortho-height", "70", "--tf", "tf.json", "--preset-range", "--transparent", "--renderer", "slice", "--skip",
         "--no-shade", "--compositor", "dsrb", "--regions", "8", "--scheduler", "colocated", "--collectors", "published",
-        "--group", "3", "--encoding", "sparse", "--pixel-format", "f16", "--compress", "none", "--sparse-below", "0.3"}},
+        "--group", "3", "--balance", "rects", "--encoding", "sparse", "--pixel-format", "f16", "--compress", "none", "--sparse-below", "0.3"}},
       {"perspective again, exact", {"render", "--scene", "ortho.json", "--perspective", "--exact", "--size", "20x16"}},
       {"slice-based depth of field",
        {"render", "vol.nrrd", "--size", "24x20", "--dof", "--aperture", "1.2", "--focus-depth", "40", "--dof-slab-blur",
