@@ -63,6 +63,14 @@ std::string explain(const CLI::App& app, int argc, char** argv, const CLI::Parse
       }
     }
   }
+  // "--out is required": name every spelling (the help lists -o,--out) and what it takes.
+  if (dynamic_cast<const CLI::RequiredError*>(&error) && sub) {
+    const std::string what = error.what();
+    const auto end = what.find(" is required");
+    if (end != std::string::npos)
+      if (const CLI::Option* opt = sub->get_option_no_throw(what.substr(0, end)); opt && opt->nonpositional())
+        return "give " + opt->get_name(false, true) + ": " + opt->get_description();
+  }
   if (!sub) {
     std::string names;
     for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; }))

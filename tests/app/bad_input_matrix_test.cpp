@@ -183,6 +183,10 @@ const std::vector<Row>& rows() {
       {"ranks given other sweep frames", "if [ $OMPI_COMM_WORLD_RANK = 1 ]; then n=3; else n=2; fi; exec $SCRIM sweep synthetic:sphere:8 --size 8x8 --frames $n -o $D/frames", "rank 1: this rank was given other parameters than rank 0 (--frames, --fps or --out differ)", 2, 1},
       {"ranks given other calibration repeats", "if [ $OMPI_COMM_WORLD_RANK = 1 ]; then r=5; else r=3; fi; exec $SCRIM calibrate --repeats $r -o $D/t.json", "rank 1: this rank was given other parameters than rank 0 (--repeats, --threads or -o differ)", 2, 1},
       {"info dims not whole numbers", "$SCRIM info $D/short.raw --dims 1e30,1,1 --type uint8", "--dims '1e30,1,1' must be three whole numbers X,Y,Z"},
+      {"a volume one voxel wide", "$SCRIM render $D/slab.raw --dims 1,1,64 --type uint8 --size 16x16 -o $D/out.png", "volume '$D/slab.raw' is 1×1×64 voxels: the ray caster needs at least 2 along every axis"},
+      {"a VTI one voxel thick", "$SCRIM render $D/slab.vti --size 16x16 -o $D/out.png", "volume '$D/slab.vti' is 8×8×1 voxels: the ray caster needs at least 2 along every axis"},
+      {"NRRD magic without a version", "$SCRIM render $D/bare.nrrd --size 16x16 -o $D/out.png", "the magic 'NRRD' is not a NRRD version scrim reads; it must be one of NRRD0001..NRRD0005"},
+      {"a required option left out", "$SCRIM sweep synthetic:sphere:8 --size 8x8 --frames 2", "give -o,--out: A new or empty directory for PNG frames, or FILE.mp4", 1, 2},
   };
   return r;
 }
@@ -226,6 +230,14 @@ void make_inputs(const fs::path& d, bool hdf5) {
   nrrd("kinds.nrrd", "NRRD0004", "sizes: 4 4 4\nkinds: space space\nencoding: raw\n", std::string(64, '\0'));
   nrrd("skip.nrrd", "NRRD0004", "sizes: 2 2 2\nencoding: raw\nbyte skip: 100\n", "12345678");
   nrrd("lines.nrrd", "NRRD0004", "sizes: 2 2 2\nencoding: raw\nline skip: 5\n", "12345678\n");
+  nrrd("bare.nrrd", "NRRD", "sizes: 2 2 2\nencoding: raw\n", "12345678");
+  std::string slab_values;
+  for (int i = 0; i < 64; ++i) slab_values += std::to_string(i) + " ";
+  testing::write_file(d / "slab.vti",
+                      "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+                      "<ImageData WholeExtent=\"0 7 0 7 0 0\" Origin=\"0 0 0\" Spacing=\"1 1 1\"><Piece Extent=\"0 7 0 7 0 0\">"
+                      "<PointData Scalars=\"a\"><DataArray type=\"UInt8\" Name=\"a\" format=\"ascii\">" +
+                          slab_values + "</DataArray></PointData></Piece></ImageData></VTKFile>\n");
   testing::write_file(d / "word.nrrd", "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nencoding: ascii\n\n1 2\nfour 4 5 6 7 8\n");
   testing::write_file(d / "huge.nrrd", "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nencoding: ascii\n\n1 2 1e999 4 5 6 7 8\n");
   testing::write_file(d / "nul.nrrd", std::string("NRRD0004\ntype: uint8\0\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n12345678", 71));
