@@ -42,6 +42,12 @@ void check_exact_sampling(const scene::Camera& camera, const scene::CameraSpec& 
   const Box3d box = grid.world_bounds();
   // The volume's own extent in steps: past 2^24 the lattice index itself is not exact.
   const double diagonal_steps = length(box.hi - box.lo) / step_world;
+  // A step past the diagonal leaves every ray one sample at most, most of them none: a blank
+  // image, not a coarse one.
+  if (!(diagonal_steps >= 1))
+    throw Error(cat("--step ", step, " is longer than the volume's diagonal (", diagonal_steps * step,
+                    " of its smallest spacing): rays would take one sample at most, most of them none, and the image "
+                    "would be blank; use --step ", diagonal_steps * step, " or less (0.5 is the default)"));
   if (!(diagonal_steps < kLatticeSteps))
     throw Error(cat("the volume's diagonal is ", diagonal_steps, " sample steps long (--step ", step,
                     " × its smallest spacing ", smallest, "; spacing (", spacing,

@@ -22,8 +22,9 @@ namespace scrim::app {
 void check_renderable_grid(const volume::Grid& grid, const std::string& name, const std::string& spacing_option);
 
 // Throws Error naming the camera option (--zoom, --fov, --eye, --ortho-height) or --step when
-// the float32 lattice of `camera`'s rays through `grid` would misplace samples. `step` is the
-// sample distance in units of the smallest spacing.
+// the float32 lattice of `camera`'s rays through `grid` would misplace samples, or (--step) when
+// a step is longer than the volume's diagonal. `step` is the sample distance in units of the
+// smallest spacing.
 void check_exact_sampling(const scene::Camera& camera, const scene::CameraSpec& spec, const volume::Grid& grid,
                           double step);
 

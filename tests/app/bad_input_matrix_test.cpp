@@ -186,6 +186,7 @@ const std::vector<Row>& rows() {
       {"a volume one voxel wide", "$SCRIM render $D/slab.raw --dims 1,1,64 --type uint8 --size 16x16 -o $D/out.png", "volume '$D/slab.raw' is 1×1×64 voxels: the ray caster needs at least 2 along every axis"},
       {"a VTI one voxel thick", "$SCRIM render $D/slab.vti --size 16x16 -o $D/out.png", "volume '$D/slab.vti' is 8×8×1 voxels: the ray caster needs at least 2 along every axis"},
       {"NRRD magic without a version", "$SCRIM render $D/bare.nrrd --size 16x16 -o $D/out.png", "the magic 'NRRD' is not a NRRD version scrim reads; it must be one of NRRD0001..NRRD0005"},
+      {"a step longer than the volume", "$SCRIM render synthetic:box:16 --size 16x16 --step 100 -o $D/out.png", "--step 100 is longer than the volume's diagonal (25.9808 of its smallest spacing): rays would take one sample at most, most of them none, and the image would be blank; use --step 25.9808 or less"},
       {"a required option left out", "$SCRIM sweep synthetic:sphere:8 --size 8x8 --frames 2", "give -o,--out: A new or empty directory for PNG frames, or FILE.mp4", 1, 2},
   };
   return r;
