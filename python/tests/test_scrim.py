@@ -8,6 +8,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -34,8 +35,11 @@ def cli_npy(tmp_path, *args):
 
 
 def cli_error(*args):
-    r = subprocess.run([SCRIM, "render", *map(str, args), "-o", "/nonexistent-dir/x.npy"], capture_output=True, text=True)
-    assert r.returncode != 0
+    """The message of a `scrim render ARGS` that fails (into a folder of its own: outputs are checked first)."""
+    with tempfile.TemporaryDirectory() as d:
+        r = subprocess.run([SCRIM, "render", *map(str, args), "-o", os.path.join(d, "x.npy")], capture_output=True,
+                           text=True)
+        assert r.returncode != 0 and not os.listdir(d)
     return r.stderr.strip().removeprefix("scrim: error: ")
 
 
@@ -108,6 +112,23 @@ def test_a_scene_file_and_output(tmp_path):
     np.testing.assert_array_equal(img, np.load(tmp_path / "out.npy"))
     np.testing.assert_array_equal(img, scrim.render(scene=scene))
     assert img.shape == (40, 48, 4)
+
+
+def test_version_and_arrays_of_volumes():
+    assert scrim.__version__.count(".") == 2
+    head = np.asarray(scrim.read_volume(ROOT / "data" / "headsq" / "quarter.nhdr"))
+    assert head.dtype == np.int16 and head.shape == (93, 64, 64)
+    assert np.asarray(scrim.Volume(field((4, 5, 6))), dtype=np.float64).dtype == np.float64
+
+
+def test_the_readme_snippet_runs_as_written(tmp_path):
+    """The README's first Python block, run from the repository's folder under this Python."""
+    readme = (ROOT / "README.md").read_text()
+    snippet = readme.split("```python\n", 1)[1].split("```", 1)[0]
+    r = subprocess.run([sys.executable, "-c", snippet], cwd=ROOT, capture_output=True, text=True, timeout=120,
+                       env=dict(os.environ, OMP_NUM_THREADS="1"))
+    assert r.returncode == 0, r.stderr
+    assert "(600, 800, 4) (93, 64, 64) int16" in r.stdout
 
 
 def test_presets_and_compositors():
@@ -188,6 +209,20 @@ def test_example_numpy_field(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "field.png").stat().st_size > 1000
+    # The coverage it reports is the volume's (alpha kept), not the background's 100 %.
+    covered = float(r.stdout.rsplit(", ", 1)[1].split(" %")[0])
+    assert 5 < covered < 95, r.stdout
+
+
+def test_examples_run_under_a_python_without_numpy(tmp_path):
+    """A python3 without numpy first (a venv, pyenv): the example re-runs itself under Debian's."""
+    subprocess.run(["/usr/bin/python3", "-m", "venv", "--without-pip", str(tmp_path / "venv")], check=True)
+    bare = str(tmp_path / "venv" / "bin" / "python3")
+    assert subprocess.run([bare, "-c", "import numpy"], capture_output=True).returncode != 0
+    r = subprocess.run([bare, str(ROOT / "examples" / "render_numpy.py"), str(tmp_path / "f.png")],
+                       capture_output=True, text=True, timeout=120, env={"PATH": os.environ["PATH"], "OMP_NUM_THREADS": "1"})
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "f.png").exists()
 
 
 def test_example_in_situ_mpi4py(tmp_path):

@@ -1,5 +1,6 @@
 #include "bench_inputs.hpp"
 
+
 #include <filesystem>
 #include <limits>
 #include <random>
@@ -9,12 +10,14 @@
 #include "scrim/base/error.hpp"
 #include "scrim/base/files.hpp"
 #include "scrim/base/simulation.hpp"
+#include "scrim/comm/collective_error.hpp"
 #include "scrim/comm/request.hpp"
 #include "scrim/image/image_io.hpp"
 #include "scrim/image/sparse_image.hpp"
 #include "scrim/partition/kd_tree.hpp"
 #include "scrim/render/ray_caster.hpp"
 #include "scrim/scene/scene.hpp"
+#include "exact_sampling.hpp"
 #include "volume_loading.hpp"
 
 namespace scrim::app {
@@ -88,14 +91,15 @@ void model_inputs(BenchInputs& in, const std::string& spec, unsigned seed, int w
   int64_t count = 0;
   double lo = std::numeric_limits<double>::infinity();
   volume::Volume brick;
-  if (!idle) {
+  comm::collectively(world, [&] {  // a rank's failed read stops every rank before the collectives below
+    if (idle) return;
     brick = source->read_region(render::required_region(tree.brick(me), grid, false));
     volume::dispatch(brick.type(), [&](auto t) {
       using T = decltype(t);
       const T* v = brick.data<T>();
       for (int64_t i = 0; i < brick.voxel_count(); ++i) lo = std::min(lo, static_cast<double>(v[i]));
     });
-  }
+  });
   lo = world.min(lo);
   if (!idle) {
     const Box3d owned = tree.brick(me);
@@ -142,12 +146,19 @@ void rendered_inputs(BenchInputs& in, const std::string& spec, int w, int h, con
   s.volume.path = spec.substr(7);
   s.width = w;
   s.height = h;
-  std::unique_ptr<volume::VolumeSource> source = open_scene_volume(s.volume);
+  // A rank that fails to open or read stops every rank before the collectives below.
+  std::unique_ptr<volume::VolumeSource> source;
+  comm::collectively(world, [&] {
+    source = open_scene_volume(s.volume);
+    check_renderable_grid(source->info().grid, source->info().name, "");
+  });
   const volume::Grid& grid = source->info().grid;
   partition::KdTree tree(grid, P);
   const Box3d owned = idle ? Box3d{} : tree.brick(me);
   LoadedVolume loaded;
-  if (!idle) loaded = load_region(*source, render::required_region(owned, grid, false), s.volume);
+  comm::collectively(world, [&] {
+    if (!idle) loaded = load_region(*source, render::required_region(owned, grid, false), s.volume);
+  });
   const bool any = !idle && loaded.range.lo <= loaded.range.hi;
   const double lo = world.min(any ? loaded.range.lo : std::numeric_limits<double>::infinity());
   const double hi = world.max(any ? loaded.range.hi : -std::numeric_limits<double>::infinity());
@@ -170,25 +181,27 @@ nlohmann::json dump_layout(const fs::path& dir) {
   return nlohmann::json::parse(read_text_file(dir / "layout.json", "dump layout"));
 }
 
-BenchInputs dumped_inputs(const std::string& spec, int me, int P, int w, int h) {
+BenchInputs dumped_inputs(const std::string& spec, int me, int P, int w, int h, const comm::Communicator& world) {
   BenchInputs in;
   const fs::path dir = spec.substr(5);
-  nlohmann::json layout = dump_layout(dir);
-  if (layout["ranks"].get<int>() != P)
-    throw Error(cat("dump '", dir.string(), "' holds ", layout["ranks"].get<int>(), " ranks' images; run with -np ",
-                    layout["ranks"].get<int>()));
-  const int dw = layout["width"].get<int>(), dh = layout["height"].get<int>();
-  if (dw != w || dh != h)
-    throw Error(cat("dump '", dir.string(), "' holds ", dw, "x", dh, " images; run with --size ", dw, "x", dh));
-  image::Image full = image::read_npy(dir / cat("rank_", me, ".npy"));
-  if (full.width() != w || full.height() != h)
-    throw Error(cat("dump '", dir.string(), "': rank_", me, ".npy is ", full.width(), "x", full.height(),
-                    ", its layout.json says ", w, "x", h, "; dump it again"));
-  auto r = layout["rects"][static_cast<std::size_t>(me)];
-  Rect rect{r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>()};
-  in.mine = image::Image(full.width(), full.height(), rect, image::Image::Uninitialised{});
-  for (int y = rect.y0; y < rect.y1; ++y) std::copy_n(full.row(y) + 4 * rect.x0, 4 * rect.width(), in.mine.row(y));
-  in.order = layout["order"].get<std::vector<int>>();
+  comm::collectively(world, [&] {  // a rank that cannot read its part stops every rank
+    nlohmann::json layout = dump_layout(dir);
+    if (layout["ranks"].get<int>() != P)
+      throw Error(cat("dump '", dir.string(), "' holds ", layout["ranks"].get<int>(), " ranks' images; run with -np ",
+                      layout["ranks"].get<int>()));
+    const int dw = layout["width"].get<int>(), dh = layout["height"].get<int>();
+    if (dw != w || dh != h)
+      throw Error(cat("dump '", dir.string(), "' holds ", dw, "x", dh, " images; run with --size ", dw, "x", dh));
+    image::Image full = image::read_npy(dir / cat("rank_", me, ".npy"));
+    if (full.width() != w || full.height() != h)
+      throw Error(cat("dump '", dir.string(), "': rank_", me, ".npy is ", full.width(), "x", full.height(),
+                      ", its layout.json says ", w, "x", h, "; dump it again"));
+    auto r = layout["rects"][static_cast<std::size_t>(me)];
+    Rect rect{r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>()};
+    in.mine = image::Image(full.width(), full.height(), rect, image::Image::Uninitialised{});
+    for (int y = rect.y0; y < rect.y1; ++y) std::copy_n(full.row(y) + 4 * rect.x0, 4 * rect.width(), in.mine.row(y));
+    in.order = layout["order"].get<std::vector<int>>();
+  });
   return in;
 }
 
@@ -223,7 +236,7 @@ std::pair<int, int> dumped_size(const std::string& source) {
 BenchInputs make_inputs(const std::string& source, unsigned seed, int w, int h, const comm::Communicator& world,
                         int reserved) {
   const Ranks rk{world.rank(), world.size() - (reserved >= 0 ? 1 : 0), world.rank() == reserved};
-  BenchInputs in = source.rfind("dump:", 0) == 0 ? dumped_inputs(source, rk.me, rk.P, w, h)
+  BenchInputs in = source.rfind("dump:", 0) == 0 ? dumped_inputs(source, rk.me, rk.P, w, h, world)
                                                  : generated_inputs(source, seed, w, h, world, rk, reserved);
   // What a renderer counts while it renders (a rendered source has them already): the active
   // pixels of each row, for regions balanced by work. Outside the timed frames.

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "thread_limit.hpp"
 #include "scrim/base/aligned_buffer.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/files.hpp"
@@ -59,11 +60,20 @@ double round_trip(const comm::Communicator& c, std::size_t floats, int repeats) 
 
 void run_calibrate(const CalibrateFlags& f) {
   const comm::Communicator world = comm::Communicator::world();
+  // Both ranks send the same messages as many times: other --repeats would pair a 4-byte receive
+  // with a 16 MiB send.
+  const std::string mine = cat(f.repeats, "|", f.threads, "|", f.output);
+  comm::agree(world, world.broadcast(mine, 0) == mine
+                         ? std::string()
+                         : "this rank was given other parameters than rank 0 (--repeats, --threads or -o differ); every "
+                           "rank must run the same command line");
   comm::collectively(world, [&] {
     if (world.size() < 2)
       throw Error("scrim calibrate measures messages between ranks: run it under mpirun with at least 2 ranks "
                   "(one per node, on the nodes you will render on)");
-    if (f.repeats < 3) throw Error("--repeats must be at least 3");
+    if (f.repeats < 3 || f.repeats > 100000)
+      throw Error(cat("--repeats ", f.repeats, " must be between 3 and 100000 (round trips per measurement)"));
+    check_threads(f.threads, "--threads");
     if (world.rank() == 0) AtomicFile probe(f.output);  // fail now, not after measuring, if unwritable
   });
   const double alpha = round_trip(world, 1, f.repeats) / 2;

@@ -12,6 +12,7 @@
 #include "bench_inputs.hpp"
 #include "cli_values.hpp"
 #include "render_delay.hpp"
+#include "thread_limit.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/files.hpp"
 #include "scrim/base/simulation.hpp"
@@ -54,6 +55,24 @@ void write_text(const fs::path& path, const std::string& text) {
   AtomicFile file(path);
   file.write(text.data(), text.size());
   file.commit();
+}
+
+// --json and --trace against each other and against every file the run reads (--params, a
+// file: render delay, a render: volume, a dump: directory's files); --dump must not be the
+// dump: source it reads.
+void check_bench_outputs(const BenchFlags& f) {
+  std::vector<fs::path> inputs{f.compositing.params};
+  if (f.render_delay.rfind("file:", 0) == 0) inputs.emplace_back(f.render_delay.substr(5));
+  if (f.source.rfind("render:", 0) == 0) inputs.emplace_back(f.source.substr(7));
+  if (f.source.rfind("dump:", 0) == 0) {
+    const fs::path dir = f.source.substr(5);
+    std::error_code ec;
+    if (!f.dump.empty() && fs::exists(dir, ec) && fs::equivalent(dir, f.dump, ec))
+      throw Error(cat("--dump '", f.dump, "' is the --source dump:", dir.string(), " directory that this run reads; "
+                      "choose another directory"));
+    for (const auto& e : fs::directory_iterator(dir, ec)) inputs.push_back(e.path());
+  }
+  check_outputs({{"--json", f.json}, {"--trace", f.trace}}, inputs);
 }
 
 // What one (compositor, encoding) pair measured over its frames.
@@ -101,29 +120,50 @@ class CompositeBench {
  private:
   // The options, the inputs, the context and the serial reference; --dump. Collective.
   void set_up() {
-    comm::collectively(world_, [&] {
+    // Every rank runs the same frames of the same compositors (a rank given other --frames would
+    // wait for ever in a frame the others never start).
+    const std::string loops = cat(f_.size, "|", f_.compositors, "|", f_.encodings, "|", f_.frames, "|", f_.warmup, "|",
+                                  f_.interleave, "|", f_.json.empty(), f_.trace.empty(), f_.dump.empty(), f_.timing_only);
+    comm::agree(world_, world_.broadcast(loops, kDisplayRank) == loops
+                            ? std::string()
+                            : "this rank was given other parameters than rank 0 (size, compositors, frames or outputs "
+                              "differ); every rank must run the same command line");
+    comm::collectively(world_, [&] {  // every check on every rank, before the inputs' collectives
       const bool dumped = f_.source.rfind("dump:", 0) == 0;
       if (!f_.size.empty()) std::tie(w_, h_) = parse_size(f_.size, "--size");
       else if (dumped) std::tie(w_, h_) = dumped_size(f_.source);
       else std::tie(w_, h_) = std::pair{1024, 1024};
+      const std::vector<double> bg = parse_doubles(f_.background, 4, "--background");
+      if (!std::all_of(bg.begin(), bg.end(), [](double v) { return v >= 0 && v <= 1; }) || bg[0] > bg[3] ||
+          bg[1] > bg[3] || bg[2] > bg[3])
+        throw Error(cat("--background ", f_.background, " must be premultiplied r,g,b,a in [0, 1] with r, g, b ≤ a"));
       if (f_.frames < 1) throw Error("--frames must be at least 1");
       if (f_.warmup < 0) throw Error("--warmup must be 0 or more");
       if (f_.start != "synchronous" && f_.start != "asynchronous")
         throw Error(cat("--start '", f_.start, "' must be synchronous (after every rank rendered) or asynchronous"));
       options_ = f_.compositing.options();
+      for (const std::string& e : split(f_.encodings, ",")) {  // each --encodings value, before anything runs
+        CompositeFlags one = f_.compositing;
+        one.encoding = e;
+        (void)one.options();
+      }
       names_ = chosen(f_.compositors);
+      if (names_.empty()) throw Error(cat("--compositors '", f_.compositors, "' names no compositor; give names or all"));
       for (const std::string& n : names_)
         reserved_ = std::max(reserved_, composite::make_compositor(n)->reserved_rank(P_, options_));
-      if (!f_.dump.empty() && display_ && !fs::is_directory(f_.dump))
+      check_threads(f_.threads, "--threads");
+      // Every rank writes its partial image there: every rank checks.
+      if (!f_.dump.empty() && !fs::is_directory(f_.dump))
         throw Error(cat("--dump '", f_.dump, "' is not a directory; create it first"));
+      check_bench_outputs(f_);
       if (f_.timing_only) sim::enable_timing_only(f_.gamma >= 0 ? f_.gamma : options_.machine.gamma);
       if (f_.sim_active != 1) {
         if (!f_.timing_only) throw Error("--sim-active-fraction models pieces without pixels: it needs --timing-only");
         sim::set_active_fraction(f_.sim_active);
       }
-      in_ = make_inputs(f_.source, f_.seed, w_, h_, world_, reserved_);
-      delay_.emplace(f_.render_delay, f_.delay_seed, in_.render_s, in_.work);
     });
+    in_ = make_inputs(f_.source, f_.seed, w_, h_, world_, reserved_);  // each rank's reads in collectives of their own
+    comm::collectively(world_, [&] { delay_.emplace(f_.render_delay, f_.delay_seed, in_.render_s, in_.work); });
     comm::collectively(world_, [&] {
       std::vector<double> bg = parse_doubles(f_.background, 4, "--background");
       ctx_ = composite::make_context(world_, in_.order, in_.mine.rect(), w_, h_,

@@ -31,20 +31,17 @@ image::Image render_embedded(const EmbeddedOptions& options, std::unique_ptr<vol
     if (source && !f.volume.empty())
       throw Error(cat("give the volume as an array or as a file ('", f.volume, "'), not both"));
     if (f.print_scene || f.list_presets || f.list_compositors)
-      throw Error("--print-scene, --list-presets and --list-compositors have Python functions of their own "
-                  "(scrim.scene_json, scrim.presets, scrim.compositors)");
+      throw Error("print_scene is the command's (scrim render … --print-scene); list_presets and list_compositors have "
+                  "Python functions of their own: scrim.presets() and scrim.compositors()");
     // No --output: nothing written, alpha kept (as `scrim render -o FILE.npy` gives it).
     if (!f.given("--output")) f.output.clear();
     else if (!image::is_image_extension(f.output))
       throw Error(cat("output '", f.output, "': unknown image extension; use .png (8-bit) or .npy (float32 RGBA)"));
   });
-  check_render_flags(f, world);
-  std::vector<std::filesystem::path> outputs;
-  for (const std::string& path : {f.output, f.timings}) if (!path.empty()) outputs.emplace_back(path);
-  RenderSession session(f, world, outputs, std::move(source));
+  RenderSession session(f, world, {{"output", f.output}, {"--timings", f.timings}, {"--trace", f.trace}}, std::move(source));
   session.set_quiet(!options.verbose);
   Stopwatch frame_clock;
-  image::Image image = render_frame(session, f, !options.verbose);
+  image::Image image = render_frame(session, !options.verbose);
   session.record().frame_s = frame_clock.seconds();
   if (!f.output.empty()) session.write(f.output, image);
   session.report(f, f.output.empty() ? std::string("an array") : f.output, total.seconds());
