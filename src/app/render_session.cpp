@@ -8,6 +8,7 @@
 #include <cstring>
 #include <iostream>
 #include <limits>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -25,11 +26,13 @@
 #include "scrim/base/fault.hpp"
 #include "scrim/base/files.hpp"
 #include "scrim/base/memory.hpp"
+#include "scrim/base/simulation.hpp"
 #include "scrim/base/strings.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/comm/collective_error.hpp"
 #include "scrim/image/blend.hpp"
 #include "scrim/image/image_io.hpp"
+#include "scrim/image/sparse_image.hpp"
 #ifdef SCRIM_HAVE_GL
 #include "scrim/render/gl_ray_caster.hpp"
 #endif
@@ -194,6 +197,19 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
     }
   }
   render::PartialImage frame;
+  // Under a sparse or automatic encoding the renderer's image also as runs, made on its threads
+  // and in its time, whose slices the compositor sends as they are (Context::encoded).
+  std::optional<image::SparseImage> runs;
+  auto encode_runs = [&] {
+    const composite::WireOptions& wire = options_.wire;
+    if (overlapped || part.compose || P == 1 || wire.encoding == composite::Encoding::dense ||
+        wire.pixels != image::PixelFormat::f32 || wire.compression != composite::Compression::none || sim::timing_only())
+      return;
+    Stopwatch clock;
+    runs = image::SparseImage::encode(frame.image, frame.image.rect(), image::PixelFormat::f32, SIZE_MAX,
+                                      scene_.render.threads);
+    frame.stats.seconds += clock.seconds();
+  };
   double render_end = -1;  // on sim::now()'s clock, before any wait for the others
   auto render_brick = [&] {
     if (!has_brick_) {
@@ -206,6 +222,7 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
     std::function<void()> progress;
     if (overlapped) progress = [&] { compositor_->progress(); };
     frame = part.render(progress);
+    encode_runs();
     render_end = sim::now();
     record_.render_s += frame.stats.seconds;
   };
@@ -237,6 +254,7 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
     else
       make_ctx(frame.image.rect(), frame.row_active);
   }
+  if (runs) ctx.encoded = {&frame.image, &*runs};
   ctx.render_seconds = frame.stats.seconds;  // auto learns the imbalance from it
   ctx.render_end = render_end;                // and what the user waits for from it
 
