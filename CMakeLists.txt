@@ -16,6 +16,8 @@ option(SCRIM_BUILD_PYTHON "Build the Python module (import scrim; needs pybind11
 option(SCRIM_SMPI "Build for SimGrid SMPI (compile with smpicxx; the smpi preset)" OFF)
 set(SCRIM_WITH_HDF5 AUTO CACHE STRING "Read HDF5 datasets (parallel HDF5 preferred): ON, OFF, or AUTO (when found)")
 set(SCRIM_WITH_ICET AUTO CACHE STRING "Build the IceT adapter: ON, OFF, or AUTO (when IceT is found)")
+set(SCRIM_WITH_ICET_DROPIN AUTO CACHE STRING
+    "Build the drop-in IceT libraries for ParaView and VisIt (build/icet-dropin): ON, OFF, or AUTO (when IceT's headers are found)")
 
 # Debian's Python (with its numpy, mpi4py and h5py) for the module and the Python tests, unless
 # another is named: a Python earlier on PATH (pyenv, conda) may lack them.
@@ -69,8 +71,16 @@ endfunction()
 if(SCRIM_BUILD_PYTHON AND NOT SCRIM_SMPI)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the static parts link into the module
 endif()
+set(SCRIM_DROPIN OFF)
+if(NOT SCRIM_WITH_ICET_DROPIN STREQUAL "OFF" AND NOT SCRIM_SMPI)
+  set(SCRIM_DROPIN ON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the static parts link into the drop-in's shared libraries
+endif()
 add_subdirectory(src)
 add_subdirectory(src/gpu)
+if(SCRIM_DROPIN)
+  add_subdirectory(src/icet_dropin)
+endif()
 option(SCRIM_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang; the fuzz preset, scripts/fuzz)" OFF)
 if(SCRIM_BUILD_FUZZ)
   add_subdirectory(fuzz)

@@ -1,0 +1,259 @@
+#include "compositing.hpp"
+
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+
+#include "depth_composite.hpp"
+#include "diagnostics.hpp"
+#include "pixels.hpp"
+#include "scrim/base/error.hpp"
+#include "scrim/comm/collective_error.hpp"
+#include "timing.hpp"
+
+namespace scrim::icet {
+
+namespace {
+
+// scrim's defaults, but for one: DSRB's scheduler by default sets a rank aside that renders
+// nothing, and under an application every rank renders, so it schedules on a compositing rank
+// (as `auto` runs it). The one place that knows of an option.
+composite::Options options_for(const std::string& name) {
+  composite::Options o;
+  if (name == "dsrb" || name == "dsrb-tod") o.dsrb_scheduler = "colocated";
+  return o;
+}
+
+std::string usable_compositors() {
+  std::string names;
+  for (const composite::CompositorInfo& c : composite::registry())
+    if (c.ordered) names += (names.empty() ? "" : ", ") + c.name;
+  return names;
+}
+
+std::string check_name(const std::string& name) {
+  for (const composite::CompositorInfo& c : composite::registry())
+    if (c.name == name) {
+      if (c.ordered) return "";
+      return cat("scrim: error: ", kCompositorVariable, "=", name, " cannot composite in visibility order; set it to ",
+                 "tod-tree, dsrb, radix-k or auto");
+    }
+  return cat("scrim: error: ", kCompositorVariable, "=", name, " is not one of scrim's compositors; set it to tod-tree, ",
+             "dsrb, radix-k or auto (the default), or one of ", usable_compositors());
+}
+
+Viewport tile_of(const State& s, int tile) {
+  const std::vector<IceTInt> v = s.integers(ICET_TILE_VIEWPORTS);
+  const auto i = static_cast<std::size_t>(4 * tile);
+  return {v[i], v[i + 1], v[i + 2], v[i + 3]};
+}
+
+std::vector<int> composite_order(const State& s) {
+  if (s.enabled(ICET_ORDERED_COMPOSITE)) {
+    const std::vector<IceTInt> o = s.integers(ICET_COMPOSITE_ORDER);
+    return {o.begin(), o.end()};
+  }
+  std::vector<int> o(static_cast<std::size_t>(s.integer(ICET_NUM_PROCESSES)));
+  for (std::size_t i = 0; i < o.size(); ++i) o[i] = static_cast<int>(i);
+  return o;
+}
+
+int display_of(const State& s, int tile) { return s.integers(ICET_DISPLAY_NODES)[static_cast<std::size_t>(tile)]; }
+
+Rect rect_of(const Viewport& v) { return v[2] > 0 && v[3] > 0 ? Rect{v[0], v[1], v[0] + v[2], v[1] + v[3]} : Rect{}; }
+
+IceTEnum result_depth_format(const State& s) {
+  const auto color = static_cast<IceTEnum>(s.integer(ICET_COLOR_FORMAT));
+  if (s.enabled(ICET_COMPOSITE_ONE_BUFFER) && color != ICET_IMAGE_COLOR_NONE) return ICET_IMAGE_DEPTH_NONE;
+  return static_cast<IceTEnum>(s.integer(ICET_DEPTH_FORMAT));
+}
+
+void add_to(State& s, IceTEnum timer, double seconds) { s.set_double(timer, s.real(timer) + seconds); }
+
+// This rank's part as dense colour and depth over the bounding rect of the pixels it drew
+// (depth < 1), in tile coordinates.
+DepthPart depth_part(const TilePart& part, std::size_t cb) {
+  DepthPart p;
+  p.color_bytes = cb;
+  if (part.empty()) return p;
+  const ImageBuffer& img = *part.image;
+  const float* depth = img.depth();
+  int x0 = part.target[2], x1 = 0, y0 = part.target[3], y1 = 0;
+  for (int y = 0; y < part.target[3]; ++y) {
+    const float* row = depth + int64_t{part.screen[1] + y} * img.width() + part.screen[0];
+    for (int x = 0; x < part.target[2]; ++x)
+      if (row[x] < 1.0f) {
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x + 1);
+        y0 = std::min(y0, y);
+        y1 = y + 1;
+      }
+  }
+  if (x1 <= x0) return p;
+  p.rect = {part.target[0] + x0, part.target[1] + y0, part.target[0] + x1, part.target[1] + y1};
+  const int w = x1 - x0;
+  p.depth.resize(static_cast<std::size_t>(p.rect.area()));
+  p.color.resize(static_cast<std::size_t>(p.rect.area()) * cb);
+  for (int y = y0; y < y1; ++y) {
+    const int64_t src = int64_t{part.screen[1] + y} * img.width() + part.screen[0] + x0;
+    const auto dst = static_cast<std::size_t>(int64_t{y - y0} * w);
+    std::memcpy(p.depth.data() + dst, depth + src, sizeof(float) * static_cast<std::size_t>(w));
+    if (cb)
+      std::memcpy(p.color.data() + dst * cb, img.color() + static_cast<std::size_t>(src) * cb, cb * static_cast<std::size_t>(w));
+  }
+  return p;
+}
+
+}  // namespace
+
+Compositing::Compositing(MPI_Comm comm, const State&) : blend_comm_(comm::Communicator::local()) {
+  if (comm == MPI_COMM_NULL)
+    throw IceTFailure(ICET_INVALID_VALUE,
+                      "scrim: error: scrim's IceT composites over MPI; make the context's communicator with "
+                      "icetCreateMPICommunicator");
+  MPI_Comm blend = MPI_COMM_NULL;
+  MPI_Comm_dup(comm, &blend);
+  MPI_Comm_dup(comm, &depth_comm_);
+  blend_comm_ = comm::Communicator(blend);
+  const char* named = std::getenv(kCompositorVariable);
+  name_ = named && *named ? named : kDefaultCompositor;
+  problem_ = check_name(name_);
+  // Every rank must run the same compositor, or they would wait for each other's messages forever.
+  const std::vector<std::size_t> all = blend_comm_.allgather(std::hash<std::string>{}(name_));
+  for (std::size_t r = 0; r < all.size(); ++r)
+    if (all[r] != all[0] && problem_.empty())
+      problem_ = cat("scrim: error: ", kCompositorVariable, " differs between ranks (rank ", r,
+                     " names another compositor than rank 0); set it alike on every rank");
+}
+
+Compositing::~Compositing() {
+  MPI_Comm blend = blend_comm_.raw();
+  int finalised = 0;
+  MPI_Finalized(&finalised);
+  if (finalised) return;  // the application ended MPI first; nothing can be freed any more
+  if (blend != MPI_COMM_NULL) MPI_Comm_free(&blend);
+  if (depth_comm_ != MPI_COMM_NULL) MPI_Comm_free(&depth_comm_);
+}
+
+composite::Compositor& Compositing::compositor() {
+  if (!compositor_) compositor_ = composite::make_compositor(name_);
+  return *compositor_;
+}
+
+void Compositing::before_render(const State& s, int tile, const Viewport& expected) {
+  started_.reset();
+  started_tile_ = -1;
+  if (static_cast<IceTEnum>(s.integer(ICET_COMPOSITE_MODE)) != ICET_COMPOSITE_MODE_BLEND) return;
+  composite::Compositor& c = compositor();
+  if (!c.overlaps_rendering()) return;
+  const Viewport t = tile_of(s, tile);
+  auto ctx = std::make_unique<composite::Context>(composite::make_context(
+      blend_comm_, composite_order(s), rect_of(expected), t[2], t[3], image::Rgba{}, display_of(s, tile),
+      options_for(name_), 0));
+  c.validate(*ctx);
+  stats_ = composite::Stats{};  // start() and compose() report into the same record
+  try {
+    c.start(*ctx, stats_);
+  } catch (const std::exception& e) {
+    comm::abort_job(blend_comm_, cat("scrim's IceT: ", name_, " failed to start: ", e.what()));
+  }
+  started_ = std::move(ctx);
+  started_tile_ = tile;
+}
+
+const ImageBuffer* Compositing::composite(State& s, int tile, const TilePart& mine, double render_seconds,
+                                          double render_end) {
+  if (static_cast<IceTEnum>(s.integer(ICET_COMPOSITE_MODE)) == ICET_COMPOSITE_MODE_BLEND)
+    return blend(s, tile, mine, render_seconds, render_end);
+  return depth(s, tile, mine);
+}
+
+const ImageBuffer* Compositing::blend(State& s, int tile, const TilePart& mine, double render_seconds, double render_end) {
+  const auto format = static_cast<IceTEnum>(s.integer(ICET_COLOR_FORMAT));
+  if (format == ICET_IMAGE_COLOR_NONE)
+    throw IceTFailure(ICET_INVALID_OPERATION, "Blending needs colour: the color format is ICET_IMAGE_COLOR_NONE.");
+  if (format == ICET_IMAGE_COLOR_RGB_FLOAT)
+    throw IceTFailure(ICET_INVALID_OPERATION,
+                      "scrim: error: scrim's IceT does not blend ICET_IMAGE_COLOR_RGB_FLOAT images (they have no alpha; "
+                      "IceT keeps the front one); use ICET_IMAGE_COLOR_RGBA_FLOAT");
+  const Viewport t = tile_of(s, tile);
+  const bool started = started_ && started_tile_ == tile;
+  composite::Compositor& c = compositor();
+
+  const double t0 = wall_seconds();
+  const std::optional<Rect> fixed = started ? std::optional<Rect>(started_->rects[static_cast<std::size_t>(blend_comm_.rank())])
+                                            : std::nullopt;
+  const image::Image image = to_scrim_image(mine, format, t[2], t[3], fixed);
+  add_to(s, ICET_COMPRESS_TIME, wall_seconds() - t0);
+
+  // A compositor that started before rendering composites in the context it started with.
+  composite::Context fresh;
+  if (!started) {
+    fresh = composite::make_context(blend_comm_, composite_order(s), image.rect(), t[2], t[3], image::Rgba{},
+                                    display_of(s, tile), options_for(name_), 0);
+    stats_ = composite::Stats{};
+  }
+  composite::Context& ctx = started ? *started_ : fresh;
+  ctx.render_seconds = render_seconds;
+  ctx.render_end = render_end;
+  image::Image out;
+  try {
+    if (!started) {
+      c.validate(ctx);
+      c.prepare(image, ctx);
+    }
+    out = c.compose(image, ctx, stats_);
+  } catch (const std::exception& e) {
+    // Other ranks may be waiting for this one's messages: end the job rather than hang it.
+    comm::abort_job(blend_comm_, cat("scrim's IceT: compositing with ", name_, " failed: ", e.what()));
+  }
+  started_.reset();
+  add_to(s, ICET_BLEND_TIME, stats_.blend_seconds);
+  s.set_int(ICET_BYTES_SENT, s.integer(ICET_BYTES_SENT) + static_cast<IceTInt>(stats_.bytes_sent));
+  if (blend_comm_.rank() != display_of(s, tile)) return nullptr;
+
+  const double t1 = wall_seconds();
+  const std::vector<IceTFloat> background = s.floats(ICET_TRUE_BACKGROUND_COLOR);
+  from_scrim_image(out, result_, format, result_depth_format(s),
+                   s.boolean(ICET_NEED_BACKGROUND_CORRECTION) ? background.data() : nullptr);
+  add_to(s, ICET_COMPRESS_TIME, wall_seconds() - t1);
+  return &result_;
+}
+
+const ImageBuffer* Compositing::depth(State& s, int tile, const TilePart& mine) {
+  const auto color = static_cast<IceTEnum>(s.integer(ICET_COLOR_FORMAT));
+  if (static_cast<IceTEnum>(s.integer(ICET_DEPTH_FORMAT)) != ICET_IMAGE_DEPTH_FLOAT)
+    throw IceTFailure(ICET_INVALID_OPERATION, "Cannot use Z buffer compositing operation with no Z buffer.");
+  const Viewport t = tile_of(s, tile);
+  const std::size_t cb = color_bytes(color);
+
+  const double t0 = wall_seconds();
+  DepthPart part = depth_part(mine, cb);
+  add_to(s, ICET_COMPRESS_TIME, wall_seconds() - t0);
+
+  const int display = display_of(s, tile);
+  int rank = 0;
+  MPI_Comm_rank(depth_comm_, &rank);
+  if (rank == display) result_.reshape(color, result_depth_format(s), t[2], t[3]);
+  // The background as one pixel of the colour format.
+  std::vector<std::byte> background(cb);
+  if (color == ICET_IMAGE_COLOR_RGBA_UBYTE) {
+    const IceTInt word = s.integer(ICET_BACKGROUND_COLOR_WORD);
+    std::memcpy(background.data(), &word, 4);
+  } else if (cb) {
+    const std::vector<IceTFloat> bg = s.floats(ICET_BACKGROUND_COLOR);
+    std::memcpy(background.data(), bg.data(), cb);
+  }
+  DepthStats stats;
+  try {
+    depth_composite(depth_comm_, composite_order(s), std::move(part), t[2], t[3], display, background,
+                    rank == display ? &result_ : nullptr, stats);
+  } catch (const std::exception& e) {
+    comm::abort_job(blend_comm_, cat("scrim's IceT: z-buffer compositing failed: ", e.what()));
+  }
+  add_to(s, ICET_BLEND_TIME, stats.merge_seconds);
+  s.set_int(ICET_BYTES_SENT, s.integer(ICET_BYTES_SENT) + static_cast<IceTInt>(stats.bytes_sent));
+  return rank == display ? &result_ : nullptr;
+}
+
+}  // namespace scrim::icet

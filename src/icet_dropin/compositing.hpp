@@ -1,0 +1,77 @@
+// What a context keeps for compositing from frame to frame — its MPI communicators, scrim's
+// compositor, the render buffer and the image it returns — and the compositing of one tile:
+// every rank's part of the tile, to the tile's display rank.
+//
+// Blend mode runs on scrim's compositors, chosen by the environment variable
+// SCRIM_ICET_COMPOSITOR (tod-tree, dsrb, radix-k or auto, the default; any ordered compositor of
+// `scrim --list-compositors`). Z-buffer mode runs on depth_composite (closest depth wins).
+#pragma once
+
+#include <mpi.h>
+
+#include <memory>
+#include <string>
+
+#include "image.hpp"
+#include "projection.hpp"
+#include "scrim/base/rect.hpp"
+#include "scrim/comm/communicator.hpp"
+#include "scrim/composite/compositor.hpp"
+#include "state.hpp"
+
+namespace scrim::icet {
+
+// This rank's part of one tile: the pixels of `image` inside `screen` (a viewport of the image),
+// which land at `target` in the tile (a viewport of the tile, the same size). No image, or an
+// empty target: this rank has nothing in the tile.
+struct TilePart {
+  const ImageBuffer* image = nullptr;
+  Viewport screen{}, target{};
+  bool empty() const { return image == nullptr || target[2] <= 0 || target[3] <= 0; }
+};
+
+// The environment variable that names the compositor, and the one used without it.
+inline constexpr const char* kCompositorVariable = "SCRIM_ICET_COMPOSITOR";
+inline constexpr const char* kDefaultCompositor = "auto";
+
+class Compositing {
+ public:
+  // Collective over `comm` (duplicates it): reads SCRIM_ICET_COMPOSITOR and checks that every
+  // rank names the same compositor. A bad name is remembered and reported by every frame.
+  Compositing(MPI_Comm comm, const State& s);
+  ~Compositing();
+  Compositing(const Compositing&) = delete;
+  Compositing& operator=(const Compositing&) = delete;
+
+  const std::string& compositor_name() const { return name_; }
+  // Empty when the compositor can run; else why not (the same on every rank).
+  const std::string& problem() const { return problem_; }
+
+  // The buffer the draw callback renders into (physical render size, current formats).
+  ImageBuffer& render_buffer() { return render_buffer_; }
+
+  // Called on every rank before it renders `tile`, with the part of the tile its geometry may
+  // cover: a compositor that composites while others still render (DSRB; auto once it chose
+  // DSRB) starts here. Collective.
+  void before_render(const State& s, int tile, const Viewport& expected);
+
+  // Collective: composites `tile` from every rank's part. Returns the tile's image on its
+  // display rank (in the state's formats), null elsewhere. Adds to the state's timers.
+  const ImageBuffer* composite(State& s, int tile, const TilePart& mine, double render_seconds, double render_end);
+
+ private:
+  const ImageBuffer* blend(State& s, int tile, const TilePart& mine, double render_seconds, double render_end);
+  const ImageBuffer* depth(State& s, int tile, const TilePart& mine);
+  composite::Compositor& compositor();
+
+  comm::Communicator blend_comm_;  // scrim's compositors
+  MPI_Comm depth_comm_ = MPI_COMM_NULL;  // depth_composite
+  std::string name_, problem_;
+  std::unique_ptr<composite::Compositor> compositor_;
+  std::unique_ptr<composite::Context> started_;  // the context a compositor started with before rendering
+  composite::Stats stats_;                        // what start() and compose() of one tile report into
+  int started_tile_ = -1;
+  ImageBuffer render_buffer_, result_;
+};
+
+}  // namespace scrim::icet
