@@ -161,3 +161,43 @@ foreach(t gl_ray_caster_test gl_cli_test fuzz_regression_test)
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/${t}_env.cmake)
   endif()
 endforeach()
+
+# The drop-in IceT (src/icet_dropin, issue 40): one probe program, run on ParaView's IceT and on
+# the drop-in, writes the same state, errors, callback arguments and images (within IceT's 8-bit
+# rounding) on 1 to 9 ranks; the libraries export every function of IceT's headers and all
+# that ParaView imports.
+if(TARGET scrim_icet_core)
+  add_executable(icet_probe icet_dropin/icet_probe.cpp)
+  target_link_libraries(icet_probe PRIVATE scrim_icet_mpi scrim_icet_core scrim_icet_headers MPI::MPI_CXX)
+  set_target_properties(icet_probe PROPERTIES SKIP_BUILD_RPATH TRUE)  # LD_LIBRARY_PATH picks IceT's or scrim's
+  find_library(ICET_REFERENCE_CORE vtkIceTCore-pv5.11 HINTS ${PROJECT_SOURCE_DIR}/.deps/icet/lib NO_CACHE)
+  find_library(ICET_REFERENCE_MPI vtkIceTMPI-pv5.11 HINTS ${PROJECT_SOURCE_DIR}/.deps/icet/lib NO_CACHE)
+  if(ICET_REFERENCE_CORE AND ICET_REFERENCE_MPI)
+    get_filename_component(icet_reference_dir ${ICET_REFERENCE_CORE} DIRECTORY)
+    # auto (the default) on 1 to 5 ranks and on 9 (where IceT's radix-k takes two rounds, 3 × 3);
+    # the other compositors SCRIM_ICET_COMPOSITOR names on 4.
+    foreach(run 1:auto 2:auto 3:auto 4:auto 5:auto 9:auto 4:tod-tree 4:dsrb 4:radix-k)
+      string(REPLACE ":" ";" run ${run})
+      list(GET run 0 p)
+      list(GET run 1 compositor)
+      set(name icet_api.np${p})
+      if(NOT compositor STREQUAL "auto")
+        set(name icet_api.${compositor}.np${p})
+      endif()
+      set(session ${CMAKE_CURRENT_BINARY_DIR}/ompi-sessions/${name})
+      file(MAKE_DIRECTORY ${session})
+      add_test(NAME ${name}
+               COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/icet_dropin/compare_with_icet.py
+                       --probe $<TARGET_FILE:icet_probe> --icet ${icet_reference_dir} --ours ${PROJECT_BINARY_DIR}/icet-dropin
+                       --ranks ${p} --mpiexec ${MPIEXEC_EXECUTABLE})
+      set_tests_properties(${name} PROPERTIES TIMEOUT 180 LABELS mpi PROCESSORS 2
+        ENVIRONMENT "SCRIM_ICET_COMPOSITOR=${compositor};OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_orte_tmpdir_base=${session}")
+    endforeach()
+  else()
+    message(STATUS "icet_api tests: ParaView's IceT libraries not found (scripts/setup unpacks them into .deps/icet)")
+  endif()
+  add_test(NAME icet_dropin_exports
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/icet_dropin/check_exports.py
+                   --ours ${PROJECT_BINARY_DIR}/icet-dropin --headers ${SCRIM_ICET_HEADERS_DIR})
+  set_tests_properties(icet_dropin_exports PROPERTIES TIMEOUT 60)
+endif()

@@ -18,6 +18,9 @@ if(NOT ICET_DROPIN_INCLUDE_DIR OR NOT ICET_DROPIN_GL_HEADER OR NOT ICET_DROPIN_G
   return()
 endif()
 message(STATUS "IceT drop-in: build/icet-dropin (headers ${ICET_DROPIN_INCLUDE_DIR})")
+set(SCRIM_ICET_HEADERS_DIR ${ICET_DROPIN_INCLUDE_DIR} PARENT_SCOPE)  # for tests/
+add_library(scrim_icet_headers INTERFACE)  # IceT's own headers, for the drop-in and its tests
+target_include_directories(scrim_icet_headers SYSTEM INTERFACE ${ICET_DROPIN_INCLUDE_DIR} ${ICET_DROPIN_GL_INCLUDE_DIR})
 
 # scrim's compositors without the IceT adapter (icet_compositor.cpp calls IceT, and these
 # libraries are IceT): scrim_composite's own sources, definitions and links, less the adapter's.
@@ -51,12 +54,11 @@ set(dropin_link_options -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/exports
 function(icet_dropin_library target output)
   cmake_parse_arguments(L "" "" "SOURCES;DEPS" ${ARGN})
   add_library(${target} SHARED ${L_SOURCES})
-  target_include_directories(${target} SYSTEM PRIVATE ${ICET_DROPIN_INCLUDE_DIR} ${ICET_DROPIN_GL_INCLUDE_DIR})
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # IceT computes its projections without fused multiply-adds (x86-64's baseline has none);
   # the callback gets the same matrices, to the last bit, only if ours do too.
   target_compile_options(${target} PRIVATE -ffp-contract=off)
-  target_link_libraries(${target} PRIVATE ${L_DEPS})
+  target_link_libraries(${target} PRIVATE scrim_icet_headers ${L_DEPS})
   target_link_options(${target} PRIVATE ${dropin_link_options})
   set_target_properties(${target} PROPERTIES OUTPUT_NAME ${output} VERSION 5.11 SOVERSION 1
                         LIBRARY_OUTPUT_DIRECTORY ${dropin_dir} BUILD_RPATH "\$ORIGIN" INSTALL_RPATH "\$ORIGIN"

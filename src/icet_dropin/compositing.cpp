@@ -68,6 +68,15 @@ IceTEnum result_depth_format(const State& s) {
   return static_cast<IceTEnum>(s.integer(ICET_DEPTH_FORMAT));
 }
 
+// Whether the true background goes under the blended image. IceT 2.2's sequential and reduce
+// strategies put it there whether or not ICET_CORRECT_COLORED_BACKGROUND is on (the decompression
+// their collection uses falls through to the correcting one); the others only when it is on.
+bool background_under(const State& s) {
+  if (s.boolean(ICET_NEED_BACKGROUND_CORRECTION)) return true;
+  const auto strategy = static_cast<IceTEnum>(s.integer(ICET_STRATEGY));
+  return strategy == ICET_STRATEGY_SEQUENTIAL || (strategy == ICET_STRATEGY_REDUCE && s.enabled(ICET_COLLECT_IMAGES));
+}
+
 void add_to(State& s, IceTEnum timer, double seconds) { s.set_double(timer, s.real(timer) + seconds); }
 
 // This rank's part as dense colour and depth over the bounding rect of the pixels it drew
@@ -127,6 +136,8 @@ Compositing::Compositing(MPI_Comm comm, const State&) : blend_comm_(comm::Commun
 }
 
 Compositing::~Compositing() {
+  started_.reset();
+  compositor_.reset();  // it may still complete a reduction on the communicator (auto)
   MPI_Comm blend = blend_comm_.raw();
   int finalised = 0;
   MPI_Finalized(&finalised);
@@ -214,8 +225,7 @@ const ImageBuffer* Compositing::blend(State& s, int tile, const TilePart& mine, 
 
   const double t1 = wall_seconds();
   const std::vector<IceTFloat> background = s.floats(ICET_TRUE_BACKGROUND_COLOR);
-  from_scrim_image(out, result_, format, result_depth_format(s),
-                   s.boolean(ICET_NEED_BACKGROUND_CORRECTION) ? background.data() : nullptr);
+  from_scrim_image(out, result_, format, result_depth_format(s), background_under(s) ? background.data() : nullptr);
   add_to(s, ICET_COMPRESS_TIME, wall_seconds() - t1);
   return &result_;
 }

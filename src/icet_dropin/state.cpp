@@ -23,16 +23,18 @@ T read(const State::Value& v, IceTSizeType i) {
   return x;
 }
 
-// A stored number as `To`; a double or float beyond `To`'s range saturates instead of being
-// undefined behaviour, which is what IceT's C cast would be.
+// A stored number as `To`. A floating-point value beyond `To`'s range (or NaN) is undefined
+// behaviour in IceT's C cast; on x86-64, where ParaView runs, that cast gives the "integer
+// indefinite" value: INT_MIN for a signed result, 0 for an unsigned one. So does this.
 template <typename To, typename From>
 To number_as(From x) {
   if constexpr (std::is_floating_point_v<From> && std::is_integral_v<To>) {
-    if (std::isnan(x)) return To{0};
     const long double lo = static_cast<long double>(std::numeric_limits<To>::min());
     const long double hi = static_cast<long double>(std::numeric_limits<To>::max());
     const long double y = static_cast<long double>(x);
-    return y <= lo ? std::numeric_limits<To>::min() : y >= hi ? std::numeric_limits<To>::max() : static_cast<To>(x);
+    if (std::isnan(x) || y <= lo - 1 || y >= hi + 1)
+      return std::is_signed_v<To> ? std::numeric_limits<To>::min() : To{0};
+    return static_cast<To>(x);
   } else {
     return static_cast<To>(x);
   }
@@ -40,6 +42,7 @@ To number_as(From x) {
 
 template <typename To>
 void convert(const State::Value& v, IceTEnum pname, To* out) {
+  if (v.type == ICET_NULL) throw IceTFailure(ICET_INVALID_ENUM, cat("No such parameter, ", hex(pname), "."));
   for (IceTSizeType i = 0; i < v.entries; ++i) {
     switch (v.type) {
       case ICET_DOUBLE: out[i] = number_as<To>(read<IceTDouble>(v, i)); break;
