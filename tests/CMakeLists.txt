@@ -196,6 +196,17 @@ if(TARGET scrim_icet_core)
   else()
     message(STATUS "icet_api tests: ParaView's IceT libraries not found (scripts/setup unpacks them into .deps/icet)")
   endif()
+  # An unchanged ParaView (Debian's pvbatch) on its own IceT and on the drop-in, 2 to 4 ranks, a
+  # volume and a surface scene (scripts/paraview-check). Skipped — reported as skipped — where
+  # ParaView is not installed; left out of sanitizer builds, whose libraries pvbatch cannot load.
+  if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+    message(STATUS "paraview_check: left out of this sanitizer build")
+  else()
+    add_test(NAME paraview_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/paraview-check --timeout 300
+                                         --dropin ${PROJECT_BINARY_DIR}/icet-dropin)
+    set_tests_properties(paraview_check PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 LABELS mpi PROCESSORS 2
+                         ENVIRONMENT "OMP_NUM_THREADS=1")
+  endif()
   add_test(NAME icet_dropin_exports
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/icet_dropin/check_exports.py
                    --ours ${PROJECT_BINARY_DIR}/icet-dropin --headers ${SCRIM_ICET_HEADERS_DIR})
