@@ -10,3 +10,11 @@ add_executable(dsrb_scheduler_bench dsrb_scheduler_bench.cpp)
 target_link_libraries(dsrb_scheduler_bench PRIVATE scrim_schedule scrim_partition scrim_scene CLI11::CLI11)
 add_executable(choice_bench choice_bench.cpp)
 target_link_libraries(choice_bench PRIVATE scrim_model CLI11::CLI11)
+# IceT's compositing through IceT's interface, on ParaView's IceT or on scrim's drop-in
+# (LD_LIBRARY_PATH picks; bench/icet_api_ab.py alternates them).
+if(TARGET scrim_icet_core)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  add_executable(icet_api_bench icet_api_bench.cpp)
+  target_link_libraries(icet_api_bench PRIVATE scrim_icet_mpi scrim_icet_core scrim_icet_headers MPI::MPI_CXX)
+  set_target_properties(icet_api_bench PROPERTIES SKIP_BUILD_RPATH TRUE)
+endif()

@@ -67,7 +67,8 @@ endfunction()
 
 icet_dropin_library(scrim_icet_core vtkIceTCore-pv5.11
   SOURCES state.cpp state_api.cpp dev_api.cpp diagnostics.cpp context.cpp timing.cpp tiles.cpp image.cpp settings.cpp
-          projection.cpp containment.cpp frame.cpp compositing.cpp pixels.cpp depth_composite.cpp mpi_communicator.cpp
+          projection.cpp containment.cpp frame.cpp compositing.cpp pixels.cpp parts.cpp merge_rules.cpp radix_composite.cpp
+          mpi_communicator.cpp
   DEPS scrim_flags ${dropin_composite} MPI::MPI_CXX)
 icet_dropin_library(scrim_icet_mpi vtkIceTMPI-pv5.11 SOURCES mpi_library.cpp DEPS scrim_icet_core MPI::MPI_CXX)
 icet_dropin_library(scrim_icet_gl vtkIceTGL-pv5.11 SOURCES gl_layer.cpp DEPS scrim_icet_core)

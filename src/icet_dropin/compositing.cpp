@@ -4,7 +4,8 @@
 #include <cstring>
 #include <functional>
 
-#include "depth_composite.hpp"
+#include "parts.hpp"
+#include "radix_composite.hpp"
 #include "diagnostics.hpp"
 #include "pixels.hpp"
 #include "scrim/base/error.hpp"
@@ -79,40 +80,6 @@ bool background_under(const State& s) {
 
 void add_to(State& s, IceTEnum timer, double seconds) { s.set_double(timer, s.real(timer) + seconds); }
 
-// This rank's part as dense colour and depth over the bounding rect of the pixels it drew
-// (depth < 1), in tile coordinates.
-DepthPart depth_part(const TilePart& part, std::size_t cb) {
-  DepthPart p;
-  p.color_bytes = cb;
-  if (part.empty()) return p;
-  const ImageBuffer& img = *part.image;
-  const float* depth = img.depth();
-  int x0 = part.target[2], x1 = 0, y0 = part.target[3], y1 = 0;
-  for (int y = 0; y < part.target[3]; ++y) {
-    const float* row = depth + int64_t{part.screen[1] + y} * img.width() + part.screen[0];
-    for (int x = 0; x < part.target[2]; ++x)
-      if (row[x] < 1.0f) {
-        x0 = std::min(x0, x);
-        x1 = std::max(x1, x + 1);
-        y0 = std::min(y0, y);
-        y1 = y + 1;
-      }
-  }
-  if (x1 <= x0) return p;
-  p.rect = {part.target[0] + x0, part.target[1] + y0, part.target[0] + x1, part.target[1] + y1};
-  const int w = x1 - x0;
-  p.depth.resize(static_cast<std::size_t>(p.rect.area()));
-  p.color.resize(static_cast<std::size_t>(p.rect.area()) * cb);
-  for (int y = y0; y < y1; ++y) {
-    const int64_t src = int64_t{part.screen[1] + y} * img.width() + part.screen[0] + x0;
-    const auto dst = static_cast<std::size_t>(int64_t{y - y0} * w);
-    std::memcpy(p.depth.data() + dst, depth + src, sizeof(float) * static_cast<std::size_t>(w));
-    if (cb)
-      std::memcpy(p.color.data() + dst * cb, img.color() + static_cast<std::size_t>(src) * cb, cb * static_cast<std::size_t>(w));
-  }
-  return p;
-}
-
 }  // namespace
 
 Compositing::Compositing(MPI_Comm comm, const State&) : blend_comm_(comm::Communicator::local()) {
@@ -122,7 +89,7 @@ Compositing::Compositing(MPI_Comm comm, const State&) : blend_comm_(comm::Commun
                       "icetCreateMPICommunicator");
   MPI_Comm blend = MPI_COMM_NULL;
   MPI_Comm_dup(comm, &blend);
-  MPI_Comm_dup(comm, &depth_comm_);
+  MPI_Comm_dup(comm, &radix_comm_);
   blend_comm_ = comm::Communicator(blend);
   const char* named = std::getenv(kCompositorVariable);
   name_ = named && *named ? named : kDefaultCompositor;
@@ -143,7 +110,7 @@ Compositing::~Compositing() {
   MPI_Finalized(&finalised);
   if (finalised) return;  // the application ended MPI first; nothing can be freed any more
   if (blend != MPI_COMM_NULL) MPI_Comm_free(&blend);
-  if (depth_comm_ != MPI_COMM_NULL) MPI_Comm_free(&depth_comm_);
+  if (radix_comm_ != MPI_COMM_NULL) MPI_Comm_free(&radix_comm_);
 }
 
 composite::Compositor& Compositing::compositor() {
@@ -154,7 +121,7 @@ composite::Compositor& Compositing::compositor() {
 void Compositing::before_render(const State& s, int tile, const Viewport& expected) {
   started_.reset();
   started_tile_ = -1;
-  if (static_cast<IceTEnum>(s.integer(ICET_COMPOSITE_MODE)) != ICET_COMPOSITE_MODE_BLEND) return;
+  if (static_cast<IceTEnum>(s.integer(ICET_COMPOSITE_MODE)) != ICET_COMPOSITE_MODE_BLEND || blends_bytes(s)) return;
   composite::Compositor& c = compositor();
   if (!c.overlaps_rendering()) return;
   const Viewport t = tile_of(s, tile);
@@ -172,11 +139,43 @@ void Compositing::before_render(const State& s, int tile, const Viewport& expect
   started_tile_ = tile;
 }
 
+bool Compositing::blends_bytes(const State& s) const {
+  return static_cast<IceTEnum>(s.integer(ICET_COLOR_FORMAT)) == ICET_IMAGE_COLOR_RGBA_UBYTE &&
+         (name_ == "auto" || name_ == "radix-k");
+}
+
 const ImageBuffer* Compositing::composite(State& s, int tile, const TilePart& mine, double render_seconds,
                                           double render_end) {
-  if (static_cast<IceTEnum>(s.integer(ICET_COMPOSITE_MODE)) == ICET_COMPOSITE_MODE_BLEND)
-    return blend(s, tile, mine, render_seconds, render_end);
-  return depth(s, tile, mine);
+  if (static_cast<IceTEnum>(s.integer(ICET_COMPOSITE_MODE)) != ICET_COMPOSITE_MODE_BLEND) return depth(s, tile, mine);
+  if (blends_bytes(s)) return blend_bytes(s, tile, mine);
+  return blend(s, tile, mine, render_seconds, render_end);
+}
+
+const ImageBuffer* Compositing::blend_bytes(State& s, int tile, const TilePart& mine) {
+  const Viewport t = tile_of(s, tile);
+  const double t0 = wall_seconds();
+  Part part = ubyte_part(mine, pool_);
+  add_to(s, ICET_COMPRESS_TIME, wall_seconds() - t0);
+  const int display = display_of(s, tile);
+  RadixStats stats;
+  std::vector<Part> strips;
+  const bool displays = blend_comm_.rank() == display;
+  const TileOut out = displays ? ubyte_tile(result_, t[2], t[3], result_depth_format(s)) : TileOut{};
+  try {
+    strips = radix_composite(radix_comm_, composite_order(s), std::move(part), t[3], display, over_ubyte(), pool_, stats, out);
+  } catch (const std::exception& e) {
+    comm::abort_job(blend_comm_, cat("scrim's IceT: 8-bit compositing failed: ", e.what()));
+  }
+  add_to(s, ICET_BLEND_TIME, stats.merge_seconds);
+  s.set_int(ICET_BYTES_SENT, s.integer(ICET_BYTES_SENT) + static_cast<IceTInt>(stats.bytes_sent));
+  const double t1 = wall_seconds();
+  if (displays) {
+    const std::vector<IceTFloat> background = s.floats(ICET_TRUE_BACKGROUND_COLOR);
+    finish_ubyte_tile(strips, result_, background_under(s) ? background.data() : nullptr);
+  }
+  for (Part& p : strips) pool_.give(std::move(p.pixels));
+  add_to(s, ICET_COLLECT_TIME, stats.collect_seconds + wall_seconds() - t1);
+  return displays ? &result_ : nullptr;
 }
 
 const ImageBuffer* Compositing::blend(State& s, int tile, const TilePart& mine, double render_seconds, double render_end) {
@@ -238,13 +237,26 @@ const ImageBuffer* Compositing::depth(State& s, int tile, const TilePart& mine) 
   const std::size_t cb = color_bytes(color);
 
   const double t0 = wall_seconds();
-  DepthPart part = depth_part(mine, cb);
+  Part part = depth_part(mine, cb, pool_);
   add_to(s, ICET_COMPRESS_TIME, wall_seconds() - t0);
 
   const int display = display_of(s, tile);
-  int rank = 0;
-  MPI_Comm_rank(depth_comm_, &rank);
-  if (rank == display) result_.reshape(color, result_depth_format(s), t[2], t[3]);
+  RadixStats stats;
+  std::vector<Part> strips;
+  try {
+    strips = radix_composite(radix_comm_, composite_order(s), std::move(part), t[3], display, closest_depth(cb), pool_, stats);
+  } catch (const std::exception& e) {
+    comm::abort_job(blend_comm_, cat("scrim's IceT: z-buffer compositing failed: ", e.what()));
+  }
+  add_to(s, ICET_BLEND_TIME, stats.merge_seconds);
+  s.set_int(ICET_BYTES_SENT, s.integer(ICET_BYTES_SENT) + static_cast<IceTInt>(stats.bytes_sent));
+  if (blend_comm_.rank() != display) {
+    add_to(s, ICET_COLLECT_TIME, stats.collect_seconds);
+    return nullptr;
+  }
+
+  const double t1 = wall_seconds();
+  result_.reshape(color, result_depth_format(s), t[2], t[3]);
   // The background as one pixel of the colour format.
   std::vector<std::byte> background(cb);
   if (color == ICET_IMAGE_COLOR_RGBA_UBYTE) {
@@ -254,16 +266,10 @@ const ImageBuffer* Compositing::depth(State& s, int tile, const TilePart& mine) 
     const std::vector<IceTFloat> bg = s.floats(ICET_BACKGROUND_COLOR);
     std::memcpy(background.data(), bg.data(), cb);
   }
-  DepthStats stats;
-  try {
-    depth_composite(depth_comm_, composite_order(s), std::move(part), t[2], t[3], display, background,
-                    rank == display ? &result_ : nullptr, stats);
-  } catch (const std::exception& e) {
-    comm::abort_job(blend_comm_, cat("scrim's IceT: z-buffer compositing failed: ", e.what()));
-  }
-  add_to(s, ICET_BLEND_TIME, stats.merge_seconds);
-  s.set_int(ICET_BYTES_SENT, s.integer(ICET_BYTES_SENT) + static_cast<IceTInt>(stats.bytes_sent));
-  return rank == display ? &result_ : nullptr;
+  depth_tile_to_image(strips, cb, background, result_);
+  for (Part& p : strips) pool_.give(std::move(p.pixels));
+  add_to(s, ICET_COLLECT_TIME, stats.collect_seconds + wall_seconds() - t1);
+  return &result_;
 }
 
 }  // namespace scrim::icet

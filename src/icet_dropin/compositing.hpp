@@ -2,9 +2,14 @@
 // compositor, the render buffer and the image it returns — and the compositing of one tile:
 // every rank's part of the tile, to the tile's display rank.
 //
-// Blend mode runs on scrim's compositors, chosen by the environment variable
-// SCRIM_ICET_COMPOSITOR (tod-tree, dsrb, radix-k or auto, the default; any ordered compositor of
-// `scrim --list-compositors`). Z-buffer mode runs on depth_composite (closest depth wins).
+// The environment variable SCRIM_ICET_COMPOSITOR chooses the algorithm: auto (the default),
+// radix-k, tod-tree, dsrb, or any ordered compositor of `scrim --list-compositors`.
+//   blend, RGBA float:  that scrim compositor, on the float pixels as they are;
+//   blend, RGBA ubyte:  radix-k and auto run radix-k on the bytes themselves with IceT's 8-bit
+//                       arithmetic (radix_composite: IceT's image to the bit up to 8 ranks, 4 bytes
+//                       a pixel on the wire); the others run the scrim compositor on float32 (exact,
+//                       rounded once: pixels.hpp) — TOD-Tree and DSRB have no 8-bit form;
+//   z-buffer:           radix_composite with the closest-depth rule, whatever the name.
 #pragma once
 
 #include <mpi.h>
@@ -14,6 +19,7 @@
 
 #include "image.hpp"
 #include "projection.hpp"
+#include "radix_composite.hpp"
 #include "scrim/base/rect.hpp"
 #include "scrim/comm/communicator.hpp"
 #include "scrim/composite/compositor.hpp"
@@ -60,18 +66,21 @@ class Compositing {
   const ImageBuffer* composite(State& s, int tile, const TilePart& mine, double render_seconds, double render_end);
 
  private:
+  bool blends_bytes(const State& s) const;
   const ImageBuffer* blend(State& s, int tile, const TilePart& mine, double render_seconds, double render_end);
+  const ImageBuffer* blend_bytes(State& s, int tile, const TilePart& mine);
   const ImageBuffer* depth(State& s, int tile, const TilePart& mine);
   composite::Compositor& compositor();
 
   comm::Communicator blend_comm_;  // scrim's compositors
-  MPI_Comm depth_comm_ = MPI_COMM_NULL;  // depth_composite
+  MPI_Comm radix_comm_ = MPI_COMM_NULL;  // radix_composite
   std::string name_, problem_;
   std::unique_ptr<composite::Compositor> compositor_;
   std::unique_ptr<composite::Context> started_;  // the context a compositor started with before rendering
   composite::Stats stats_;                        // what start() and compose() of one tile report into
   int started_tile_ = -1;
   ImageBuffer render_buffer_, result_;
+  BufferPool pool_;  // radix_composite's buffers, from frame to frame
 };
 
 }  // namespace scrim::icet

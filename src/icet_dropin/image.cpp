@@ -45,16 +45,6 @@ void ImageBuffer::view(IceTEnum color_format, IceTEnum depth_format, int width, 
   view_depth_ = static_cast<const float*>(depth);
 }
 
-const std::byte* ImageBuffer::color() const {
-  if (!color_bytes(color_format_)) return nullptr;
-  return read_only() ? view_color_ : color_.data();
-}
-
-const float* ImageBuffer::depth() const {
-  if (!depth_bytes(depth_format_)) return nullptr;
-  return read_only() ? view_depth_ : reinterpret_cast<const float*>(depth_.data());
-}
-
 const ImageBuffer* ImageBuffer::of(IceTImage image) {
   if (image.opaque_internals == nullptr) return nullptr;
   const auto* b = static_cast<const ImageBuffer*>(image.opaque_internals);

@@ -36,9 +36,15 @@ class ImageBuffer {
 
   // Null where the format is none (and, for writing, in an image that reads the application's).
   std::byte* color() { return read_only() || !color_bytes(color_format_) ? nullptr : color_.data(); }
-  const std::byte* color() const;
+  const std::byte* color() const {
+    if (!color_bytes(color_format_)) return nullptr;
+    return read_only() ? view_color_ : color_.data();
+  }
   float* depth() { return read_only() || !depth_bytes(depth_format_) ? nullptr : reinterpret_cast<float*>(depth_.data()); }
-  const float* depth() const;
+  const float* depth() const {
+    if (!depth_bytes(depth_format_)) return nullptr;
+    return read_only() ? view_depth_ : reinterpret_cast<const float*>(depth_.data());
+  }
 
   IceTImage handle() const { return IceTImage{const_cast<ImageBuffer*>(this)}; }
   // The buffer behind a handle; null for a null image; throws IceTFailure for a handle that is

@@ -86,6 +86,9 @@ void from_scrim_image(const image::Image& composited, ImageBuffer& out, IceTEnum
   const int64_t n = out.pixels();
   SCRIM_CHECK(composited.rect() == composited.full_rect());
   const float* in = composited.floats().data();
+  // A transparent black background changes nothing (⌊0·x⌋ + f = f): the plain conversion then.
+  if (background && background[0] == 0 && background[1] == 0 && background[2] == 0 && background[3] == 0)
+    background = nullptr;
   if (color_format == ICET_IMAGE_COLOR_RGBA_UBYTE) {
     auto* px = reinterpret_cast<IceTUByte*>(out.color());
     if (background) {

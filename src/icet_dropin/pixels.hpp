@@ -11,6 +11,7 @@
 
 #include <IceT.h>
 
+#include <algorithm>
 #include <optional>
 
 #include "compositing.hpp"
@@ -32,8 +33,8 @@ void from_scrim_image(const image::Image& composited, ImageBuffer& out, IceTEnum
 
 // ⌊255·x + 1/512⌋, clamped to a byte: the quantisation above.
 inline IceTUByte to_byte(float x) {
-  const float v = x * 255.0f + (1.0f / 512.0f);
-  return v <= 0.0f ? IceTUByte{0} : v >= 255.0f ? IceTUByte{255} : static_cast<IceTUByte>(v);
+  const float v = std::min(std::max(x * 255.0f + (1.0f / 512.0f), 0.0f), 255.0f);  // vectorises
+  return static_cast<IceTUByte>(static_cast<int>(v));
 }
 
 }  // namespace scrim::icet
