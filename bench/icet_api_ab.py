@@ -14,11 +14,14 @@ import os
 import statistics
 import subprocess
 import sys
+import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def once(binary, libs, ranks, size, mode, frames, compositor):
+    while os.path.exists("/work/QUIET"):  # someone else is timing something: wait
+        time.sleep(30)
     env = dict(os.environ, LD_LIBRARY_PATH=libs, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",
                OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     if compositor:

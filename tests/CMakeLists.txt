@@ -207,6 +207,11 @@ if(TARGET scrim_icet_core)
     set_tests_properties(paraview_check PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 LABELS mpi PROCESSORS 2
                          ENVIRONMENT "OMP_NUM_THREADS=1")
   endif()
+  # The pixel arithmetic on its own: the 8-bit blend and the depth rule against IceT's formulas,
+  # the float path's one rounding against IceT's truncations.
+  scrim_test(icet_pixel_rules_test SOURCES icet_dropin/pixel_rules_test.cpp ${PROJECT_SOURCE_DIR}/src/icet_dropin/merge_rules.cpp
+             DEPS scrim_icet_headers scrim_composite)
+  target_include_directories(icet_pixel_rules_test PRIVATE ${PROJECT_SOURCE_DIR}/src/icet_dropin)
   add_test(NAME icet_dropin_exports
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/icet_dropin/check_exports.py
                    --ours ${PROJECT_BINARY_DIR}/icet-dropin --headers ${SCRIM_ICET_HEADERS_DIR})

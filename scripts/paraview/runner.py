@@ -8,6 +8,7 @@ import signal
 import statistics
 import subprocess
 import tempfile
+import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCENE = os.path.join(ROOT, "scripts", "paraview", "scene.py")
@@ -138,3 +139,13 @@ def loaded_icet(folder):
             if "calling init:" in line and "libvtkIceTCore-pv5.11.so" in line:
                 paths.append(line.split("calling init:", 1)[1].strip())
     return paths
+
+
+def wait_while_quiet(flag="/work/QUIET"):
+    """Benchmarks pause while another benchmark on this shared machine asks for quiet."""
+    while os.path.exists(flag):
+        time.sleep(30)
+
+
+def remove(folder):
+    shutil.rmtree(folder, ignore_errors=True)

@@ -14,6 +14,7 @@
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <memory>
 #include <string>
 
@@ -35,6 +36,28 @@ struct TilePart {
   Viewport screen{}, target{};
   bool empty() const { return image == nullptr || target[2] <= 0 || target[3] <= 0; }
 };
+
+// The bounding rect, in tile coordinates, of the part's target pixels for which `drawn(row, x)`
+// holds, `row` being what `row_at(y)` gives for row y of the target.
+template <typename RowAt, typename Drawn>
+Rect drawn_rect(const TilePart& p, RowAt row_at, Drawn drawn) {
+  int x0 = p.target[2], x1 = 0, y0 = p.target[3], y1 = 0;
+  const int w = p.target[2];
+  for (int y = 0; y < p.target[3]; ++y) {
+    const auto row = row_at(y);
+    int first = 0;
+    while (first < w && !drawn(row, first)) ++first;
+    if (first == w) continue;
+    int last = w - 1;
+    while (!drawn(row, last)) --last;
+    x0 = std::min(x0, first);
+    x1 = std::max(x1, last + 1);
+    y0 = std::min(y0, y);
+    y1 = y + 1;
+  }
+  if (x1 <= x0) return {};
+  return {p.target[0] + x0, p.target[1] + y0, p.target[0] + x1, p.target[1] + y1};
+}
 
 // The environment variable that names the compositor, and the one used without it.
 inline constexpr const char* kCompositorVariable = "SCRIM_ICET_COMPOSITOR";

@@ -143,6 +143,36 @@ void call_draw(State& s, FrameScratch& f, const Matrix& projection, const Viewpo
   f.render_end = wall_seconds();
 }
 
+// Along `axis` (0: x, 1: y): the part of the contained viewport `cv` inside the tile `tv`, in the
+// tile's pixels — where the tile's own projection draws it (IceT's case 2).
+void clip_to_tile(const Viewport& cv, const Viewport& tv, int axis, Viewport& v) {
+  const auto at = static_cast<std::size_t>(axis), len = at + 2;
+  if (cv[at] <= tv[at]) {
+    v[at] = 0;
+    v[len] = std::min(tv[len], cv[at] + cv[len] - tv[at]);
+  } else {
+    v[at] = cv[at] - tv[at];
+    v[len] = std::min(cv[len], tv[at] + tv[len] - cv[at]);
+  }
+}
+
+// Along `axis`: where the tile `tv` lies in a floating viewport rendered at `cv`'s corner
+// (`screen`, in the render buffer) and where that lands in the tile (`target`) — IceT's case 3.
+void float_in_tile(const Viewport& cv, const Viewport& tv, int axis, Viewport& screen, Viewport& target) {
+  const auto at = static_cast<std::size_t>(axis), len = at + 2;
+  if (cv[at] < tv[at]) {
+    screen[at] = tv[at] - cv[at];
+    screen[len] = std::min(cv[len] - screen[at], tv[len]);
+    target[at] = 0;
+    target[len] = screen[len];
+  } else {
+    target[at] = cv[at] - tv[at];
+    target[len] = std::min(tv[len] - target[at], cv[len]);
+    screen[at] = 0;
+    screen[len] = target[len];
+  }
+}
+
 // The render buffer at the physical render size in the current formats.
 ImageBuffer& physical_buffer(IceTContextStruct& c) {
   const State& s = c.state;
@@ -179,46 +209,12 @@ TilePart render_tile(IceTContextStruct& c, FrameScratch& f, int tile) {
     projection = tile_projection(s, tile);
     s.set_ints(ICET_RENDERED_VIEWPORT, tv);
     Viewport v{};
-    if (cv[0] <= tv[0]) {
-      v[0] = 0;
-      v[2] = std::min(tv[2], cv[0] + cv[2] - tv[0]);
-    } else {
-      v[0] = cv[0] - tv[0];
-      v[2] = std::min(cv[2], tv[0] + tv[2] - cv[0]);
-    }
-    if (cv[1] <= tv[1]) {
-      v[1] = 0;
-      v[3] = std::min(tv[3], cv[1] + cv[3] - tv[1]);
-    } else {
-      v[1] = cv[1] - tv[1];
-      v[3] = std::min(cv[3], tv[1] + tv[3] - cv[1]);
-    }
+    for (int axis = 0; axis < 2; ++axis) clip_to_tile(cv, tv, axis, v);
     part.screen = part.target = readback = v;
   } else {
     const Viewport rendered{cv[0], cv[1], pw, ph};
     readback = {0, 0, cv[2], cv[3]};
-    if (cv[0] < tv[0]) {
-      part.screen[0] = tv[0] - cv[0];
-      part.screen[2] = std::min(cv[2] - part.screen[0], tv[2]);
-      part.target[0] = 0;
-      part.target[2] = part.screen[2];
-    } else {
-      part.target[0] = cv[0] - tv[0];
-      part.target[2] = std::min(tv[2] - part.target[0], cv[2]);
-      part.screen[0] = 0;
-      part.screen[2] = part.target[2];
-    }
-    if (cv[1] < tv[1]) {
-      part.screen[1] = tv[1] - cv[1];
-      part.screen[3] = std::min(cv[3] - part.screen[1], tv[3]);
-      part.target[1] = 0;
-      part.target[3] = part.screen[3];
-    } else {
-      part.target[1] = cv[1] - tv[1];
-      part.target[3] = std::min(tv[3] - part.target[1], cv[3]);
-      part.screen[1] = 0;
-      part.screen[3] = part.target[3];
-    }
+    for (int axis = 0; axis < 2; ++axis) float_in_tile(cv, tv, axis, part.screen, part.target);
     part.image = &c.compositing->render_buffer();
     if (f.floating_rendered) return part;
     f.floating_rendered = true;

@@ -15,33 +15,11 @@ const float* source_depth_row(const TilePart& p, int y) {
   return p.image->depth() + int64_t{p.screen[1] + y} * p.image->width() + p.screen[0];
 }
 
-// The bounding rect, in tile coordinates, of the target's pixels for which `drawn(row, x)` holds
-// (`row` as `row_at(y)` gives it).
-template <typename RowAt, typename Drawn>
-Rect bounds(const TilePart& p, RowAt row_at, Drawn drawn) {
-  int x0 = p.target[2], x1 = 0, y0 = p.target[3], y1 = 0;
-  const int w = p.target[2];
-  for (int y = 0; y < p.target[3]; ++y) {
-    const auto row = row_at(y);
-    int first = 0;
-    while (first < w && !drawn(row, first)) ++first;
-    if (first == w) continue;
-    int last = w - 1;
-    while (!drawn(row, last)) --last;
-    x0 = std::min(x0, first);
-    x1 = std::max(x1, last + 1);
-    y0 = std::min(y0, y);
-    y1 = y + 1;
-  }
-  if (x1 <= x0) return {};
-  return {p.target[0] + x0, p.target[1] + y0, p.target[0] + x1, p.target[1] + y1};
-}
-
 }  // namespace
 
 Part ubyte_part(const TilePart& part, BufferPool& pool) {
   if (part.empty()) return {};
-  const Rect r = bounds(
+  const Rect r = drawn_rect(
       part, [&](int y) { return reinterpret_cast<const uint8_t*>(source_row(part, y, 4)); },
       [](const uint8_t* row, int x) { return row[4 * x + 3] != 0; });
   Part out = make_part(pool, r, 4);
@@ -58,9 +36,23 @@ Part ubyte_part(const TilePart& part, BufferPool& pool) {
   return out;
 }
 
+namespace {
+
+// One row of colour (kBytes a pixel; 0: `cb`) and depth, interleaved into `px`.
+template <std::size_t kBytes>
+void interleave(std::byte* px, const std::byte* color, const float* depth, int n, std::size_t cb) {
+  const std::size_t c = kBytes ? kBytes : cb, b = c + 4;
+  for (int x = 0; x < n; ++x) {
+    if (c) std::memcpy(px + static_cast<std::size_t>(x) * b, color + static_cast<std::size_t>(x) * c, c);
+    std::memcpy(px + static_cast<std::size_t>(x) * b + c, depth + x, 4);
+  }
+}
+
+}  // namespace
+
 Part depth_part(const TilePart& part, std::size_t cb, BufferPool& pool) {
   if (part.empty()) return {};
-  const Rect r = bounds(
+  const Rect r = drawn_rect(
       part, [&](int y) { return source_depth_row(part, y); }, [](const float* row, int x) { return row[x] < 1.0f; });
   const std::size_t b = cb + 4;
   Part out = make_part(pool, r, b);
@@ -68,10 +60,12 @@ Part depth_part(const TilePart& part, std::size_t cb, BufferPool& pool) {
     const int ty = y - part.target[1], tx0 = r.x0 - part.target[0];
     const std::byte* color = cb ? source_row(part, ty, cb) + static_cast<std::size_t>(tx0) * cb : nullptr;
     const float* depth = source_depth_row(part, ty) + tx0;
-    std::byte* px = out.pixels.data() + static_cast<std::size_t>(int64_t{y - r.y0} * r.width()) * b;
-    for (int x = 0; x < r.width(); ++x) {
-      if (cb) std::memcpy(px + static_cast<std::size_t>(x) * b, color + static_cast<std::size_t>(x) * cb, cb);
-      std::memcpy(px + static_cast<std::size_t>(x) * b + cb, depth + x, 4);
+    std::byte* px = out.at(r.x0, y, b);
+    switch (cb) {
+      case 0: interleave<0>(px, color, depth, r.width(), 0); break;
+      case 4: interleave<4>(px, color, depth, r.width(), 4); break;
+      case 16: interleave<16>(px, color, depth, r.width(), 16); break;
+      default: interleave<0>(px, color, depth, r.width(), cb);
     }
   }
   return out;
@@ -134,6 +128,23 @@ void finish_ubyte_tile(const std::vector<Part>& strips, ImageBuffer& out, const 
   if (out.depth_format() == ICET_IMAGE_DEPTH_FLOAT) std::fill_n(out.depth(), out.pixels(), 1.0f);
 }
 
+namespace {
+
+// One row of the z-buffer tile: the strip's pixels where drawn, the background elsewhere.
+template <std::size_t kBytes>
+void deinterleave(std::byte* color, float* depth, const std::byte* src, int n, const std::byte* bg, std::size_t cb) {
+  const std::size_t c = kBytes ? kBytes : cb, b = c + 4;
+  for (int x = 0; x < n; ++x) {
+    float d;
+    std::memcpy(&d, src + static_cast<std::size_t>(x) * b + c, 4);
+    const bool drawn = d < 1.0f;  // else nobody drew here: the background
+    if (color && c) std::memcpy(color + static_cast<std::size_t>(x) * c, drawn ? src + static_cast<std::size_t>(x) * b : bg, c);
+    if (depth) depth[x] = drawn ? d : 1.0f;
+  }
+}
+
+}  // namespace
+
 void depth_tile_to_image(const std::vector<Part>& strips, std::size_t cb, std::span<const std::byte> background,
                          ImageBuffer& out) {
   const int width = out.width(), height = out.height();
@@ -154,13 +165,15 @@ void depth_tile_to_image(const std::vector<Part>& strips, std::size_t cb, std::s
       std::fill_n(depth + row, x0, 1.0f);
       std::fill_n(depth + row + x1, width - x1, 1.0f);
     }
-    for (int x = x0; x < x1; ++x) {
-      const std::byte* src = p->at(x, y, b);
-      float d;
-      std::memcpy(&d, src + cb, 4);
-      const bool drawn = d < 1.0f;  // else nobody drew here: the background
-      if (color) std::memcpy(color + static_cast<std::size_t>(row + x) * cb, drawn ? src : bg, cb);
-      if (depth) depth[row + x] = drawn ? d : 1.0f;
+    if (!p) continue;
+    std::byte* c = color ? color + static_cast<std::size_t>(row + x0) * cb : nullptr;
+    float* d = depth ? depth + row + x0 : nullptr;
+    const std::byte* src = p->at(x0, y, b);
+    switch (cb) {
+      case 0: deinterleave<0>(c, d, src, x1 - x0, bg, 0); break;
+      case 4: deinterleave<4>(c, d, src, x1 - x0, bg, 4); break;
+      case 16: deinterleave<16>(c, d, src, x1 - x0, bg, 16); break;
+      default: deinterleave<0>(c, d, src, x1 - x0, bg, cb);
     }
   }
 }

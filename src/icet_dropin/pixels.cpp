@@ -15,36 +15,16 @@ const std::byte* source_row(const TilePart& p, int y, std::size_t pixel_bytes) {
   return p.image->color() + static_cast<std::size_t>(index) * pixel_bytes;
 }
 
-// The rows and columns of the part's target that hold a pixel whose alpha is not 0.
+// The bounding rect of the part's pixels whose alpha is not 0.
 Rect active_bounds(const TilePart& p, IceTEnum format) {
   const std::size_t bytes = color_bytes(format);
-  int x0 = p.target[2], x1 = 0, y0 = p.target[3], y1 = 0;
-  for (int y = 0; y < p.target[3]; ++y) {
-    const std::byte* row = source_row(p, y, bytes);
-    int first = -1, last = -1;
-    if (format == ICET_IMAGE_COLOR_RGBA_UBYTE) {
-      const auto* px = reinterpret_cast<const IceTUByte*>(row);
-      for (int x = 0; x < p.target[2]; ++x)
-        if (px[4 * x + 3] != 0) {
-          if (first < 0) first = x;
-          last = x;
-        }
-    } else {
-      const auto* px = reinterpret_cast<const float*>(row);
-      for (int x = 0; x < p.target[2]; ++x)
-        if (px[4 * x + 3] != 0.0f) {
-          if (first < 0) first = x;
-          last = x;
-        }
-    }
-    if (first < 0) continue;
-    x0 = std::min(x0, first);
-    x1 = std::max(x1, last + 1);
-    y0 = std::min(y0, y);
-    y1 = y + 1;
-  }
-  if (x1 <= x0) return {};
-  return {p.target[0] + x0, p.target[1] + y0, p.target[0] + x1, p.target[1] + y1};
+  if (format == ICET_IMAGE_COLOR_RGBA_UBYTE)
+    return drawn_rect(
+        p, [&](int y) { return reinterpret_cast<const IceTUByte*>(source_row(p, y, bytes)); },
+        [](const IceTUByte* row, int x) { return row[4 * x + 3] != 0; });
+  return drawn_rect(
+      p, [&](int y) { return reinterpret_cast<const float*>(source_row(p, y, bytes)); },
+      [](const float* row, int x) { return row[4 * x + 3] != 0.0f; });
 }
 
 }  // namespace

@@ -1,0 +1,61 @@
+#!/usr/bin/python3
+"""ParaView's own COMPOSITE timer with scrim's drop-in IceT against ParaView's IceT: the same
+pvbatch, scene and frames, the two runs of each configuration one after the other (IceT first,
+then scrim, repeated), so that a shared machine's slow spells fall on both.
+
+    bench/paraview_composite.py [--sizes 1024,2048] [--ranks 2,3,4,5,6,7,8] [--frames 4]
+                                [--repeats 2] [--scenes volume,surface] [--compositor auto]
+
+For each configuration: the median over frames and repeats of COMPOSITE on the rank that rendered
+longest (ParaView's IceT counts the wait for slower renders as compositing; that rank waits for
+none), the same on the display rank, and scrim's over IceT's. Prints a Markdown table.
+"""
+import argparse
+import os
+import statistics
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts", "paraview"))
+import runner  # noqa: E402
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--sizes", default="1024,2048")
+    p.add_argument("--ranks", default="2,3,4,5,6,7,8")
+    p.add_argument("--frames", type=int, default=4)
+    p.add_argument("--repeats", type=int, default=2)
+    p.add_argument("--scenes", default="volume,surface")
+    p.add_argument("--compositor", default=None)
+    p.add_argument("--timeout", type=int, default=1800)
+    a = p.parse_args()
+    pvbatch, pythonpath = runner.find_paraview()
+    scenes = a.scenes.split(",")
+    print(f"{runner.version(pvbatch)}; frames {a.frames} (+1 warm-up) × repeats {a.repeats}; scrim: "
+          f"{a.compositor or os.environ.get('SCRIM_ICET_COMPOSITOR', 'auto')}")
+    print("| scene | size | ranks | IceT ms | scrim ms | scrim / IceT | IceT ms (display) | scrim ms (display) |")
+    print("|---|---|---|---|---|---|---|---|")
+    with runner.Xvfb() as x:
+        for size in [int(s) for s in a.sizes.split(",")]:
+            for n in [int(r) for r in a.ranks.split(",")]:
+                samples = {(s, lib, who): [] for s in scenes for lib in ("icet", "scrim") for who in ("critical", "display")}
+                for _ in range(a.repeats):
+                    for lib, dropin in (("icet", None), ("scrim", runner.DROPIN)):
+                        runner.wait_while_quiet()
+                        runs, folder = runner.run(pvbatch, pythonpath, x.display, scenes, n, size, a.frames, dropin,
+                                                  a.timeout, a.compositor)
+                        for s, r in runs.items():
+                            for frame in range(len(r.timers[0])):
+                                ranks = [t[frame] for t in r.timers]
+                                samples[(s, lib, "critical")].append(max(ranks, key=lambda t: t["RENDER"])["COMPOSITE"])
+                                samples[(s, lib, "display")].append(ranks[0]["COMPOSITE"])
+                        runner.remove(folder)
+                for s in scenes:
+                    m = {k: 1e3 * statistics.median(v) for k, v in samples.items() if k[0] == s}
+                    print(f"| {s} | {size}² | {n} | {m[(s, 'icet', 'critical')]:.1f} | {m[(s, 'scrim', 'critical')]:.1f} | "
+                          f"{m[(s, 'scrim', 'critical')] / m[(s, 'icet', 'critical')]:.2f} | {m[(s, 'icet', 'display')]:.1f} | "
+                          f"{m[(s, 'scrim', 'display')]:.1f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
