@@ -280,6 +280,13 @@ IceTImage draw(const IceTDouble* projection, const IceTDouble* modelview, const 
     default: throw IceTFailure(ICET_INVALID_ENUM, "No strategy set. Use icetStrategy to set the strategy.");
   }
   if (!c.compositing->problem().empty()) throw IceTFailure(ICET_INVALID_VALUE, c.compositing->problem());
+  if (!prerendered && (s.integer(ICET_PHYSICAL_RENDER_WIDTH) < s.integer(ICET_TILE_MAX_WIDTH) ||
+                       s.integer(ICET_PHYSICAL_RENDER_HEIGHT) < s.integer(ICET_TILE_MAX_HEIGHT)))
+    throw IceTFailure(ICET_INVALID_VALUE,
+                      cat("scrim: error: the physical render size ", s.integer(ICET_PHYSICAL_RENDER_WIDTH), "x",
+                          s.integer(ICET_PHYSICAL_RENDER_HEIGHT), " is smaller than the largest tile (",
+                          s.integer(ICET_TILE_MAX_WIDTH), "x", s.integer(ICET_TILE_MAX_HEIGHT),
+                          "); call icetPhysicalRenderSize with at least that"));
 
   s.set_boolean(ICET_IS_DRAWING_FRAME, true);
   const ImageBuffer* result = nullptr;

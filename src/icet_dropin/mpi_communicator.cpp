@@ -84,7 +84,9 @@ IceTCommunicator subset(IceTCommunicator self, int count, const IceTInt32* ranks
 
 void destroy(IceTCommunicator self) {
   std::unique_ptr<Communicator> owned(reinterpret_cast<Communicator*>(self));
-  if (owned->comm != MPI_COMM_NULL) MPI_Comm_free(&owned->comm);
+  int finalised = 0;
+  MPI_Finalized(&finalised);  // an application may end MPI before it destroys its contexts
+  if (owned->comm != MPI_COMM_NULL && !finalised) MPI_Comm_free(&owned->comm);
 }
 
 void barrier(IceTCommunicator self) { MPI_Barrier(comm(self)); }

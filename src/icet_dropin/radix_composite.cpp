@@ -89,7 +89,10 @@ void send(MPI_Comm comm, const Rect* header, const View& v, std::size_t b, int t
 
 // Receives one piece from each of `from` (tag and tag + 1 as send() sends them), posting each
 // one's pixels as soon as its header says how many there are; parts[i] is from[i]'s. With `out`,
-// the pixels land in place there (an MPI vector of the rect's rows) and the parts hold only rects.
+// a piece whose rows are whole rows of the tile lands in place there (its part holds only the
+// rect). Only contiguous receives: Open MPI moves those in one copy by the receiver (CMA), where
+// a strided one goes in fragments that need the sender scheduled for each, which on a node
+// shared with ranks busy rendering cost 100 ms a frame in ParaView.
 std::vector<Part> receive(MPI_Comm comm, const std::vector<int>& from, std::size_t b, int tag, BufferPool& pool,
                           TileOut out = {}) {
   const std::size_t n = from.size();
@@ -106,15 +109,10 @@ std::vector<Part> receive(MPI_Comm comm, const std::vector<int>& from, std::size
     const Rect& h = headers[at];
     if (h.empty()) continue;
     MPI_Request r;
-    if (out.pixels) {
+    if (out.pixels && h.x0 == 0 && h.width() == out.width) {
       parts[at].rect = h;
-      MPI_Datatype rows;
-      MPI_Type_vector(h.height(), static_cast<int>(static_cast<std::size_t>(h.width()) * b),
-                      static_cast<int>(static_cast<std::size_t>(out.width) * b), MPI_BYTE, &rows);
-      MPI_Type_commit(&rows);
-      MPI_Irecv(out.pixels + (static_cast<std::size_t>(h.y0) * static_cast<std::size_t>(out.width) + static_cast<std::size_t>(h.x0)) * b,
-                1, rows, from[at], tag + 1, comm, &r);
-      MPI_Type_free(&rows);  // freed once the receive is done
+      MPI_Irecv(out.pixels + static_cast<std::size_t>(h.y0) * static_cast<std::size_t>(out.width) * b,
+                static_cast<int>(static_cast<std::size_t>(h.area()) * b), MPI_BYTE, from[at], tag + 1, comm, &r);
     } else {
       parts[at] = make_part(pool, h, b);
       MPI_Irecv(parts[at].pixels.data(), static_cast<int>(static_cast<std::size_t>(h.area()) * b), MPI_BYTE, from[at],
@@ -266,15 +264,15 @@ std::vector<Part> radix_composite(MPI_Comm comm, const std::vector<int>& order, 
     if (r != rank) others.push_back(r);
   std::vector<Part> parts = receive(comm, others, b, tag, pool, out);
   parts.erase(std::remove_if(parts.begin(), parts.end(), [](const Part& p) { return p.rect.empty(); }), parts.end());
-  if (!mine.rect.empty() && out.pixels) {
-    for (int y = mine.rect.y0; y < mine.rect.y1; ++y)
-      std::memcpy(out.pixels + (static_cast<std::size_t>(y) * static_cast<std::size_t>(out.width) + static_cast<std::size_t>(mine.rect.x0)) * b,
-                  mine.at(mine.rect.x0, y, b), static_cast<std::size_t>(mine.rect.width()) * b);
-    pool.give(std::move(mine.pixels));
-    parts.push_back(Part{mine.rect, {}});
-  } else if (!mine.rect.empty()) {
-    parts.push_back(std::move(mine));
-  }
+  if (!mine.rect.empty()) parts.push_back(std::move(mine));
+  if (out.pixels)  // the rest into place too
+    for (Part& p : parts) {
+      if (p.pixels.size() == 0) continue;
+      for (int y = p.rect.y0; y < p.rect.y1; ++y)
+        std::memcpy(out.pixels + (static_cast<std::size_t>(y) * static_cast<std::size_t>(out.width) + static_cast<std::size_t>(p.rect.x0)) * b,
+                    p.at(p.rect.x0, y, b), static_cast<std::size_t>(p.rect.width()) * b);
+      pool.give(std::move(p.pixels));
+    }
   stats.collect_seconds += wall_seconds() - collect_start;
   return parts;
 }
