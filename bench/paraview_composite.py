@@ -8,8 +8,10 @@ then scrim, repeated), so that a shared machine's slow spells fall on both.
 
 For each configuration: the median over frames and repeats of COMPOSITE on the rank that rendered
 longest (ParaView's IceT counts the wait for slower renders as compositing; that rank waits for
-none), the same on the display rank, and scrim's over IceT's. Prints a Markdown table.
+none), its minimum (the frame the shared cores were kindest), the median on the display rank, and
+scrim's over IceT's. Prints a Markdown table; --json FILE keeps every sample.
 """
+import json
 import argparse
 import os
 import statistics
@@ -28,13 +30,16 @@ def main():
     p.add_argument("--scenes", default="volume,surface")
     p.add_argument("--compositor", default=None)
     p.add_argument("--timeout", type=int, default=1800)
+    p.add_argument("--json", default=None, help="write every frame's COMPOSITE samples here")
     a = p.parse_args()
     pvbatch, pythonpath = runner.find_paraview()
     scenes = a.scenes.split(",")
     print(f"{runner.version(pvbatch)}; frames {a.frames} (+1 warm-up) × repeats {a.repeats}; scrim: "
           f"{a.compositor or os.environ.get('SCRIM_ICET_COMPOSITOR', 'auto')}")
-    print("| scene | size | ranks | IceT ms | scrim ms | scrim / IceT | IceT ms (display) | scrim ms (display) |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| scene | size | ranks | IceT ms | scrim ms | scrim / IceT | IceT min | scrim min | IceT ms (display) | "
+          "scrim ms (display) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    kept = []
     with runner.Xvfb() as x:
         for size in [int(s) for s in a.sizes.split(",")]:
             for n in [int(r) for r in a.ranks.split(",")]:
@@ -52,9 +57,15 @@ def main():
                         runner.remove(folder)
                 for s in scenes:
                     m = {k: 1e3 * statistics.median(v) for k, v in samples.items() if k[0] == s}
+                    low = {k: 1e3 * min(v) for k, v in samples.items() if k[0] == s}
                     print(f"| {s} | {size}² | {n} | {m[(s, 'icet', 'critical')]:.1f} | {m[(s, 'scrim', 'critical')]:.1f} | "
-                          f"{m[(s, 'scrim', 'critical')] / m[(s, 'icet', 'critical')]:.2f} | {m[(s, 'icet', 'display')]:.1f} | "
-                          f"{m[(s, 'scrim', 'display')]:.1f} |", flush=True)
+                          f"{m[(s, 'scrim', 'critical')] / m[(s, 'icet', 'critical')]:.2f} | "
+                          f"{low[(s, 'icet', 'critical')]:.1f} | {low[(s, 'scrim', 'critical')]:.1f} | "
+                          f"{m[(s, 'icet', 'display')]:.1f} | {m[(s, 'scrim', 'display')]:.1f} |", flush=True)
+                kept.append({"size": size, "ranks": n, "samples": {"/".join(k): v for k, v in samples.items()}})
+                if a.json:
+                    with open(a.json, "w") as f:
+                        json.dump(kept, f)
 
 
 if __name__ == "__main__":
