@@ -28,14 +28,14 @@ scrim_test(volume_test SOURCES volume/readers_test.cpp volume/bad_input_test.cpp
 scrim_test(scene_test SOURCES scene/camera_test.cpp scene/transfer_function_test.cpp scene/scene_test.cpp
            DEPS scrim_scene)
 scrim_test(render_test SOURCES render/slab_test.cpp render/brick_test.cpp render/skipping_test.cpp
-           render/classification_test.cpp render/marcher_test.cpp render/depth_of_field_test.cpp DEPS scrim_render TIMEOUT 300)
+           render/classification_test.cpp render/marcher_test.cpp render/packet_test.cpp render/depth_of_field_test.cpp DEPS scrim_render TIMEOUT 300)
 scrim_test(model_test SOURCES model/cost_model_test.cpp model/compositor_choice_test.cpp DEPS scrim_model)
 scrim_test(partition_test SOURCES partition/kd_tree_test.cpp DEPS scrim_partition)
 scrim_test(schedule_test SOURCES comm/schedule_test.cpp comm/tod_tree_layout_test.cpp comm/dsrb_scheduler_test.cpp DEPS scrim_schedule)
 scrim_test(cli_test SOURCES app/cli_test.cpp DEPS scrim_base TIMEOUT 300)
 add_dependencies(cli_test scrim)
 # Spawns mpirun itself; labelled mpi like the other multi-process tests.
-scrim_test(distributed_test SOURCES app/distributed_test.cpp DEPS scrim_image TIMEOUT 300)
+scrim_test(distributed_test SOURCES app/distributed_test.cpp DEPS scrim_composite TIMEOUT 300)
 add_dependencies(distributed_test scrim)
 scrim_test(composite_bench_test SOURCES app/composite_bench_test.cpp DEPS scrim_image TIMEOUT 300)
 add_dependencies(composite_bench_test scrim)
@@ -43,7 +43,7 @@ scrim_test(tod_tree_cli_test SOURCES app/tod_tree_cli_test.cpp DEPS scrim_image 
 add_dependencies(tod_tree_cli_test scrim)
 scrim_test(dof_cli_test SOURCES app/dof_cli_test.cpp DEPS scrim_image TIMEOUT 300)
 add_dependencies(dof_cli_test scrim)
-scrim_test(failure_injection_test SOURCES app/failure_injection_test.cpp DEPS scrim_image TIMEOUT 300)
+scrim_test(failure_injection_test SOURCES app/failure_injection_test.cpp DEPS scrim_composite TIMEOUT 300)
 add_dependencies(failure_injection_test scrim)
 scrim_test(bad_input_matrix_test SOURCES app/bad_input_matrix_test.cpp DEPS scrim_image TIMEOUT 120)
 add_dependencies(bad_input_matrix_test scrim)
@@ -73,6 +73,12 @@ add_test(NAME study_stimuli COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/study
 add_test(NAME study_analysis COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/study/tests/test_analysis.py)
 add_test(NAME study_browser COMMAND node ${PROJECT_SOURCE_DIR}/study/tests/browser_test.mjs)
 set_tests_properties(study_stimuli study_analysis study_browser PROPERTIES TIMEOUT 180)
+
+# Results and their citations (bench/README.md): every path the docs name exists, docs/ holds no
+# results, every bench/results/ folder has its manifest; a run never writes over one unasked.
+add_test(NAME doc_paths COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/docs/doc_paths_test.py)
+add_test(NAME bench_run_folder COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/bench/run_folder_test.py)
+set_tests_properties(doc_paths bench_run_folder PROPERTIES TIMEOUT 60)
 
 # MPI tests: one CTest entry per process count, each under a timeout so that a deadlock fails.
 add_library(scrim_mpi_test_main STATIC support/mpi_main.cpp)
@@ -106,6 +112,13 @@ scrim_mpi_test(dsrb_mpi_test SOURCES composite/dsrb_mpi_test.cpp DEPS scrim_comp
                RANKS 1 2 3 4 5 6 7 8 9 12 16 17 TIMEOUT 240)
 scrim_mpi_test(auto_compositor_mpi_test SOURCES composite/auto_compositor_mpi_test.cpp DEPS scrim_composite
                RANKS 1 2 3 4 5 8 TIMEOUT 240)
+
+# The compositors' images, bytes and messages, bit for bit against a table recorded from the code
+# before a restructuring (SCRIM_WRITE_BIT_HASHES=FILE records it).
+scrim_mpi_test(bit_identity_mpi_test SOURCES composite/bit_identity_mpi_test.cpp
+               DEPS scrim_composite scrim_gpu scrim_render scrim_partition scrim_volume RANKS 3 5 8 TIMEOUT 240)
+target_compile_definitions(bit_identity_mpi_test PRIVATE
+  SCRIM_BIT_HASHES="${CMAKE_CURRENT_SOURCE_DIR}/composite/bit_identity_hashes.txt")
 
 # HDF5 per-rank hyperslab reads
 scrim_mpi_test(hdf5_mpi_test SOURCES volume/hdf5_mpi_test.cpp DEPS scrim_volume scrim_partition RANKS 1 2 3 4)

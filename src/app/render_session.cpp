@@ -11,11 +11,11 @@
 
 #include "cli_values.hpp"
 #include "default_scene.hpp"
-#include "scattered_volume.hpp"
-#include "../gpu/device.hpp"
-#include "../gpu/device_tod_tree.hpp"
+#include "scrim/app/scattered_volume.hpp"
+#include "scrim/gpu/device.hpp"
+#include "scrim/gpu/device_tod_tree.hpp"
 #ifdef SCRIM_HAVE_CUDA_GL
-#include "../gpu/gl_interop.hpp"
+#include "scrim/gpu/gl_interop.hpp"
 #endif
 #include "scrim/base/error.hpp"
 #include "scrim/base/fault.hpp"
@@ -179,16 +179,16 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
   composite::Stats cstats;
   cstats.trace = tracing_;
   const bool overlapped = compositor_->overlaps_rendering() && P > 1;
-  auto make_ctx = [&](const Rect& my_rect) {
+  auto make_ctx = [&](const Rect& my_rect, std::span<const int32_t> row_active) {
     comm::collectively(world_, [&] {
       ctx = composite::make_context(world_, order, my_rect, camera.width(), camera.height(), background, kDisplayRank,
-                                    options_, scene_.render.threads);
+                                    options_, scene_.render.threads, row_active);
       compositor_->validate(ctx);
     });
   };
   if (overlapped) {
     // Before anyone renders: the context from the expected rects, and the compositor started.
-    make_ctx(has_brick_ ? part.expected() : Rect{});
+    make_ctx(has_brick_ ? part.expected() : Rect{}, {});
     trace_.set_category(compositor_->name());
     try {
       compositor_->start(ctx, cstats);
@@ -227,13 +227,19 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
   record_.samples += frame.stats.samples;
   record_.skipped += frame.stats.samples_skipped;
   record_.terminated += frame.stats.rays_terminated;
-  if (P == 1 && background.a == 0 && !part.compose) {
-    // Alone and over nothing, the partial image is the final one (a depth-of-field slab or lens
-    // sample): no compositor call, no full-screen copy.
+  if (P == 1 && !part.compose) {
+    // Alone, the partial image is the final one: no compositor call, no full-screen copy. Over
+    // an opaque background it is an opaque PNG's frame, and the PNG writer blends the background
+    // (session.write): once, as the compositor would have.
     record_.composite_end_s = record_.render_end_s;
     return std::move(frame.image);
   }
-  if (!overlapped) make_ctx(part.rendered_rect ? part.rendered_rect() : frame.image.rect());
+  if (!overlapped) {
+    if (part.rendered_rect)
+      make_ctx(part.rendered_rect(), {});
+    else
+      make_ctx(frame.image.rect(), frame.row_active);
+  }
   ctx.render_seconds = frame.stats.seconds;  // auto learns the imbalance from it
   ctx.render_end = render_end;                // and what the user waits for from it
 

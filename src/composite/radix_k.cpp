@@ -28,7 +28,7 @@ class RadixK final : public Compositor {
   }
 
   image::Image compose(const image::Image& mine, const Context& ctx, Stats& stats) override {
-    if (ctx.size() == 1) return finish_alone(mine, ctx);
+    if (ctx.size() == 1) return final_image(mine, ctx);
     std::vector<Rect> rects;
     for (int r : ctx.order) rects.push_back(ctx.rects[static_cast<std::size_t>(r)]);
     RadixState s = run_radix(ctx, ctx.order, schedule(ctx), mine, rects, stats);
@@ -46,5 +46,13 @@ class RadixK final : public Compositor {
 }  // namespace
 
 std::unique_ptr<Compositor> make_radix_k() { return std::make_unique<RadixK>(); }
+
+model::Estimate radix_k_estimate(const CostQuery& q) {
+  const std::vector<int> factors = q.options.radix.empty() ? comm::default_radix_factors(q.ranks) : q.options.radix;
+  model::Estimate e = model::Estimate::of(model::radix_k(q.ranks, double(q.width) * q.height, factors, q.options.machine));
+  e.radix = factors;
+  e.parameters = "radix " + comm::RadixSchedule(q.ranks, factors).describe();
+  return e;
+}
 
 }  // namespace scrim::composite

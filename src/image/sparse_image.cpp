@@ -6,9 +6,44 @@
 #include <cstring>
 
 #include "scrim/base/error.hpp"
+#include "scrim/base/simulation.hpp"
 #include "scrim/image/blend.hpp"
 
 namespace scrim::image {
+
+Rect active_bounds(const Image& image, const Rect& within, int32_t* row_counts) {
+  Rect box;
+  for (int y = within.y0; y < within.y1; ++y) {
+    const float* px = image.row(y) + 4 * (within.x0 - image.rect().x0);
+    int first = -1, last = -1, count = 0;
+    for (int x = 0; x < within.width(); ++x)
+      if (px[4 * x + 3] > 0) {
+        if (first < 0) first = x;
+        last = x;
+        ++count;
+      }
+    if (row_counts) row_counts[y - within.y0] = count;
+    if (count > 0) box = bounding(box, Rect{within.x0 + first, y, within.x0 + last + 1, y + 1});
+  }
+  return box;
+}
+
+ActivePixels count_active(const Image& image, const Rect& rect, int row_step) {
+  ActivePixels n;
+  if (rect.empty()) return n;
+  if (sim::timing_only()) {  // the pixels are shared garbage; the modelled share is the truth
+    n.seen = static_cast<int64_t>((rect.height() + row_step - 1) / row_step) * rect.width();
+    n.active = static_cast<int64_t>(sim::active_fraction() * static_cast<double>(n.seen));
+    n.modelled = sim::active_fraction();
+    return n;
+  }
+  for (int y = rect.y0; y < rect.y1; y += row_step) {
+    const float* row = image.row(y) + 4 * (rect.x0 - image.rect().x0);
+    for (int x = 0; x < rect.width(); ++x) n.active += !is_transparent(row + 4 * x);
+    n.seen += rect.width();
+  }
+  return n;
+}
 
 namespace {
 

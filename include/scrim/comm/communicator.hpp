@@ -6,6 +6,9 @@
 
 #include <mpi.h>
 
+#include <optional>
+#include <span>
+
 #include "scrim/base/simulation.hpp"
 
 #include <cstdint>
@@ -80,6 +83,8 @@ class Communicator {
   double min(double v) const { return reduce(v, MPI_MIN); }
   double sum(double v) const { return reduce(v, MPI_SUM); }
   int64_t sum(int64_t v) const;
+  // Every rank's values added element by element, in place (the same length on every rank).
+  void sum_in_place(std::span<int64_t> values) const;
 
  private:
   Communicator() = default;
@@ -148,6 +153,27 @@ class PendingReduction {
   MPI_Datatype type_ = MPI_DATATYPE_NULL;
   MPI_Op op_ = MPI_OP_NULL;
   MPI_Request request_ = MPI_REQUEST_NULL;
+};
+
+// A reduction whose result is needed only later (the next frame): posted now and complete at
+// wait(), as cheaply as the transport allows — MPI_Iallreduce, which travels during the MPI
+// calls in between; under SimGrid, whose non-blocking collectives send P² messages and cost
+// each rank O(P²), a blocking all-reduce at wait(), where the ranks meet anyway.
+template <typename T, void (*Combine)(const T& in, T& inout)>
+class DeferredReduction {
+ public:
+  DeferredReduction(const Communicator& c, const T& value) : comm_(c), value_(value) {
+    if (!sim::available()) pending_.emplace(c, value, false);
+  }
+  const T& wait() {
+    if (!pending_) pending_.emplace(comm_, value_, true);
+    return pending_->wait();
+  }
+
+ private:
+  const Communicator& comm_;
+  T value_;
+  std::optional<PendingReduction<T, Combine>> pending_;
 };
 
 }  // namespace scrim::comm

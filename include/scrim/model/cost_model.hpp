@@ -7,7 +7,8 @@
 //              stage 3 (4.3)  α + nβ/r
 //              total   (4.4)  (2r + (k−1)·log_k(p/r) − 1)(α + nβ/r) + (r + (k−1)·log_k(p/r) − 1)·nγ/r
 //   direct send (4.5)  α(p − 1) + (β + γ)·n(p − 1)/p
-//   binary swap (4.6)  α·log₂p + (β + γ)·n(p − 1)/p
+//   binary swap (4.6)  α·log₂p + (β + γ)·n(p − 1)/p; for p not a power of two as it runs: a fold
+//                      of whole images first, α + (β + γ)·n, then eq. 4.6 over p' = 2^⌊log₂p⌋
 //   radix-k     (4.7)  α·Σᵢ(kᵢ − 1) + (β + γ)·n(p − 1)/p
 //
 // Equation 4.4 as printed is not the sum of 4.1–4.3: its latency-bandwidth factor has 2r where
@@ -61,18 +62,39 @@ Cost direct_send(int p, double n, const Machine& m);
 Cost binary_swap(int p, double n, const Machine& m);
 Cost radix_k(int p, double n, const std::vector<int>& k, const Machine& m);
 
+// What the model says of one compositor as it would run (scrim model, the compositor registry):
+// the equation as printed, the rounds the implementation runs, and what they run with.
+struct Estimate {
+  Cost equation;
+  Cost as_run;                // TOD-Tree: whole rounds over the localities it forms; else the equation
+  std::string parameters;     // "r = 16, k = 4", "radix-k 4×2 over 8 participants"
+  struct Line {
+    std::string name;
+    double seconds;
+    std::string note;  // said after the figure
+  };
+  std::vector<Line> summary;  // the totals worth printing
+  int r = 0, k = 0, tree_rounds = 0, localities = 0;  // TOD-Tree's
+  std::vector<int> radix;                              // radix-k's factors
+
+  // An equation that is also what runs, with its total.
+  static Estimate of(const Cost& c) {
+    Estimate e;
+    e.equation = e.as_run = c;
+    e.summary = {{"total", c.total, ""}};
+    return e;
+  }
+};
+
 struct TodParameters {
   int r = 1, k = 2;
 };
 
 // The largest locality the automatic choice forms. Stage 1 is an all-to-all within a locality,
 // and eq. 4.1 charges it no contention: a locality that straddles two network groups sends its
-// all-to-all over the few links between them. The model barely prefers larger r (it trades α per
-// message against tree rounds: r = 128 and 256 on 2,048 ranks, 2048², are 0.06 % apart), but on
-// the simulated Edison dragonfly (groups of 384 nodes) r = 256 ran 92.6 ms and r = 149 85.5
-// against r = 128's 19.6 (r = 192, inside the groups, 16.4: BENCHMARKS.md). The model does not
-// know the groups; 128 is the most the dissertation ran (sec. 4.3.3, up to 4,096 nodes). `--r`
-// sets any r.
+// all-to-all over the few links between them, several times slower than the model says
+// (BENCHMARKS.md, "TOD-Tree's automatic r and its gather"). The model does not know the groups; 128 is the most
+// the dissertation ran (sec. 4.3.3). `--r` sets any r.
 constexpr int kLargestAutomaticLocality = 128;
 
 // The r (1 … min(p, max_r, kLargestAutomaticLocality)) and k (2 … 64) that minimise TOD-Tree's
