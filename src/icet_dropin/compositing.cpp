@@ -21,7 +21,7 @@ namespace {
 // (as `auto` runs it). The one place that knows of an option.
 composite::Options options_for(const std::string& name) {
   composite::Options o;
-  if (name == "dsrb" || name == "dsrb-tod") o.dsrb_scheduler = "colocated";
+  if (name == "dsrb" || name == "dsrb-tod") o.dsrb.scheduler = composite::DsrbScheduler::colocated;
   return o;
 }
 
