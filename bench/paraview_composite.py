@@ -9,15 +9,22 @@ then scrim, repeated), so that a shared machine's slow spells fall on both.
 For each configuration: the median over frames and repeats of COMPOSITE on the rank that rendered
 longest (ParaView's IceT counts the wait for slower renders as compositing; that rank waits for
 none), its minimum (the frame the shared cores were kindest), the median on the display rank, and
-scrim's over IceT's. Prints a Markdown table; --json FILE keeps every sample.
+scrim's over IceT's. Prints a Markdown table.
+
+Results: what it prints (output.txt) and every frame's COMPOSITE samples (samples.json) go into a
+new bench/results/<date>_paraview-composite/ with its manifest.md, or into --out DIR; --json FILE
+writes the samples there too.
 """
-import json
 import argparse
+import json
 import os
 import statistics
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts", "paraview"))
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "scripts", "paraview"))
+sys.path.insert(0, os.path.join(ROOT, "bench"))
+import run_folder  # noqa: E402
 import runner  # noqa: E402
 
 
@@ -30,10 +37,17 @@ def main():
     p.add_argument("--scenes", default="volume,surface")
     p.add_argument("--compositor", default=None)
     p.add_argument("--timeout", type=int, default=1800)
-    p.add_argument("--json", default=None, help="write every frame's COMPOSITE samples here")
+    p.add_argument("--json", default=None, help="also write every frame's COMPOSITE samples here")
+    run_folder.add_options(p, "paraview-composite")
     a = p.parse_args()
+    run_folder.refuse_tracked(a.json, a.force)
     pvbatch, pythonpath = runner.find_paraview()
     scenes = a.scenes.split(",")
+    folder = run_folder.RunFolder("paraview-composite", a.out, a.force)
+    folder.tee("output.txt", "what the script printed: its Markdown table, one row a scene, size and rank count")
+    samples_path = folder.file("samples.json", "every frame's COMPOSITE (s) per size and rank count, keyed "
+                                               "scene/library/rank (critical: the rank that rendered longest; "
+                                               "display: rank 0)")
     print(f"{runner.version(pvbatch)}; frames {a.frames} (+1 warm-up) × repeats {a.repeats}; scrim: "
           f"{a.compositor or os.environ.get('SCRIM_ICET_COMPOSITOR', 'auto')}")
     print("| scene | size | ranks | IceT ms | scrim ms | scrim / IceT | IceT min | scrim min | IceT ms (display) | "
@@ -63,8 +77,8 @@ def main():
                           f"{low[(s, 'icet', 'critical')]:.1f} | {low[(s, 'scrim', 'critical')]:.1f} | "
                           f"{m[(s, 'icet', 'display')]:.1f} | {m[(s, 'scrim', 'display')]:.1f} |", flush=True)
                 kept.append({"size": size, "ranks": n, "samples": {"/".join(k): v for k, v in samples.items()}})
-                if a.json:
-                    with open(a.json, "w") as f:
+                for path in [samples_path] + ([a.json] if a.json else []):
+                    with open(path, "w") as f:
                         json.dump(kept, f)
 
 
