@@ -6,7 +6,8 @@ and on scrim's drop-in, alternated run by run (a shared machine's slow spells fa
                          [--repeats 5] [--compositors auto,tod-tree,radix-k]
 
 Prints, per configuration, the median over runs of each run's median COMPOSITE (display rank,
-ms) and scrim's time over IceT's.
+ms) and scrim's time over IceT's, into a new bench/results/<date>_icet-api-ab/ (output.txt, with
+its manifest.md) or --out DIR.
 """
 import argparse
 import json
@@ -17,6 +18,8 @@ import sys
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "bench"))
+import run_folder  # noqa: E402
 
 
 def once(binary, libs, ranks, size, mode, frames, compositor):
@@ -47,7 +50,12 @@ def main():
     p.add_argument("--binary", default=os.path.join(ROOT, "build", "bin", "icet_api_bench"))
     p.add_argument("--icet", default=os.path.join(ROOT, ".deps", "icet", "lib"))
     p.add_argument("--ours", default=os.path.join(ROOT, "build", "icet-dropin"))
+    run_folder.add_options(p, "icet-api-ab")
     a = p.parse_args()
+    folder = run_folder.RunFolder("icet-api-ab", a.out, a.force)
+    folder.tee("output.txt", "what the script printed: one row a size and rank count, IceT's and each scrim "
+                             "compositor's median COMPOSITE on the display rank (ms) and scrim / IceT")
+    print(f"mode {a.mode}; frames {a.frames} × repeats {a.repeats}")
     compositors = a.compositors.split(",")
     print(f"{'size':>5} {'ranks':>5} {'IceT ms':>9} " + " ".join(f"{c + ' ms':>14} {'ratio':>6}" for c in compositors))
     for size in [int(s) for s in a.sizes.split(",")]:
