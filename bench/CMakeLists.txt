@@ -18,3 +18,11 @@ if(TARGET scrim_icet)
   add_executable(icet_bare icet_bare.cpp)
   target_link_libraries(icet_bare PRIVATE scrim_icet scrim_image nlohmann_json::nlohmann_json CLI11::CLI11)
 endif()
+# IceT's compositing through IceT's interface, on ParaView's IceT or on scrim's drop-in
+# (LD_LIBRARY_PATH picks; bench/icet_api_ab.py alternates them).
+if(TARGET scrim_icet_core)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  add_executable(icet_api_bench icet_api_bench.cpp)
+  target_link_libraries(icet_api_bench PRIVATE scrim_icet_mpi scrim_icet_core scrim_icet_headers MPI::MPI_CXX)
+  set_target_properties(icet_api_bench PROPERTIES SKIP_BUILD_RPATH TRUE)
+endif()

@@ -185,3 +185,59 @@ else()
   set_tests_properties(icet_adapter_check PROPERTIES SKIP_REGULAR_EXPRESSION "skipped: IceT is absent")
 endif()
 set_tests_properties(icet_adapter_check PROPERTIES TIMEOUT 300 PROCESSORS 2 LABELS mpi)
+
+# The drop-in IceT (src/icet_dropin, issue 40): one probe program, run on ParaView's IceT and on
+# the drop-in, writes the same state, errors, callback arguments and images (within IceT's 8-bit
+# rounding) on 1 to 9 ranks; the libraries export every function of IceT's headers and all
+# that ParaView imports.
+if(TARGET scrim_icet_core)
+  add_executable(icet_probe icet_dropin/icet_probe.cpp)
+  target_link_libraries(icet_probe PRIVATE scrim_icet_mpi scrim_icet_core scrim_icet_headers MPI::MPI_CXX)
+  set_target_properties(icet_probe PROPERTIES SKIP_BUILD_RPATH TRUE)  # LD_LIBRARY_PATH picks IceT's or scrim's
+  find_library(ICET_REFERENCE_CORE vtkIceTCore-pv5.11 HINTS ${PROJECT_SOURCE_DIR}/.deps/icet/lib NO_CACHE)
+  find_library(ICET_REFERENCE_MPI vtkIceTMPI-pv5.11 HINTS ${PROJECT_SOURCE_DIR}/.deps/icet/lib NO_CACHE)
+  if(ICET_REFERENCE_CORE AND ICET_REFERENCE_MPI)
+    get_filename_component(icet_reference_dir ${ICET_REFERENCE_CORE} DIRECTORY)
+    # auto (the default) on 1 to 5 ranks and on 9 (where IceT's radix-k takes two rounds, 3 × 3);
+    # the other compositors SCRIM_ICET_COMPOSITOR names on 4.
+    foreach(run 1:auto 2:auto 3:auto 4:auto 5:auto 9:auto 4:tod-tree 4:dsrb 4:radix-k)
+      string(REPLACE ":" ";" run ${run})
+      list(GET run 0 p)
+      list(GET run 1 compositor)
+      set(name icet_api.np${p})
+      if(NOT compositor STREQUAL "auto")
+        set(name icet_api.${compositor}.np${p})
+      endif()
+      set(session ${CMAKE_CURRENT_BINARY_DIR}/ompi-sessions/${name})
+      file(MAKE_DIRECTORY ${session})
+      add_test(NAME ${name}
+               COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/icet_dropin/compare_with_icet.py
+                       --probe $<TARGET_FILE:icet_probe> --icet ${icet_reference_dir} --ours ${PROJECT_BINARY_DIR}/icet-dropin
+                       --ranks ${p} --mpiexec ${MPIEXEC_EXECUTABLE})
+      set_tests_properties(${name} PROPERTIES TIMEOUT 180 LABELS mpi PROCESSORS 2
+        ENVIRONMENT "SCRIM_ICET_COMPOSITOR=${compositor};OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_orte_tmpdir_base=${session}")
+    endforeach()
+  else()
+    message(STATUS "icet_api tests: ParaView's IceT libraries not found (scripts/setup unpacks them into .deps/icet)")
+  endif()
+  # An unchanged ParaView (Debian's pvbatch) on its own IceT and on the drop-in, 2 to 4 ranks, a
+  # volume and a surface scene (scripts/paraview-check). Skipped — reported as skipped — where
+  # ParaView is not installed; left out of sanitizer builds, whose libraries pvbatch cannot load.
+  if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+    message(STATUS "paraview_check: left out of this sanitizer build")
+  else()
+    add_test(NAME paraview_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/paraview-check --timeout 300
+                                         --dropin ${PROJECT_BINARY_DIR}/icet-dropin)
+    set_tests_properties(paraview_check PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 LABELS mpi PROCESSORS 2
+                         ENVIRONMENT "OMP_NUM_THREADS=1")
+  endif()
+  # The pixel arithmetic on its own: the 8-bit blend and the depth rule against IceT's formulas,
+  # the float path's one rounding against IceT's truncations.
+  scrim_test(icet_pixel_rules_test SOURCES icet_dropin/pixel_rules_test.cpp ${PROJECT_SOURCE_DIR}/src/icet_dropin/merge_rules.cpp
+             DEPS scrim_icet_headers scrim_composite)
+  target_include_directories(icet_pixel_rules_test PRIVATE ${PROJECT_SOURCE_DIR}/src/icet_dropin)
+  add_test(NAME icet_dropin_exports
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/icet_dropin/check_exports.py
+                   --ours ${PROJECT_BINARY_DIR}/icet-dropin --headers ${SCRIM_ICET_HEADERS_DIR})
+  set_tests_properties(icet_dropin_exports PROPERTIES TIMEOUT 60)
+endif()
