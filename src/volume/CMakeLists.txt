@@ -1,5 +1,5 @@
 scrim_part(volume SOURCES scalar_type.cpp volume.cpp gzip_stream.cpp data_layout.cpp
-           raw_source.cpp nrrd_source.cpp vti_source.cpp hdf5_source.cpp synthetic.cpp open_volume.cpp
+           raw_source.cpp nrrd_source.cpp vti_source.cpp vti_xml.cpp vti_bytes.cpp hdf5_source.cpp synthetic.cpp open_volume.cpp
            DEPS scrim_base ZLIB::ZLIB OpenMP::OpenMP_CXX)
 if(SCRIM_HAVE_HDF5)
   target_compile_definitions(scrim_volume PRIVATE SCRIM_HAVE_HDF5 $<$<BOOL:${HDF5_IS_PARALLEL}>:SCRIM_HDF5_PARALLEL>)

@@ -10,20 +10,15 @@
 // the blocks that hold those rows. Text encodings (ascii, base64) have no random access: ascii is
 // parsed whole (to check the value count), base64 is decoded up to the box's last byte.
 //
-// The XML is scanned with a small tag/attribute scanner that streams the file: inline array text
-// is skipped at open and read again by read_region, so neither the file nor the voxels are held.
-// Why ~1,100 lines in one file: it holds the XML scanner, the base64 decoder, the three data
-// paths and the checks of every field, all private to this reader; each part is short. Should a
-// second VTK XML reader come (.pvti), the scanner and the decoder would move to their own files.
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
+// The XML is scanned by a small tag/attribute scanner that streams the file (vti_xml): inline
+// array text is skipped at open and read again by read_region, so neither the file nor the
+// voxels are held. The raw and base64 decoders are in vti_bytes; this file holds the document
+// scan, the three data paths and the checks of every field.
 #include <zlib.h>
 
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -33,6 +28,8 @@
 
 #include "scrim/base/strings.hpp"
 #include "volume_sources.hpp"
+#include "vti_bytes.hpp"
+#include "vti_xml.hpp"
 
 namespace scrim::volume {
 
@@ -40,276 +37,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// ---------------------------------------------------------------------------------------------
-// File access: pread on a descriptor, and a buffered forward cursor over a byte range.
-
-class File {
- public:
-  File(const fs::path& path, const std::string& name) : name_(name) {
-    fd_ = ::open(path.c_str(), O_RDONLY);
-    if (fd_ < 0) throw Error(cat("cannot open '", name, "': ", std::strerror(errno)));
-    struct stat st {};
-    if (::fstat(fd_, &st) != 0 || S_ISDIR(st.st_mode)) {
-      ::close(fd_);
-      throw Error(cat("'", name, "' is not a readable file"));
-    }
-    size_ = static_cast<int64_t>(st.st_size);
-  }
-  ~File() { ::close(fd_); }
-  File(const File&) = delete;
-  File& operator=(const File&) = delete;
-
-  int64_t size() const { return size_; }
-  const std::string& name() const { return name_; }
-  // Up to n bytes at `offset`; fewer only at the end of the file.
-  std::size_t read_some(int64_t offset, void* dst, std::size_t n) const {
-    auto* p = static_cast<char*>(dst);
-    std::size_t done = 0;
-    while (done < n) {
-      ssize_t got = ::pread(fd_, p + done, n - done, offset + static_cast<int64_t>(done));
-      if (got < 0 && errno == EINTR) continue;
-      if (got < 0)
-        throw Error(cat("reading '", name_, "' at byte ", offset, " failed: ", std::strerror(errno)));
-      if (got == 0) break;
-      done += static_cast<std::size_t>(got);
-    }
-    return done;
-  }
-
- private:
-  std::string name_;
-  int fd_ = -1;
-  int64_t size_ = 0;
-};
-
-// Reads forward through [begin, end) of a file, counting lines (for messages).
-class Cursor {
- public:
-  Cursor(const File& file, int64_t begin, int64_t end, int line = 1)
-      : file_(file), end_(std::min(end, file.size())), pos_(begin), line_(line) {}
-  int peek() {
-    if (at_ == len_ && !fill()) return -1;
-    return static_cast<unsigned char>(buf_[at_]);
-  }
-  int get() {
-    int c = peek();
-    if (c >= 0) {
-      ++at_;
-      if (c == '\n') ++line_;
-    }
-    return c;
-  }
-  int64_t offset() const { return pos_ + static_cast<int64_t>(at_); }
-  int line() const { return line_; }
-  // Moves to the next `c` (not consumed); false at the end.
-  bool skip_to(char c) {
-    while (peek() >= 0) {
-      const char* from = buf_.data() + at_;
-      const void* hit = std::memchr(from, c, len_ - at_);
-      std::size_t stop = hit ? static_cast<std::size_t>(static_cast<const char*>(hit) - from) : len_ - at_;
-      line_ += static_cast<int>(std::count(from, from + stop, '\n'));
-      at_ += stop;
-      if (hit) return true;
-    }
-    return false;
-  }
-  // Moves past the next `s`; false at the end.
-  bool skip_past(std::string_view s) {
-    std::size_t matched = 0;
-    for (int c; (c = get()) >= 0;) {
-      auto at = [&](std::size_t i) { return static_cast<unsigned char>(s[i]); };
-      matched = c == at(matched) ? matched + 1 : (c == at(0) ? 1 : 0);
-      if (matched == s.size()) return true;
-    }
-    return false;
-  }
-  // The bytes buffered from the current position on (refilled when none are left); advance(n)
-  // moves past n of them, which must hold no newline.
-  std::string_view window() {
-    if (peek() < 0) return {};
-    return {buf_.data() + at_, len_ - at_};
-  }
-  void advance(std::size_t n) { at_ += n; }
-  void skip_space() {
-    while (peek() == ' ' || peek() == '\t' || peek() == '\n' || peek() == '\r') get();
-  }
-
- private:
-  bool fill() {
-    pos_ += static_cast<int64_t>(len_);
-    at_ = len_ = 0;
-    if (pos_ >= end_) return false;
-    buf_.resize(1 << 16);
-    len_ =
-        file_.read_some(pos_, buf_.data(), static_cast<std::size_t>(std::min<int64_t>(end_ - pos_, 1 << 16)));
-    return len_ > 0;
-  }
-  const File& file_;
-  int64_t end_, pos_;  // pos_: file offset of buf_[0]
-  std::string buf_;
-  std::size_t at_ = 0, len_ = 0;
-  int line_;
-};
-
-// ---------------------------------------------------------------------------------------------
-// XML: tags and their attributes; text, comments, <?...?> and <!DOCTYPE> are skipped.
-
-struct Tag {
-  std::string name;
-  std::vector<std::pair<std::string, std::string>> attributes;
-  bool closing = false, empty = false;  // </name>, <name/>
-  int64_t begin = 0, end = 0;           // offsets of '<' and of the byte after '>'
-  int line = 0;
-
-  const std::string* find(std::string_view key) const {
-    for (const auto& [k, v] : attributes)
-      if (k == key) return &v;
-    return nullptr;
-  }
-};
-
-class XmlScanner {
- public:
-  explicit XmlScanner(const File& file) : file_(file), in_(file, 0, file.size()) {}
-  Cursor& cursor() { return in_; }
-  [[noreturn]] void fail(int line, const std::string& why) const {
-    throw Error(cat(file_.name(), ":", line, ": ", why));
-  }
-
-  std::optional<Tag> next() {
-    for (;;) {
-      if (!in_.skip_to('<')) return std::nullopt;
-      Tag t;
-      t.begin = in_.offset();
-      t.line = in_.line();
-      in_.get();
-      int c = in_.peek();
-      if (c == '?') {
-        if (!in_.skip_past("?>")) truncated(t.line, "a <? ?> declaration");
-        continue;
-      }
-      if (c == '!') {
-        in_.get();
-        if (in_.peek() == '-') {
-          if (!in_.skip_past("-->")) truncated(t.line, "a comment");
-        } else if (in_.peek() == '[') {
-          fail(t.line, "CDATA sections are not supported in a .vti file");
-        } else if (!in_.skip_past(">")) {
-          truncated(t.line, "a <! > declaration");
-        }
-        continue;
-      }
-      if (c == '/') {
-        in_.get();
-        t.closing = true;
-      }
-      t.name = word(t);
-      if (t.name.empty()) fail(t.line, "'<' is not followed by an element name: not well-formed XML");
-      for (;;) {
-        in_.skip_space();
-        c = in_.get();
-        if (c < 0) truncated(t.line, cat("the <", t.name, "> tag"));
-        if (c == '>') break;
-        if (c == '/' && !t.closing) {
-          if (in_.get() != '>') fail(t.line, cat("'/' inside <", t.name, "> is not followed by '>'"));
-          t.empty = true;
-          break;
-        }
-        if (t.closing) fail(t.line, cat("</", t.name, "> holds more than its name"));
-        if (std::strchr("=<\"'", c))
-          fail(t.line,
-               cat("'", static_cast<char>(c), "' in <", t.name, "> where an attribute name should be"));
-        std::string key(1, static_cast<char>(c));
-        key += word(t);
-        in_.skip_space();
-        if (in_.get() != '=') fail(t.line, cat("attribute '", key, "' of <", t.name, "> has no '=value'"));
-        in_.skip_space();
-        int quote = in_.get();
-        if (quote != '"' && quote != '\'')
-          fail(t.line, cat("the value of ", key, " in <", t.name, "> is not quoted"));
-        std::string value;
-        for (int v; (v = in_.get()) != quote;) {
-          if (v < 0) truncated(t.line, cat("the <", t.name, "> tag"));
-          if (value.size() > (1 << 20))
-            fail(t.line, cat("attribute ", key, " of <", t.name, "> is too long"));
-          value.push_back(static_cast<char>(v));
-        }
-        if (t.find(key))
-          fail(t.line, cat("attribute ", key, " appears twice in <", t.name, ">: not well-formed XML"));
-        t.attributes.emplace_back(std::move(key), unescape(value, t.line));
-      }
-      t.end = in_.offset();
-      return t;
-    }
-  }
-
-  [[noreturn]] void truncated(int line, const std::string& what) const {
-    fail(line, cat("the file ends inside ", what, ": it is truncated"));
-  }
-
- private:
-  std::string word(const Tag& t) {
-    std::string w;
-    for (int c; (c = in_.peek()) >= 0 && !std::strchr(" \t\r\n/>=<", c);) {
-      if (w.size() > 256) fail(t.line, "an element or attribute name is too long: not a VTK XML file");
-      w.push_back(static_cast<char>(in_.get()));
-    }
-    return w;
-  }
-  // Character and entity references in an attribute value.
-  std::string unescape(const std::string& s, int line) const {
-    std::string out;
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      if (s[i] != '&') {
-        out.push_back(s[i]);
-        continue;
-      }
-      std::size_t semi = s.find(';', i);
-      if (semi == std::string::npos) fail(line, cat("'&' without ';' in attribute value '", s, "'"));
-      std::string ref = s.substr(i + 1, semi - i - 1);
-      if (ref == "lt")
-        out += '<';
-      else if (ref == "gt")
-        out += '>';
-      else if (ref == "amp")
-        out += '&';
-      else if (ref == "quot")
-        out += '"';
-      else if (ref == "apos")
-        out += '\'';
-      else if (ref.size() > 1 && ref[0] == '#') {
-        bool hex = ref[1] == 'x' || ref[1] == 'X';
-        uint32_t code = 0;
-        auto [p, ec] =
-            std::from_chars(ref.data() + (hex ? 2 : 1), ref.data() + ref.size(), code, hex ? 16 : 10);
-        if (ec != std::errc() || p != ref.data() + ref.size() || code > 0x10FFFF)
-          fail(line, cat("bad character reference '&", ref, ";'"));
-        if (code < 0x80) {
-          out += static_cast<char>(code);
-        } else if (code < 0x800) {
-          out += static_cast<char>(0xC0 | (code >> 6));
-          out += static_cast<char>(0x80 | (code & 0x3F));
-        } else if (code < 0x10000) {
-          out += static_cast<char>(0xE0 | (code >> 12));
-          out += static_cast<char>(0x80 | ((code >> 6) & 0x3F));
-          out += static_cast<char>(0x80 | (code & 0x3F));
-        } else {
-          out += static_cast<char>(0xF0 | (code >> 18));
-          out += static_cast<char>(0x80 | ((code >> 12) & 0x3F));
-          out += static_cast<char>(0x80 | ((code >> 6) & 0x3F));
-          out += static_cast<char>(0x80 | (code & 0x3F));
-        }
-      } else {
-        fail(line, cat("unknown entity '&", ref, ";'"));
-      }
-      i = semi;
-    }
-    return out;
-  }
-
-  const File& file_;
-  Cursor in_;
-};
+using vti::Base64Bytes;
+using vti::Bytes;
+using vti::Cursor;
+using vti::File;
+using vti::RawBytes;
+using vti::Tag;
+using vti::XmlScanner;
 
 // ---------------------------------------------------------------------------------------------
 // The document: what the XML says, before any array is chosen.
@@ -521,123 +255,9 @@ struct PieceArray {
   std::string what;  // "array 'f' (line 5)", for messages
 };
 
-// The decoded bytes of an array, read at increasing offsets.
-class Bytes {
- public:
-  virtual ~Bytes() = default;
-  virtual void read(uint64_t at, void* dst, std::size_t n) = 0;
-};
-
-class RawBytes final : public Bytes {
- public:
-  RawBytes(const File& file, const PieceArray& a) : file_(file), a_(a) {}
-  void read(uint64_t at, void* dst, std::size_t n) override {
-    const auto available = static_cast<uint64_t>(std::max<int64_t>(file_.size() - a_.begin, 0));
-    if (at > available || n > available - at ||
-        file_.read_some(a_.begin + static_cast<int64_t>(at), dst, n) != n)
-      throw Error(cat(file_.name(), ": the appended data of ", a_.what, " needs bytes up to ", at + n,
-                      " past its offset, but the file ends ", available,
-                      " bytes after it: the file is truncated"));
-  }
-
- private:
-  const File& file_;
-  const PieceArray& a_;
-};
-
-class Base64Bytes final : public Bytes {
- public:
-  Base64Bytes(const File& file, const PieceArray& a)
-      : file_(file), a_(a), in_(file, a.begin, a.end, a.line) {}
-  void read(uint64_t at, void* dst, std::size_t n) override {
-    SCRIM_CHECK_LE(pos_, at);
-    unsigned char scratch[4096];
-    while (pos_ < at) {
-      auto step = static_cast<std::size_t>(std::min<uint64_t>(at - pos_, sizeof scratch));
-      decode(scratch, step);
-    }
-    decode(static_cast<unsigned char*>(dst), n);
-  }
-
- private:
-  void decode(unsigned char* out, std::size_t n) {
-    for (std::size_t i = 0; i < n;) {
-      if (have_ == used_ && n - i >= 3) {  // fast path: whole groups of plain digits
-        std::string_view w = in_.window();
-        std::size_t groups = std::min((n - i) / 3, w.size() / 4), g = 0;
-        for (; g < groups; ++g) {
-          const auto* c = reinterpret_cast<const unsigned char*>(w.data() + 4 * g);
-          int d0 = kDigit[c[0]], d1 = kDigit[c[1]], d2 = kDigit[c[2]], d3 = kDigit[c[3]];
-          if ((d0 | d1 | d2 | d3) < 0) break;
-          uint32_t v = (uint32_t(d0) << 18) | (uint32_t(d1) << 12) | (uint32_t(d2) << 6) | uint32_t(d3);
-          out[i++] = static_cast<unsigned char>(v >> 16);
-          out[i++] = static_cast<unsigned char>(v >> 8);
-          out[i++] = static_cast<unsigned char>(v);
-        }
-        in_.advance(4 * g);
-        pos_ += 3 * g;
-        if (g > 0) continue;
-      }
-      if (have_ == used_) group();
-      std::size_t k = std::min<std::size_t>(n - i, have_ - used_);
-      std::memcpy(out + i, bytes_ + used_, k);
-      used_ += k;
-      i += k;
-      pos_ += k;
-    }
-  }
-  // Decodes the next 4-character group (1 to 3 bytes: a '=' ends one encoded run, and VTK writes
-  // a header and its data as two runs).
-  void group() {
-    int v[4];
-    int count = 0, pad = 0;
-    while (count < 4) {
-      int c = in_.peek();
-      if (c < 0 || c == '<') {  // the end of the text (left unread, so that it ends every later group)
-        if (count == 0 || count == 1)
-          throw Error(cat(file_.name(), ": the base64 data of ", a_.what, " ends after ", pos_,
-                          " bytes, before the bytes its header and the extent need: the file is truncated"));
-        break;  // unpadded last group
-      }
-      in_.get();
-      if (c == ' ' || c == '\n' || c == '\r' || c == '\t') continue;
-      int d = c == '=' ? 0 : kDigit[static_cast<std::size_t>(c)];
-      if (d < 0 || (c == '=' && count < 2) || (c != '=' && pad > 0))
-        throw Error(cat(file_.name(), ":", in_.line(), ": '", static_cast<char>(c),
-                        "' in the base64 data of ", a_.what, " is not base64: the data is corrupt"));
-      pad += c == '=';
-      v[count++] = d;
-    }
-    for (int i = count; i < 4; ++i) v[i] = 0, ++pad;
-    uint32_t w = (uint32_t(v[0]) << 18) | (uint32_t(v[1]) << 12) | (uint32_t(v[2]) << 6) | uint32_t(v[3]);
-    bytes_[0] = static_cast<unsigned char>(w >> 16);
-    bytes_[1] = static_cast<unsigned char>(w >> 8);
-    bytes_[2] = static_cast<unsigned char>(w);
-    have_ = static_cast<std::size_t>(3 - pad);
-    used_ = 0;
-  }
-  // The value of each base64 digit; -1 for every other byte.
-  static constexpr std::array<int, 256> kDigit = [] {
-    std::array<int, 256> d{};
-    d.fill(-1);
-    for (int c = 0; c < 26; ++c)
-      d[static_cast<std::size_t>('A' + c)] = c, d[static_cast<std::size_t>('a' + c)] = 26 + c;
-    for (int c = 0; c < 10; ++c) d[static_cast<std::size_t>('0' + c)] = 52 + c;
-    d['+'] = 62;
-    d['/'] = 63;
-    return d;
-  }();
-  const File& file_;
-  const PieceArray& a_;
-  Cursor in_;
-  uint64_t pos_ = 0;  // decoded bytes delivered or skipped
-  unsigned char bytes_[3]{};
-  std::size_t have_ = 0, used_ = 0;
-};
-
 std::unique_ptr<Bytes> bytes_of(const File& file, const PieceArray& a) {
-  if (a.base64) return std::make_unique<Base64Bytes>(file, a);
-  return std::make_unique<RawBytes>(file, a);
+  if (a.base64) return std::make_unique<Base64Bytes>(file, a.begin, a.end, a.line, a.what);
+  return std::make_unique<RawBytes>(file, a.begin, a.what);
 }
 
 // A contiguous run of voxels: `count` from index `src` of the piece's array to index `dst` of
