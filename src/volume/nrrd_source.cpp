@@ -48,6 +48,15 @@ class HeaderParser {
   Header parse();
 
  private:
+  void check_magic(std::ifstream& in) const;
+  // Each reads one group of header fields; false when `field` is not of its group.
+  bool shape_field(int line_no, const std::string& field, const std::string& value);
+  bool geometry_field(int line_no, const std::string& field, const std::string& value);
+  bool storage_field(int line, const std::string& field, const std::string& value, std::ifstream& in, int& line_no);
+  static bool descriptive_field(const std::string& field);
+  void check_kinds() const;
+  void layout(std::ifstream& in);
+  void geometry();
   [[noreturn]] void fail(int line, const std::string& why) const {
     throw Error(cat(name_, ":", line, ": ", why));
   }
@@ -160,14 +169,9 @@ void HeaderParser::data_file(int line, const std::string& value, std::ifstream& 
 Header HeaderParser::parse() {
   std::ifstream in(path_, std::ios::binary);
   if (!in) throw Error(cat("cannot open '", name_, "': ", std::strerror(errno)));
+  check_magic(in);
   std::string line;
   int line_no = 1;
-  if (!std::getline(in, line) || line.rfind("NRRD", 0) != 0)
-    throw Error(cat(name_, ": not a NRRD file (its first line must be the magic NRRD0001..NRRD0005)"));
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (!std::regex_match(line, std::regex("NRRD000[1-5]")))
-    throw Error(cat(name_, ":1: the magic '", printable(line), "' is not a NRRD version scrim reads; it must be one of "
-                    "NRRD0001..NRRD0005"));
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -184,92 +188,134 @@ Header HeaderParser::parse() {
     }
     std::string field = to_lower(trim(line.substr(0, colon)));
     std::string value(trim(line.substr(std::min(line.size(), colon + 1))));
-    if (field == "dimension") {
-      dimension_ = parse_integer(value, cat(name_, ":", line_no, ": dimension"));
-      if (dimension_ != 3)
-        fail(line_no, cat(dimension_, "-D data is not supported: scrim renders scalar 3-D volumes",
-                          dimension_ == 4 ? " (for 4-D data such as vectors or time series, extract one "
-                                            "3-D volume first, e.g. with 'unu slice')"
-                                          : ""));
-    } else if (field == "type") {
-      if (to_lower(value) == "block") fail(line_no, "type 'block' is not supported; use a scalar type");
-      type_ = scalar_type_from(value, cat(name_, ":", line_no));
-    } else if (field == "sizes") {
-      auto v = numbers(line_no, field, value, false);
-      if (v.size() != 3) fail(line_no, cat("'sizes: ", value, "' must give 3 sizes for 3-D data"));
-      for (double s : v) {
-        if (!(s >= 1) || s != std::floor(s))
-          fail(line_no, cat("'sizes: ", value, "': every size must be a whole number ≥ 1"));
-        if (s > 0x1p62)  // also infinity; the cast below must stay defined
-          fail(line_no, cat("'sizes: ", value, "': size ", s, " is too large; check the sizes"));
-      }
-      sizes_ = Vec3i{static_cast<int64_t>(v[0]), static_cast<int64_t>(v[1]), static_cast<int64_t>(v[2])};
-    } else if (field == "spacings") {
-      spacings_ = numbers(line_no, field, value, true);
-      if (spacings_->size() != 3) fail(line_no, "'spacings:' must give 3 values");
-    } else if (field == "axis mins" || field == "axismins") {
-      axis_mins_ = numbers(line_no, field, value, true);
-    } else if (field == "axis maxs" || field == "axismaxs") {
-      axis_maxs_ = numbers(line_no, field, value, true);
-    } else if (field == "space directions") {
-      std::regex vec("\\([^)]*\\)|none");
-      std::vector<Vec3d> d;
-      for (auto it = std::sregex_iterator(value.begin(), value.end(), vec); it != std::sregex_iterator(); ++it) {
-        if (it->str() == "none") fail(line_no, "'space directions:' has 'none' for a spatial axis");
-        d.push_back(vector(line_no, it->str()));
-      }
-      if (d.size() != 3) fail(line_no, "'space directions:' must give 3 vectors");
-      directions_ = std::array<Vec3d, 3>{d[0], d[1], d[2]};
-    } else if (field == "space origin") {
-      space_origin_ = vector(line_no, value);
-    } else if (field == "encoding") {
-      encoding_ = to_lower(value);
-    } else if (field == "endian") {
-      endian_ = to_lower(value);
-      if (endian_ != "little" && endian_ != "big")
-        fail(line_no, cat("'endian: ", value, "' must be little or big"));
-    } else if (field == "data file" || field == "datafile") {
-      data_file(line_no, value, in, line_no);
-    } else if (field == "line skip" || field == "lineskip") {
-      h_.layout.line_skip = parse_integer(value, cat(name_, ":", line_no, ": line skip"));
-      if (h_.layout.line_skip < 0) fail(line_no, "'line skip:' must not be negative");
-    } else if (field == "byte skip" || field == "byteskip") {
-      h_.layout.byte_skip = parse_integer(value, cat(name_, ":", line_no, ": byte skip"));
-      if (h_.layout.byte_skip < -1) fail(line_no, "'byte skip:' must be -1 or more");
-    } else if (field == "kinds") {
-      kinds_ = split(value, " \t");
-      kinds_line_ = line_no;
-    } else if (field == "block size" || field == "blocksize") {
-      fail(line_no, "'block size:' (type block) is not supported");
-    } else if (field == "content" || field == "min" || field == "max" || field == "old min" ||
-               field == "oldmin" || field == "old max" || field == "oldmax" || field == "centers" ||
-               field == "centerings" || field == "labels" || field == "units" ||
-               field == "space units" || field == "space" || field == "space dimension" ||
-               field == "measurement frame" || field == "thicknesses" || field == "number" ||
-               field == "sample units" || field == "sampleunits") {
-      // Descriptive fields: nothing scrim needs.
-    } else {
+    if (!shape_field(line_no, field, value) && !geometry_field(line_no, field, value) &&
+        !storage_field(line_no, field, value, in, line_no) && !descriptive_field(field))
       fail(line_no, cat("unknown NRRD field '", field, "'"));
-    }
   }
 
   if (dimension_ == 0) throw Error(cat(name_, ": header has no 'dimension:' field"));
-  if (kinds_line_ > 0) {
-    // Every axis must be a spatial one: '3-vector space space' is a 2-D image of vectors.
-    if (static_cast<long long>(kinds_.size()) != dimension_)
-      fail(kinds_line_, cat("'kinds:' gives ", kinds_.size(), " kinds for ", dimension_, " axes; give one per axis"));
-    for (std::size_t a = 0; a < kinds_.size(); ++a) {
-      const std::string k = to_lower(kinds_[a]);
-      if (k != "domain" && k != "space" && k != "time" && k != "???" && k != "none")
-        fail(kinds_line_, cat("axis ", a, " has kind '", kinds_[a], "', not a spatial axis (domain or space): the data is not ",
-                              "a scalar 3-D volume; scrim renders scalar volumes (extract one component first, e.g. "
-                              "with 'unu slice -a ", a, " -p 0')"));
-    }
-  }
+  if (kinds_line_ > 0) check_kinds();
   if (!type_) throw Error(cat(name_, ": header has no 'type:' field"));
   if (!sizes_) throw Error(cat(name_, ": header has no 'sizes:' field"));
   if (encoding_.empty()) throw Error(cat(name_, ": header has no 'encoding:' field"));
+  layout(in);
+  geometry();
+  return h_;
+}
 
+void HeaderParser::check_magic(std::ifstream& in) const {
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("NRRD", 0) != 0)
+    throw Error(cat(name_, ": not a NRRD file (its first line must be the magic NRRD0001..NRRD0005)"));
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (!std::regex_match(line, std::regex("NRRD000[1-5]")))
+    throw Error(cat(name_, ":1: the magic '", printable(line), "' is not a NRRD version scrim reads; it must be one of "
+                    "NRRD0001..NRRD0005"));
+}
+
+bool HeaderParser::shape_field(int line_no, const std::string& field, const std::string& value) {
+  if (field == "dimension") {
+    dimension_ = parse_integer(value, cat(name_, ":", line_no, ": dimension"));
+    if (dimension_ != 3)
+      fail(line_no, cat(dimension_, "-D data is not supported: scrim renders scalar 3-D volumes",
+                        dimension_ == 4 ? " (for 4-D data such as vectors or time series, extract one "
+                                          "3-D volume first, e.g. with 'unu slice')"
+                                        : ""));
+  } else if (field == "type") {
+    if (to_lower(value) == "block") fail(line_no, "type 'block' is not supported; use a scalar type");
+    type_ = scalar_type_from(value, cat(name_, ":", line_no));
+  } else if (field == "sizes") {
+    auto v = numbers(line_no, field, value, false);
+    if (v.size() != 3) fail(line_no, cat("'sizes: ", value, "' must give 3 sizes for 3-D data"));
+    for (double s : v) {
+      if (!(s >= 1) || s != std::floor(s))
+        fail(line_no, cat("'sizes: ", value, "': every size must be a whole number ≥ 1"));
+      if (s > 0x1p62)  // also infinity; the cast below must stay defined
+        fail(line_no, cat("'sizes: ", value, "': size ", s, " is too large; check the sizes"));
+    }
+    sizes_ = Vec3i{static_cast<int64_t>(v[0]), static_cast<int64_t>(v[1]), static_cast<int64_t>(v[2])};
+  } else if (field == "kinds") {
+    kinds_ = split(value, " \t");
+    kinds_line_ = line_no;
+  } else if (field == "block size" || field == "blocksize") {
+    fail(line_no, "'block size:' (type block) is not supported");
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool HeaderParser::geometry_field(int line_no, const std::string& field, const std::string& value) {
+  if (field == "spacings") {
+    spacings_ = numbers(line_no, field, value, true);
+    if (spacings_->size() != 3) fail(line_no, "'spacings:' must give 3 values");
+  } else if (field == "axis mins" || field == "axismins") {
+    axis_mins_ = numbers(line_no, field, value, true);
+  } else if (field == "axis maxs" || field == "axismaxs") {
+    axis_maxs_ = numbers(line_no, field, value, true);
+  } else if (field == "space directions") {
+    std::regex vec("\\([^)]*\\)|none");
+    std::vector<Vec3d> d;
+    for (auto it = std::sregex_iterator(value.begin(), value.end(), vec); it != std::sregex_iterator(); ++it) {
+      if (it->str() == "none") fail(line_no, "'space directions:' has 'none' for a spatial axis");
+      d.push_back(vector(line_no, it->str()));
+    }
+    if (d.size() != 3) fail(line_no, "'space directions:' must give 3 vectors");
+    directions_ = std::array<Vec3d, 3>{d[0], d[1], d[2]};
+  } else if (field == "space origin") {
+    space_origin_ = vector(line_no, value);
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool HeaderParser::storage_field(int line, const std::string& field, const std::string& value, std::ifstream& in,
+                                 int& line_no) {
+  if (field == "encoding") {
+    encoding_ = to_lower(value);
+  } else if (field == "endian") {
+    endian_ = to_lower(value);
+    if (endian_ != "little" && endian_ != "big") fail(line, cat("'endian: ", value, "' must be little or big"));
+  } else if (field == "data file" || field == "datafile") {
+    data_file(line, value, in, line_no);
+  } else if (field == "line skip" || field == "lineskip") {
+    h_.layout.line_skip = parse_integer(value, cat(name_, ":", line, ": line skip"));
+    if (h_.layout.line_skip < 0) fail(line, "'line skip:' must not be negative");
+  } else if (field == "byte skip" || field == "byteskip") {
+    h_.layout.byte_skip = parse_integer(value, cat(name_, ":", line, ": byte skip"));
+    if (h_.layout.byte_skip < -1) fail(line, "'byte skip:' must be -1 or more");
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// Fields that describe the data but change nothing scrim reads.
+bool HeaderParser::descriptive_field(const std::string& field) {
+  return field == "content" || field == "min" || field == "max" || field == "old min" || field == "oldmin" ||
+         field == "old max" || field == "oldmax" || field == "centers" || field == "centerings" ||
+         field == "labels" || field == "units" || field == "space units" || field == "space" ||
+         field == "space dimension" || field == "measurement frame" || field == "thicknesses" ||
+         field == "number" || field == "sample units" || field == "sampleunits";
+}
+
+// Every axis must be a spatial one: '3-vector space space' is a 2-D image of vectors.
+void HeaderParser::check_kinds() const {
+  if (static_cast<long long>(kinds_.size()) != dimension_)
+    fail(kinds_line_, cat("'kinds:' gives ", kinds_.size(), " kinds for ", dimension_, " axes; give one per axis"));
+  for (std::size_t a = 0; a < kinds_.size(); ++a) {
+    const std::string k = to_lower(kinds_[a]);
+    if (k != "domain" && k != "space" && k != "time" && k != "???" && k != "none")
+      fail(kinds_line_, cat("axis ", a, " has kind '", kinds_[a], "', not a spatial axis (domain or space): the data is not ",
+                            "a scalar 3-D volume; scrim renders scalar volumes (extract one component first, e.g. "
+                            "with 'unu slice -a ", a, " -p 0')"));
+  }
+}
+
+// The data layout: encoding, byte order, and which files hold which voxels. `in` stands after
+// the header (an attached header's data starts there).
+void HeaderParser::layout(std::ifstream& in) {
   DataLayout& L = h_.layout;
   L.source = name_;
   L.type = *type_;
@@ -306,9 +352,13 @@ Header HeaderParser::parse() {
     throw Error(cat(name_, ": ", nfiles, " data files of ", subdim, "-D slices cannot hold ",
                     L.dims.x, "×", L.dims.y, "×", L.dims.z, " voxels; expected ",
                     total / std::max<int64_t>(L.elements_per_file, 1), " files"));
+}
 
+// The grid: spacings from the space directions, else from "spacings:", else from the axis mins
+// and maxs; then the origin.
+void HeaderParser::geometry() {
   Grid& g = h_.grid;
-  g.dims = L.dims;
+  g.dims = h_.layout.dims;
   if (directions_) {
     const std::array<Vec3d, 3> directions = *directions_;
     for (int a = 0; a < 3; ++a) {
@@ -344,7 +394,6 @@ Header HeaderParser::parse() {
     if (h_.flip[static_cast<std::size_t>(a)] && (space_origin_ || directions_))
       g.origin[a] -= static_cast<double>(g.dims[a] - 1) * g.spacing[a];
   validate(g, name_);
-  return h_;
 }
 
 class NrrdSource final : public VolumeSource {
