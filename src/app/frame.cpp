@@ -15,21 +15,21 @@ namespace {
 // it chose on the display rank.
 render::Lens choose_lens(RenderSession& session, scene::Camera& camera, bool quiet) {
   const scene::DepthOfFieldSpec& d = session.scene().depth_of_field;
-  FocusChoice focus = session.resolve_focus(camera);
+  FocusChoice focus = session.focus().resolve(camera);
   const bool speak = session.display() && !quiet;
   std::fflush(stdout);
   if (d.flip) {
     // The flip brings a feature behind the volume centre to the front; one already in front of
     // it would go behind, so the camera stays.
-    const double centre = session.centre_depth(camera);
+    const double centre = session.focus().centre_depth(camera);
     if (focus.depth > centre) {
-      camera = session.flipped(camera);
+      camera = session.focus().flipped(camera);
       const double before = focus.depth;
       focus.depth = dot(focus.point - camera.eye(), camera.forward());
       if (speak)
         std::printf("scrim: --flip: camera turned 180° about the volume centre; the focused point moves from depth %.4g "
                     "to %.4g (the centre lies at %.4g)\n",
-                    before, focus.depth, session.centre_depth(camera));
+                    before, focus.depth, session.focus().centre_depth(camera));
       std::fflush(stdout);
     } else if (speak) {
       std::printf("scrim: --flip: the focused point (depth %.4g) already lies in front of the volume centre (%.4g); the "
@@ -40,9 +40,9 @@ render::Lens choose_lens(RenderSession& session, scene::Camera& camera, bool qui
   }
   // The guideline of ch. 3, on the view that is rendered: depth of field helps when the
   // focused feature is the front one.
-  if (focus.feature) focus.occluding = session.occluding(camera, focus.point);
+  if (focus.feature) focus.occluding = session.focus().occluding(camera, focus.point);
   if (speak && focus.feature && focus.occluding >= 0.1) {
-    const bool behind_centre = focus.depth > session.centre_depth(camera);
+    const bool behind_centre = focus.depth > session.focus().centre_depth(camera);
     std::fprintf(stderr,
                  "scrim: warning: the focused feature lies behind other visible material on its pixel (%.0f %% opacity "
                  "in front of it); depth of field on a back feature hinders depth perception (ch. 3, sec. 3.5-3.7) — %s\n",
@@ -51,8 +51,8 @@ render::Lens choose_lens(RenderSession& session, scene::Camera& camera, bool qui
                                           : "focus on a feature nearer the front, or view it from another side "
                                             "(--azimuth, --elevation)");
   }
-  render::Lens lens{d.aperture ? *d.aperture : session.default_aperture(camera, focus.depth), focus.depth};
-  const double largest = session.largest_circle_px(camera, lens);
+  render::Lens lens{d.aperture ? *d.aperture : session.focus().default_aperture(camera, focus.depth), focus.depth};
+  const double largest = session.focus().largest_circle_px(camera, lens);
   const double limit = std::max(camera.width(), camera.height()) / 4.0;
   comm::collectively(session.world(), [&] {
     if (largest > limit)

@@ -15,13 +15,12 @@
 #include "cli_values.hpp"
 #include "default_scene.hpp"
 #include "exact_sampling.hpp"
+#ifdef SCRIM_HAVE_GL
+#include "gl_pass.hpp"
+#endif
 #include "thread_limit.hpp"
 #include "scrim/app/scattered_volume.hpp"
 #include "scrim/gpu/device.hpp"
-#include "scrim/gpu/device_tod_tree.hpp"
-#ifdef SCRIM_HAVE_CUDA_GL
-#include "scrim/gpu/gl_interop.hpp"
-#endif
 #include "scrim/base/error.hpp"
 #include "scrim/base/fault.hpp"
 #include "scrim/base/files.hpp"
@@ -33,9 +32,6 @@
 #include "scrim/image/blend.hpp"
 #include "scrim/image/image_io.hpp"
 #include "scrim/image/sparse_image.hpp"
-#ifdef SCRIM_HAVE_GL
-#include "scrim/render/gl_ray_caster.hpp"
-#endif
 #include "scrim/scene/presets.hpp"
 
 namespace scrim::app {
@@ -154,9 +150,7 @@ RenderSession::RenderSession(const RenderFlags& f, const comm::Communicator& wor
     caster_ = std::make_unique<render::RayCaster>(loaded_.volume, owned_, tf, scene_.render);
     if (scene_.renderer == "gl") {
 #ifdef SCRIM_HAVE_GL
-      auto gl = std::make_shared<render::GlRayCaster>(loaded_.volume, owned_, tf, scene_.render);
-      gl_device_ = gl->device();
-      gl_caster_ = gl;
+      gl_ = std::make_unique<GlPass>(loaded_.volume, owned_, tf, scene_.render);
 #else
       throw Error("--renderer gl: this build has no OpenGL ray caster (it needs EGL and OpenGL: install libegl-dev "
                   "and libopengl-dev, and reconfigure)");
@@ -169,7 +163,10 @@ RenderSession::RenderSession(const RenderFlags& f, const comm::Communicator& wor
   if (opaque)
     background_ = {static_cast<float>(scene_.background.r), static_cast<float>(scene_.background.g),
                    static_cast<float>(scene_.background.b), 1.0f};
+  focus_.emplace(world, grid, scene_.render.step, scene_.depth_of_field, caster_.get());
 }
+
+RenderSession::~RenderSession() = default;
 
 image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer& part, image::Rgba background) {
   const int me = world_.rank(), P = world_.size();
@@ -285,18 +282,7 @@ image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer
 image::Image RenderSession::render(const scene::Camera& camera, bool slices) {
   const volume::Grid& grid = source_->info().grid;
 #ifdef SCRIM_HAVE_GL
-  if (gl_caster_ && !slices) {
-    const auto* gl = static_cast<const render::GlRayCaster*>(gl_caster_.get());
-    if (auto* tod = dynamic_cast<gpu::DeviceTodTree*>(compositor_.get())) return render_gl_on_device(camera, *gl, *tod);
-    gl_handover_ = "read back";
-    PartRenderer part{[&] { return render::expected_rect(grid, owned_, camera); },
-                      [&, gl](const std::function<void()>& progress) {
-                        render::PartialImage p = gl->render(camera);
-                        if (progress) progress();  // DSRB's colocated scheduler: once, after the GPU's frame
-                        return p;
-                      }};
-    return pass(camera, part, background_);
-  }
+  if (gl_ && !slices) return pass(camera, gl_->part(camera, grid, *compositor_), background_);
 #endif
   PartRenderer part{[&] { return render::expected_rect(grid, owned_, camera); },
                     [&](const std::function<void()>& progress) {
@@ -305,78 +291,12 @@ image::Image RenderSession::render(const scene::Camera& camera, bool slices) {
   return pass(camera, part, background_);
 }
 
-#ifdef SCRIM_HAVE_GL
-// ch. 5.2.1: the GL image stays in its texture buffer and TOD-Tree composites it from there — on
-// a GPU through CUDA's GL interop (the buffer mapped into device memory, no copy), with the host
-// device through a read-only map of the GL buffer (on llvmpipe, the buffer's own host memory).
-image::Image RenderSession::render_gl_on_device(const scene::Camera& camera, const render::GlRayCaster& gl,
-                                                gpu::DeviceTodTree& tod) {
-  const volume::Grid& grid = source_->info().grid;
-  gpu::Device& device = tod.device();
-  auto resident = std::make_shared<render::GlRayCaster::Resident>();
-  PartRenderer part;
-  part.expected = [&] { return render::expected_rect(grid, owned_, camera); };
-  part.render = [&, resident](const std::function<void()>&) {
-    *resident = gl.render_resident(camera);
-    render::PartialImage p;
-    p.image = image::Image(camera.width(), camera.height(), Rect{});
-    p.depth = resident->depth;
-    p.stats = resident->stats;
-    return p;
-  };
-  part.rendered_rect = [resident] { return resident->rect; };
-  part.compose = [&, resident](const composite::Context& ctx, composite::Stats& stats) {
-    image::Image out;
-    if (device.is_host()) {
-      gl_handover_ = "GL buffer mapped into host memory (glMapBufferRange)";
-      gl.with_host_pixels(*resident, [&](const float* pixels) {
-        const gpu::DeviceImage mine =
-            gpu::DeviceImage::view(device, ctx.width, ctx.height, resident->rect, const_cast<float*>(pixels));
-        out = tod.compose_device(mine, ctx, stats);  // reads `mine`, never writes it
-      });
-      return out;
-    }
-#ifdef SCRIM_HAVE_CUDA_GL
-    gl_handover_ = "GL buffer mapped into CUDA (cudaGraphicsGLRegisterBuffer, no copy)";
-    gl.with_context([&] {
-      std::optional<gpu::MappedGlBuffer> mapped;
-      if (!resident->rect.empty()) mapped.emplace(resident->buffer, device.native_stream());
-      const gpu::DeviceImage mine =
-          gpu::DeviceImage::view(device, ctx.width, ctx.height, resident->rect, mapped ? mapped->data() : nullptr);
-      out = tod.compose_device(mine, ctx, stats);
-    });
-    return out;
-#else
-    throw Error("--renderer gl --device gpu: this build has no CUDA-GL interop (CUDA and GL/gl.h are needed at "
-                "configure time); use --device host, or drop --device");
-#endif
-  };
-  return pass(camera, part, background_);
-}
-#endif
-
-std::pair<double, double> RenderSession::depth_range(const scene::Camera& camera) const {
-  return camera.depth_range(source_->info().grid.world_bounds());
-}
-
-double RenderSession::largest_circle_px(const scene::Camera& camera, const render::Lens& lens) const {
-  // c(z) falls toward the focal plane from either side: its largest value is at an end.
-  const auto [near, far] = depth_range(camera);
-  const double step = scene_.render.step * min_component(source_->info().grid.spacing);
-  return std::max(render::circle_of_confusion_px(camera, lens, std::max(near, step)),
-                  render::circle_of_confusion_px(camera, lens, far));
-}
-
-double RenderSession::default_aperture(const scene::Camera& camera, double focal_depth) const {
-  const double per_unit = largest_circle_px(camera, render::Lens{1.0, focal_depth});
-  return per_unit > 0 ? camera.height() / 40.0 / per_unit : 0;
-}
 
 image::Image RenderSession::render_depth_of_field(const scene::Camera& camera, const render::Lens& lens, double quantum,
                                                   int* slabs_used) {
   const volume::Grid& grid = source_->info().grid;
   const double step = scene_.render.step * min_component(grid.spacing);  // the casters' Δs
-  const auto [near, far] = depth_range(camera);
+  const auto [near, far] = focus_->depth_range(camera);
   const Box3d world{grid.world(owned_.lo), grid.world(owned_.hi)};
   // Each slab: every rank renders its brick's part (leaving out what the display rank's
   // accumulated front already hides), the compositor combines them exactly.
@@ -412,106 +332,6 @@ image::Image RenderSession::render_thin_lens(const scene::Camera& camera, const 
     return pass(through, part, image::Rgba{0, 0, 0, 0});
   };
   return render::render_thin_lens(camera, lens, samples, view, display());
-}
-
-std::vector<render::OpacitySample> RenderSession::whole_ray(const scene::Camera& camera, double px, double py) {
-  std::vector<render::OpacitySample> mine;
-  comm::collectively(world_, [&] {
-    if (caster_) mine = caster_->opacity_samples(camera, px, py);
-  });
-  const std::string text = mine.empty() ? std::string()
-                                        : std::string(reinterpret_cast<const char*>(mine.data()),
-                                                      mine.size() * sizeof(render::OpacitySample));
-  const std::vector<std::string> parts = world_.gather(text, kDisplayRank);
-  std::string merged;
-  for (const std::string& p : parts) merged += p;
-  merged = world_.broadcast(merged, kDisplayRank);
-  std::vector<render::OpacitySample> all(merged.size() / sizeof(render::OpacitySample));
-  if (!all.empty()) std::memcpy(all.data(), merged.data(), all.size() * sizeof(render::OpacitySample));
-  std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
-  return all;
-}
-
-FocusChoice RenderSession::resolve_focus(const scene::Camera& camera) {
-  const scene::DepthOfFieldSpec& d = scene_.depth_of_field;
-  const volume::Grid& grid = source_->info().grid;
-  const Vec3d centre = (grid.world_bounds().lo + grid.world_bounds().hi) * 0.5;
-  auto depth_of = [&](const Vec3d& p) { return dot(p - camera.eye(), camera.forward()); };
-  FocusChoice out;
-  if (d.focus_pixel) {
-    const std::string pixel = cat((*d.focus_pixel)[0], ",", (*d.focus_pixel)[1]);
-    const double px = (*d.focus_pixel)[0] + 0.5, py = (*d.focus_pixel)[1] + 0.5;
-    const std::vector<render::OpacitySample> ray = whole_ray(camera, px, py);
-    double transmittance = 1;
-    std::optional<double> t_hit;
-    for (const render::OpacitySample& s : ray) {
-      transmittance *= 1 - s.alpha;
-      if (1 - transmittance >= 0.5) {
-        t_hit = s.t;
-        break;
-      }
-    }
-    comm::collectively(world_, [&] {
-      if (!t_hit)
-        throw Error(cat("--focus-pixel ", pixel, ": the ray of that pixel gathers only ",
-                        std::to_string(1 - transmittance).substr(0, 5), " opacity, never 0.5; pick a pixel on a visible feature"));
-    });
-    const scene::Ray r = camera.ray(px, py);
-    out.point = r.origin + r.direction * *t_hit;
-    out.how = cat("--focus-pixel ", pixel);
-    out.feature = true;
-  } else if (d.focus_point) {
-    out.point = *d.focus_point;
-    out.how = cat("--focus-point ", *d.focus_point);
-    out.feature = true;
-  } else if (d.focus_depth) {
-    const scene::Ray r = camera.ray(camera.width() / 2.0, camera.height() / 2.0);
-    out.point = r.origin + r.direction * ((*d.focus_depth - depth_of(r.origin)) / dot(r.direction, camera.forward()));
-    out.how = cat("--focus-depth ", *d.focus_depth);
-  } else {
-    out.point = centre;
-    out.how = "the volume centre (no --focus-* given)";
-  }
-  out.depth = depth_of(out.point);
-  comm::collectively(world_, [&] {
-    if (!(out.depth > 0) && !camera.orthographic())
-      throw Error(cat("the focal plane (", out.how, ") lies at depth ", out.depth,
-                      ", at or behind the eye; focus on something in front of the camera"));
-  });
-  return out;
-}
-
-double RenderSession::occluding(const scene::Camera& camera, const Vec3d& point) {
-  const Vec3d p = camera.project(point);
-  if (!(p.x >= 0 && p.x < camera.width() && p.y >= 0 && p.y < camera.height())) return 0;
-  const double px = std::floor(p.x) + 0.5, py = std::floor(p.y) + 0.5;
-  // Material clearly in front of the point: what its ray gathers before 5 % of the volume's
-  // depth ahead of it.
-  const auto [near, far] = depth_range(camera);
-  const double gap = 0.05 * (far - near), depth = p.z;
-  const scene::Ray r = camera.ray(px, py);
-  const double cos_theta = dot(r.direction, camera.forward()), z_origin = dot(r.origin - camera.eye(), camera.forward());
-  double transmittance = 1;
-  for (const render::OpacitySample& s : whole_ray(camera, px, py))
-    if (z_origin + s.t * cos_theta < depth - gap) transmittance *= 1 - s.alpha;
-  return 1 - transmittance;
-}
-
-double RenderSession::centre_depth(const scene::Camera& camera) const {
-  const Box3d b = source_->info().grid.world_bounds();
-  return dot((b.lo + b.hi) * 0.5 - camera.eye(), camera.forward());
-}
-
-scene::Camera RenderSession::flipped(const scene::Camera& camera) const {
-  const Box3d b = source_->info().grid.world_bounds();
-  const Vec3d centre = (b.lo + b.hi) * 0.5, up = camera.true_up();
-  // 180° about the axis through the centre along up: x ↦ 2 (x·up) up − x.
-  auto turn = [&](const Vec3d& p) {
-    const Vec3d d = p - centre;
-    return centre + up * (2 * dot(d, up)) - d;
-  };
-  return scene::Camera(turn(camera.eye()), turn(camera.at()), camera.up(), camera.width(), camera.height(),
-                       camera.fov_deg(), camera.orthographic(), camera.ortho_height());
 }
 
 }  // namespace scrim::app

@@ -2,7 +2,8 @@
 // k-d decomposition, this rank's brick loaded, the transfer function and the compositor — and
 // the frames rendered from it: ray cast, sliced, with slice-based depth of field (one composite
 // per slab) or the thin-lens reference (one composite per lens sample). `scrim render` renders
-// one frame, `scrim sweep` many.
+// one frame, `scrim sweep` many. Its pieces: FocusPlanner (focus_planning.hpp) places the focal
+// plane, GlPass (gl_pass.hpp) runs --renderer gl, and session_outputs.cpp writes the outputs.
 //
 // Every method is collective unless it says otherwise. Failures before compositing end in a
 // collective agreement (every rank stops with the failing rank's message); a failure inside
@@ -27,16 +28,13 @@
 #include "scrim/render/ray_caster.hpp"
 #include "scrim/scene/scene.hpp"
 #include "scrim/volume/volume_source.hpp"
+#include "focus_planning.hpp"
+#include "part_renderer.hpp"
 #include "volume_loading.hpp"
 
-namespace scrim::render {
-class GlRayCaster;
-}
-namespace scrim::gpu {
-class DeviceTodTree;
-}
-
 namespace scrim::app {
+
+class GlPass;
 
 constexpr int kDisplayRank = 0;
 
@@ -51,15 +49,6 @@ struct RankRecord {
   int64_t composites = 0;  // compositing passes (1; one per slab or lens sample with depth of field)
 };
 
-// Where the focal plane went, and why.
-struct FocusChoice {
-  double depth = 0;   // view depth of the focal plane
-  Vec3d point;        // the world point focused on (on the centre ray for a bare depth)
-  std::string how;    // for the report: "--focus-pixel 120,80", "the volume centre", ...
-  bool feature = false;    // focused on a feature (a pixel or a point), not a bare depth
-  double occluding = 0;    // opacity in front of the feature on its pixel (see RenderSession::occluding)
-};
-
 class RenderSession {
  public:
   // Sets up and loads. `outputs`: the files this command will write, with the options that name
@@ -68,6 +57,7 @@ class RenderSession {
   // module's arrays; a ScatteredVolume is redistributed to the k-d bricks before loading).
   RenderSession(const RenderFlags& flags, const comm::Communicator& world, const std::vector<NamedPath>& outputs,
                 std::unique_ptr<volume::VolumeSource> source = nullptr);
+  ~RenderSession();
 
   bool print_only() const { return print_only_; }  // --print-scene: nothing loaded
   const scene::Scene& scene() const { return scene_; }
@@ -89,22 +79,8 @@ class RenderSession {
   // The thin-lens reference: `samples` ray-cast lens samples, each composited exactly, averaged.
   image::Image render_thin_lens(const scene::Camera& camera, const render::Lens& lens, int samples);
 
-  // The focal plane the scene asks for (--focus-depth, --focus-point, --focus-pixel; the volume
-  // centre by default), seen through `camera`.
-  FocusChoice resolve_focus(const scene::Camera& camera);
-  // The opacity that `point`'s pixel ray gathers in front of it — more than 5 % of the volume's
-  // depth before the point's depth (0 when the point lies outside the image).
-  double occluding(const scene::Camera& camera, const Vec3d& point);
-  // The camera turned 180° about the volume centre (about the camera's up).
-  scene::Camera flipped(const scene::Camera& camera) const;
-  // The view depth of the volume centre.
-  double centre_depth(const scene::Camera& camera) const;
-  // Near and far view depth of the whole volume.
-  std::pair<double, double> depth_range(const scene::Camera& camera) const;
-  // The aperture whose largest circle of confusion over the volume is 1/40 of the image height.
-  double default_aperture(const scene::Camera& camera, double focal_depth) const;
-  // The largest circle of confusion over the volume, in pixels.
-  double largest_circle_px(const scene::Camera& camera, const render::Lens& lens) const;
+  // Focus and aperture for depth of field (not with print_only()).
+  const FocusPlanner& focus() const { return *focus_; }
 
   // Writes the image on the display rank into a temporary file beside `path`, renamed into
   // place by commit() (collective: a failure stops every rank).
@@ -122,22 +98,8 @@ class RenderSession {
   void report(const RenderFlags& flags, const std::string& wrote, double total_s);
 
  private:
-  struct PartRenderer {
-    std::function<Rect()> expected;  // the rect the part will cover (before rendering)
-    std::function<render::PartialImage(const std::function<void()>& progress)> render;
-    // The GPU pipeline (ch. 5), when set: render() left the pixels on the device (its image has
-    // no pixels), rendered_rect() is their rect, and compose() composites them from there.
-    std::function<Rect()> rendered_rect = nullptr;
-    std::function<image::Image(const composite::Context&, composite::Stats&)> compose = nullptr;
-  };
   // One render of every brick and one composite: the final image on the display rank.
   image::Image pass(const scene::Camera& camera, const PartRenderer& part, image::Rgba background);
-#ifdef SCRIM_HAVE_GL
-  // --renderer gl with --device: the GL image composited where it was rendered (ch. 5.2.1).
-  image::Image render_gl_on_device(const scene::Camera& camera, const render::GlRayCaster& gl, gpu::DeviceTodTree& tod);
-#endif
-  // The opacity samples of pixel (px, py)'s ray over the whole volume, ordered by t, on every rank.
-  std::vector<render::OpacitySample> whole_ray(const scene::Camera& camera, double px, double py);
 
   const comm::Communicator& world_;
   bool print_only_ = false;
@@ -153,9 +115,10 @@ class RenderSession {
   Box3d owned_;
   LoadedVolume loaded_;
   std::unique_ptr<render::RayCaster> caster_;
-  std::shared_ptr<void> gl_caster_;  // render::GlRayCaster with --renderer gl (builds with SCRIM_HAVE_GL)
-  std::string gl_device_;
-  std::string gl_handover_;  // how the GL image reached the compositor: "read back", or a mapping
+#ifdef SCRIM_HAVE_GL
+  std::unique_ptr<GlPass> gl_;  // --renderer gl
+#endif
+  std::optional<FocusPlanner> focus_;
   image::Rgba background_{0, 0, 0, 0};  // what the compositor blends for an opaque PNG
   RankRecord record_;
   std::vector<std::string> decisions_;  // --compositor auto: its choice and why, per composite

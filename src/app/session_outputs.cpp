@@ -8,6 +8,9 @@
 
 #include "clock_offset.hpp"
 #include "render_session.hpp"
+#ifdef SCRIM_HAVE_GL
+#include "gl_pass.hpp"
+#endif
 #include "scrim/base/files.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/comm/collective_error.hpp"
@@ -120,6 +123,10 @@ void RenderSession::report(const RenderFlags& f, const std::string& wrote, doubl
     file->close();
     pending_.push_back(std::move(file));
   });
+  std::string gl_device, gl_handover;  // --renderer gl: its device, and how its image reached the compositor
+#ifdef SCRIM_HAVE_GL
+  if (gl_) gl_device = gl_->device(), gl_handover = gl_->handover();
+#endif
   comm::collectively(world_, [&] {
     if (!display() || f.timings.empty()) return;
     nlohmann::json j = {{"volume", source_->info().name},
@@ -131,8 +138,8 @@ void RenderSession::report(const RenderFlags& f, const std::string& wrote, doubl
                                      : scene_.depth_of_field.slices  ? "slice+dof"
                                      : scene_.renderer.empty()       ? "ray"
                                                                      : scene_.renderer},
-                        {"gl_device", gl_device_},
-                        {"gl_handover", gl_handover_},
+                        {"gl_device", gl_device},
+                        {"gl_handover", gl_handover},
                         {"device", device_name_},
                         {"transport", compositor_transport(*compositor_)},
                         {"composites", record_.composites},

@@ -132,9 +132,9 @@ void run_sweep(SweepFlags& f) {
       made = std::make_unique<ScratchDirectory>(dir);
     }
   });
-  auto [near, far] = session.depth_range(camera);
+  auto [near, far] = session.focus().depth_range(camera);
   if (!camera.orthographic()) near = std::max(near, 1e-6 * far);
-  const double aperture = d.aperture ? *d.aperture : session.default_aperture(camera, 0.5 * (near + far));
+  const double aperture = d.aperture ? *d.aperture : session.focus().default_aperture(camera, 0.5 * (near + far));
   if (display)
     std::printf("scrim sweep: %d frames, focal depth %.4g → %.4g → %.4g, aperture %.4g%s\n", f.frames, near, far, near,
                 aperture, d.aperture ? "" : " (default)");

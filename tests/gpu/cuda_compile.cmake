@@ -1,6 +1,6 @@
 # The CUDA code (src/gpu/*.cu) compiles with nvcc: a fresh configure of the project with
 # -DSCRIM_WITH_CUDA=ON for one architecture (sm_90, the H100's), building only scrim_gpu_cuda,
-# and the render session's GL-to-CUDA hand-over (its SCRIM_HAVE_CUDA_GL branch) where GL is found.
+# and the GL pass's GL-to-CUDA hand-over (its SCRIM_HAVE_CUDA_GL branch) where GL is found.
 # Fails when no nvcc is found (scripts/setup installs one with scripts/install-cuda-toolkit).
 #   cmake -DSOURCE=<repo> -DBINARY=<scratch dir> [-DNVCC=<nvcc>] -P cuda_compile.cmake
 cmake_minimum_required(VERSION 3.25)
@@ -19,7 +19,7 @@ string(REGEX MATCH "scrim: CUDA [^\n]*" found "${out}")
 message(STATUS "${found}")
 set(targets scrim_gpu_cuda)
 if(found MATCHES "GL interop ON")
-  list(APPEND targets src/app/CMakeFiles/scrim_app.dir/render_session.cpp.o)
+  list(APPEND targets src/app/CMakeFiles/scrim_app.dir/gl_pass.cpp.o)
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} --build ${BINARY} --target ${targets} -j 2
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
