@@ -113,7 +113,7 @@ const std::vector<Row>& rows() {
       {"trace directory missing", "$SCRIM render synthetic:box:16 --size 16x16 -o $D/out.png --trace $D/missing/t.json", "cannot write '$D/missing/t.json': directory '$D/missing' does not exist"},
       {"timings that do not fit the disk", "ulimit -f 1; $SCRIM render synthetic:box:16 --size 16x16 -o $D/out.png --timings $D/t.json", "writing '$D/t.json' failed: File too large"},
       {"a file-size limit", "ulimit -f 1; $SCRIM render synthetic:box:16 --size 64x64 -o $D/out.npy", "writing '$D/out.npy' failed: File too large"},
-      {"a sweep killed by SIGTERM", "$SCRIM sweep synthetic:sphere:8 --size 8x8 --frames 10000 -o $D/frames > /dev/null 2>&1 & pid=$!; sleep 2; kill -TERM $pid; wait $pid; echo \"status=$? frames=$(ls -d $D/frames 2>/dev/null | wc -l)\"", "status=143 frames=0", 1, 0},
+      {"a sweep killed by SIGTERM", "$SCRIM sweep synthetic:sphere:32 --size 96x96 --frames 10000 -o $D/frames > /dev/null 2>&1 & pid=$!; sleep 2; kill -TERM $pid; wait $pid; echo \"status=$? frames=$(ls -d $D/frames 2>/dev/null | wc -l)\"", "status=143 frames=0", 1, 0},
       {"a volume of one voxel", "$SCRIM render synthetic:sphere:1 --size 16x16 -o $D/out.png", "volume 'synthetic:sphere:1' is 1×1×1 voxels: the ray caster needs at least 2 along every axis"},
       {"a volume one voxel thick", "$SCRIM render $D/slab.raw --dims 8,8,1 --type uint8 --size 16x16 -o $D/out.png", "volume '$D/slab.raw' is 8×8×1 voxels: the ray caster needs at least 2 along every axis"},
       {"a volume one voxel thick on three ranks", "exec $SCRIM render $D/slab.raw --dims 8,8,1 --type uint8 --size 16x16 -o $D/out.png", "rank 0: volume '$D/slab.raw' is 8×8×1 voxels: the ray caster needs at least 2", 3, 1},
