@@ -53,8 +53,17 @@ int main(int argc, char** argv) {
   app.add_option("--rounds", rounds);
   app.add_option("--json", json_path);
   CLI11_PARSE(app, argc, argv);
-  auto dims = scrim::split(size, "x");
-  const int64_t pixels = std::stoll(dims.at(0)) * std::stoll(dims.at(1));
+  const std::vector<std::string> dims = scrim::split(size, "x");
+  int64_t w = 0, h = 0;
+  try {
+    if (dims.size() == 2) w = std::stoll(dims[0]), h = std::stoll(dims[1]);
+  } catch (const std::exception&) {
+  }
+  if (w < 1 || h < 1 || w > 65536 || h > 65536) {
+    std::fprintf(stderr, "blend_bench: error: --size '%s' must be WxH, each from 1 to 65536 (e.g. 2048x2048)\n", size.c_str());
+    return 2;
+  }
+  const int64_t pixels = w * h;
   const std::size_t floats = static_cast<std::size_t>(4 * pixels);
   scrim::AlignedBuffer<float> front(floats), back(floats), out(floats);
   std::mt19937 rng(1);
