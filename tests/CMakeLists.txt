@@ -29,7 +29,7 @@ scrim_test(scene_test SOURCES scene/camera_test.cpp scene/transfer_function_test
            DEPS scrim_scene)
 scrim_test(render_test SOURCES render/slab_test.cpp render/brick_test.cpp render/skipping_test.cpp
            render/classification_test.cpp render/marcher_test.cpp render/packet_test.cpp render/depth_of_field_test.cpp DEPS scrim_render TIMEOUT 300)
-scrim_test(model_test SOURCES model/cost_model_test.cpp model/compositor_choice_test.cpp DEPS scrim_model)
+scrim_test(model_test SOURCES model/cost_model_test.cpp model/compositor_choice_test.cpp model/auto_policy_test.cpp DEPS scrim_model)
 scrim_test(partition_test SOURCES partition/kd_tree_test.cpp DEPS scrim_partition)
 scrim_test(schedule_test SOURCES comm/schedule_test.cpp comm/tod_tree_layout_test.cpp comm/dsrb_scheduler_test.cpp DEPS scrim_schedule)
 scrim_test(cli_test SOURCES app/cli_test.cpp app/scene_round_trip_test.cpp DEPS scrim_base TIMEOUT 300)

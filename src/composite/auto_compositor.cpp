@@ -10,13 +10,12 @@
 // started composites with the best of the others.
 //
 // Learning: each frame's measured time (from the slowest render's end to the last rank's end of
-// compositing) over the model's prediction for what ran, per candidate, from its compositor's
-// second frame on (the first warms its buffers); the median of the last five scales that
-// candidate's later predictions. Deterministic: every rank sees the same measurements.
+// compositing) goes to model::AutoPolicy for what ran, from its compositor's second frame on (the
+// first warms its buffers); the policy trusts those times over the model and bounds the regret.
+// Deterministic: every rank sees the same measurements.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <deque>
 #include <map>
 #include <optional>
 #include <vector>
@@ -26,6 +25,7 @@
 #include "scrim/base/timer.hpp"
 #include "scrim/composite/compositor.hpp"
 #include "scrim/image/sparse_image.hpp"
+#include "scrim/model/auto_policy.hpp"
 #include "scrim/model/compositor_choice.hpp"
 
 namespace scrim::composite {
@@ -64,7 +64,6 @@ void combine(const Summary& in, Summary& into) {
 
 using SummaryReduction = comm::DeferredReduction<Summary, combine>;
 
-constexpr std::size_t kLearnedFrames = 5;
 // The active fraction only chooses an encoding, and is summed over every rank: a row in 32 is
 // enough, and the count is in the frame's time.
 constexpr int kSampledRow = 32;
@@ -110,28 +109,26 @@ class AutoCompositor final : public Compositor {
                       static_cast<int>(all.slowest_rank)};
       in.active_fraction = all.sampled > 0 ? static_cast<double>(all.active) / static_cast<double>(all.sampled) : -1;
     }
-    in.correction = correction();
-    in.default_correction = overall_correction();
-    // The incumbent is the last decision, not what ran: when DSRB was decided, the frame ran
+    // The model prices the candidates; the policy picks one from them and what it measured. Its
+    // incumbent is the last decision, not what ran: when DSRB was decided, the frame ran
     // something else while DSRB waited to start, and measuring DSRB must not lose it the choice.
-    in.incumbent = decided_.compositor.empty() ? "" : decided_.key();
-    if (const auto h = history_.find(in.incumbent); h != history_.end())
-      in.switch_margin = model::switch_margin_for(std::vector<double>(h->second.begin(), h->second.end()));
-    const model::Choice choice = model::choose_compositor(in);
-    decided_ = choice.best;
+    const model::Choice priced = model::choose_compositor(in);
+    const model::AutoPolicy::Pick pick = policy_.choose(priced.candidates);
+    decided_ = pick.best;
     // DSRB must have started before rendering: if it wins, it runs from the next frame on, and
     // this frame (unless started as planned) takes the best of the others.
-    next_overlaps_ = choice.best.compositor == "dsrb";
-    if (next_overlaps_) planned_ = choice.best;
-    std::string why = choice.reason;
+    next_overlaps_ = decided_.compositor == "dsrb";
+    if (next_overlaps_) planned_ = decided_;
+    char predicted[48];
+    std::snprintf(predicted, sizeof predicted, " predicted %.2f ms", 1e3 * decided_.predicted_s);
+    std::string why = priced.situation + ": " + decided_.describe() + predicted + pick.describe();
     if (overlapped) {
       ran_ = started_as_;
       why = "started before rendering as planned; now: " + why;
-    } else if (choice.best.compositor != "dsrb") {
-      ran_ = choice.best;
+    } else if (decided_.compositor != "dsrb") {
+      ran_ = decided_;
     } else {
-      ran_ = *std::find_if(choice.candidates.begin(), choice.candidates.end(),
-                           [](const model::Candidate& c) { return c.compositor != "dsrb"; });
+      ran_ = best_not_overlapped(priced.candidates);
       why += "; until DSRB can start before rendering (next frame): " + ran_.describe();
     }
     last_ = ran_.describe();
@@ -210,41 +207,22 @@ class AutoCompositor final : public Compositor {
                   1e3 * measured, 1e3 * ran_.model_s, warming ? ", its first: not learned from" : "");
     last_measured_ = text;
     if (warming) return;
-    std::deque<double>& h = history_[ran_.key()];
-    h.push_back(measured / ran_.model_s);
-    if (h.size() > kLearnedFrames) h.pop_front();
+    policy_.record(ran_, measured);
   }
 
-  // The correction of candidates never measured: the most favourable one measured so far
-  // (optimism under uncertainty). A typical one would let one compositor's misprediction keep
-  // another, which the model ranks as close, from ever being measured.
-  double overall_correction() const {
-    double least = 0;
-    for (const auto& [key, factor] : correction()) least = least > 0 ? std::min(least, factor) : factor;
-    return least > 0 ? least : 1;
-  }
-
-  // The median of the last ratios: one unlucky frame (a noisy neighbour on a shared machine) or
-  // one lucky one (render delays that happened to suit DSRB, in an animation whose imbalance moves)
-  // does not decide. The least ratio, used before, kept DSRB chosen under moving skew on the
-  // strength of its one good frame. Of an even count, the lower middle one: a compositor's first
-  // measured frames still run cold (DSRB's second frame took about twice its later ones on the
-  // development machine), and with the upper one of two ratios DSRB, 1.5× faster than the rest
-  // under skewed renders, was judged by its cold frame and never chosen again.
-  std::map<std::string, double> correction() const {
-    std::map<std::string, double> out;
-    for (const auto& [key, ratios] : history_) {
-      std::vector<double> v(ratios.begin(), ratios.end());
-      const auto middle = v.begin() + static_cast<std::ptrdiff_t>((v.size() - 1) / 2);
-      std::nth_element(v.begin(), middle, v.end());
-      out[key] = *middle;
-    }
+  // The candidate estimated cheapest of those that need not start before rendering.
+  model::Candidate best_not_overlapped(const std::vector<model::Candidate>& candidates) const {
+    const model::Candidate* best = nullptr;
+    for (const model::Candidate& c : candidates)
+      if (c.compositor != "dsrb" && (!best || policy_.estimate(c) < policy_.estimate(*best))) best = &c;
+    model::Candidate out = *best;  // the model prices three that are not DSRB
+    out.predicted_s = policy_.estimate(out);
     return out;
   }
 
   CompositorFactory make_;
   std::map<std::string, std::unique_ptr<Compositor>> delegates_;
-  std::map<std::string, std::deque<double>> history_;
+  model::AutoPolicy policy_;
   std::map<std::string, int> runs_;  // frames each compositor has run
   model::Candidate planned_, started_as_, ran_, decided_;
   std::optional<SummaryReduction> in_flight_;  // the ranks' summary of the last frame, on its way

@@ -246,8 +246,9 @@ Choice choose_compositor(const ChoiceInputs& in) {
   const double f = in.active_fraction;
   std::string why = fr.known_renders ? "slowest render " + ms(fr.overlap) + " after the mean one, " : "render times not known yet, ";
   why += f < 0 ? "active fraction not known yet" : "active fraction " + std::to_string(static_cast<int>(std::lround(100 * f))) + "%";
-  why += ", mean rect " + std::to_string(static_cast<long long>(fr.n)) + " px on " + std::to_string(fr.P) + " ranks: " +
-         choice.best.describe() + " predicted " + ms(choice.best.predicted_s);
+  why += ", mean rect " + std::to_string(static_cast<long long>(fr.n)) + " px on " + std::to_string(fr.P) + " ranks";
+  choice.situation = why;
+  why += ": " + choice.best.describe() + " predicted " + ms(choice.best.predicted_s);
   if (trying) why += " (trying it: within " + std::to_string(static_cast<int>(std::lround(100 * in.explore_margin))) + "% of the best and not measured yet)";
   else if (stays) why += " (kept: within " + std::to_string(static_cast<int>(std::lround(100 * in.switch_margin))) + "% of " + all.front().describe() + ")";
   else if (all.size() > 1) why += "; next " + all[1].describe() + " " + ms(all[1].predicted_s);

@@ -89,6 +89,7 @@ struct Choice {
   Candidate best;
   std::vector<Candidate> candidates;  // every one priced, cheapest first
   std::string reason;                 // why, in a sentence: the inputs that decided it
+  std::string situation;              // the reason's inputs alone (render spread, active fraction, rects)
 };
 
 Choice choose_compositor(const ChoiceInputs& in);

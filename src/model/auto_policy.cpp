@@ -1,0 +1,141 @@
+#include "scrim/model/auto_policy.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace scrim::model {
+
+namespace {
+
+// Of an even count the lower middle one: a compositor's first measured frames still run cold
+// (DSRB's second frame took about twice its later ones on the development machine), and with
+// the upper one of two a trial would be judged by its cold frame.
+double lower_median(const std::deque<double>& values) {
+  std::vector<double> v(values.begin(), values.end());
+  const auto middle = v.begin() + static_cast<std::ptrdiff_t>((v.size() - 1) / 2);
+  std::nth_element(v.begin(), middle, v.end());
+  return *middle;
+}
+
+void keep_last(std::deque<double>& values, double value, std::size_t count) {
+  values.push_back(value);
+  while (values.size() > count) values.pop_front();
+}
+
+std::string ms(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f ms", 1e3 * s);
+  return text;
+}
+
+std::string percent(double fraction) { return std::to_string(static_cast<int>(std::lround(100 * fraction))) + "%"; }
+
+}  // namespace
+
+void AutoPolicy::record(const Candidate& ran, double seconds) {
+  if (!(seconds > 0)) return;
+  keep_last(times_[ran.key()], seconds, settings_.window);
+  if (ran.model_s > 0) keep_last(ratios_[ran.compositor], seconds / ran.model_s, settings_.window);
+}
+
+std::size_t AutoPolicy::samples(const std::string& key) const {
+  const auto t = times_.find(key);
+  return t == times_.end() ? 0 : t->second.size();
+}
+
+// The compositor's learned factor (its error is mostly the compositor's, whatever the encoding),
+// else the least learned so far, else none.
+double AutoPolicy::factor(const std::string& compositor) const {
+  if (const auto own = ratios_.find(compositor); own != ratios_.end()) return lower_median(own->second);
+  double least = 0;
+  for (const auto& [name, ratios] : ratios_) {
+    const double f = lower_median(ratios);
+    least = least > 0 ? std::min(least, f) : f;
+  }
+  return least > 0 ? least : 1;
+}
+
+double AutoPolicy::estimate(const Candidate& c) const {
+  if (const auto t = times_.find(c.key()); t != times_.end()) return lower_median(t->second);
+  return c.model_s * factor(c.compositor);
+}
+
+double AutoPolicy::hysteresis() const {
+  const auto t = times_.find(incumbent_);
+  if (t == times_.end() || t->second.size() < 3) return settings_.unjudged;
+  const double middle = lower_median(t->second);
+  const auto [least, most] = std::minmax_element(t->second.begin(), t->second.end());
+  return std::clamp((*most - *least) / (2 * middle), settings_.least, settings_.most);
+}
+
+AutoPolicy::Pick AutoPolicy::choose(const std::vector<Candidate>& candidates) {
+  Pick pick;
+  if (candidates.empty()) return pick;
+  std::vector<Candidate> all = candidates;
+  for (Candidate& c : all) c.predicted_s = estimate(c);
+  auto finish = [&](const Candidate& c, Why why) {
+    pick.best = c;
+    pick.why = why;
+    incumbent_ = c.key();
+    return pick;
+  };
+  // 1. The first frames: nothing measured, the model's best.
+  if (times_.empty()) return finish(all.front(), Why::model);
+
+  auto measured = [&](const Candidate& c) { return samples(c.key()) > 0; };
+  double best_measured = -1;
+  for (const Candidate& c : all)
+    if (measured(c) && (best_measured < 0 || c.predicted_s < best_measured)) best_measured = c.predicted_s;
+  // Every candidate measured may have left the set (another encoding by the active fraction):
+  // the cheapest estimate is the yardstick then.
+  const auto cheapest = std::min_element(all.begin(), all.end(),
+                                         [](const Candidate& a, const Candidate& b) { return a.predicted_s < b.predicted_s; });
+  const double yardstick = best_measured > 0 ? best_measured : cheapest->predicted_s;
+  auto close = [&](const Candidate& c) { return c.predicted_s <= yardstick * (1 + settings_.explore_margin); };
+  auto untried = [&](const Candidate& c) { return samples(c.key()) < settings_.trial_samples; };
+  const auto incumbent = std::find_if(all.begin(), all.end(), [&](const Candidate& c) { return c.key() == incumbent_; });
+
+  // 2. A trial goes on until it has its samples, unless it has shown it is far behind.
+  pick.margin = settings_.explore_margin;
+  if (incumbent != all.end() && untried(*incumbent) && close(*incumbent)) return finish(*incumbent, Why::trying);
+  // 3. The cheapest untried close contender: a compositor never run in any encoding, or another
+  // encoding of the leading one.
+  auto compositor_run = [&](const std::string& compositor) { return ratios_.count(compositor) > 0; };
+  const std::string& leader = cheapest->compositor;
+  const Candidate* trial = nullptr;
+  for (const Candidate& c : all)
+    if (untried(c) && close(c) && (measured(c) || !compositor_run(c.compositor) || c.compositor == leader) &&
+        (!trial || c.predicted_s < trial->predicted_s))
+      trial = &c;
+  if (trial) return finish(*trial, Why::trying);
+  // 4. The cheapest estimate, with hysteresis for the incumbent.
+  const double margin = hysteresis();
+  pick.margin = 0;
+  if (incumbent != all.end() && incumbent != cheapest && incumbent->predicted_s <= cheapest->predicted_s * (1 + margin)) {
+    pick.margin = margin;
+    pick.against = cheapest->describe();
+    pick.against_s = cheapest->predicted_s;
+    return finish(*incumbent, Why::kept);
+  }
+  const Candidate* runner = nullptr;
+  for (const Candidate& c : all)
+    if (&c != &*cheapest && (!runner || c.predicted_s < runner->predicted_s)) runner = &c;
+  if (runner) {
+    pick.against = runner->describe();
+    pick.against_s = runner->predicted_s;
+  }
+  return finish(*cheapest, Why::best);
+}
+
+std::string AutoPolicy::Pick::describe() const {
+  switch (why) {
+    case Why::model: return " (the model's best: nothing measured yet)";
+    case Why::trying: return " (trying it: within " + percent(margin) + " of the best measured and not measured enough yet)";
+    case Why::kept: return " (kept: within its hysteresis " + percent(margin) + " of " + against + " " + ms(against_s) + ")";
+    case Why::best: return against.empty() ? "" : "; next " + against + " " + ms(against_s);
+  }
+  return "";
+}
+
+}  // namespace scrim::model

@@ -1,0 +1,140 @@
+// The policy of --compositor auto on fake timings: the first choice is the model's best; it
+// converges to the fastest of the candidates it tries within a bounded number of frames even when
+// the model ranks them wrongly; it does not flip-flop between near ties on noisy times; it leaves
+// an incumbent that has become slower than the runner-up's measurement.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <map>
+
+#include "scrim/model/auto_policy.hpp"
+
+namespace scrim::model {
+namespace {
+
+Candidate fake(const std::string& compositor, double model_s) {
+  Candidate c;
+  c.compositor = compositor;
+  c.encoding = "dense";
+  c.model_s = model_s;
+  return c;
+}
+
+// Multiplicative noise, uniform in [1 − spread, 1 + spread], from a fixed seed.
+class Noise {
+ public:
+  explicit Noise(double spread) : spread_(spread) {}
+  double operator()() {
+    state_ = state_ * 6364136223846793005ull + 1442695040888963407ull;
+    const double unit = static_cast<double>(state_ >> 11) / static_cast<double>(1ull << 53);
+    return 1 + spread_ * (2 * unit - 1);
+  }
+
+ private:
+  double spread_;
+  uint64_t state_ = 42;
+};
+
+// `frames` frames: each the policy's choice, timed `truth[its compositor] × noise`. The choices, by frame.
+std::vector<std::string> run(AutoPolicy& policy, const std::vector<Candidate>& candidates,
+                             const std::map<std::string, double>& truth, int frames, Noise noise) {
+  std::vector<std::string> chosen;
+  for (int f = 0; f < frames; ++f) {
+    const Candidate c = policy.choose(candidates).best;
+    chosen.push_back(c.compositor);
+    policy.record(c, truth.at(c.compositor) * noise());
+  }
+  return chosen;
+}
+
+TEST(AutoPolicy, TheFirstChoiceIsTheModelsBest) {
+  AutoPolicy policy;
+  const std::vector<Candidate> candidates = {fake("b", 1.0), fake("a", 1.1), fake("c", 2.0)};
+  const AutoPolicy::Pick first = policy.choose(candidates);
+  EXPECT_EQ(first.best.compositor, "b");
+  EXPECT_EQ(first.why, AutoPolicy::Why::model);
+  EXPECT_DOUBLE_EQ(first.best.predicted_s, 1.0);  // nothing learned: the model's figure
+  EXPECT_EQ(policy.choose(candidates).best.compositor, "b") << "still nothing measured";
+}
+
+// The model ranks a, b, c, d; the truth is c, a, b, d (d far behind). Every candidate within the
+// exploration margin is tried at most trial_samples frames (d, far behind after one, only once);
+// from then on it runs c.
+TEST(AutoPolicy, ConvergesToTheBestItTriedWithinABoundedNumberOfFrames) {
+  const std::vector<Candidate> candidates = {fake("a", 1.0), fake("b", 1.05), fake("c", 1.1), fake("d", 1.2)};
+  const std::map<std::string, double> truth = {{"a", 1.0}, {"b", 1.2}, {"c", 0.8}, {"d", 3.0}};
+  AutoPolicy policy;
+  const std::vector<std::string> chosen = run(policy, candidates, truth, 40, Noise(0.05));
+  const int explored = 3 * 2 + 1;  // a, b, c twice, d once
+  int d_frames = 0;
+  for (int f = 0; f < 40; ++f) {
+    d_frames += chosen[static_cast<std::size_t>(f)] == "d";
+    if (f >= explored) {
+      EXPECT_EQ(chosen[static_cast<std::size_t>(f)], "c") << "frame " << f;
+    }
+  }
+  EXPECT_EQ(d_frames, 1);
+  EXPECT_EQ(chosen.front(), "a");
+}
+
+// Switches, after the first five frames, of the policy's choices among `candidates`.
+int switches(const std::vector<std::string>& chosen) {
+  int n = 0;
+  for (std::size_t f = 6; f < chosen.size(); ++f) n += chosen[f] != chosen[f - 1];
+  return n;
+}
+
+// A tie under ±15 % noise a frame, 200 frames: the hysteresis keeps the choice (two switches at
+// most; without it, the same times switch more often). A near tie (3 % apart): what it runs stays
+// within the bound (10 %) of the faster one on average.
+TEST(AutoPolicy, DoesNotFlipFlopOnNoise) {
+  const std::vector<Candidate> candidates = {fake("a", 1.0), fake("b", 1.0)};
+  const int frames = 200;
+  AutoPolicy policy;
+  EXPECT_LE(switches(run(policy, candidates, {{"a", 1.0}, {"b", 1.0}}, frames, Noise(0.15))), 2);
+  AutoPolicy::Settings none;
+  none.least = none.most = none.unjudged = 0;
+  AutoPolicy without(none);
+  EXPECT_GT(switches(run(without, candidates, {{"a", 1.0}, {"b", 1.0}}, frames, Noise(0.15))), 2);
+
+  const std::map<std::string, double> near = {{"a", 1.03}, {"b", 1.0}};
+  AutoPolicy again;
+  const std::vector<std::string> chosen = run(again, candidates, near, frames, Noise(0.15));
+  double mean = 0;
+  for (std::size_t f = 5; f < chosen.size(); ++f) mean += near.at(chosen[f]) / static_cast<double>(chosen.size() - 5);
+  EXPECT_LE(mean, 1.10);
+  EXPECT_LE(switches(chosen), 2);
+}
+
+// A steady case changes: the incumbent becomes twice as slow. Once its median shows it (three of
+// its five last frames), the runner-up, measured faster, runs.
+TEST(AutoPolicy, LeavesAnIncumbentSlowerThanTheRunnerUpsMeasurement) {
+  const std::vector<Candidate> candidates = {fake("a", 1.0), fake("b", 1.1)};
+  AutoPolicy policy;
+  const std::vector<std::string> before = run(policy, candidates, {{"a", 1.0}, {"b", 1.3}}, 20, Noise(0));
+  ASSERT_EQ(before.back(), "a");
+  const std::vector<std::string> after = run(policy, candidates, {{"a", 2.0}, {"b", 1.3}}, 5, Noise(0));
+  EXPECT_EQ(after[0], "a");
+  EXPECT_EQ(after[2], "a");  // its median still the old time
+  EXPECT_EQ(after[3], "b");
+  EXPECT_EQ(after[4], "b");
+}
+
+// Measurements are trusted over the model: a candidate measured slower than the model says
+// loses to one measured faster, whatever the model predicts now; one never run borrows its
+// compositor's factor from another encoding.
+TEST(AutoPolicy, EstimatesAreMeasuredTimesElseTheModelTimesAFactor) {
+  AutoPolicy policy;
+  Candidate a = fake("a", 1.0), a_sparse = fake("a", 0.5), b = fake("b", 2.0), c = fake("c", 4.0);
+  a_sparse.encoding = "sparse";
+  policy.record(a, 3.0);
+  policy.record(a, 2.0);
+  policy.record(b, 1.0);
+  EXPECT_DOUBLE_EQ(policy.estimate(a), 2.0);         // the lower median of its times
+  EXPECT_DOUBLE_EQ(policy.estimate(a_sparse), 1.0);  // the model's 0.5 × a's factor 2
+  EXPECT_DOUBLE_EQ(policy.estimate(b), 1.0);
+  EXPECT_DOUBLE_EQ(policy.estimate(c), 2.0);         // never run: the least factor learned, b's 0.5
+}
+
+}  // namespace
+}  // namespace scrim::model
