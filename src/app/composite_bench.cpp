@@ -31,6 +31,8 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kDisplayRank = 0;
+// The first frames a user waits for, reported apart from the rest (auto explores in them).
+constexpr std::size_t kFirstFrames = 5;
 
 std::vector<std::string> chosen(const std::string& list) {
   std::vector<std::string> names;
@@ -82,6 +84,7 @@ struct Run {
   std::unique_ptr<gpu::Device> device;  // --device: TOD-Tree on device buffers
   std::unique_ptr<composite::Compositor> c;
   std::vector<double> times, frames, encodes, blends;
+  std::vector<double> every_time;  // times' figure of every frame, the warm-up's included: a user's first frames
   std::vector<double> starts;  // of the timed frames, from the first pair's first frame
   composite::Stats last;
   image::Image out;
@@ -237,9 +240,9 @@ class CompositeBench {
     if (slowest_encode_ >= 0)
       std::printf("\ninputs encoded as runs beforehand, as the renderer does (slowest rank %.3f ms; --encode-in-frame: not)",
                   1e3 * slowest_encode_);
-    std::printf("\n%-30s %10s %10s %10s %10s %12s %12s %10s %9s %9s %9s %10s  %s\n", "compositor", "median ms", "min ms",
-                "max ms", "frame ms", "sent max MB", "sent all MB", "wire/dense", "encode ms", "blend ms", "comm ms",
-                "max error", "parameters");
+    std::printf("\n%-30s %10s %10s %10s %10s %12s %12s %10s %9s %9s %9s %10s %9s %9s  %s\n", "compositor", "median ms",
+                "min ms", "max ms", "frame ms", "sent max MB", "sent all MB", "wire/dense", "encode ms", "blend ms",
+                "comm ms", "max error", "1-5 ms", "6+ ms", "parameters");
   }
 
   // One frame: barrier, "render" (this rank's delay), composite; what it took.
@@ -285,6 +288,7 @@ class CompositeBench {
     const double slowest_render = world_.max(rendered);
     const double final_image = world_.broadcast(done, ctx_.display_rank);
     const double frame_time = world_.max(done);
+    run.every_time.push_back(delay_->none() ? frame_time : final_image - slowest_render);
     if (frame >= f_.warmup) {  // the first frames warm up
       run.times.push_back(delay_->none() ? frame_time : final_image - slowest_render);
       run.frames.push_back(frame_time);
@@ -332,9 +336,16 @@ class CompositeBench {
     if (!f_.timing_only) std::snprintf(error_cell, sizeof error_cell, "%.2g", error);
     const double encode_med = median(run.encodes), blend_med = median(run.blends);
     const double ratio = dense_all > 0 ? sent_all / dense_all : 1.0;
-    std::printf("%-30s %10.3f %10.3f %10.3f %10.3f %12.2f %12.2f %10.3f %9.3f %9.3f %9.3f %10s  %s\n", run.label.c_str(),
-                1e3 * med, 1e3 * lo, 1e3 * hi, 1e3 * frame_med, sent_max / 1e6, sent_all / 1e6, ratio, 1e3 * encode_med,
-                1e3 * blend_med, 1e3 * std::max(0.0, med - encode_med - blend_med), error_cell, c.parameters(ctx_).c_str());
+    // Frames 1–5 and 6+ of the whole run, its warm-up included (frame 1 is the first one a user waits for).
+    const auto split_at = run.every_time.begin() + static_cast<std::ptrdiff_t>(std::min(kFirstFrames, run.every_time.size()));
+    const double first_med = median({run.every_time.begin(), split_at});
+    const std::vector<double> steady(split_at, run.every_time.end());
+    char steady_cell[32] = "n/a";
+    if (!steady.empty()) std::snprintf(steady_cell, sizeof steady_cell, "%.3f", 1e3 * median(steady));
+    std::printf("%-30s %10.3f %10.3f %10.3f %10.3f %12.2f %12.2f %10.3f %9.3f %9.3f %9.3f %10s %9.3f %9s  %s\n",
+                run.label.c_str(), 1e3 * med, 1e3 * lo, 1e3 * hi, 1e3 * frame_med, sent_max / 1e6, sent_all / 1e6, ratio,
+                1e3 * encode_med, 1e3 * blend_med, 1e3 * std::max(0.0, med - encode_med - blend_med), error_cell,
+                1e3 * first_med, steady_cell, c.parameters(ctx_).c_str());
     std::fflush(stdout);
     results_.push_back({{"compositor", c.name()},
                         {"label", run.label},
@@ -364,6 +375,9 @@ class CompositeBench {
                         {"frame_median_s", frame_med},
                         {"frame_times_s", run.frames},
                         {"frame_starts_s", run.starts},
+                        {"first_frames_median_s", first_med},
+                        {"steady_median_s", steady.empty() ? nlohmann::json(nullptr) : nlohmann::json(median(steady))},
+                        {"every_frame_times_s", run.every_time},
                         {"max_abs_error", f_.timing_only ? nlohmann::json(nullptr) : nlohmann::json(error)},
                         {"timing_only", f_.timing_only},
                         {"bytes_sent_max", sent_max},

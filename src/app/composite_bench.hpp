@@ -11,7 +11,9 @@
 // no delay: from the barrier).
 // Per compositor: min, median and max of it, the median whole frame, bytes sent (the most any
 // rank sent, and the total), and the largest absolute difference from the serial
-// front-to-back reference on the same images (computed outside the timed frames).
+// front-to-back reference on the same images (computed outside the timed frames); and the
+// median over frames 1–5 of the run, its warm-up included, apart from frames 6 on (auto explores
+// in its first frames: what a user waits for first, and what the steady state is).
 //
 // --interleave runs the first frame of every compositor (and encoding), then the second of every
 // one, and so on, so that a busy spell of a shared machine falls on all of them alike: the way

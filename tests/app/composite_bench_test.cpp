@@ -59,6 +59,30 @@ TEST(CompositeBench, TimesTheFramesAfterTheWarmUp) {
   }
 }
 
+// Frames 1–5 of the run (the warm-up's included: what a user waits for first) are reported apart
+// from frames 6 on, each as the median of those frames' times.
+TEST(CompositeBench, ReportsTheFirstFiveFramesApartFromTheRest) {
+  testing::TempDir dir;
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  auto r = run_scrim_mpi(2, {"composite-bench", "--size", "40x30", "--compositors", "auto,radix-k", "--frames", "7",
+                             "--warmup", "1", "--json", (dir / "out.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("1-5 ms"));
+  for (const nlohmann::json& row : nlohmann::json::parse(testing::read_file(dir / "out.json"))) {
+    const std::vector<double> every = row["every_frame_times_s"].get<std::vector<double>>();
+    ASSERT_EQ(every.size(), 8u) << row["compositor"];
+    EXPECT_DOUBLE_EQ(row["first_frames_median_s"].get<double>(), median({every.begin(), every.begin() + 5}));
+    EXPECT_DOUBLE_EQ(row["steady_median_s"].get<double>(), median({every.begin() + 5, every.end()}));
+  }
+  auto short_run = run_scrim_mpi(2, {"composite-bench", "--size", "40x30", "--compositors", "auto", "--frames", "2",
+                                     "--json", (dir / "short.json").string()});
+  ASSERT_EQ(short_run.exit_code, 0) << short_run.output;
+  EXPECT_TRUE(nlohmann::json::parse(testing::read_file(dir / "short.json"))[0]["steady_median_s"].is_null());
+}
+
 // --interleave runs frame i of every compositor and encoding before frame i + 1 of any; without
 // it each pair's frames run in a row. The images are the same either way.
 TEST(CompositeBench, InterleavedFramesAlternateBetweenThePairs) {
