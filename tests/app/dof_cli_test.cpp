@@ -175,7 +175,7 @@ TEST(Sweep, WritesFramesFrontToBackToFrontAndAnMp4) {
   ASSERT_GT(video.size(), 100u);
   EXPECT_EQ(video.substr(4, 4), "ftyp");  // an ISO media file
   for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
-    EXPECT_THAT(entry.path().filename().string(), Not(HasSubstr(".scrim-sweep")));  // scratch frames removed
+    EXPECT_THAT(entry.path().filename().string(), Not(HasSubstr(".scrim-frames")));  // scratch frames removed
 }
 
 TEST(DepthOfFieldCli, BadValuesEndWithAMessage) {
