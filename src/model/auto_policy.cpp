@@ -37,6 +37,7 @@ void AutoPolicy::record(const Candidate& ran, double seconds) {
   if (!(seconds > 0)) return;
   keep_last(times_[ran.key()], seconds, settings_.window);
   if (ran.model_s > 0) keep_last(ratios_[ran.compositor], seconds / ran.model_s, settings_.window);
+  overlapping_[ran.compositor] = ran.overlaps_rendering;
 }
 
 std::size_t AutoPolicy::samples(const std::string& key) const {
@@ -45,11 +46,12 @@ std::size_t AutoPolicy::samples(const std::string& key) const {
 }
 
 // The compositor's learned factor (its error is mostly the compositor's, whatever the encoding),
-// else the least learned so far, else none.
-double AutoPolicy::factor(const std::string& compositor) const {
-  if (const auto own = ratios_.find(compositor); own != ratios_.end()) return lower_median(own->second);
+// else the least learned so far by one of its kind, else none.
+double AutoPolicy::factor(const Candidate& c) const {
+  if (const auto own = ratios_.find(c.compositor); own != ratios_.end()) return lower_median(own->second);
   double least = 0;
   for (const auto& [name, ratios] : ratios_) {
+    if (overlapping_.at(name) != c.overlaps_rendering) continue;
     const double f = lower_median(ratios);
     least = least > 0 ? std::min(least, f) : f;
   }
@@ -58,7 +60,7 @@ double AutoPolicy::factor(const std::string& compositor) const {
 
 double AutoPolicy::estimate(const Candidate& c) const {
   if (const auto t = times_.find(c.key()); t != times_.end()) return lower_median(t->second);
-  return c.model_s * factor(c.compositor);
+  return c.model_s * factor(c);
 }
 
 double AutoPolicy::hysteresis() const {

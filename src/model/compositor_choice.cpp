@@ -182,6 +182,7 @@ std::vector<Candidate> priced_candidates(const ChoiceInputs& in, const Frame& fr
 
     if (in.allow_overlap) {
       Candidate ds = candidate("dsrb", e);
+      ds.overlaps_rendering = true;
       const double levels = std::ceil(std::log2(P));
       // Pairs of whole held regions rather than halves, and a scheduler round trip per level:
       // priced as a quarter more than binary swap (an assumption that learning corrects).

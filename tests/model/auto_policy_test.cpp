@@ -136,5 +136,28 @@ TEST(AutoPolicy, EstimatesAreMeasuredTimesElseTheModelTimesAFactor) {
   EXPECT_DOUBLE_EQ(policy.estimate(c), 2.0);         // never run: the least factor learned, b's 0.5
 }
 
+// Under render imbalance DSRB's measured time is well below its model's (it composites while the
+// slowest rank still renders); that factor lent to the others made them look as fast, and auto
+// spent frames trying them (64 simulated ranks, uniform:0,40: 5 of 16 frames at 1.7× DSRB's).
+TEST(AutoPolicy, AFactorLearnedByDsrbIsNotLentToCompositorsThatDoNotOverlapRendering) {
+  Candidate dsrb = fake("dsrb", 4.4), tod = fake("tod-tree", 4.5), radix = fake("radix-k", 4.4);
+  dsrb.overlaps_rendering = true;
+  AutoPolicy policy;
+  policy.record(dsrb, 2.5);
+  EXPECT_DOUBLE_EQ(policy.estimate(tod), 4.5);  // not 4.5 × 2.5 / 4.4
+  policy.record(tod, 9.0);                       // a factor of 2, lent to radix-k but not to DSRB
+  EXPECT_DOUBLE_EQ(policy.estimate(radix), 8.8);
+  Candidate other_dsrb = dsrb;
+  other_dsrb.encoding = "sparse";
+  EXPECT_DOUBLE_EQ(policy.estimate(other_dsrb), 4.4 * 2.5 / 4.4);  // its own compositor's factor
+
+  // DSRB measured best from its first trial: the others, 1.8× slower by their model, are never tried.
+  AutoPolicy fresh;
+  const std::vector<Candidate> candidates{dsrb, radix, tod};
+  const std::vector<std::string> chosen =
+      run(fresh, candidates, {{"dsrb", 2.5}, {"radix-k", 4.4}, {"tod-tree", 4.5}}, 16, Noise(0.05));
+  for (const std::string& c : chosen) EXPECT_EQ(c, "dsrb");
+}
+
 }  // namespace
 }  // namespace scrim::model

@@ -4,8 +4,11 @@
 // It keeps every candidate's measured times (the last `window` frames it ran) and trusts them
 // over the model once it has them: a measured candidate is estimated by the median of its own
 // times, one never run by the model times its compositor's learned factor (measured over
-// predicted), or, for a compositor never run, the least factor learned so far (optimism: a close
-// contender the model mis-ranks still gets tried). Each frame:
+// predicted), or, for a compositor never run, the least factor learned so far by a compositor of
+// its kind (optimism: a close contender the model mis-ranks still gets tried). The kinds are
+// those that composite after every render and those that overlap rendering (DSRB): the model
+// prices them with different formulas, and what DSRB hides of the render imbalance says nothing
+// of how the model errs for the others. Each frame:
 //   1. nothing measured yet: the model's best (the first frames come from the model alone);
 //   2. a trial in progress (the incumbent has fewer than `trial_samples` times) goes on while
 //      its estimate stays within `explore_margin` of the best measured one;
@@ -62,11 +65,12 @@ class AutoPolicy {
   const std::string& incumbent() const { return incumbent_; }
 
  private:
-  double factor(const std::string& compositor) const;
+  double factor(const Candidate& c) const;
 
   Settings settings_;
   std::map<std::string, std::deque<double>> times_;              // by candidate key
   std::map<std::string, std::deque<double>> ratios_;             // measured over model, by compositor
+  std::map<std::string, bool> overlapping_;                      // each compositor run: does it overlap rendering
   std::string incumbent_;
 };
 

@@ -81,6 +81,7 @@ struct Candidate {
   std::vector<int> radix;         // radix-k's factors
   double model_s = 0;             // the model's prediction
   double predicted_s = 0;         // after the learned correction
+  bool overlaps_rendering = false;  // DSRB: composites while others still render
   std::string key() const { return compositor + "/" + encoding; }
   std::string describe() const;  // "tod-tree r=4 k=2, sparse"
 };
