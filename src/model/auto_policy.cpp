@@ -46,12 +46,13 @@ std::size_t AutoPolicy::samples(const std::string& key) const {
 }
 
 // The compositor's learned factor (its error is mostly the compositor's, whatever the encoding),
-// else the least learned so far by one of its kind, else none.
+// else the least learned so far (for one that does not overlap rendering, by one that does not
+// either), else none.
 double AutoPolicy::factor(const Candidate& c) const {
   if (const auto own = ratios_.find(c.compositor); own != ratios_.end()) return lower_median(own->second);
   double least = 0;
   for (const auto& [name, ratios] : ratios_) {
-    if (overlapping_.at(name) != c.overlaps_rendering) continue;
+    if (overlapping_.at(name) && !c.overlaps_rendering) continue;  // DSRB's factor is its own (the header)
     const double f = lower_median(ratios);
     least = least > 0 ? std::min(least, f) : f;
   }

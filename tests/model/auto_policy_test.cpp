@@ -150,6 +150,10 @@ TEST(AutoPolicy, AFactorLearnedByDsrbIsNotLentToCompositorsThatDoNotOverlapRende
   Candidate other_dsrb = dsrb;
   other_dsrb.encoding = "sparse";
   EXPECT_DOUBLE_EQ(policy.estimate(other_dsrb), 4.4 * 2.5 / 4.4);  // its own compositor's factor
+  // A DSRB never run borrows the least factor of the others (optimism, as between the others).
+  AutoPolicy others_only;
+  others_only.record(tod, 2.25);
+  EXPECT_DOUBLE_EQ(others_only.estimate(dsrb), 4.4 * 0.5);
 
   // DSRB measured best from its first trial: the others, 1.8× slower by their model, are never tried.
   AutoPolicy fresh;

@@ -4,11 +4,10 @@
 // It keeps every candidate's measured times (the last `window` frames it ran) and trusts them
 // over the model once it has them: a measured candidate is estimated by the median of its own
 // times, one never run by the model times its compositor's learned factor (measured over
-// predicted), or, for a compositor never run, the least factor learned so far by a compositor of
-// its kind (optimism: a close contender the model mis-ranks still gets tried). The kinds are
-// those that composite after every render and those that overlap rendering (DSRB): the model
-// prices them with different formulas, and what DSRB hides of the render imbalance says nothing
-// of how the model errs for the others. Each frame:
+// predicted), or, for a compositor never run, the least factor learned so far (optimism: a close
+// contender the model mis-ranks still gets tried) — but never DSRB's for a compositor that
+// composites after every render: what DSRB hides of the render imbalance by overlapping it says
+// nothing of how the model errs for those. Each frame:
 //   1. nothing measured yet: the model's best (the first frames come from the model alone);
 //   2. a trial in progress (the incumbent has fewer than `trial_samples` times) goes on while
 //      its estimate stays within `explore_margin` of the best measured one;
