@@ -49,6 +49,24 @@ if(NOT SCRIM_WITH_HDF5 STREQUAL "OFF" AND NOT SCRIM_SMPI)
 endif()
 message(STATUS "scrim: HDF5 reader ${SCRIM_HAVE_HDF5} (parallel: ${HDF5_IS_PARALLEL})")
 
+# NetCDF: Debian's libnetcdf-dev (NetCDF-3 and NetCDF-4), for run.nc:VARIABLE and its time steps.
+set(SCRIM_WITH_NETCDF AUTO CACHE STRING "Read NetCDF variables (and their time steps): ON, OFF, or AUTO (when found)")
+set(SCRIM_HAVE_NETCDF OFF)
+if(NOT SCRIM_WITH_NETCDF STREQUAL "OFF" AND NOT SCRIM_SMPI)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    if(SCRIM_WITH_NETCDF STREQUAL "ON")
+      pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf)
+    else()
+      pkg_check_modules(NETCDF QUIET IMPORTED_TARGET netcdf)
+    endif()
+  elseif(SCRIM_WITH_NETCDF STREQUAL "ON")
+    message(FATAL_ERROR "SCRIM_WITH_NETCDF=ON needs pkg-config to find libnetcdf")
+  endif()
+  set(SCRIM_HAVE_NETCDF ${NETCDF_FOUND})
+endif()
+message(STATUS "scrim: NetCDF reader ${SCRIM_HAVE_NETCDF}")
+
 # Flags shared by every scrim target.
 add_library(scrim_flags INTERFACE)
 target_compile_options(scrim_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor

@@ -8,3 +8,5 @@ endif()
 add_executable(scrim main.cpp)
 target_compile_definitions(scrim PRIVATE SCRIM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(scrim PRIVATE scrim_app)
+# Time series (issue 36): --time/--times movies, the prefetch of the next steps' bricks.
+target_sources(scrim_app PRIVATE time_movie.cpp step_prefetch.cpp)

@@ -12,6 +12,7 @@
 #include "scrim/base/error.hpp"
 #include "scrim/base/memory.hpp"
 #include "scrim/comm/communicator.hpp"
+#include "time_movie.hpp"
 #include "volume_loading.hpp"
 
 namespace scrim::app {
@@ -34,6 +35,9 @@ void run_info(const InfoFlags& f) {
   if (!f.spacing.empty()) spec.spacing = parse_vec3(f.spacing, "--spacing");
   spec.header_skip = f.header_skip;
   if (f.bins < 1 || f.bins > 1000) throw Error("--bins must be between 1 and 1000");
+  // A time series: its steps, times and range (time_movie.hpp), then its first step below.
+  if (std::unique_ptr<volume::VolumeSeries> series = volume::open_series(spec.path, raw_options(spec)))
+    print_series(*series, spec);
   std::unique_ptr<volume::VolumeSource> source = open_scene_volume(spec);
   const volume::VolumeInfo& info = source->info();
   const volume::Grid& g = info.grid;

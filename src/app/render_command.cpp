@@ -41,6 +41,7 @@
 #include "scrim/partition/kd_tree.hpp"
 #include "scrim/render/ray_caster.hpp"
 #include "scrim/scene/presets.hpp"
+#include "time_movie.hpp"  // time series
 #include "volume_loading.hpp"
 
 namespace scrim::app {
@@ -106,7 +107,10 @@ Action add_render_command(CLI::App& app) {
   auto f = std::make_shared<RenderFlags>();
   CLI::App* cmd = app.add_subcommand("render", "Render a volume to an image (PNG or float .npy), alone or under mpirun");
   add_render_options(*cmd, *f);
-  return [f] { run_render(*f); };
+  // Time series (issue 36): --time T, or a movie over --times A:B (time_movie.hpp).
+  auto time = std::make_shared<TimeFlags>();
+  add_time_options(*cmd, *time);
+  return [f, time] { renders_series(*f, *time) ? run_time_render(*f, *time) : run_render(*f); };
 }
 
 }  // namespace scrim::app

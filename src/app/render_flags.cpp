@@ -158,6 +158,7 @@ void apply_flags(const RenderFlags& f, scene::Scene& s) {
     std::vector<double> r = parse_doubles(f.range, 2, "--range");
     t.range = std::make_pair(r[0], r[1]);
   }
+  if (f.series_range && !t.range) t.range = f.series_range;  // a time series: its range over the steps
   if (f.preset_range) t.preset_range = true;
 
   scene::RenderSettings& r = s.render;

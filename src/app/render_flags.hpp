@@ -2,6 +2,8 @@
 #pragma once
 
 #include <map>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -49,6 +51,9 @@ struct RenderFlags {
   std::string focus_point, focus_pixel;
   int dof_reference = 0;
   bool dof_implied = false;  // scrim sweep: depth of field always (slices, unless the thin-lens reference is asked for)
+
+  // A time series' range over its steps (time_movie.cpp), unless --range or the scene gives one.
+  std::optional<std::pair<double, double>> series_range;
 
   std::map<std::string, CLI::Option*> opts;
   bool given(const std::string& name) const;  // whether the option was on the command line

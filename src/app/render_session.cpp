@@ -148,6 +148,7 @@ RenderSession::RenderSession(const RenderFlags& f, const comm::Communicator& wor
                                : spec.preset_range ? "the preset's own range (--preset-range)"
                                                    : "the transfer function spans the volume's values, from");
     caster_ = std::make_unique<render::RayCaster>(loaded_.volume, owned_, tf, scene_.render);
+    tf_ = tf;
     if (scene_.renderer == "gl") {
 #ifdef SCRIM_HAVE_GL
       gl_ = std::make_unique<GlPass>(loaded_.volume, owned_, tf, scene_.render);
@@ -167,6 +168,28 @@ RenderSession::RenderSession(const RenderFlags& f, const comm::Communicator& wor
 }
 
 RenderSession::~RenderSession() = default;
+
+// Time series: see the header. The caster and the GL pass hold the volume, so they go first.
+Box3i RenderSession::brick_region() const {
+  return has_brick_ ? render::required_region(owned_, source_->info().grid, scene_.render.shade) : Box3i{};
+}
+
+void RenderSession::replace_volume(LoadedVolume brick) {
+  if (!has_brick_) return;
+  if (brick.volume.region() != brick_region() || brick.volume.type() != loaded_.volume.type())
+    throw InternalError("RenderSession::replace_volume: a brick of another region or type");
+  caster_.reset();
+#ifdef SCRIM_HAVE_GL
+  gl_.reset();
+#endif
+  loaded_ = std::move(brick);
+  record_.voxels = loaded_.volume.voxel_count();
+  caster_ = std::make_unique<render::RayCaster>(loaded_.volume, owned_, *tf_, scene_.render);
+#ifdef SCRIM_HAVE_GL
+  if (scene_.renderer == "gl") gl_ = std::make_unique<GlPass>(loaded_.volume, owned_, *tf_, scene_.render);
+#endif
+  focus_.emplace(world_, source_->info().grid, scene_.render.step, scene_.depth_of_field, caster_.get());
+}
 
 image::Image RenderSession::pass(const scene::Camera& camera, const PartRenderer& part, image::Rgba background) {
   const int me = world_.rank(), P = world_.size();

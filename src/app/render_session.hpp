@@ -79,6 +79,14 @@ class RenderSession {
   // The thin-lens reference: `samples` ray-cast lens samples, each composited exactly, averaged.
   image::Image render_thin_lens(const scene::Camera& camera, const render::Lens& lens, int samples);
 
+  // Time series (issue 36; `serve` adds its own replace_volume for sessions, to reconcile): the
+  // region this rank reads of each step (its brick plus ghost layer; empty without a brick), and
+  // the swap of the data for another step's brick of that region, same grid and type. What
+  // depends on the data is rebuilt (the ray caster's tables and macro cells, the GL pass); the
+  // transfer function stays as set up, so every step keeps the series' range. Not collective.
+  Box3i brick_region() const;
+  void replace_volume(LoadedVolume brick);
+
   // Focus and aperture for depth of field (not with print_only()).
   const FocusPlanner& focus() const { return *focus_; }
 
@@ -115,6 +123,7 @@ class RenderSession {
   Box3d owned_;
   LoadedVolume loaded_;
   std::unique_ptr<render::RayCaster> caster_;
+  std::optional<scene::TransferFunction> tf_;  // as set up, for replace_volume
 #ifdef SCRIM_HAVE_GL
   std::unique_ptr<GlPass> gl_;  // --renderer gl
 #endif

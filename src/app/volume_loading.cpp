@@ -9,13 +9,17 @@
 namespace scrim::app {
 
 std::unique_ptr<volume::VolumeSource> open_scene_volume(const scene::VolumeSpec& spec) {
+  return volume::open_volume(spec.path, raw_options(spec));
+}
+
+volume::RawOptions raw_options(const scene::VolumeSpec& spec) {
   volume::RawOptions raw;
   if (spec.dims) raw.dims = Vec3i{(*spec.dims)[0], (*spec.dims)[1], (*spec.dims)[2]};
   if (!spec.type.empty()) raw.type = volume::scalar_type_from(spec.type, "--type");
   raw.endian = spec.endian;
   if (spec.spacing) raw.spacing = *spec.spacing;
   raw.header_skip = spec.header_skip;
-  return volume::open_volume(spec.path, raw);
+  return raw;
 }
 
 LoadedVolume load_region(const volume::VolumeSource& source, const Box3i& box, const scene::VolumeSpec& spec) {

@@ -10,6 +10,8 @@
 namespace scrim::app {
 
 std::unique_ptr<volume::VolumeSource> open_scene_volume(const scene::VolumeSpec& spec);
+// How a headerless raw file of `spec` reads (--dims, --type, ...): also for each step of a series.
+volume::RawOptions raw_options(const scene::VolumeSpec& spec);
 
 struct LoadedVolume {
   volume::Volume volume;

@@ -61,6 +61,14 @@ std::unique_ptr<VolumeSource> open_hdf5(const std::filesystem::path& path, const
                   "configured); install libhdf5-openmpi-dev (apt-get install libhdf5-openmpi-dev) and reconfigure "
                   "(cmake -S . -B build -DSCRIM_WITH_HDF5=ON), or convert the dataset to .nrrd or .raw"));
 }
+std::unique_ptr<VolumeSource> open_hdf5_step(const std::filesystem::path& path, const std::string& dataset, int64_t) {
+  return open_hdf5(path, dataset);
+}
+std::vector<std::string> hdf5_dataset_paths(const std::filesystem::path& path) {
+  open_hdf5(path, "");
+  return {};
+}
+int64_t hdf5_time_steps(const std::filesystem::path&, const std::string&) { return 0; }
 
 #else
 
@@ -527,7 +535,9 @@ void check_filters(hid_t dataset, const std::string& where) {
 
 class Hdf5Source final : public VolumeSource {
  public:
-  Hdf5Source(const fs::path& path, const std::string& wanted) : path_(path), name_(path.string()) {
+  // `step`: the dataset is (time, Z, Y, X) and this source reads that one time step.
+  Hdf5Source(const fs::path& path, const std::string& wanted, std::optional<int64_t> step = std::nullopt)
+      : path_(path), name_(path.string()), step_(step) {
     Hdf5Lock lock;
     Id file = open_file(path_);
     dataset_ = resolve(file.get(), name_, wanted);
@@ -541,7 +551,13 @@ class Hdf5Source final : public VolumeSource {
       throw Error(cat(where_, " holds ", space_class == H5S_SCALAR ? "a single value" : "no data",
                       ", not a 3-D array; scrim renders datasets of shape (Z, Y, X)"));
     shape_ = shape_of(space.get());
-    const std::vector<hsize_t> volume = volume_shape(shape_);
+    std::vector<hsize_t> per_step = shape_;
+    if (step_) {
+      if (shape_.size() < 4 || *step_ < 0 || static_cast<hsize_t>(*step_) >= shape_[0])
+        throw Error(cat(where_, " (shape ", shape_text(shape_), "): step ", *step_, " is not one of its time steps"));
+      per_step.erase(per_step.begin());
+    }
+    const std::vector<hsize_t> volume = volume_shape(per_step);
     if (volume.size() != 3)
       throw Error(cat(where_, " is ", shape_.size(), "-D (shape ", shape_text(shape_),
                       "); scrim renders 3-D datasets of shape (Z, Y, X) (trailing dimensions of size 1 are dropped). ",
@@ -555,6 +571,7 @@ class Hdf5Source final : public VolumeSource {
     ScalarType scalar = scalar_type_of(type.get(), where_);
     check_filters(ds.get(), where_);
     info_ = {grid_of(ds.get(), volume, where_), scalar, cat(name_, ":", dataset_), "hdf5"};
+    if (step_) info_.name += cat(" (step ", *step_, ")");
   }
 
   const VolumeInfo& info() const override { return info_; }
@@ -574,10 +591,13 @@ class Hdf5Source final : public VolumeSource {
       throw Error(cat(where_, ": its shape changed since the file was opened (was ", shape_text(shape_),
                       "); was the file rewritten meanwhile?"));
     // HDF5 order is [z][y][x][1…]: the box's z range first, its x range last (see the top of the file).
+    // A time step's slab is [step][z][y][x][1…]: the spatial axes one further on.
+    const std::size_t z_axis = step_ ? 1 : 0;
     std::vector<hsize_t> start(shape_.size(), 0), count(shape_.size(), 1);
+    if (step_) start[0] = static_cast<hsize_t>(*step_);
     for (int a = 0; a < 3; ++a) {
-      start[static_cast<std::size_t>(2 - a)] = static_cast<hsize_t>(box.lo[a]);
-      count[static_cast<std::size_t>(2 - a)] = static_cast<hsize_t>(box.hi[a] - box.lo[a]);
+      start[z_axis + static_cast<std::size_t>(2 - a)] = static_cast<hsize_t>(box.lo[a]);
+      count[z_axis + static_cast<std::size_t>(2 - a)] = static_cast<hsize_t>(box.hi[a] - box.lo[a]);
     }
     // One hyperslab read per slab of whole z planes of at most 1 GiB (at least one plane): MPI-IO
     // reads of 2 GiB and more fail in some MPI and HDF5 versions. Most boxes take one read.
@@ -587,8 +607,8 @@ class Hdf5Source final : public VolumeSource {
     Id dxpl = transfer(name_);
     for (int64_t z = box.lo.z; z < box.hi.z; z += slab) {
       const int64_t planes = std::min(slab, box.hi.z - z);
-      start[0] = static_cast<hsize_t>(z);
-      count[0] = static_cast<hsize_t>(planes);
+      start[z_axis] = static_cast<hsize_t>(z);
+      count[z_axis] = static_cast<hsize_t>(planes);
       // The memory space has the selection's own shape, [planes][y][x][1…] — the same bytes as a
       // flat array, but HDF5 maps chunks to memory far faster when the shapes agree (with a 1-D
       // memory space a chunked read went element by element: 7× slower at 64³ chunks).
@@ -611,6 +631,7 @@ class Hdf5Source final : public VolumeSource {
   fs::path path_;
   std::string name_, dataset_, where_;
   std::vector<hsize_t> shape_;  // the dataset's whole HDF5 shape, slowest dimension first
+  std::optional<int64_t> step_;
   VolumeInfo info_;
 };
 
@@ -618,6 +639,38 @@ class Hdf5Source final : public VolumeSource {
 
 std::unique_ptr<VolumeSource> open_hdf5(const std::filesystem::path& path, const std::string& dataset) {
   return std::make_unique<Hdf5Source>(path, dataset);
+}
+
+std::unique_ptr<VolumeSource> open_hdf5_step(const std::filesystem::path& path, const std::string& dataset,
+                                             int64_t step) {
+  return std::make_unique<Hdf5Source>(path, dataset, step);
+}
+
+std::vector<std::string> hdf5_dataset_paths(const std::filesystem::path& path) {
+  Hdf5Lock lock;
+  Id file = open_file(path);
+  std::vector<std::string> out;
+  for (const DatasetEntry& e : all_datasets(file.get())) out.push_back(e.path);
+  return out;
+}
+
+int64_t hdf5_time_steps(const std::filesystem::path& path, const std::string& dataset) {
+  Hdf5Lock lock;
+  Id file = open_file(path);
+  const std::string name = normalise(dataset);
+  if (H5Lexists(file.get(), name.c_str(), H5P_DEFAULT) <= 0) {
+    H5Eclear2(H5E_DEFAULT);
+    return 0;  // open_hdf5 says what is wrong
+  }
+  Id ds(H5Dopen2(file.get(), name.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!ds.valid()) {
+    H5Eclear2(H5E_DEFAULT);
+    return 0;
+  }
+  Id space(H5Dget_space(ds.get()), H5Sclose);
+  if (!space.valid() || H5Sget_simple_extent_type(space.get()) != H5S_SIMPLE) return 0;
+  const std::vector<hsize_t> shape = volume_shape(shape_of(space.get()));
+  return shape.size() == 4 ? static_cast<int64_t>(shape[0]) : 0;
 }
 
 #endif  // SCRIM_HAVE_HDF5

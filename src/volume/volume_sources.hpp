@@ -3,6 +3,8 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <vector>
 #include <string>
 
 #include "scrim/volume/volume_source.hpp"
@@ -22,5 +24,26 @@ std::unique_ptr<VolumeSource> open_vti(const std::filesystem::path& path, const 
 std::unique_ptr<VolumeSource> open_hdf5(const std::filesystem::path& path, const std::string& dataset);
 // Whether this build reads HDF5 (libhdf5 found at configure time).
 bool hdf5_available();
+
+// Time series (volume_series.cpp). One time step of a (time, Z, Y, X) HDF5 dataset; every
+// dataset's path in an HDF5 file; the time steps of `dataset` when it is 4-D with time first,
+// else 0.
+std::unique_ptr<VolumeSource> open_hdf5_step(const std::filesystem::path& path, const std::string& dataset,
+                                             int64_t step);
+std::vector<std::string> hdf5_dataset_paths(const std::filesystem::path& path);
+int64_t hdf5_time_steps(const std::filesystem::path& path, const std::string& dataset);
+
+// A NetCDF variable (netcdf_source.cpp): `variable` empty names the file's only volume.
+struct NetcdfVariable {
+  std::string name;           // FILE.nc:VARIABLE
+  int64_t steps = 0;          // time steps; 0: a plain (z, y, x) volume
+  std::vector<double> times;  // the time coordinate's values, when it has one
+  std::optional<ValueRange> stored_range;  // actual_range or valid_range
+};
+NetcdfVariable inspect_netcdf(const std::filesystem::path& path, const std::string& variable);
+// `step`: required for a variable with a time dimension, refused for one without.
+std::unique_ptr<VolumeSource> open_netcdf(const std::filesystem::path& path, const std::string& variable,
+                                          std::optional<int64_t> step = std::nullopt);
+bool netcdf_available();
 
 }  // namespace scrim::volume
