@@ -67,6 +67,12 @@ if(TARGET _scrim)
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SCRIM_BINARY=$<TARGET_FILE:scrim>;OMP_NUM_THREADS=1")
 endif()
 
+# Time series (issue 36): every series form against the single file of its step, movies over
+# --times against each step alone (one rank and two), missing and corrupt steps.
+add_test(NAME time_series COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/volume/time_series_test.py)
+set_tests_properties(time_series PROPERTIES TIMEOUT 240 LABELS mpi PROCESSORS 2
+  ENVIRONMENT "SCRIM_BINARY=$<TARGET_FILE:scrim>")
+
 # The depth-of-field study kit (study/): the stimuli generator (drives build/bin/scrim), the
 # statistics against statsmodels, and a whole session in headless chromium.
 add_test(NAME study_stimuli COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/study/tests/test_stimuli.py)

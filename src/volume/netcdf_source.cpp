@@ -22,6 +22,7 @@
 #include <vector>
 
 #ifdef SCRIM_HAVE_NETCDF
+#include <dlfcn.h>
 #include <netcdf.h>
 #endif
 
@@ -62,10 +63,25 @@ std::mutex& netcdf_mutex() {
   return m;
 }
 
+// libnetcdf reads NetCDF-4 through its own (serial) HDF5, which prints its error stack on any
+// thread but the one libnetcdf initialised on — e.g. for the attributes it merely probes. That
+// HDF5 is not the one scrim links (symbol versions keep them apart), so its switch is found by
+// name in the library already loaded; where none is (another layout), nothing is done.
+void quiet_netcdf_hdf5() {
+  using SetAuto = int (*)(int64_t, void*, void*);
+  static const SetAuto set_auto = [] {
+    for (const char* lib : {"libhdf5_serial.so.103", "libhdf5_serial.so"})
+      if (void* h = dlopen(lib, RTLD_LAZY | RTLD_NOLOAD)) return reinterpret_cast<SetAuto>(dlsym(h, "H5Eset_auto2"));
+    return SetAuto{nullptr};
+  }();
+  if (set_auto) set_auto(0 /* H5E_DEFAULT */, nullptr, nullptr);
+}
+
 // An open file, closed on destruction.
 class NcFile {
  public:
   explicit NcFile(const std::filesystem::path& path) : name_(path.string()) {
+    quiet_netcdf_hdf5();
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw Error(cat("NetCDF file '", name_, "' does not exist"));
     const int rc = nc_open(name_.c_str(), NC_NOWRITE, &id_);
