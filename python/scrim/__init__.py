@@ -162,10 +162,13 @@ def render(volume: Volume | np.ndarray | str | os.PathLike | None = None, *, com
             os.unlink(path)
 
 
-def read_volume(spec: str | os.PathLike, box: Sequence[int] | None = None) -> Volume:
-    """Read a volume file (.nrrd, .nhdr, .vti[:ARRAY], .h5[:/dataset], synthetic:NAME[:N]) into a
-    Volume; `box` = (x0, y0, z0, x1, y1, z1) reads only that sub-box (as one rank reads its brick)."""
-    array, spacing, origin, _format, whole = _scrim.read_volume(os.fspath(spec), None if box is None else list(box))
+def read_volume(spec: str | os.PathLike, box: Sequence[int] | None = None, time: float | int | None = None) -> Volume:
+    """Read a volume file (.nrrd, .nhdr, .vti[:ARRAY], .h5[:/dataset], .nc[:VARIABLE], synthetic:NAME[:N]) into a
+    Volume; `box` = (x0, y0, z0, x1, y1, z1) reads only that sub-box (as one rank reads its brick).
+    `time`: one step of a time series (run_%04d.nrrd, run.series, run.nc:VAR, ...; docs/time-series.md),
+    its time value when the series has times, else its index; without it a series reads its first step."""
+    array, spacing, origin, _format, whole = _scrim.read_volume(os.fspath(spec), None if box is None else list(box),
+                                                                None if time is None else repr(time) if isinstance(time, float) else str(time))
     offset = (0, 0, 0) if box is None else (box[2], box[1], box[0])
     return Volume(array, spacing=spacing, origin=origin, offset=offset, shape=whole)
 

@@ -18,6 +18,7 @@
 #include "scrim/comm/communicator.hpp"
 #include "scrim/composite/compositor.hpp"
 #include "scrim/scene/presets.hpp"
+#include "scrim/volume/volume_series.hpp"  // read_volume(time=)
 #include "scrim/volume/volume_source.hpp"
 
 namespace py = pybind11;
@@ -117,8 +118,15 @@ py::object render(const std::vector<std::string>& args, std::optional<py::array>
 }
 
 // A whole volume (or the box lo..hi, x,y,z) from a file: the array [z, y, x], spacing, origin.
-py::tuple read_volume(const std::string& spec, std::optional<std::vector<int64_t>> box_xyz) {
-  std::unique_ptr<volume::VolumeSource> source = volume::open_volume(spec);
+py::tuple read_volume(const std::string& spec, std::optional<std::vector<int64_t>> box_xyz, std::optional<std::string> time) {
+  std::unique_ptr<volume::VolumeSource> source;
+  if (time) {  // one step of a time series (volume_series.hpp): its time value, or its index
+    std::unique_ptr<volume::VolumeSeries> series = volume::open_series(spec);
+    if (!series) throw Error(cat("time=: '", spec, "' is a single volume, not a time series"));
+    source = series->open_step(series->find_step(*time, "time="));
+  } else {
+    source = volume::open_volume(spec);
+  }
   const volume::Grid& grid = source->info().grid;
   Box3i box = grid.index_box();
   if (box_xyz) {
@@ -152,7 +160,7 @@ PYBIND11_MODULE(_scrim, m) {
   py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
   m.def("render", &render, py::arg("args"), py::arg("array"), py::arg("global_shape"), py::arg("offset"),
         py::arg("spacing"), py::arg("origin"), py::arg("comm"), py::arg("verbose"));
-  m.def("read_volume", &read_volume, py::arg("spec"), py::arg("box") = py::none());
+  m.def("read_volume", &read_volume, py::arg("spec"), py::arg("box") = py::none(), py::arg("time") = py::none());
   m.def("presets", [] { return scene::builtin_preset_names(); });
   m.def("compositors", [] {
     py::list out;

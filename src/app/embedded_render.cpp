@@ -12,6 +12,7 @@
 #include "scrim/base/timer.hpp"
 #include "scrim/comm/collective_error.hpp"
 #include "scrim/image/image_io.hpp"
+#include "time_movie.hpp"  // time series
 
 namespace scrim::app {
 
@@ -21,6 +22,8 @@ image::Image render_embedded(const EmbeddedOptions& options, std::unique_ptr<vol
   RenderFlags f;
   CLI::App cli{"scrim.render", "scrim.render"};
   add_render_options(cli, f);
+  TimeFlags time;  // scrim.render(SERIES, time=T): one step of a time series (time_movie.hpp)
+  add_time_options(cli, time);
   comm::collectively(world, [&] {
     std::vector<std::string> reversed(options.args.rbegin(), options.args.rend());  // CLI11's order
     try {
@@ -38,6 +41,13 @@ image::Image render_embedded(const EmbeddedOptions& options, std::unique_ptr<vol
     else if (!image::is_image_extension(f.output))
       throw Error(cat("output '", f.output, "': unknown image extension; use .png (8-bit) or .npy (float32 RGBA)"));
   });
+  if (!source && renders_series(f, time)) {  // a time series: its step, over the series' range
+    SeriesChoice choice = choose_series(f, time, world);
+    comm::collectively(world, [&] {
+      if (choice.movie) throw Error("times= renders a movie: use `scrim render SERIES --times A:B -o DIR|FILE.mp4`");
+      source = choice.series->open_step(choice.steps.front());
+    });
+  }
   RenderSession session(f, world, {{"output", f.output}, {"--timings", f.timings}, {"--trace", f.trace}}, std::move(source));
   session.set_quiet(!options.verbose);
   Stopwatch frame_clock;

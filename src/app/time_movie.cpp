@@ -106,17 +106,12 @@ void print_series(const volume::VolumeSeries& series, const scene::VolumeSpec& s
   std::printf("first step:\n");
 }
 
-void run_time_render(const RenderFlags& given, const TimeFlags& t) {
-  const comm::Communicator world = comm::Communicator::world();
-  const bool display = world.rank() == kDisplayRank;
-  Stopwatch total;
-  RenderFlags f = given;
-  std::unique_ptr<volume::VolumeSeries> series;
-  std::vector<int64_t> steps;
-  const bool movie = t.times_option && t.times_option->count() > 0;
+SeriesChoice choose_series(RenderFlags& f, const TimeFlags& t, const comm::Communicator& world) {
+  SeriesChoice c;
+  c.movie = t.times_option && t.times_option->count() > 0;
   const scene::VolumeSpec spec = volume_spec(f);
   comm::collectively(world, [&] {
-    if (t.time_option && t.time_option->count() > 0 && movie)
+    if (t.time_option && t.time_option->count() > 0 && c.movie)
       throw Error("--time picks one step and --times a movie of several; give one of them");
     if (t.prefetch < 0 || t.prefetch > kMaxPrefetch)
       throw Error(cat("--prefetch ", t.prefetch, " must be between 0 and ", kMaxPrefetch,
@@ -124,13 +119,36 @@ void run_time_render(const RenderFlags& given, const TimeFlags& t) {
     if (f.volume.empty())
       throw Error("--time/--times need a time series as the volume (run_%04d.nrrd, out/*.vti, run.series, run.pvd, "
                   "run.h5:/step_%04d/data, run.nc:VARIABLE)");
-    series = volume::open_series(f.volume, raw_options(spec));
-    if (!series)
+    c.series = volume::open_series(f.volume, raw_options(spec));
+    if (!c.series)
       throw Error(cat("--time/--times: '", f.volume, "' is a single volume, not a time series; name one as ",
                       "run_%04d.nrrd, 'out/*.vti', run.series, run.pvd, run.h5:/step_%04d/data or run.nc:VARIABLE"));
-    steps = movie ? volume::parse_step_range(t.times, series->size(), "--times")
-                  : std::vector<int64_t>{t.time_option && t.time_option->count() > 0 ? series->find_step(t.time, "--time")
-                                                                                     : 0};
+    const bool one = t.time_option && t.time_option->count() > 0;
+    c.steps = c.movie ? volume::parse_step_range(t.times, c.series->size(), "--times")
+                      : std::vector<int64_t>{one ? c.series->find_step(t.time, "--time") : 0};
+  });
+  // One range for every frame, over every step of the series: a step renders the same alone
+  // (--time) and in any movie.
+  if (!f.given("--range") && !f.print_scene) {
+    std::vector<int64_t> all(static_cast<std::size_t>(c.series->size()));
+    for (std::size_t s = 0; s < all.size(); ++s) all[s] = static_cast<int64_t>(s);
+    const volume::ValueRange r = series_range(world, *c.series, all, spec);
+    f.series_range = std::make_pair(r.lo, r.hi);
+  }
+  return c;
+}
+
+void run_time_render(const RenderFlags& given, const TimeFlags& t) {
+  const comm::Communicator world = comm::Communicator::world();
+  const bool display = world.rank() == kDisplayRank;
+  Stopwatch total;
+  RenderFlags f = given;
+  SeriesChoice choice = choose_series(f, t, world);
+  const volume::VolumeSeries* series = choice.series.get();
+  const std::vector<int64_t>& steps = choice.steps;
+  const bool movie = choice.movie;
+  const scene::VolumeSpec spec = volume_spec(f);
+  comm::collectively(world, [&] {
     if (movie) {
       if (image::is_image_extension(f.output))
         throw Error(cat("--times renders a movie: give -o a new or empty folder for PNG frames, or FILE.mp4 (not '",
@@ -142,14 +160,6 @@ void run_time_render(const RenderFlags& given, const TimeFlags& t) {
   });
   const MovieTarget target{"--output", f.output, t.fps};
   if (movie) check_movie_target(world, target);
-  // One range for every frame, over every step of the series: a step renders the same alone
-  // (--time) and in any movie.
-  if (!f.given("--range") && !f.print_scene) {
-    std::vector<int64_t> all(static_cast<std::size_t>(series->size()));
-    for (std::size_t s = 0; s < all.size(); ++s) all[s] = static_cast<int64_t>(s);
-    const volume::ValueRange r = series_range(world, *series, all, spec);
-    f.series_range = std::make_pair(r.lo, r.hi);
-  }
   std::vector<NamedPath> outputs{{"--timings", f.timings}, {"--trace", f.trace}};
   if (!movie || target.mp4()) outputs.push_back({"output", f.output});
   RenderSession session(f, world, outputs, series->open_step(steps.front()));

@@ -6,7 +6,9 @@
 // that a step renders the same alone and in the movie; --range sets it.
 #pragma once
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "render_flags.hpp"
 #include "scrim/comm/communicator.hpp"
@@ -34,6 +36,15 @@ void add_time_options(CLI::App& cmd, TimeFlags& flags);
 bool renders_series(const RenderFlags& render, const TimeFlags& time);
 
 void run_time_render(const RenderFlags& render, const TimeFlags& time);
+
+struct SeriesChoice {
+  std::unique_ptr<volume::VolumeSeries> series;
+  std::vector<int64_t> steps;  // --times' steps, or the one of --time (step 0 without either)
+  bool movie = false;          // --times
+};
+// Collective: the series `f.volume` names and the steps asked for, their options checked; sets
+// f.series_range (the series' range) unless --range is given. Also scrim.render(SERIES, time=T).
+SeriesChoice choose_series(RenderFlags& f, const TimeFlags& time, const comm::Communicator& world);
 
 // The range of every step in `steps` (each rank reads 1/P of each step: a slab of z planes),
 // or the series' stored range. Collective.
