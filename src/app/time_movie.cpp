@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -109,6 +110,12 @@ void print_series(const volume::VolumeSeries& series, const scene::VolumeSpec& s
 SeriesChoice choose_series(RenderFlags& f, const TimeFlags& t, const comm::Communicator& world) {
   SeriesChoice c;
   c.movie = t.times_option && t.times_option->count() > 0;
+  // Every rank must step through the same frames (a rank given other steps would wait for ever).
+  const std::string mine = cat(t.time, "|", t.times, "|", t.prefetch);
+  comm::agree(world, world.broadcast(mine, kDisplayRank) == mine
+                         ? std::string()
+                         : "this rank was given other parameters than rank 0 (--time, --times or --prefetch differ); "
+                           "every rank must run the same command line");
   const scene::VolumeSpec spec = volume_spec(f);
   comm::collectively(world, [&] {
     if (t.time_option && t.time_option->count() > 0 && c.movie)
@@ -195,7 +202,7 @@ void run_time_render(const RenderFlags& given, const TimeFlags& t) {
     std::printf("scrim render: %zu steps in %.3f s (%.2f frames/s); reading %.3f s, waited for %.3f s (%.0f%% hidden); "
                 "%s read per rank per step (slowest rank)\n",
                 steps.size(), frames_s, static_cast<double>(steps.size()) / frames_s, read_s, wait_s,
-                read_s > 0 ? 100.0 * (1.0 - wait_s / read_s) : 100.0,
+                read_s > 0 ? std::max(0.0, 100.0 * (1.0 - wait_s / read_s)) : 100.0,
                 format_bytes(static_cast<uint64_t>(bytes / std::max<std::size_t>(1, steps.size() - 1))).c_str());
   session.report(f, out.finish(), total.seconds());
   out.keep();

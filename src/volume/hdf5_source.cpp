@@ -290,10 +290,13 @@ std::string members(hid_t group) {
 
 bool mpi_running() {
 #if defined(SCRIM_HDF5_PARALLEL) && defined(H5_HAVE_PARALLEL)
-  int initialized = 0, finalized = 0;
+  int initialized = 0, finalized = 0, main_thread = 0;
   MPI_Initialized(&initialized);
   MPI_Finalized(&finalized);
-  return initialized && !finalized;
+  // MPI runs FUNNELED: a time series' prefetch thread (app/step_prefetch) may not call MPI, so
+  // it reads through the POSIX driver.
+  if (initialized && !finalized) MPI_Is_thread_main(&main_thread);
+  return initialized && !finalized && main_thread;
 #else
   return false;
 #endif
