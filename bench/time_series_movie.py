@@ -15,7 +15,7 @@ import subprocess
 import tempfile
 
 LINE = re.compile(r"(\d+) steps in ([\d.]+) s \(([\d.]+) frames/s\); reading ([\d.]+) s, waited for ([\d.]+) s "
-                  r"\((-?\d+)% hidden\); ([\d.]+ \w+) read per rank per step")
+                  r"\((-?\d+)% hidden\); per rank per step \(slowest rank\) ([\d.]+ \w+) read for a brick of ([\d.]+ \w+)")
 
 
 def run(scrim, series, steps, ranks, prefetch, out):
@@ -30,7 +30,7 @@ def run(scrim, series, steps, ranks, prefetch, out):
     m = LINE.search(r.stdout)
     if r.returncode != 0 or not m:
         raise SystemExit(f"{' '.join(cmd)} failed:\n{r.stdout}\n{r.stderr}")
-    return {"seconds": float(m[2]), "fps": float(m[3]), "read": float(m[4]), "wait": float(m[5]), "bytes": m[7]}
+    return {"seconds": float(m[2]), "fps": float(m[3]), "read": float(m[4]), "wait": float(m[5]), "bytes": m[7], "brick": m[8]}
 
 
 def main():
@@ -62,7 +62,7 @@ def main():
         print(f"ranks {ranks}: prefetch 1 {a.steps / t_on:.2f} frames/s, prefetch 0 {a.steps / t_off:.2f} frames/s; "
               f"reading {read_off / a.steps:.3f} s/step (slowest rank); waited for {wait:.2f} of {read:.2f} s read "
               f"({100 * (1 - wait / read):.0f}% off the critical path); movie time saved {t_off - t_on:.2f} s = "
-              f"{100 * hidden:.0f}% of the reading; {on[0]['bytes']} read per rank per step")
+              f"{100 * hidden:.0f}% of the reading; {on[0]['bytes']} read per rank per step for a brick of {on[0]['brick']}")
 
 
 if __name__ == "__main__":

@@ -1,5 +1,8 @@
 #include "step_prefetch.hpp"
 
+#include <fstream>
+#include <string>
+
 #include "scrim/base/error.hpp"
 #include "scrim/base/timer.hpp"
 
@@ -15,10 +18,27 @@ StepPrefetcher::~StepPrefetcher() {
     if (f.valid()) f.wait();
 }
 
+namespace {
+
+// Bytes this thread has read through read()/pread() so far (Linux's /proc/thread-self/io rchar):
+// what a step's read took from its files, headers included; 0 where there is no such file.
+int64_t thread_bytes_read() {
+  std::ifstream io("/proc/thread-self/io");
+  std::string key;
+  int64_t value = 0;
+  while (io >> key >> value)
+    if (key == "rchar:") return value;
+  return 0;
+}
+
+}  // namespace
+
 StepPrefetcher::Read StepPrefetcher::read(int64_t step) const {
   Stopwatch clock;
   Read r;
+  const int64_t before = thread_bytes_read();
   if (!region_.empty()) r.loaded = load_region(*series_.open_step(step), region_, spec_);
+  r.file_bytes = thread_bytes_read() - before;
   r.seconds = clock.seconds();
   return r;
 }
@@ -45,6 +65,7 @@ LoadedVolume StepPrefetcher::take(std::size_t index) {
   wait_s_ += wait.seconds();
   read_s_ += r.seconds;
   bytes_ += static_cast<int64_t>(r.loaded.volume.byte_count());
+  file_bytes_ += r.file_bytes;
   return std::move(r.loaded);
 }
 

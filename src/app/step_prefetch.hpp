@@ -35,12 +35,14 @@ class StepPrefetcher {
 
   double read_seconds() const { return read_s_; }  // spent reading, in the background or not
   double wait_seconds() const { return wait_s_; }  // of which the caller waited for
-  int64_t bytes_read() const { return bytes_; }
+  int64_t brick_bytes() const { return bytes_; }      // of the bricks taken (with ghost layers)
+  int64_t file_bytes() const { return file_bytes_; }  // read from their files (Linux; else 0)
 
  private:
   struct Read {
     LoadedVolume loaded;
     double seconds = 0;
+    int64_t file_bytes = 0;
   };
   Read read(int64_t step) const;
 
@@ -52,7 +54,7 @@ class StepPrefetcher {
   std::size_t next_ = 0;  // the next index to start reading
   std::deque<std::future<Read>> in_flight_;  // indices next_ - size() .. next_ - 1
   double read_s_ = 0, wait_s_ = 0;
-  int64_t bytes_ = 0;
+  int64_t bytes_ = 0, file_bytes_ = 0;
 };
 
 }  // namespace scrim::app

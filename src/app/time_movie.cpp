@@ -197,13 +197,15 @@ void run_time_render(const RenderFlags& given, const TimeFlags& t) {
   }
   const double frames_s = frames_clock.seconds();
   const double read_s = world.max(prefetch.read_seconds()), wait_s = world.max(prefetch.wait_seconds());
-  const double bytes = world.max(static_cast<double>(prefetch.bytes_read()));
+  const double per_step = static_cast<double>(std::max<std::size_t>(1, steps.size() - 1));
+  const double brick = world.max(static_cast<double>(prefetch.brick_bytes())) / per_step;
+  const double file = world.max(static_cast<double>(prefetch.file_bytes())) / per_step;
   if (display)
     std::printf("scrim render: %zu steps in %.3f s (%.2f frames/s); reading %.3f s, waited for %.3f s (%.0f%% hidden); "
-                "%s read per rank per step (slowest rank)\n",
+                "per rank per step (slowest rank) %s read for a brick of %s\n",
                 steps.size(), frames_s, static_cast<double>(steps.size()) / frames_s, read_s, wait_s,
                 read_s > 0 ? std::max(0.0, 100.0 * (1.0 - wait_s / read_s)) : 100.0,
-                format_bytes(static_cast<uint64_t>(bytes / std::max<std::size_t>(1, steps.size() - 1))).c_str());
+                format_bytes(static_cast<uint64_t>(file)).c_str(), format_bytes(static_cast<uint64_t>(brick)).c_str());
   session.report(f, out.finish(), total.seconds());
   out.keep();
 }
