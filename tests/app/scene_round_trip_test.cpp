@@ -114,6 +114,8 @@ TEST(SceneRoundTrip, CoversEveryOption) {
   ASSERT_EQ(help.exit_code, 0) << help.output;
   const std::set<std::string> not_settings = {"--help",    "--output",       "--scene",           "--print-scene",
                                               "--timings", "--trace",        "--list-presets",    "--list-compositors"};
+  // Time series (issue 36): which steps render, not a scene's settings.
+  const std::set<std::string> series_options = {"--time", "--times", "--prefetch"};
   std::set<std::string> covered;
   for (const Case& c : cases())
     for (const std::string& a : c.args)
@@ -124,7 +126,7 @@ TEST(SceneRoundTrip, CoversEveryOption) {
   for (auto it = std::sregex_iterator(help.output.begin(), help.output.end(), option); it != std::sregex_iterator(); ++it) {
     const std::string name = (*it)[1];
     ++listed;
-    if (!not_settings.count(name)) {
+    if (!not_settings.count(name) && !series_options.count(name)) {
       EXPECT_TRUE(covered.count(name)) << name << " is in no round-trip case";
     }
   }

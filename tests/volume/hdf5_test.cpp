@@ -11,6 +11,7 @@
 #include "../../src/volume/volume_sources.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/volume/volume_source.hpp"
+#include "scrim/volume/volume_series.hpp"
 #include "test_support.hpp"
 #include "volume_test_helpers.hpp"
 
@@ -85,6 +86,7 @@ with h5py.File(out + '/shapes.h5', 'w') as f:
     f['two_d'] = np.zeros((23, 37), 'f4')
     f['channel'] = values('float32').astype('f4')[..., np.newaxis]
     f['four_d'] = np.zeros((2, 3, 4, 5), 'f4')
+    f['five_d'] = np.zeros((2, 2, 3, 4, 5), 'f4')  # a 4-D one is a time series (issue 36)
     f.create_dataset('strings', data=np.array(list('abcdefgh'), dtype=object).reshape(2, 2, 2),
                      dtype=h5py.string_dtype())
     f['compound'] = np.zeros((2, 3, 4), dtype=[('a', 'f4'), ('b', 'i4')])
@@ -295,7 +297,6 @@ TEST_F(Hdf5Files, DatasetsThatAreNot3DNumbersAreRefused) {
   };
   const Case cases[] = {
       {"/two_d", "is 2-D (shape (23, 37))"},
-      {"/four_d", "is 4-D (shape (2, 3, 4, 5))"},
       {"/strings", "holds strings"},
       {"/compound", "compound"},
       {"/int64", "64-bit integer"},
@@ -314,6 +315,16 @@ TEST_F(Hdf5Files, DatasetsThatAreNot3DNumbersAreRefused) {
   }
   // The group's members are listed.
   EXPECT_PRED_FORMAT2(HasText, open_error(spec("shapes.h5", "/grp")), "inner (group)");
+}
+
+// A 4-D dataset is a time series, time first (issue 36): as a volume, its first step.
+TEST_F(Hdf5Files, AFourDimensionalDatasetIsATimeSeries) {
+  std::unique_ptr<scrim::volume::VolumeSeries> series = scrim::volume::open_series(spec("shapes.h5", "/four_d"));
+  ASSERT_TRUE(series);
+  EXPECT_EQ(series->size(), 2);
+  EXPECT_EQ(series->info().grid.dims, (Vec3i{5, 4, 3}));
+  EXPECT_EQ(open_volume(spec("shapes.h5", "/four_d"))->info().grid.dims, (Vec3i{5, 4, 3}));
+  EXPECT_PRED_FORMAT2(HasText, open_error(spec("shapes.h5", "/five_d")), "is 5-D");
 }
 
 TEST_F(Hdf5Files, NoPathWithSeveral3DDatasetsListsThem) {
