@@ -30,7 +30,7 @@ scrim_test(scene_test SOURCES scene/camera_test.cpp scene/transfer_function_test
 scrim_test(render_test SOURCES render/slab_test.cpp render/brick_test.cpp render/skipping_test.cpp
            render/classification_test.cpp render/marcher_test.cpp render/packet_test.cpp render/depth_of_field_test.cpp DEPS scrim_render TIMEOUT 300)
 scrim_test(model_test SOURCES model/cost_model_test.cpp model/compositor_choice_test.cpp model/auto_policy_test.cpp DEPS scrim_model)
-scrim_test(partition_test SOURCES partition/kd_tree_test.cpp DEPS scrim_partition)
+scrim_test(partition_test SOURCES partition/kd_tree_test.cpp partition/box_order_test.cpp DEPS scrim_partition)
 scrim_test(schedule_test SOURCES comm/schedule_test.cpp comm/tod_tree_layout_test.cpp comm/dsrb_scheduler_test.cpp DEPS scrim_schedule)
 scrim_test(cli_test SOURCES app/cli_test.cpp app/scene_round_trip_test.cpp DEPS scrim_base TIMEOUT 300)
 add_dependencies(cli_test scrim)
@@ -112,6 +112,14 @@ scrim_mpi_test(dsrb_mpi_test SOURCES composite/dsrb_mpi_test.cpp DEPS scrim_comp
                RANKS 1 2 3 4 5 6 7 8 9 12 16 17 TIMEOUT 240)
 scrim_mpi_test(auto_compositor_mpi_test SOURCES composite/auto_compositor_mpi_test.cpp DEPS scrim_composite
                RANKS 1 2 3 4 5 8 TIMEOUT 240)
+
+# Several partial images per rank, contiguous in the order and not (blocks in place, issue 37).
+scrim_mpi_test(fragments_mpi_test SOURCES composite/fragments_mpi_test.cpp DEPS scrim_composite
+               RANKS 1 2 3 5 8 TIMEOUT 120)
+
+# Blocks rendered in place against the single-process render, and their ghost bytes (issue 37).
+scrim_mpi_test(block_render_mpi_test SOURCES app/block_render_mpi_test.cpp DEPS scrim_app
+               RANKS 1 2 4 5 8 TIMEOUT 180)
 
 # The compositors' images, bytes and messages, bit for bit against a table recorded from the code
 # before a restructuring (SCRIM_WRITE_BIT_HASHES=FILE records it).

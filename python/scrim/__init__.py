@@ -20,6 +20,12 @@ shape, with an mpi4py communicator; the image appears on rank 0 (None elsewhere)
 
 Pieces may be any boxes that together cover the volume; scrim moves to each rank the voxels its
 own k-d brick needs, so the image equals the single-process one.
+
+In place (no field voxel moves but the ghost layers): every rank passes its blocks, any number
+(none too), as pieces that together tile the whole field without overlap, in any arrangement:
+
+    blocks = [scrim.Volume(a, offset=o, shape=(nz, ny, nx)) for a, o in my_blocks]
+    image = scrim.render(blocks=blocks, comm=MPI.COMM_WORLD, compositor="radix-k")
 """
 
 from __future__ import annotations
@@ -129,12 +135,19 @@ def render_args(options: dict[str, Any], temps: list[str] | None = None) -> list
     return args
 
 
-def render(volume: Volume | np.ndarray | str | os.PathLike | None = None, *, comm=None, verbose: bool = False,
-           **options) -> np.ndarray | None:
+def render(volume: Volume | np.ndarray | str | os.PathLike | None = None, *, blocks: Sequence[Volume] | None = None,
+           report: dict | None = None, comm=None, verbose: bool = False, **options) -> np.ndarray | None:
     """Render a volume; returns the image on rank 0 (None on other ranks).
 
     volume   a scrim.Volume, a 3-D numpy array, or a file (.nrrd, .nhdr, .vti, .h5[:/dataset],
              .raw with dims=/type=, synthetic:NAME[:N]); None with scene= renders the scene's volume
+    blocks   instead of volume: this rank's blocks of one field (scrim.Volume pieces with offset and
+             shape; any number, none too), rendered where they lie; the blocks of all ranks must
+             tile the field without overlap. Only the ghost layers cross ranks. Not with scene=,
+             output=, dof=, renderer= (see docs/insitu.md)
+    report   with blocks=: a dict filled with what this rank did (ghost_bytes_sent,
+             ghost_bytes_received, ghost_bytes_copied, pieces, passes, ghost_s, render_s,
+             composite_s, composite_bytes_sent)
     comm     an mpi4py communicator for a distributed render (collective over it); None: this
              process alone
     verbose  print what `scrim render` prints
@@ -147,6 +160,10 @@ def render(volume: Volume | np.ndarray | str | os.PathLike | None = None, *, com
     `scrim render -o FILE.npy` writes it) — unless output= names a PNG, when it is over the
     background as in that PNG.
     """
+    if report is not None and blocks is None:
+        raise ValueError("report= is filled by renders of blocks= only")
+    if blocks is not None:
+        return _render_blocks(volume, blocks, report, comm, verbose, options)
     if isinstance(volume, np.ndarray):
         volume = Volume(volume)
     temps: list[str] = []
@@ -157,6 +174,32 @@ def render(volume: Volume | np.ndarray | str | os.PathLike | None = None, *, com
                                  list(volume.origin), None if comm is None else comm.py2f(), verbose)
         args = ([] if volume is None else [os.fspath(volume)]) + render_args(options, temps)
         return _scrim.render(args, None, [], [], [], [], None if comm is None else comm.py2f(), verbose)
+    finally:
+        for path in temps:
+            os.unlink(path)
+
+
+def _render_blocks(volume, blocks, report, comm, verbose: bool, options: dict) -> np.ndarray | None:
+    if volume is not None:
+        raise ValueError("give the field as volume= or as blocks=, not both")
+    blocks = list(blocks)
+    for b in blocks:
+        if not isinstance(b, Volume):
+            raise TypeError(f"blocks= takes scrim.Volume pieces (with offset= and shape=), not {type(b).__name__}")
+        if (b.shape, b.spacing, b.origin, b.dtype) != (blocks[0].shape, blocks[0].spacing, blocks[0].origin,
+                                                       blocks[0].dtype):
+            raise ValueError("the blocks of one field must have the same shape=, spacing, origin and dtype")
+    temps: list[str] = []
+    try:
+        args = render_args(options, temps)
+        first = blocks[0] if blocks else None
+        image, done = _scrim.render_blocks(args, [b.array for b in blocks], [list(b.offset) for b in blocks],
+                                           list(first.shape) if first else [], list(first.spacing) if first else [],
+                                           list(first.origin) if first else [], None if comm is None else comm.py2f(),
+                                           verbose)
+        if report is not None:
+            report.update(done)
+        return image
     finally:
         for path in temps:
             os.unlink(path)

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "scrim/app/block_render.hpp"
 #include "scrim/app/embedded_render.hpp"
 #include "scrim/app/scattered_volume.hpp"
 #include "scrim/base/error.hpp"
@@ -116,6 +117,44 @@ py::object render(const std::vector<std::string>& args, std::optional<py::array>
   return to_numpy(std::move(image));
 }
 
+// scrim.render(blocks=[...]): this rank's blocks rendered where they lie (app::render_blocks).
+// `offsets_zyx[i]` places arrays[i] in the whole field of shape `global_zyx`; a rank with no
+// blocks passes no arrays and may pass an empty shape.
+py::object render_blocks(const std::vector<std::string>& args, const std::vector<py::array>& arrays,
+                         const std::vector<std::vector<int64_t>>& offsets_zyx, std::vector<int64_t> global_zyx,
+                         std::vector<double> spacing, std::vector<double> origin, std::optional<int64_t> comm_handle,
+                         bool verbose) {
+  if (arrays.size() != offsets_zyx.size()) throw py::value_error("blocks: one offset per block array");
+  app::BlockField field;
+  if (!arrays.empty()) {
+    field.grid = {{global_zyx.at(2), global_zyx.at(1), global_zyx.at(0)}, vec3(spacing, "spacing"), vec3(origin, "origin")};
+    field.type = scalar_type_of(arrays.front().dtype());
+  }
+  for (std::size_t i = 0; i < arrays.size(); ++i) {
+    const py::array& a = arrays[i];
+    if (a.ndim() != 3) throw py::value_error("every block must be a 3-D array indexed [z, y, x]");
+    if (!(a.flags() & py::array::c_style)) throw py::value_error("every block array must be C-contiguous");
+    if (scalar_type_of(a.dtype()) != field.type) throw py::value_error("every block of a field must have the same dtype");
+    const std::vector<int64_t>& o = offsets_zyx[i];
+    if (o.size() != 3) throw py::value_error("a block's offset needs three numbers (z, y, x)");
+    const Vec3i lo{o[2], o[1], o[0]};
+    field.blocks.push_back({Box3i{lo, lo + Vec3i{a.shape(2), a.shape(1), a.shape(0)}}, a.data()});
+  }
+  field.name = "blocks";
+  const DupComm comm(comm_handle);
+  image::Image image;
+  app::BlockRenderReport r;
+  {
+    py::gil_scoped_release unlocked;
+    image = app::render_blocks({args, verbose}, field, comm.communicator(), &r);
+  }
+  py::dict report(py::arg("ghost_bytes_sent") = r.ghost_bytes_sent, py::arg("ghost_bytes_received") = r.ghost_bytes_received,
+                  py::arg("ghost_bytes_copied") = r.ghost_bytes_copied, py::arg("pieces") = r.pieces,
+                  py::arg("passes") = r.passes, py::arg("ghost_s") = r.ghost_s, py::arg("render_s") = r.render_s,
+                  py::arg("composite_s") = r.composite_s, py::arg("composite_bytes_sent") = r.composite.bytes_sent);
+  return py::make_tuple(image.width() == 0 ? py::object(py::none()) : to_numpy(std::move(image)), report);
+}
+
 // A whole volume (or the box lo..hi, x,y,z) from a file: the array [z, y, x], spacing, origin.
 py::tuple read_volume(const std::string& spec, std::optional<std::vector<int64_t>> box_xyz) {
   std::unique_ptr<volume::VolumeSource> source = volume::open_volume(spec);
@@ -151,6 +190,8 @@ PYBIND11_MODULE(_scrim, m) {
 
   py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
   m.def("render", &render, py::arg("args"), py::arg("array"), py::arg("global_shape"), py::arg("offset"),
+        py::arg("spacing"), py::arg("origin"), py::arg("comm"), py::arg("verbose"));
+  m.def("render_blocks", &render_blocks, py::arg("args"), py::arg("arrays"), py::arg("offsets"), py::arg("global_shape"),
         py::arg("spacing"), py::arg("origin"), py::arg("comm"), py::arg("verbose"));
   m.def("read_volume", &read_volume, py::arg("spec"), py::arg("box") = py::none());
   m.def("presets", [] { return scene::builtin_preset_names(); });

@@ -204,6 +204,12 @@ def test_distributed_render_with_mpi4py_equals_the_single_process_one():
     assert "3 ranks, 6 compositors: ok" in r.stdout
 
 
+def test_blocks_rendered_in_place_equal_the_single_process_render():
+    r = mpirun(3, str(ROOT / "python" / "tests" / "mpi_blocks.py"))
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "3 ranks, blocks: ok" in r.stdout
+
+
 def test_example_numpy_field(tmp_path):
     r = subprocess.run([sys.executable, str(ROOT / "examples" / "render_numpy.py"), str(tmp_path / "field.png")],
                        capture_output=True, text=True, timeout=120)

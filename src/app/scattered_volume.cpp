@@ -6,25 +6,11 @@
 #include "scrim/base/error.hpp"
 #include "scrim/base/strings.hpp"
 #include "scrim/comm/collective_error.hpp"
+#include "voxel_copy.hpp"
 
 namespace scrim::app {
 
 namespace {
-
-// Copies the voxels of `box` from a buffer holding `from` (x fastest) into one holding `to`.
-void copy_box(const std::byte* src, const Box3i& from, std::byte* dst, const Box3i& to, const Box3i& box,
-              std::size_t voxel_bytes) {
-  if (box.empty()) return;
-  const Vec3i fs = from.size(), ts = to.size();
-  const std::size_t row = static_cast<std::size_t>(box.hi.x - box.lo.x) * voxel_bytes;
-  for (int64_t z = box.lo.z; z < box.hi.z; ++z)
-    for (int64_t y = box.lo.y; y < box.hi.y; ++y) {
-      const int64_t s = ((z - from.lo.z) * fs.y + (y - from.lo.y)) * fs.x + (box.lo.x - from.lo.x);
-      const int64_t d = ((z - to.lo.z) * ts.y + (y - to.lo.y)) * ts.x + (box.lo.x - to.lo.x);
-      std::memcpy(dst + static_cast<std::size_t>(d) * voxel_bytes, src + static_cast<std::size_t>(s) * voxel_bytes,
-                  row);
-    }
-}
 
 // Whether the union of `pieces` covers `region`: every cell of the grid that the pieces' faces
 // cut the region into must lie in some piece (few pieces touch one region, so this is cheap).

@@ -1,0 +1,47 @@
+// Several partial images per rank: a rank renders each of its blocks (or pieces of blocks,
+// partition::BoxOrder) into an image of its own, and the images of all ranks are composited in
+// the one global visibility order, by any compositor, exactly.
+//
+// First, on each rank, the fragments that are consecutive in the global order (a run) are
+// blended into one image: nothing is sent for them. Where every rank's fragments form one run,
+// that is one image per rank and the frame is one ordinary compose() call. Where a rank's runs
+// are not contiguous (another rank's fragment lies between two of them for this camera), the
+// runs are cut into passes: consecutive runs, from the front, as long as no rank appears twice.
+// Each pass is one compose() call of the unchanged compositor over every rank (a rank with no
+// run in the pass gives an empty image, which lies anywhere in the order); the display rank
+// blends the passes' images front to back and the background once, at the end. Passes are
+// consecutive in the order and each is exact, so the frame is exact with every compositor.
+#pragma once
+
+#include <vector>
+
+#include "scrim/comm/communicator.hpp"
+#include "scrim/composite/compositor.hpp"
+#include "scrim/image/image.hpp"
+
+namespace scrim::composite {
+
+// The passes a global fragment order needs: `owners[i]` is fragment i's rank, front to back. Each
+// pass lists the ranks of its runs front to back, each rank at most once. At least one pass
+// (with no ranks where there are no fragments).
+std::vector<std::vector<int>> fragment_passes(const std::vector<int>& owners);
+
+// What compose_fragments needs of the frame besides the images.
+struct FragmentFrame {
+  int width = 0, height = 0;
+  image::Rgba background{0, 0, 0, 0};  // blended once, at the end
+  int display_rank = 0;
+  Options options;
+  int threads = 0;
+};
+
+// Collective. `owners`: every fragment's rank front to back (the same on every rank); `mine`:
+// this rank's fragments in the order they appear there (each with its rect). The final image on
+// the display rank, an empty one elsewhere; `stats` sums the passes, and `passes` (when given)
+// is set to their number. Throws the same Error on every rank for a bad context (make_context's
+// checks); a failure inside compose() propagates as the compositor's does.
+image::Image compose_fragments(Compositor& compositor, const comm::Communicator& comm, const std::vector<int>& owners,
+                               std::vector<image::Image> mine, const FragmentFrame& frame, Stats& stats,
+                               int* passes = nullptr);
+
+}  // namespace scrim::composite

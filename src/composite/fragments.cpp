@@ -1,0 +1,97 @@
+#include "scrim/composite/fragments.hpp"
+
+#include <algorithm>
+
+#include "scrim/base/error.hpp"
+#include "scrim/base/strings.hpp"
+#include "scrim/image/blend.hpp"
+
+namespace scrim::composite {
+
+namespace {
+
+// The ranks of the runs of `owners`, front to back (consecutive fragments of one rank merged).
+std::vector<int> runs_of(const std::vector<int>& owners) {
+  std::vector<int> runs;
+  for (int r : owners)
+    if (runs.empty() || runs.back() != r) runs.push_back(r);
+  return runs;
+}
+
+void add(Stats& sum, const Stats& s) {
+  sum.bytes_sent += s.bytes_sent;
+  sum.bytes_received += s.bytes_received;
+  sum.messages_sent += s.messages_sent;
+  sum.messages_received += s.messages_received;
+  sum.seconds += s.seconds;
+  sum.blend_seconds += s.blend_seconds;
+  sum.encode_seconds += s.encode_seconds;
+  sum.dense_bytes_sent += s.dense_bytes_sent;
+  if (!s.decision.empty()) sum.decision = s.decision;
+}
+
+}  // namespace
+
+std::vector<std::vector<int>> fragment_passes(const std::vector<int>& owners) {
+  std::vector<std::vector<int>> passes(1);
+  for (int r : runs_of(owners)) {
+    if (std::find(passes.back().begin(), passes.back().end(), r) != passes.back().end()) passes.emplace_back();
+    passes.back().push_back(r);
+  }
+  return passes;
+}
+
+image::Image compose_fragments(Compositor& compositor, const comm::Communicator& comm, const std::vector<int>& owners,
+                               std::vector<image::Image> mine, const FragmentFrame& frame, Stats& stats, int* passes) {
+  const int me = comm.rank(), P = comm.size();
+  const auto mine_count = std::count(owners.begin(), owners.end(), me);
+  SCRIM_CHECK(static_cast<std::size_t>(mine_count) == mine.size());
+  // This rank's runs, each blended into one image, front to back.
+  std::vector<image::Image> runs;
+  {
+    std::size_t next = 0;
+    for (std::size_t i = 0; i < owners.size(); ++i) {
+      if (owners[i] != me) continue;
+      image::Image& fragment = mine[next++];
+      if (i > 0 && owners[i - 1] == me)
+        runs.back() = image::over(runs.back(), fragment, frame.threads);
+      else
+        runs.push_back(std::move(fragment));
+    }
+  }
+  const std::vector<std::vector<int>> plan = fragment_passes(owners);
+  if (passes) *passes = static_cast<int>(plan.size());
+  // One pass: the frame is one compose() call with the real background, as for one image per rank.
+  const bool one = plan.size() == 1;
+  const image::Rgba pass_background = one ? frame.background : image::Rgba{0, 0, 0, 0};
+  image::Image result;
+  std::size_t next_run = 0;
+  for (const std::vector<int>& ranks : plan) {
+    std::vector<int> order = ranks;
+    for (int r = 0; r < P; ++r)
+      if (std::find(ranks.begin(), ranks.end(), r) == ranks.end()) order.push_back(r);
+    const bool here = std::find(ranks.begin(), ranks.end(), me) != ranks.end();
+    image::Image image = here ? std::move(runs[next_run++]) : image::Image(frame.width, frame.height, Rect{});
+    Context ctx = make_context(comm, order, image.rect(), frame.width, frame.height, pass_background, frame.display_rank,
+                               frame.options, frame.threads);
+    compositor.validate(ctx);
+    Stats pass_stats;
+    pass_stats.trace = stats.trace;
+    if (compositor.overlaps_rendering() && P > 1) compositor.start(ctx, pass_stats);
+    compositor.prepare(image, ctx);
+    image::Image composed = compositor.compose(image, ctx, pass_stats);
+    add(stats, pass_stats);
+    if (me != frame.display_rank) continue;
+    if (result.width() == 0)
+      result = std::move(composed);
+    else
+      image::accumulate_under(result, composed, frame.threads);
+  }
+  SCRIM_CHECK(next_run == runs.size());
+  if (me == frame.display_rank && !(result.rect() == result.full_rect())) result = result.expanded();
+  if (me == frame.display_rank && !one)
+    image::blend_background(result.floats().data(), result.pixel_count(), frame.background, frame.threads);
+  return result;
+}
+
+}  // namespace scrim::composite
