@@ -9,7 +9,7 @@ one scrim.render call on rank 0 between barriers, and the field bytes that cross
   disk           scrim.render(FILE, comm=...): every rank reads its own k-d brick from a raw file
   blocks-slab    scrim.render(blocks=[slab], comm=...): the z slab rendered where it lies
   blocks-64      64 blocks of (n/4)³, the 16 of each z slab on its rank
-  blocks-64-rr   64 blocks dealt round robin (no rank's blocks contiguous: several passes)
+  blocks-64-rr   64 blocks dealt as a checkerboard, (i + j + k) mod P (not contiguous: several passes)
 
 Prints the medians as a Markdown table on rank 0.
 """
@@ -51,7 +51,7 @@ def cube(k, j, i):
 
 
 grouped = [cube(*c) for c in cubes if c[0] * P // 4 == rank]
-dealt = [cube(*c) for b, c in enumerate(cubes) if b % P == rank]
+dealt = [cube(*c) for c in cubes if sum(c) % P == rank]  # a checkerboard: no plane separates the ranks
 
 path = None
 if rank == 0:

@@ -212,13 +212,24 @@ image::Image render_blocks(const EmbeddedOptions& options, const BlockField& fie
     const scene::TransferFunctionSpec& spec = scene.transfer_function;
     const scene::TransferFunction tf = scene::make_transfer_function(spec, std::isfinite(lo) ? lo : 0, std::isfinite(hi) ? hi : 0);
     check_classification_range(tf.lo(), tf.hi(), spec.range ? "--range" : "the transfer function spans the field's values, from");
+    // One classification table for all pieces; pieces of one block share its SIMD voxel layout.
+    std::vector<std::unique_ptr<render::RayCaster>> casters;
+    std::vector<const render::RayCaster*> caster_of_block(field.blocks.size(), nullptr);
     for (int p : order.visibility_order(camera)) {
       const partition::BoxPiece& piece = order.pieces()[static_cast<std::size_t>(p)];
       const GlobalBlock& b = blocks[static_cast<std::size_t>(piece.box)];
       order_owners.push_back(b.rank);
       if (b.rank != world.rank()) continue;
-      const render::RayCaster caster(volumes[static_cast<std::size_t>(b.local)], piece.part, tf, scene.render);
-      mine.push_back(caster.render(camera).image);
+      const volume::Volume& data = volumes[static_cast<std::size_t>(b.local)];
+      const render::RayCaster*& same_block = caster_of_block[static_cast<std::size_t>(b.local)];
+      if (same_block)
+        casters.push_back(std::make_unique<render::RayCaster>(data, piece.part, *same_block));
+      else if (!casters.empty())
+        casters.push_back(std::make_unique<render::RayCaster>(data, piece.part, *casters.front()));
+      else
+        casters.push_back(std::make_unique<render::RayCaster>(data, piece.part, tf, scene.render));
+      if (!same_block) same_block = casters.back().get();
+      mine.push_back(casters.back()->render(camera).image);
       ++rep.pieces;
     }
   });

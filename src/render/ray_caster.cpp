@@ -278,10 +278,7 @@ RayCaster::RayCaster(const volume::Volume& data, const Box3d& owned, const scene
     : data_(data), owned_(owned), tf_(tf), settings_(settings) {
   const volume::Grid& g = data.grid();
   step_world_ = settings.step * min_component(g.spacing);
-  Box3i need = required_region(owned, g, settings.shade);
-  if (!owned.empty() && !data.region().contains(need))
-    throw InternalError(cat("brick data ", data.region(), " does not hold the voxels ", need,
-                            " that rendering the box ", owned, " reads"));
+  check_data();
   if (settings.empty_space_skipping && !owned.empty()) cells_ = std::make_shared<const MacroCellGrid>(data, owned);
   // The SIMD marcher reads 8- and 16-bit voxels four at a time from rows interleaved in pairs.
   if (marcher_path_or_scalar(settings.simd) != "scalar" && !owned.empty() && RowPairs::fits(data))
@@ -293,10 +290,38 @@ RayCaster::RayCaster(const volume::Volume& data, const Box3d& owned, const scene
         std::pow(static_cast<double>(i) / (kSpecularEntries - 1), settings_.lighting.specular_power));
 }
 
+RayCaster::RayCaster(const volume::Volume& data, const Box3d& owned, const RayCaster& like)
+    : data_(data),
+      owned_(owned),
+      tf_(like.tf_),
+      settings_(like.settings_),
+      step_world_(like.step_world_),
+      table_(like.table_),
+      specular_(like.specular_) {
+  check_data();
+  if (settings_.empty_space_skipping && !owned.empty()) cells_ = std::make_shared<const MacroCellGrid>(data, owned);
+  if (&data == &like.data_)
+    row_pairs_ = like.row_pairs_;
+  else if (marcher_path_or_scalar(settings_.simd) != "scalar" && !owned.empty() && RowPairs::fits(data))
+    row_pairs_ = std::make_shared<const RowPairs>(data, settings_.threads);
+  classify_cells();
+}
+
+void RayCaster::check_data() const {
+  const Box3i need = required_region(owned_, data_.grid(), settings_.shade);
+  if (!owned_.empty() && !data_.region().contains(need))
+    throw InternalError(cat("brick data ", data_.region(), " does not hold the voxels ", need,
+                            " that rendering the box ", owned_, " reads"));
+}
+
 void RayCaster::set_transfer_function(const scene::TransferFunction& tf) {
   tf_ = tf;
   const double unit = settings_.opacity_unit_distance.value_or(min_component(data_.grid().spacing));
   table_ = std::make_shared<const ClassificationTable>(tf_, step_world_, unit);
+  classify_cells();
+}
+
+void RayCaster::classify_cells() {
   visibility_.clear();
   if (cells_) {
     visibility_ = cells_->classify(*table_);

@@ -119,6 +119,11 @@ class RayCaster {
   RayCaster(const volume::Volume& data, const Box3d& owned, const scene::TransferFunction& tf,
             const scene::RenderSettings& settings);
 
+  // Renders `owned` of `data` with the transfer function, settings and classification table of
+  // `like` (built once for the many bricks of one rank: blocks rendered in place); shares its
+  // SIMD voxel layout when `data` is its data.
+  RayCaster(const volume::Volume& data, const Box3d& owned, const RayCaster& like);
+
   // Renders with `tf` from now on; keeps what depends on the voxels only.
   void set_transfer_function(const scene::TransferFunction& tf);
 
@@ -157,6 +162,9 @@ class RayCaster {
   std::vector<int> visibility_;  // per macro cell; empty: no skipping
   std::shared_ptr<const RowPairs> row_pairs_;  // the SIMD marcher's voxel layout (built once), or null
   std::vector<float> specular_;
+
+  void check_data() const;
+  void classify_cells();  // visibility_ from cells_ and table_
 };
 
 }  // namespace scrim::render
