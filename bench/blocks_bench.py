@@ -102,9 +102,14 @@ for frame in range(args.frames + 1):
 moved["redistribute"] = kd_redistribution_bytes()
 if rank == 0:
     os.unlink(path)
-    print(f"| mode | frame, median (ms) | frames (ms) | field bytes moved per frame | passes |")
-    print("|---|---|---|---|---|")
+    # Ratios within each round (the modes of one round ran back to back), then their median:
+    # steadier than a ratio of medians on a machine whose load drifts.
+    def ratio(name, base):
+        return statistics.median(a / b for a, b in zip(times[name], times[base]))
+
+    print("| mode | frame, median (ms) | frames (ms) | / redistribute | / disk | field bytes moved per frame | passes |")
+    print("|---|---|---|---|---|---|---|")
     for name in modes:
         ms = [1000 * t for t in times[name]]
         print(f"| {name} | {statistics.median(ms):.1f} | {', '.join(f'{v:.0f}' for v in ms)} | "
-              f"{moved[name]:,} | {passes[name]} |")
+              f"{ratio(name, 'redistribute'):.2f} | {ratio(name, 'disk'):.2f} | {moved[name]:,} | {passes[name]} |")

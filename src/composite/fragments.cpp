@@ -46,17 +46,26 @@ image::Image compose_fragments(Compositor& compositor, const comm::Communicator&
   const int me = comm.rank(), P = comm.size();
   const auto mine_count = std::count(owners.begin(), owners.end(), me);
   SCRIM_CHECK(static_cast<std::size_t>(mine_count) == mine.size());
-  // This rank's runs, each blended into one image, front to back.
+  // This rank's runs, each blended into one image over the bounding rect of its fragments,
+  // front to back (a run of one fragment is that fragment).
   std::vector<image::Image> runs;
   {
     std::size_t next = 0;
-    for (std::size_t i = 0; i < owners.size(); ++i) {
-      if (owners[i] != me) continue;
-      image::Image& fragment = mine[next++];
-      if (i > 0 && owners[i - 1] == me)
-        runs.back() = image::over(runs.back(), fragment, frame.threads);
-      else
-        runs.push_back(std::move(fragment));
+    for (std::size_t i = 0; i < owners.size();) {
+      std::size_t end = i + 1;
+      while (end < owners.size() && owners[end] == owners[i]) ++end;
+      if (owners[i] == me) {
+        if (end - i == 1) {
+          runs.push_back(std::move(mine[next++]));
+        } else {
+          Rect bounds;
+          for (std::size_t k = next; k < next + (end - i); ++k) bounds = bounding(bounds, mine[k].rect());
+          image::Image run(frame.width, frame.height, bounds);
+          for (std::size_t k = i; k < end; ++k) image::accumulate_under(run, mine[next++], frame.threads);
+          runs.push_back(std::move(run));
+        }
+      }
+      i = end;
     }
   }
   const std::vector<std::vector<int>> plan = fragment_passes(owners);
