@@ -61,6 +61,9 @@ std::vector<volume::Volume> exchange_ghosts(const comm::Communicator& world, con
   };
   std::vector<Incoming> incoming;
   std::vector<std::vector<std::byte>> outgoing;
+  std::vector<const GlobalBlock*> own;  // this rank's blocks: the pairs to visit are n × own, not n²
+  for (const GlobalBlock& b : all)
+    if (b.rank == me) own.push_back(&b);
   for (const GlobalBlock& b : all) {
     const Box3i region = region_of(b);
     if (b.rank == me) {
@@ -78,8 +81,8 @@ std::vector<volume::Volume> exchange_ghosts(const comm::Communicator& world, con
         }
       }
     } else {
-      for (const GlobalBlock& c : all) {
-        if (c.rank != me) continue;
+      for (const GlobalBlock* mine_block : own) {
+        const GlobalBlock& c = *mine_block;
         const Box3i o = intersect(c.box, region);
         if (o.empty()) continue;
         outgoing.emplace_back(static_cast<std::size_t>(voxel_count(o)) * vb);
@@ -94,8 +97,8 @@ std::vector<volume::Volume> exchange_ghosts(const comm::Communicator& world, con
   for (const GlobalBlock& b : all) {
     if (b.rank == me) continue;
     const Box3i region = region_of(b);
-    for (const GlobalBlock& c : all)
-      if (c.rank == me && !intersect(c.box, region).empty()) {
+    for (const GlobalBlock* c : own)
+      if (!intersect(c->box, region).empty()) {
         post(outgoing[next_out].data(), outgoing[next_out].size(), b.rank, true);
         ++next_out;
       }

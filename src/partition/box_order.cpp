@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <set>
+#include <map>
 #include <tuple>
 
 #include "scrim/base/error.hpp"
@@ -18,39 +18,50 @@ bool overlap(const Box3d& a, const Box3d& b) { return !intersect(a, b).empty(); 
 struct Cut {
   int axis = -1;
   double at = 0;
-  std::tuple<int, int, int> cost{};
+  std::tuple<int64_t, int64_t, int64_t> cost{};
 };
 
+// How many of the sorted values lie below `at`, and how many above it.
+int64_t count_below(const std::vector<double>& sorted, double at) {
+  return std::lower_bound(sorted.begin(), sorted.end(), at) - sorted.begin();
+}
+int64_t count_above(const std::vector<double>& sorted, double at) {
+  return sorted.end() - std::upper_bound(sorted.begin(), sorted.end(), at);
+}
+
+// Every face strictly inside the pieces' bounds is a candidate. A piece lies below a plane at `at`
+// when lo < at, above when hi > at, both (it is cut) when both hold: every piece is on one side
+// at least, so cut = below + above − n. Likewise a group straddles the plane when its lowest lo
+// lies below it and its highest hi above it. Sorted ends make each candidate O(log n).
 Cut best_cut(const std::vector<BoxPiece>& pieces, const std::vector<int>& group) {
   Cut best;
+  const auto n = static_cast<int64_t>(pieces.size());
   for (int axis = 0; axis < 3; ++axis) {
-    double lo = pieces.front().part.lo[axis], hi = pieces.front().part.hi[axis];
-    std::set<double> faces;
+    std::vector<double> los, his;
+    std::map<int, std::pair<double, double>> span;  // group → its lowest lo, highest hi
     for (const BoxPiece& p : pieces) {
-      lo = std::min(lo, p.part.lo[axis]);
-      hi = std::max(hi, p.part.hi[axis]);
-      faces.insert(p.part.lo[axis]);
-      faces.insert(p.part.hi[axis]);
+      los.push_back(p.part.lo[axis]);
+      his.push_back(p.part.hi[axis]);
+      const int g = group[static_cast<std::size_t>(p.box)];
+      auto [it, fresh] = span.try_emplace(g, p.part.lo[axis], p.part.hi[axis]);
+      if (!fresh) it->second = {std::min(it->second.first, p.part.lo[axis]), std::max(it->second.second, p.part.hi[axis])};
     }
+    std::vector<double> group_los, group_his;
+    for (const auto& [g, lh] : span) {
+      group_los.push_back(lh.first);
+      group_his.push_back(lh.second);
+    }
+    for (auto* v : {&los, &his, &group_los, &group_his}) std::sort(v->begin(), v->end());
+    std::vector<double> faces = los;
+    faces.insert(faces.end(), his.begin(), his.end());
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    const auto groups = static_cast<int64_t>(group_los.size());
     for (double at : faces) {
-      if (at <= lo || at >= hi) continue;
-      int cut = 0, below = 0, above = 0;
-      std::set<int> groups_below, groups_above;
-      for (const BoxPiece& p : pieces) {
-        const int g = group[static_cast<std::size_t>(p.box)];
-        if (p.part.hi[axis] > at) {
-          ++above;
-          groups_above.insert(g);
-        }
-        if (p.part.lo[axis] < at) {
-          ++below;
-          groups_below.insert(g);
-        }
-        if (p.part.lo[axis] < at && at < p.part.hi[axis]) ++cut;
-      }
-      int shared = 0;
-      for (int g : groups_below) shared += static_cast<int>(groups_above.count(g));
-      const std::tuple<int, int, int> cost{cut, shared, std::abs(below - above)};
+      if (at <= los.front() || at >= his.back()) continue;
+      const int64_t below = count_below(los, at), above = count_above(his, at);
+      const int64_t shared = count_below(group_los, at) + count_above(group_his, at) - groups;
+      const std::tuple<int64_t, int64_t, int64_t> cost{below + above - n, shared, std::abs(below - above)};
       if (best.axis < 0 || cost < best.cost) best = {axis, at, cost};
     }
   }

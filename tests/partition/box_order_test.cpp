@@ -162,3 +162,33 @@ TEST(BoxOrder, RefusesOverlappingBlocks) {
 
 }  // namespace
 }  // namespace scrim
+
+namespace scrim {
+namespace {
+
+TEST(BoxOrder, OrdersThousandsOfBlocks) {
+  // 8,192 blocks (1,024 ranks × 8, as at scale): a regular lattice of them needs no split, and
+  // every rank's 2 × 2 × 2 blocks stay together in the order.
+  volume::Grid grid{{129, 129, 257}, {1, 1, 1}, {0, 0, 0}};
+  std::vector<Box3d> boxes;
+  std::vector<int> group;
+  for (int k = 0; k < 32; ++k)
+    for (int j = 0; j < 16; ++j)
+      for (int i = 0; i < 16; ++i) {
+        boxes.push_back({{8.0 * i, 8.0 * j, 8.0 * k}, {8.0 * i + 8, 8.0 * j + 8, 8.0 * k + 8}});
+        group.push_back((k / 2) * 64 + (j / 2) * 8 + i / 2);
+      }
+  const partition::BoxOrder order(grid, boxes, group);
+  ASSERT_EQ(order.pieces().size(), boxes.size());
+  const scene::Camera cam = scene::Camera::orbit(grid.world_bounds(), 30, 20, 1, {0, 1, 0}, 8, 8, 40, false);
+  int changes = 0, last = -1;
+  for (int p : order.visibility_order(cam)) {
+    const int g = group[static_cast<std::size_t>(order.pieces()[static_cast<std::size_t>(p)].box)];
+    changes += g != last;
+    last = g;
+  }
+  EXPECT_EQ(changes, 1024);
+}
+
+}  // namespace
+}  // namespace scrim
