@@ -13,7 +13,6 @@ namespace scrim::app {
 namespace {
 
 constexpr int kGhostTag = 7401;
-constexpr std::size_t kChunk = std::size_t{1} << 30;  // MPI counts are ints: send in 1 GiB pieces
 
 }  // namespace
 
@@ -42,16 +41,9 @@ std::vector<volume::Volume> exchange_ghosts(const comm::Communicator& world, con
   std::vector<volume::Volume> out;
   std::vector<MPI_Request> requests;
   auto post = [&](std::byte* buffer, std::size_t bytes, int peer, bool send) {
-    for (std::size_t off = 0, chunk = 0; off < bytes; off += kChunk, ++chunk) {
-      const int n = static_cast<int>(std::min(kChunk, bytes - off));
-      MPI_Request req;
-      if (send)
-        MPI_Isend(buffer + off, n, MPI_BYTE, peer, kGhostTag, world.raw(), &req);
-      else
-        MPI_Irecv(buffer + off, n, MPI_BYTE, peer, kGhostTag, world.raw(), &req);
-      requests.push_back(req);
-    }
+    post_bytes(requests, buffer, bytes, peer, send, kGhostTag, world.raw());
   };
+
   // Messages between two ranks match in the order both post them: pairs (receiving block,
   // sending block), each in the global list's order.
   struct Incoming {

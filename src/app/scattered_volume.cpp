@@ -46,7 +46,6 @@ struct GridRecord {
 };
 
 constexpr int kTag = 7301;
-constexpr std::size_t kChunk = std::size_t{1} << 30;  // MPI counts are ints: send in 1 GiB pieces
 
 }  // namespace
 
@@ -104,16 +103,9 @@ void ScatteredVolume::redistribute(const comm::Communicator& world, const Box3i&
   };
   std::vector<MPI_Request> requests;
   auto post = [&](std::byte* buffer, std::size_t bytes, int peer, bool send) {
-    for (std::size_t off = 0, chunk = 0; off < bytes; off += kChunk, ++chunk) {
-      const int n = static_cast<int>(std::min(kChunk, bytes - off));
-      MPI_Request req;
-      if (send)
-        MPI_Isend(buffer + off, n, MPI_BYTE, peer, kTag + static_cast<int>(chunk), world.raw(), &req);
-      else
-        MPI_Irecv(buffer + off, n, MPI_BYTE, peer, kTag + static_cast<int>(chunk), world.raw(), &req);
-      requests.push_back(req);
-    }
+    post_bytes(requests, buffer, bytes, peer, send, kTag, world.raw());
   };
+
   // Receives: the overlap of every other rank's piece with my region, into staging buffers (an
   // overlap is not contiguous in the region).
   std::vector<std::pair<Box3i, std::vector<std::byte>>> incoming;

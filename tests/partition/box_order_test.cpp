@@ -12,26 +12,13 @@
 
 #include "scrim/base/error.hpp"
 #include "scrim/partition/box_order.hpp"
+#include "ray_entry.hpp"
 #include "tilings.hpp"
 
 namespace scrim {
 namespace {
 
-// Where the ray enters `b` (a world box), or +∞ when it misses it or only grazes it.
-double entry(const scene::Ray& r, const Box3d& b) {
-  double lo = r.t_min, hi = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 3; ++a) {
-    if (std::fabs(r.direction[a]) < 1e-15) {
-      if (r.origin[a] < b.lo[a] || r.origin[a] > b.hi[a]) return INFINITY;
-      continue;
-    }
-    double t1 = (b.lo[a] - r.origin[a]) / r.direction[a], t2 = (b.hi[a] - r.origin[a]) / r.direction[a];
-    if (t1 > t2) std::swap(t1, t2);
-    lo = std::max(lo, t1);
-    hi = std::min(hi, t2);
-  }
-  return hi - lo > 1e-6 ? lo : INFINITY;
-}
+using testing::ray_entry;
 
 std::vector<Box3d> as_boxes(const std::vector<Box3i>& v) {
   std::vector<Box3d> out;
@@ -64,7 +51,7 @@ bool ray_agrees(const scene::Ray& ray, const partition::BoxOrder& order, const s
   std::vector<std::pair<double, int>> hits;
   for (std::size_t p = 0; p < order.pieces().size(); ++p) {
     const Box3d& b = order.pieces()[p].part;
-    const double t = entry(ray, {g.world(b.lo), g.world(b.hi)});
+    const double t = ray_entry(ray, {g.world(b.lo), g.world(b.hi)});
     if (std::isfinite(t)) hits.push_back({t, position[p]});
   }
   std::sort(hits.begin(), hits.end());

@@ -12,26 +12,12 @@
 
 #include "scrim/base/error.hpp"
 #include "scrim/partition/kd_tree.hpp"
+#include "ray_entry.hpp"
 
 namespace scrim {
 namespace {
 
-// Where the ray enters `b` (a world box), or +∞ when it misses it.
-double entry(const scene::Ray& r, const Box3d& b) {
-  double lo = r.t_min, hi = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 3; ++a) {
-    if (std::fabs(r.direction[a]) < 1e-15) {
-      if (r.origin[a] < b.lo[a] || r.origin[a] > b.hi[a]) return INFINITY;
-      continue;
-    }
-    double t1 = (b.lo[a] - r.origin[a]) / r.direction[a], t2 = (b.hi[a] - r.origin[a]) / r.direction[a];
-    if (t1 > t2) std::swap(t1, t2);
-    lo = std::max(lo, t1);
-    hi = std::min(hi, t2);
-  }
-  // Touching a box in a single point or along a face it only grazes says nothing about order.
-  return hi - lo > 1e-6 ? lo : INFINITY;
-}
+using testing::ray_entry;
 
 Box3d world_box(const volume::Grid& g, const Box3d& index_box) { return {g.world(index_box.lo), g.world(index_box.hi)}; }
 
@@ -80,7 +66,7 @@ TEST(KdTree, RefusesMoreBricksThanTheVolumeHasCells) {
 std::vector<int> entered_by(const scene::Ray& ray, const partition::KdTree& tree, const volume::Grid& g) {
   std::vector<std::pair<double, int>> hits;
   for (int r = 0; r < tree.brick_count(); ++r) {
-    double t = entry(ray, world_box(g, tree.brick(r)));
+    double t = ray_entry(ray, world_box(g, tree.brick(r)));
     if (std::isfinite(t)) hits.push_back({t, r});
   }
   std::sort(hits.begin(), hits.end());
