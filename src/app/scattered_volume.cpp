@@ -6,25 +6,11 @@
 #include "scrim/base/error.hpp"
 #include "scrim/base/strings.hpp"
 #include "scrim/comm/collective_error.hpp"
+#include "voxel_copy.hpp"
 
 namespace scrim::app {
 
 namespace {
-
-// Copies the voxels of `box` from a buffer holding `from` (x fastest) into one holding `to`.
-void copy_box(const std::byte* src, const Box3i& from, std::byte* dst, const Box3i& to, const Box3i& box,
-              std::size_t voxel_bytes) {
-  if (box.empty()) return;
-  const Vec3i fs = from.size(), ts = to.size();
-  const std::size_t row = static_cast<std::size_t>(box.hi.x - box.lo.x) * voxel_bytes;
-  for (int64_t z = box.lo.z; z < box.hi.z; ++z)
-    for (int64_t y = box.lo.y; y < box.hi.y; ++y) {
-      const int64_t s = ((z - from.lo.z) * fs.y + (y - from.lo.y)) * fs.x + (box.lo.x - from.lo.x);
-      const int64_t d = ((z - to.lo.z) * ts.y + (y - to.lo.y)) * ts.x + (box.lo.x - to.lo.x);
-      std::memcpy(dst + static_cast<std::size_t>(d) * voxel_bytes, src + static_cast<std::size_t>(s) * voxel_bytes,
-                  row);
-    }
-}
 
 // Whether the union of `pieces` covers `region`: every cell of the grid that the pieces' faces
 // cut the region into must lie in some piece (few pieces touch one region, so this is cheap).
@@ -60,7 +46,6 @@ struct GridRecord {
 };
 
 constexpr int kTag = 7301;
-constexpr std::size_t kChunk = std::size_t{1} << 30;  // MPI counts are ints: send in 1 GiB pieces
 
 }  // namespace
 
@@ -118,16 +103,9 @@ void ScatteredVolume::redistribute(const comm::Communicator& world, const Box3i&
   };
   std::vector<MPI_Request> requests;
   auto post = [&](std::byte* buffer, std::size_t bytes, int peer, bool send) {
-    for (std::size_t off = 0, chunk = 0; off < bytes; off += kChunk, ++chunk) {
-      const int n = static_cast<int>(std::min(kChunk, bytes - off));
-      MPI_Request req;
-      if (send)
-        MPI_Isend(buffer + off, n, MPI_BYTE, peer, kTag + static_cast<int>(chunk), world.raw(), &req);
-      else
-        MPI_Irecv(buffer + off, n, MPI_BYTE, peer, kTag + static_cast<int>(chunk), world.raw(), &req);
-      requests.push_back(req);
-    }
+    post_bytes(requests, buffer, bytes, peer, send, kTag, world.raw());
   };
+
   // Receives: the overlap of every other rank's piece with my region, into staging buffers (an
   // overlap is not contiguous in the region).
   std::vector<std::pair<Box3i, std::vector<std::byte>>> incoming;
