@@ -241,3 +241,20 @@ if(TARGET scrim_icet_core)
                    --ours ${PROJECT_BINARY_DIR}/icet-dropin --headers ${SCRIM_ICET_HEADERS_DIR})
   set_tests_properties(icet_dropin_exports PROPERTIES TIMEOUT 60)
 endif()
+
+# Embedding (issue 38): the C API on 1-3 ranks (images against the one-process render, every
+# error path's code and message, several communicators, a thousand create/render/destroy cycles).
+scrim_mpi_test(c_api_mpi_test SOURCES embed/c_api_mpi_test.cpp DEPS scrim_embed RANKS 1 2 3 TIMEOUT 120)
+# The installed package (cmake --install into a temporary prefix): files, SONAME and exports, the
+# ABI check with the shared and the static library, and both mini-apps of examples/ built against
+# the prefix (CMake and make + pkg-config) and run on 4 and 3 ranks, their frames against
+# `scrim render` of the fields they dumped.
+if(TARGET scrim_shared)
+  add_test(NAME install_and_mini_apps
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/embed/install_test.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install_and_mini_apps PROPERTIES TIMEOUT 400 LABELS mpi PROCESSORS 2)
+endif()
+# The Spack recipe without Spack: its variants, and scrim configured with exactly the arguments
+# its cmake_args() returns (tests/embed/spack_recipe_test.py --install also builds and installs).
+add_test(NAME spack_recipe COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/embed/spack_recipe_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(spack_recipe PROPERTIES TIMEOUT 300)

@@ -8,3 +8,7 @@ endif()
 add_executable(scrim main.cpp)
 target_compile_definitions(scrim PRIVATE SCRIM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(scrim PRIVATE scrim_app)
+# The embedding C++ API (include/scrim/renderer.hpp), over render_embedded; the C API and the
+# shared library build on it (src/embed).
+target_sources(scrim_app PRIVATE renderer.cpp)
+set_source_files_properties(renderer.cpp PROPERTIES COMPILE_DEFINITIONS SCRIM_VERSION="${PROJECT_VERSION}")

@@ -7,8 +7,9 @@ scrim_part(composite SOURCES options.cpp context.cpp exchange.cpp wire.cpp compr
 if(NOT SCRIM_WITH_ICET STREQUAL "OFF")
   find_path(ICET_INCLUDE_DIR IceT.h HINTS ${PROJECT_SOURCE_DIR}/.deps/icet/include
             /usr/include/paraview-5.11/vtkicet/src/include NO_CACHE)
-  find_library(ICET_CORE_LIBRARY vtkIceTCore-pv5.11 HINTS ${PROJECT_SOURCE_DIR}/.deps/icet/lib NO_CACHE)
-  find_library(ICET_MPI_LIBRARY vtkIceTMPI-pv5.11 HINTS ${PROJECT_SOURCE_DIR}/.deps/icet/lib NO_CACHE)
+  # ParaView's names, or IceT's own (a standalone IceT, e.g. Spack's icet package).
+  find_library(ICET_CORE_LIBRARY NAMES vtkIceTCore-pv5.11 IceTCore HINTS ${PROJECT_SOURCE_DIR}/.deps/icet/lib NO_CACHE)
+  find_library(ICET_MPI_LIBRARY NAMES vtkIceTMPI-pv5.11 IceTMPI HINTS ${PROJECT_SOURCE_DIR}/.deps/icet/lib NO_CACHE)
   if(ICET_INCLUDE_DIR AND ICET_CORE_LIBRARY AND ICET_MPI_LIBRARY)
     message(STATUS "IceT adapter: ${ICET_INCLUDE_DIR}, ${ICET_CORE_LIBRARY}")
     # IceT as one target, for the adapter and for the bare icetCompositeImage loop it is checked against.
