@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
     block.row_stride = p.mx;
     block.slice_stride = static_cast<int64_t>(p.mx) * p.my;
     renderer.set_image_size(256, 256);
-    renderer.set_orbit_camera(40, 25, 1.1);
+    renderer.set_orbit_camera(40, 25, 1.8);
     renderer.set_transfer_function("Black-Body Radiation", 0.0, 0.6);  // fixed: colours mean the same in every frame
     renderer.set_option("opacity", "ramp:0.05,0.9");
     renderer.set_option("exact");

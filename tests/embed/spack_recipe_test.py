@@ -132,9 +132,15 @@ def configure(args, build, prefix):
 tmp = Path(tempfile.mkdtemp(prefix="scrim-spack-"))
 try:
     choices = [dict(), dict(hdf5=False, icet=True)]
+    # +cuda where nvcc is (scripts/install-cuda-toolkit puts one into .deps/cuda).
+    if list(SOURCE.glob(".deps/cuda/nvidia/cu*/bin/nvcc")) or Path("/usr/local/cuda/bin/nvcc").exists() or shutil.which("nvcc"):
+        choices.append(dict(cuda=True, cuda_arch=("90",)))
+    else:
+        print("note: no nvcc here; +cuda is not configured (scripts/install-cuda-toolkit)")
     for choice in choices:
         args = cmake_args(**choice)
-        label = " ".join(("+" if v else "~") + k for k, v in choice.items()) or "defaults"
+        label = " ".join((k + "=" + ",".join(v)) if isinstance(v, tuple) else (("+" if v else "~") + k)
+                         for k, v in choice.items()) or "defaults"
         names = [re.match(r"-D(\w+)", a).group(1) for a in args]
         unknown = [n for n in names if n not in known and n not in pending]
         check(not unknown, f"{label}: every option the recipe sets exists in CMakeLists.txt ({unknown or 'all'})")
