@@ -15,5 +15,13 @@ add_custom_command(TARGET _scrim POST_BUILD
 add_custom_target(scrim_python_package ALL
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/scrim/__init__.py ${package_dir}/__init__.py
   DEPENDS _scrim)
-install(TARGETS _scrim LIBRARY DESTINATION scrim)
-install(FILES scrim/__init__.py DESTINATION scrim)
+# pip install . (scikit-build-core) puts the package at the wheel's root; cmake --install into a
+# prefix puts it where that prefix's Python looks (PYTHONPATH=PREFIX/lib/python3.X/site-packages).
+set(python_package_destination scrim)
+if(NOT DEFINED SKBUILD)
+  include(GNUInstallDirs)
+  set(python_package_destination ${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages/scrim)
+  set_target_properties(_scrim PROPERTIES INSTALL_RPATH_USE_LINK_PATH ON)  # IceT outside the system's folders
+endif()
+install(TARGETS _scrim LIBRARY DESTINATION ${python_package_destination})
+install(FILES scrim/__init__.py DESTINATION ${python_package_destination})

@@ -248,8 +248,9 @@ scrim_mpi_test(c_api_mpi_test SOURCES embed/c_api_mpi_test.cpp DEPS scrim_embed 
 # The installed package (cmake --install into a temporary prefix): files, SONAME and exports, the
 # ABI check with the shared and the static library, and both mini-apps of examples/ built against
 # the prefix (CMake and make + pkg-config) and run on 4 and 3 ranks, their frames against
-# `scrim render` of the fields they dumped.
-if(TARGET scrim_shared)
+# `scrim render` of the fields they dumped. Not in sanitizer builds: the mini-apps are built
+# without the sanitizer runtime that an instrumented libscrim.so needs.
+if(TARGET scrim_shared AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
   add_test(NAME install_and_mini_apps
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/embed/install_test.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(install_and_mini_apps PROPERTIES TIMEOUT 400 LABELS mpi PROCESSORS 2)

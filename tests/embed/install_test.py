@@ -101,6 +101,13 @@ def main():
               "libscrim.so exports the C API and keeps the parts inside")
         out = run(prefix / "bin" / "scrim", "--version")
         check(version in out, f"installed scrim --version says {out.strip()}")
+        site = list((lib).glob("python3*/site-packages"))
+        if (BUILD / "python" / "scrim").exists():
+            check(len(site) == 1, "the Python module is installed into PREFIX/lib/python3.X/site-packages")
+            if site:
+                out = run(sys.executable, "-c", "import scrim; print(scrim.__version__)",
+                          env=dict(ENV, PYTHONPATH=str(site[0])), cwd=tmp)
+                check(out.strip() == version, f"the installed Python module imports ({out.strip()})")
 
         pc_env = dict(ENV, PKG_CONFIG_PATH=str(lib / "pkgconfig"))
         cflags = shlex.split(run("pkg-config", "--cflags", "scrim", env=pc_env))
