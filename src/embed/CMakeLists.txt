@@ -17,9 +17,10 @@ foreach(part MAJOR MINOR PATCH)
   endif()
 endforeach()
 
+set(c_api_definitions SCRIM_VERSION="${PROJECT_VERSION}" SCRIM_ABI_VERSION_BUILT=${SCRIM_SOVERSION})
 add_library(scrim_embed STATIC scrim_c.cpp)
 target_link_libraries(scrim_embed PUBLIC scrim_app)
-target_compile_definitions(scrim_embed PRIVATE SCRIM_VERSION="${PROJECT_VERSION}" SCRIM_ABI_VERSION_BUILT=${SCRIM_SOVERSION})
+target_compile_definitions(scrim_embed PRIVATE ${c_api_definitions})
 
 if(NOT CMAKE_POSITION_INDEPENDENT_CODE)
   message(STATUS "scrim: no libscrim.so (the parts are not position-independent in this build); install rules left out")
@@ -30,7 +31,7 @@ endif()
 # (the C API's calls pull renderer.cpp's object, and with it all of Renderer, out of scrim_app).
 add_library(scrim_shared SHARED scrim_c.cpp)
 target_link_libraries(scrim_shared PRIVATE scrim_app)
-target_compile_definitions(scrim_shared PRIVATE SCRIM_VERSION="${PROJECT_VERSION}" SCRIM_ABI_VERSION_BUILT=${SCRIM_SOVERSION})
+target_compile_definitions(scrim_shared PRIVATE ${c_api_definitions})
 set_target_properties(scrim_shared PROPERTIES OUTPUT_NAME scrim VERSION ${PROJECT_VERSION} SOVERSION ${SCRIM_SOVERSION}
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib INSTALL_RPATH_USE_LINK_PATH ON)
 target_link_options(scrim_shared PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/exports.map)
