@@ -66,16 +66,16 @@ int scrim_destroy(scrim_renderer* r);
 /* The whole field's grid, the same on every rank: dims (x, y, z) in voxels; spacing and origin
  * (x, y, z) in world units, NULL for 1,1,1 and 0,0,0. */
 int scrim_set_grid(scrim_renderer* r, const int64_t dims[3], const double spacing[3], const double origin[3]);
-/* A block held by this rank: shape (x, y, z) voxels at index offset (x, y, z) of the grid, x
- * fastest (C arrays [z][y][x], Fortran arrays (x, y, z)). Read in place at every render: the
- * memory must stay valid and hold the current values. Call once per block; a rank may give
- * none; the blocks of all ranks together cover the grid and may overlap (ghost layers).
+/* A block held by this rank: `type` a scrim_type value (an int: any value is checked), shape
+ * (x, y, z) voxels at index offset (x, y, z) of the grid, x fastest (C arrays [z][y][x],
+ * Fortran arrays (x, y, z)). Read in place at every render: the memory must stay valid and
+ * hold the current values. Call once per block; a rank may give none; the blocks of all ranks together cover the grid and may overlap (ghost layers).
  * Several blocks on one rank are rendered when they tile one box (copied into it at each
  * render); otherwise scrim_render returns SCRIM_ERROR_UNSUPPORTED. */
-int scrim_add_block(scrim_renderer* r, const void* data, scrim_type type, const int64_t offset[3], const int64_t shape[3]);
+int scrim_add_block(scrim_renderer* r, const void* data, int type, const int64_t offset[3], const int64_t shape[3]);
 /* The same for a block inside a larger array (ghost cells): row_stride and slice_stride are in
  * voxels (0: contiguous). A strided block is copied at each render. */
-int scrim_add_block_strided(scrim_renderer* r, const void* data, scrim_type type, const int64_t offset[3],
+int scrim_add_block_strided(scrim_renderer* r, const void* data, int type, const int64_t offset[3],
                             const int64_t shape[3], int64_t row_stride, int64_t slice_stride);
 int scrim_clear_blocks(scrim_renderer* r);
 

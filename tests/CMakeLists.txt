@@ -244,7 +244,8 @@ endif()
 
 # Embedding (issue 38): the C API on 1-3 ranks (images against the one-process render, every
 # error path's code and message, several communicators, a thousand create/render/destroy cycles).
-scrim_mpi_test(c_api_mpi_test SOURCES embed/c_api_mpi_test.cpp DEPS scrim_embed RANKS 1 2 3 TIMEOUT 120)
+# (np1's thousand cycles take 6 s here, about 4 minutes under ASan: hence the timeout.)
+scrim_mpi_test(c_api_mpi_test SOURCES embed/c_api_mpi_test.cpp DEPS scrim_embed RANKS 1 2 3 TIMEOUT 600)
 # The installed package (cmake --install into a temporary prefix): files, SONAME and exports, the
 # ABI check with the shared and the static library, and both mini-apps of examples/ built against
 # the prefix (CMake and make + pkg-config) and run on 4 and 3 ranks, their frames against

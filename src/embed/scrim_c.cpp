@@ -102,7 +102,7 @@ int scrim_set_grid(scrim_renderer* r, const int64_t dims[3], const double spacin
   });
 }
 
-int scrim_add_block_strided(scrim_renderer* r, const void* data, scrim_type type, const int64_t offset[3],
+int scrim_add_block_strided(scrim_renderer* r, const void* data, int type, const int64_t offset[3],
                             const int64_t shape[3], int64_t row_stride, int64_t slice_stride) {
   return guarded([&] {
     need(offset, "offset");
@@ -118,7 +118,7 @@ int scrim_add_block_strided(scrim_renderer* r, const void* data, scrim_type type
   });
 }
 
-int scrim_add_block(scrim_renderer* r, const void* data, scrim_type type, const int64_t offset[3], const int64_t shape[3]) {
+int scrim_add_block(scrim_renderer* r, const void* data, int type, const int64_t offset[3], const int64_t shape[3]) {
   return scrim_add_block_strided(r, data, type, offset, shape, 0, 0);
 }
 

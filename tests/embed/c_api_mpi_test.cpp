@@ -172,7 +172,7 @@ TEST(CApi, EveryLocalErrorReturnsItsCodeAndMessage) {
   expect_error(scrim_set_grid(r, dims, bad_spacing, nullptr), SCRIM_ERROR_ARGUMENT, "positive");
   float voxel = 0;
   const int64_t offset[3] = {0, 0, 0}, shape[3] = {1, 1, 1}, negative[3] = {1, -1, 1};
-  expect_error(scrim_add_block(r, &voxel, static_cast<scrim_type>(99), offset, shape), SCRIM_ERROR_ARGUMENT,
+  expect_error(scrim_add_block(r, &voxel, 99, offset, shape), SCRIM_ERROR_ARGUMENT,
                "unknown voxel type");
   expect_error(scrim_add_block(r, nullptr, SCRIM_FLOAT32, offset, shape), SCRIM_ERROR_ARGUMENT, "null");
   expect_error(scrim_add_block(r, &voxel, SCRIM_FLOAT32, offset, negative), SCRIM_ERROR_ARGUMENT, "negative");
