@@ -12,3 +12,7 @@ target_compile_definitions(scrim PRIVATE SCRIM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(scrim PRIVATE scrim_app)
 # Time series (issue 36): --time/--times movies, the prefetch of the next steps' bricks.
 target_sources(scrim_app PRIVATE time_movie.cpp step_prefetch.cpp)
+# The embedding C++ API (include/scrim/renderer.hpp), over render_embedded; the C API and the
+# shared library build on it (src/embed).
+target_sources(scrim_app PRIVATE renderer.cpp)
+set_source_files_properties(renderer.cpp PROPERTIES COMPILE_DEFINITIONS SCRIM_VERSION="${PROJECT_VERSION}")
