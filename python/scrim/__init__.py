@@ -20,6 +20,23 @@ shape, with an mpi4py communicator; the image appears on rank 0 (None elsewhere)
 
 Pieces may be any boxes that together cover the volume; scrim moves to each rank the voxels its
 own k-d brick needs, so the image equals the single-process one.
+
+A session stays loaded and renders again after each change, re-doing only what the change needs
+(a camera change nothing but the rays, a transfer function the classification tables):
+
+    session = scrim.Session(scrim.Volume(field), size=(512, 512), tf="Viridis (matplotlib)")
+    first = session.render()
+    session.set_camera(azimuth=60, zoom=1.5)
+    session.set_transfer_function("Cool to Warm", opacity="0,0,1,0.8")
+    turned = session.render()      # equals scrim.render(...) with the same options
+    session.update(next_step)      # new voxels on the same grid (in situ)
+
+Under mpirun every rank holds its session and makes the same calls in the same order (each call
+is collective). Rank 0 drives: it decides what changes and broadcasts it, every rank applies it:
+
+    changes = comm.bcast(changes_from_the_user if comm.rank == 0 else None, root=0)
+    session.set(**changes)
+    image = session.render()       # on rank 0; None elsewhere
 """
 
 from __future__ import annotations
@@ -33,7 +50,7 @@ import numpy as np
 
 from . import _scrim
 
-__all__ = ["Error", "Volume", "render", "read_volume", "presets", "compositors", "render_args", "__version__"]
+__all__ = ["Error", "Volume", "render", "Session", "read_volume", "presets", "compositors", "render_args", "__version__"]
 
 __version__ = _scrim.__version__
 """scrim's version (the C++ library's, which this module is)."""
@@ -160,6 +177,137 @@ def render(volume: Volume | np.ndarray | str | os.PathLike | None = None, *, com
     finally:
         for path in temps:
             os.unlink(path)
+
+
+_CAMERA = {"azimuth", "elevation", "zoom", "eye", "at", "up", "fov", "ortho", "perspective", "ortho_height"}
+_TRANSFER_FUNCTION = {"tf", "opacity", "range", "preset_range"}
+_SHADING = {"shade", "no_shade", "ambient", "diffuse", "specular", "specular_power"}
+_DEPTH_OF_FIELD = {"dof", "dof_reference", "aperture", "focus_depth", "focus_point", "focus_pixel", "flip",
+                   "dof_slab_blur"}
+
+
+class Session:
+    """A render that stays loaded: set up, decomposed and classified once, rendered again after
+    each change (see the module's help). `volume`, `comm`, `verbose` and the options are those of
+    scrim.render, except output=, timings= and trace= (a session writes no files).
+
+    Every set_* method takes `scrim render` options (None removes one, back to its default) and
+    returns what the session set up again, e.g. ["camera"] or ["classification"]; render()
+    gives the frame that scrim.render with the session's current options would give.
+    """
+
+    def __init__(self, volume: Volume | np.ndarray | str | os.PathLike | None = None, *, comm=None,
+                 verbose: bool = False, **options):
+        if isinstance(volume, np.ndarray):
+            volume = Volume(volume)
+        self._volume = volume  # the array is read in place: it lives as long as the session
+        self._options: dict[str, Any] = {}
+        self._temps: list[str] = []
+        self._merge(options)
+        handle = None if comm is None else comm.py2f()
+        if isinstance(volume, Volume):
+            v = volume
+            self._session = _scrim.Session(self._args(), v.array, list(v.shape), list(v.offset), list(v.spacing),
+                                           list(v.origin), handle, verbose)
+        else:
+            self._session = _scrim.Session(self._args(), None, [], [], [], [], handle, verbose)
+
+    def _merge(self, options: dict[str, Any]) -> None:
+        for key, value in options.items():
+            if value is None:
+                self._options.pop(key, None)
+            else:
+                self._options[key] = value
+
+    def _args(self) -> list[str]:
+        for path in self._temps:
+            os.unlink(path)
+        self._temps = []
+        head = [] if self._volume is None or isinstance(self._volume, Volume) else [os.fspath(self._volume)]
+        return head + render_args(self._options, self._temps)
+
+    @property
+    def options(self) -> dict[str, Any]:
+        """The `scrim render` options the next frame is rendered with."""
+        return dict(self._options)
+
+    def set(self, **options) -> list[str]:
+        """Any `scrim render` options (None removes one); collective."""
+        previous = dict(self._options)
+        self._merge(options)
+        try:
+            return list(self._session.configure(self._args()))
+        except Exception:
+            self._options = previous  # the session is as it was
+            raise
+
+    def _set_group(self, group: set, what: str, options: dict[str, Any]) -> list[str]:
+        unknown = sorted(set(options) - group)
+        if unknown:
+            raise TypeError(f"{what} takes {', '.join(sorted(group))}; not {', '.join(unknown)} (use set() for those)")
+        return self.set(**options)
+
+    def set_camera(self, **camera) -> list[str]:
+        """azimuth=, elevation=, zoom=, eye=(x, y, z), at=, up=, fov=, ortho=True, ortho_height=."""
+        return self._set_group(_CAMERA, "set_camera", camera)
+
+    def set_transfer_function(self, tf=None, **options) -> list[str]:
+        """A preset name, a ParaView preset file or dict; opacity= (ramp, flat:A or "x,a,x,a,..."), range=(lo, hi),
+        preset_range=True."""
+        if tf is not None:
+            options["tf"] = tf
+        return self._set_group(_TRANSFER_FUNCTION, "set_transfer_function", options)
+
+    def set_size(self, size) -> list[str]:
+        """(width, height) in pixels."""
+        return self.set(size=size)
+
+    def set_shading(self, shade: bool = True, **lighting) -> list[str]:
+        """shade=True/False and ambient=, diffuse=, specular=, specular_power=."""
+        lighting["shade"] = True if shade else None
+        return self._set_group(_SHADING, "set_shading", lighting)
+
+    def set_depth_of_field(self, dof: bool | None = True, **options) -> list[str]:
+        """dof=True (False: none), dof_reference=N, aperture=, focus_depth=, focus_point=, focus_pixel=(x, y),
+        flip=True, dof_slab_blur=."""
+        options["dof"] = True if dof else None
+        if not dof:
+            for key in _DEPTH_OF_FIELD - {"dof"}:
+                options.setdefault(key, None)
+        return self._set_group(_DEPTH_OF_FIELD, "set_depth_of_field", options)
+
+    def set_compositor(self, compositor: str, **options) -> list[str]:
+        """A compositor (scrim.compositors()) and its options (e.g. encoding="sparse")."""
+        return self.set(compositor=compositor, **options)
+
+    def render(self) -> np.ndarray | None:
+        """The frame (float32 (H, W, 4) premultiplied RGBA) on rank 0; None elsewhere. Collective."""
+        return self._session.render()
+
+    def update(self, piece: Volume | np.ndarray) -> None:
+        """New voxels on the session's grid (a simulation's next step; under MPI each rank's piece, as
+        for scrim.render). The transfer function's range follows the new data unless range= was given."""
+        if isinstance(piece, np.ndarray):
+            piece = Volume(piece)
+        if not isinstance(self._volume, Volume):
+            raise Error("update() replaces an array volume; this session reads a file (open a new session for "
+                        "another file)")
+        self._session.replace_volume(piece.array, list(piece.shape), list(piece.offset), list(piece.spacing),
+                                     list(piece.origin))
+        self._volume = piece
+
+    def close(self) -> None:
+        """Frees the session's bricks and buffers (collective)."""
+        self._session.close()
+        for path in self._temps:
+            os.unlink(path)
+        self._temps = []
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
 
 def read_volume(spec: str | os.PathLike, box: Sequence[int] | None = None) -> Volume:

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "scrim/app/embedded_render.hpp"
+#include "scrim/app/embedded_session.hpp"
 #include "scrim/app/scattered_volume.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/strings.hpp"
@@ -89,23 +90,28 @@ py::array to_numpy(image::Image image) {
                             owned->floats().data(), free);
 }
 
+// A rank's piece of a volume, read in place from the array (which must outlive the source).
+std::unique_ptr<volume::VolumeSource> piece_source(const py::array& array, const std::vector<int64_t>& global_zyx,
+                                                   const std::vector<int64_t>& offset_zyx,
+                                                   const std::vector<double>& spacing, const std::vector<double>& origin) {
+  if (array.ndim() != 3) throw py::value_error("the volume must be a 3-D array indexed [z, y, x]");
+  if (!(array.flags() & py::array::c_style)) throw py::value_error("the volume array must be C-contiguous");
+  volume::Grid grid{{global_zyx.at(2), global_zyx.at(1), global_zyx.at(0)}, vec3(spacing, "spacing"),
+                    vec3(origin, "origin")};
+  const Vec3i lo{offset_zyx.at(2), offset_zyx.at(1), offset_zyx.at(0)};
+  const Vec3i n{array.shape(2), array.shape(1), array.shape(0)};
+  Box3i piece{lo, lo + n};
+  if (voxel_count(piece) == 0) piece = Box3i{};
+  return std::make_unique<app::ScatteredVolume>(
+      grid, scalar_type_of(array.dtype()), piece, array.data(),
+      cat("array:", array.dtype().attr("name").cast<std::string>(), "[", grid.dims.z, ",", grid.dims.y, ",", grid.dims.x, "]"));
+}
+
 py::object render(const std::vector<std::string>& args, std::optional<py::array> array,
                   std::vector<int64_t> global_zyx, std::vector<int64_t> offset_zyx, std::vector<double> spacing,
                   std::vector<double> origin, std::optional<int64_t> comm_handle, bool verbose) {
   std::unique_ptr<volume::VolumeSource> source;
-  if (array) {
-    if (array->ndim() != 3) throw py::value_error("the volume must be a 3-D array indexed [z, y, x]");
-    if (!(array->flags() & py::array::c_style)) throw py::value_error("the volume array must be C-contiguous");
-    volume::Grid grid{{global_zyx.at(2), global_zyx.at(1), global_zyx.at(0)}, vec3(spacing, "spacing"),
-                      vec3(origin, "origin")};
-    const Vec3i lo{offset_zyx.at(2), offset_zyx.at(1), offset_zyx.at(0)};
-    const Vec3i n{array->shape(2), array->shape(1), array->shape(0)};
-    Box3i piece{lo, lo + n};
-    if (voxel_count(piece) == 0) piece = Box3i{};
-    source = std::make_unique<app::ScatteredVolume>(
-        grid, scalar_type_of(array->dtype()), piece, array->data(),
-        cat("array:", array->dtype().attr("name").cast<std::string>(), "[", grid.dims.z, ",", grid.dims.y, ",", grid.dims.x, "]"));
-  }
+  if (array) source = piece_source(*array, global_zyx, offset_zyx, spacing, origin);
   const DupComm comm(comm_handle);
   image::Image image;
   {
@@ -143,6 +149,46 @@ py::tuple read_volume(const std::string& spec, std::optional<std::vector<int64_t
                         py::make_tuple(grid.dims.z, grid.dims.y, grid.dims.x));
 }
 
+// scrim.Session's C++ half: the duplicated communicator lives as long as the session that uses
+// it; the Python half keeps the arrays alive.
+class Session {
+ public:
+  Session(const std::vector<std::string>& args, std::optional<py::array> array, std::vector<int64_t> global_zyx,
+          std::vector<int64_t> offset_zyx, std::vector<double> spacing, std::vector<double> origin,
+          std::optional<int64_t> comm_handle, bool verbose)
+      : comm_(std::make_unique<DupComm>(comm_handle)), world_(comm_->communicator()) {
+    std::unique_ptr<volume::VolumeSource> source;
+    if (array) source = piece_source(*array, global_zyx, offset_zyx, spacing, origin);
+    py::gil_scoped_release unlocked;
+    session_ = std::make_unique<app::EmbeddedSession>(app::EmbeddedOptions{args, verbose}, std::move(source), world_);
+  }
+  std::vector<std::string> configure(const std::vector<std::string>& args) {
+    py::gil_scoped_release unlocked;
+    return session_->configure(args);
+  }
+  py::object render() {
+    image::Image image;
+    {
+      py::gil_scoped_release unlocked;
+      image = session_->render();
+    }
+    if (image.width() == 0) return py::none();
+    return to_numpy(std::move(image));
+  }
+  void replace_volume(const py::array& array, std::vector<int64_t> global_zyx, std::vector<int64_t> offset_zyx,
+                      std::vector<double> spacing, std::vector<double> origin) {
+    std::unique_ptr<volume::VolumeSource> source = piece_source(array, global_zyx, offset_zyx, spacing, origin);
+    py::gil_scoped_release unlocked;
+    session_->replace_volume(std::move(source));
+  }
+  void close() { session_.reset(); }
+
+ private:
+  std::unique_ptr<DupComm> comm_;
+  comm::Communicator world_;
+  std::unique_ptr<app::EmbeddedSession> session_;
+};
+
 }  // namespace
 
 PYBIND11_MODULE(_scrim, m) {
@@ -152,6 +198,16 @@ PYBIND11_MODULE(_scrim, m) {
   py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
   m.def("render", &render, py::arg("args"), py::arg("array"), py::arg("global_shape"), py::arg("offset"),
         py::arg("spacing"), py::arg("origin"), py::arg("comm"), py::arg("verbose"));
+  py::class_<Session>(m, "Session")
+      .def(py::init<const std::vector<std::string>&, std::optional<py::array>, std::vector<int64_t>, std::vector<int64_t>,
+                    std::vector<double>, std::vector<double>, std::optional<int64_t>, bool>(),
+           py::arg("args"), py::arg("array"), py::arg("global_shape"), py::arg("offset"), py::arg("spacing"),
+           py::arg("origin"), py::arg("comm"), py::arg("verbose"))
+      .def("configure", &Session::configure, py::arg("args"))
+      .def("render", &Session::render)
+      .def("replace_volume", &Session::replace_volume, py::arg("array"), py::arg("global_shape"), py::arg("offset"),
+           py::arg("spacing"), py::arg("origin"))
+      .def("close", &Session::close);
   m.def("read_volume", &read_volume, py::arg("spec"), py::arg("box") = py::none());
   m.def("presets", [] { return scene::builtin_preset_names(); });
   m.def("compositors", [] {

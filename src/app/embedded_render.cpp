@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "embedded_flags.hpp"
 #include "frame.hpp"
 #include "render_flags.hpp"
 #include "render_session.hpp"
@@ -20,24 +21,7 @@ image::Image render_embedded(const EmbeddedOptions& options, std::unique_ptr<vol
   Stopwatch total;
   RenderFlags f;
   CLI::App cli{"scrim.render", "scrim.render"};
-  add_render_options(cli, f);
-  comm::collectively(world, [&] {
-    std::vector<std::string> reversed(options.args.rbegin(), options.args.rend());  // CLI11's order
-    try {
-      cli.parse(reversed);
-    } catch (const CLI::ParseError& e) {
-      throw Error(e.what());
-    }
-    if (source && !f.volume.empty())
-      throw Error(cat("give the volume as an array or as a file ('", f.volume, "'), not both"));
-    if (f.print_scene || f.list_presets || f.list_compositors)
-      throw Error("print_scene is the command's (scrim render … --print-scene); list_presets and list_compositors have "
-                  "Python functions of their own: scrim.presets() and scrim.compositors()");
-    // No --output: nothing written, alpha kept (as `scrim render -o FILE.npy` gives it).
-    if (!f.given("--output")) f.output.clear();
-    else if (!image::is_image_extension(f.output))
-      throw Error(cat("output '", f.output, "': unknown image extension; use .png (8-bit) or .npy (float32 RGBA)"));
-  });
+  comm::collectively(world, [&] { parse_embedded_flags(cli, f, options.args, source != nullptr); });
   RenderSession session(f, world, {{"output", f.output}, {"--timings", f.timings}, {"--trace", f.trace}}, std::move(source));
   session.set_quiet(!options.verbose);
   Stopwatch frame_clock;

@@ -57,44 +57,45 @@ void refuse_raw_options_for(const scene::VolumeSpec& spec, const volume::VolumeI
 
 }  // namespace
 
+scene::Scene RenderSession::scene_for(const RenderFlags& f, const std::string& given) {
+  scene::Scene s = !f.scene_file.empty()       ? scene::load_scene(f.scene_file)
+                   : f.volume.empty() && given.empty() ? default_scene()
+                                                       : scene::Scene{};
+  apply_flags(f, s);
+  if (!given.empty()) s.volume.path = given;
+  if (s.volume.path.empty()) throw Error(cat("scene '", f.scene_file, "' names no volume; give one as the first argument"));
+  return s;
+}
+
 RenderSession::RenderSession(const RenderFlags& f, const comm::Communicator& world, const std::vector<NamedPath>& outputs,
                              std::unique_ptr<volume::VolumeSource> given)
     : world_(world) {
-  const int P = world.size();
   comm::collectively(world, [&] {
-    scene_ = !f.scene_file.empty()       ? scene::load_scene(f.scene_file)
-             : f.volume.empty() && !given ? default_scene()
-                                         : scene::Scene{};
-    apply_flags(f, scene_);
-    if (given) scene_.volume.path = given->info().name;
-    if (scene_.volume.path.empty())
-      throw Error(cat("scene '", f.scene_file, "' names no volume; give one as the first argument"));
+    scene_ = scene_for(f, given ? given->info().name : std::string());
     scene::validate(scene_);
     check_threads(scene_.render.threads, "--threads");
-    // The compositing options, the scene's with the command line's over them, read by the
-    // command line's own parser (which must live while the flags are read).
-    CLI::App parser;
-    const CompositeFlags compositing = compositing_flags(scene_.compositing, parser);
-    options_ = compositing.options();  // also reads and checks --params
-    if (f.print_scene) return;
+    if (f.print_scene) {
+      // The compositing options are still checked (--params is read).
+      CLI::App parser;
+      (void)compositing_flags(scene_.compositing, parser).options();
+      return;
+    }
     // A partial and a final image at least (premultiplied RGBA float32), before anything is read.
     require_memory(2 * uint64_t(scene_.width) * uint64_t(scene_.height) * 16,
                    cat("a ", scene_.width, "×", scene_.height, " image (a partial and a final RGBA float32 buffer)"),
                    "choose a smaller --size");
-    compositor_ = make_compositor_on_device(scene_.compositing.compositor, compositing, device_);
-    device_name_ = compositing.device;
+    set_up_compositor();
     source_ = given ? std::move(given) : open_scene_volume(scene_.volume);
     refuse_raw_options_for(scene_.volume, source_->info());
     // Every output against every input, before anything is rendered: all are written, or none.
     std::vector<std::filesystem::path> inputs = source_->files();
     if (!f.scene_file.empty()) inputs.push_back(f.scene_file);
     if (const std::string tf = transfer_function_file(scene_.transfer_function); !tf.empty()) inputs.push_back(tf);
-    if (!compositing.params.empty()) inputs.push_back(compositing.params);
+    if (auto p = scene_.compositing.options.find("params"); p != scene_.compositing.options.end())
+      inputs.push_back(p->second);
     check_outputs(outputs, inputs);
     const volume::Grid& grid = source_->info().grid;
     check_renderable_grid(grid, source_->info().name, f.given("--spacing") ? "--spacing" : "");
-    reserved_ = compositor_->reserved_rank(P, options_);
-    tree_.emplace(grid, reserved_ >= 0 ? P - 1 : P);
     camera_ = scene::make_camera(scene_.camera, grid.world_bounds(), scene_.width, scene_.height);
     check_exact_sampling(camera_, scene_.camera, grid, scene_.render.step);
   });
@@ -109,44 +110,98 @@ RenderSession::RenderSession(const RenderFlags& f, const comm::Communicator& wor
   comm::agree(world, mine == first ? std::string()
                                    : "this rank was given other parameters than rank 0 (scene, output or compositing "
                                      "options differ); every rank must run the same command line");
-
-  const volume::Grid& grid = source_->info().grid;
-  const int me = world.rank();
-  has_brick_ = me != reserved_;
-  owned_ = has_brick_ ? tree_->brick(me) : Box3d{};
+  comm::collectively(world, [&] { decompose(); });
   tracing_ = f.trace.empty() ? nullptr : &trace_;
   // Ranks start their clocks and timelines together, just after a barrier.
   world.barrier();
   t0_ = world.wtime();
   trace_.restart();
+  load_brick();
+  // An opaque PNG gets its background from the compositor (so TOD-Tree and DSRB can send colour
+  // without alpha); .npy and --transparent keep alpha, over a transparent background.
+  png_output_ = image::is_png(f.output);
+  set_background();
+  classify();
+}
+
+void RenderSession::set_up_compositor() {
+  // The compositing options, the scene's with the command line's over them, read by the
+  // command line's own parser (which must live while the flags are read).
+  CLI::App parser;
+  const CompositeFlags compositing = compositing_flags(scene_.compositing, parser);
+  options_ = compositing.options();  // also reads and checks --params
+  compositor_.reset();  // before the device its buffers live on
+  compositor_ = make_compositor_on_device(scene_.compositing.compositor, compositing, device_);
+  device_name_ = compositing.device;
+}
+
+void RenderSession::decompose() {
+  const int P = world_.size();
+  reserved_ = compositor_->reserved_rank(P, options_);
+  tree_.emplace(source_->info().grid, reserved_ >= 0 ? P - 1 : P);
+  has_brick_ = world_.rank() != reserved_;
+  owned_ = has_brick_ ? tree_->brick(world_.rank()) : Box3d{};
+}
+
+Box3i RenderSession::brick_region() const {
+  return has_brick_ ? render::required_region(owned_, source_->info().grid, scene_.render.shade) : Box3i{};
+}
+
+void RenderSession::drop_caster() {
+  focus_.reset();
+#ifdef SCRIM_HAVE_GL
+  gl_.reset();
+#endif
+  caster_.reset();
+}
+
+void RenderSession::load_brick() {
+  drop_caster();  // the caster and the focus planner read the brick
+  const Box3i region = brick_region();
   Stopwatch load_clock;
   if (auto* scattered = dynamic_cast<ScatteredVolume*>(source_.get())) {
     TraceScope scope(tracing_, "redistribute pieces", "render");
-    scattered->redistribute(world, has_brick_ ? render::required_region(owned_, grid, scene_.render.shade) : Box3i{});
+    scattered->redistribute(world_, region);
   }
-  comm::collectively(world, [&] {
+  LoadedVolume brick;
+  comm::collectively(world_, [&] {
     if (!has_brick_) return;
     TraceScope scope(tracing_, "load brick", "render");
-    Stopwatch& clock = load_clock;
-    maybe_inject_fault("load", me);
-    loaded_ = load_region(*source_, render::required_region(owned_, grid, scene_.render.shade), scene_.volume);
-    record_.load_s = clock.seconds();
-    record_.voxels = loaded_.volume.voxel_count();
+    maybe_inject_fault("load", world_.rank());
+    brick = load_region(*source_, region, scene_.volume);
+    record_.load_s += load_clock.seconds();
   });
+  use_brick(std::move(brick));
+}
+
+void RenderSession::use_brick(LoadedVolume brick) {
+  loaded_ = std::move(brick);
+  loaded_region_ = brick_region();
+  record_.voxels = loaded_.volume.voxel_count();
   // The transfer function spans the whole volume's range, not the brick's.
   const bool any_finite = loaded_.range.lo <= loaded_.range.hi && loaded_.volume.voxel_count() > 0;
-  const double lo = world.min(any_finite ? loaded_.range.lo : std::numeric_limits<double>::infinity());
-  const double hi = world.max(any_finite ? loaded_.range.hi : -std::numeric_limits<double>::infinity());
-  non_finite_ = world.sum(loaded_.non_finite);
-  comm::collectively(world, [&] {
+  const double lo = world_.min(any_finite ? loaded_.range.lo : std::numeric_limits<double>::infinity());
+  const double hi = world_.max(any_finite ? loaded_.range.hi : -std::numeric_limits<double>::infinity());
+  lo_ = std::isfinite(lo) ? lo : 0;
+  hi_ = std::isfinite(hi) ? hi : 0;
+  non_finite_ = world_.sum(loaded_.non_finite);
+}
+
+scene::TransferFunction RenderSession::transfer_function() const {
+  const scene::TransferFunctionSpec& spec = scene_.transfer_function;
+  scene::TransferFunction tf = scene::make_transfer_function(spec, lo_, hi_);
+  check_classification_range(tf.lo(), tf.hi(),
+                             spec.range           ? "--range"
+                             : spec.preset_range ? "the preset's own range (--preset-range)"
+                                                 : "the transfer function spans the volume's values, from");
+  return tf;
+}
+
+void RenderSession::classify() {
+  drop_caster();
+  comm::collectively(world_, [&] {
     if (!has_brick_) return;
-    const scene::TransferFunctionSpec& spec = scene_.transfer_function;
-    const scene::TransferFunction tf =
-        scene::make_transfer_function(spec, std::isfinite(lo) ? lo : 0, std::isfinite(hi) ? hi : 0);
-    check_classification_range(tf.lo(), tf.hi(),
-                               spec.range           ? "--range"
-                               : spec.preset_range ? "the preset's own range (--preset-range)"
-                                                   : "the transfer function spans the volume's values, from");
+    const scene::TransferFunction tf = transfer_function();
     caster_ = std::make_unique<render::RayCaster>(loaded_.volume, owned_, tf, scene_.render);
     if (scene_.renderer == "gl") {
 #ifdef SCRIM_HAVE_GL
@@ -157,13 +212,14 @@ RenderSession::RenderSession(const RenderFlags& f, const comm::Communicator& wor
 #endif
     }
   });
-  // An opaque PNG gets its background from the compositor (so TOD-Tree and DSRB can send colour
-  // without alpha); .npy and --transparent keep alpha, over a transparent background.
-  const bool opaque = image::is_png(f.output) && !scene_.transparent;
-  if (opaque)
+  focus_.emplace(world_, source_->info().grid, scene_.render.step, scene_.depth_of_field, caster_.get());
+}
+
+void RenderSession::set_background() {
+  background_ = {0, 0, 0, 0};
+  if (png_output_ && !scene_.transparent)
     background_ = {static_cast<float>(scene_.background.r), static_cast<float>(scene_.background.g),
                    static_cast<float>(scene_.background.b), 1.0f};
-  focus_.emplace(world, grid, scene_.render.step, scene_.depth_of_field, caster_.get());
 }
 
 RenderSession::~RenderSession() = default;

@@ -2,7 +2,9 @@
 // k-d decomposition, this rank's brick loaded, the transfer function and the compositor — and
 // the frames rendered from it: ray cast, sliced, with slice-based depth of field (one composite
 // per slab) or the thin-lens reference (one composite per lens sample). `scrim render` renders
-// one frame, `scrim sweep` many. Its pieces: FocusPlanner (focus_planning.hpp) places the focal
+// one frame, `scrim sweep` many, and a warm session (Session, `scrim serve`, `scrim render --frames`)
+// renders again after change_scene() or replace_volume(), which re-do only what the change needs
+// (render_session_changes.cpp). Its pieces: FocusPlanner (focus_planning.hpp) places the focal
 // plane, GlPass (gl_pass.hpp) runs --renderer gl, and session_outputs.cpp writes the outputs.
 //
 // Every method is collective unless it says otherwise. Failures before compositing end in a
@@ -59,6 +61,26 @@ class RenderSession {
                 std::unique_ptr<volume::VolumeSource> source = nullptr);
   ~RenderSession();
 
+  // The scene `scrim render` draws for these flags (a scene file's with the flags over it, or the
+  // built-in one); `given`: the name of voxels that come from elsewhere (an array), or "".
+  static scene::Scene scene_for(const RenderFlags& flags, const std::string& given);
+
+  // Collective, every rank the same `next`: renders `next` from now on, re-doing only what the
+  // change needs — a camera change nothing but the camera, a transfer function the classification
+  // tables and macro-cell visibility, a size the camera and the image buffers' check, render
+  // settings the caster (and the brick when shading needs a wider margin), a compositor a new
+  // compositor (and the decomposition when it sets a rank aside). The volume must stay the same
+  // (replace_volume changes the data). Returns what was re-done, for the caller's report.
+  std::vector<std::string> change_scene(const scene::Scene& next);
+  // Collective: new voxels on the same grid (a simulation's next step, a series' next time step);
+  // the brick is read again from `source`, the range, classification and macro cells rebuilt.
+  void replace_volume(std::unique_ptr<volume::VolumeSource> source);
+  // The same with this rank's brick already read (a prefetch thread read brick_region() from the
+  // next step); the source stays the session's for later reloads. Ranks without a brick pass {}.
+  void replace_volume(LoadedVolume brick, std::unique_ptr<volume::VolumeSource> source);
+  // What this rank's brick must hold (empty on a rank without one): read it with load_region.
+  Box3i brick_region() const;
+
   bool print_only() const { return print_only_; }  // --print-scene: nothing loaded
   const scene::Scene& scene() const { return scene_; }
   const scene::Camera& camera() const { return camera_; }
@@ -98,6 +120,16 @@ class RenderSession {
   void report(const RenderFlags& flags, const std::string& wrote, double total_s);
 
  private:
+  // The steps of setting up, which change_scene repeats where a change needs it.
+  void set_up_compositor();  // options_, compositor_ and device_ from scene_.compositing
+  void decompose();          // the k-d tree and this rank's brick (after the compositor: it may set a rank aside)
+  void load_brick();         // loaded_ and the whole volume's range
+  void use_brick(LoadedVolume brick);  // this rank's brick (read from source_), and the whole range
+  void drop_caster();        // what reads the brick: before it goes
+  void classify();           // the transfer function, caster_ (and gl_), focus_
+  scene::TransferFunction transfer_function() const;
+  void set_background();
+
   // One render of every brick and one composite: the final image on the display rank.
   image::Image pass(const scene::Camera& camera, const PartRenderer& part, image::Rgba background);
 
@@ -114,6 +146,9 @@ class RenderSession {
   bool has_brick_ = false;
   Box3d owned_;
   LoadedVolume loaded_;
+  Box3i loaded_region_;  // what loaded_ holds
+  double lo_ = 0, hi_ = 0;  // the whole volume's finite range (the transfer function spans it)
+  bool png_output_ = false;  // the frames become opaque PNGs (the compositor blends the background)
   std::unique_ptr<render::RayCaster> caster_;
 #ifdef SCRIM_HAVE_GL
   std::unique_ptr<GlPass> gl_;  // --renderer gl
