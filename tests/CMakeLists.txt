@@ -43,6 +43,9 @@ scrim_test(tod_tree_cli_test SOURCES app/tod_tree_cli_test.cpp DEPS scrim_image 
 add_dependencies(tod_tree_cli_test scrim)
 scrim_test(dof_cli_test SOURCES app/dof_cli_test.cpp DEPS scrim_image TIMEOUT 300)
 add_dependencies(dof_cli_test scrim)
+# scrim render --frames: orbit and camera-path movies from a warm session (issue 35).
+scrim_test(movie_cli_test SOURCES app/movie_cli_test.cpp DEPS scrim_image nlohmann_json::nlohmann_json TIMEOUT 300)
+add_dependencies(movie_cli_test scrim)
 scrim_test(failure_injection_test SOURCES app/failure_injection_test.cpp DEPS scrim_composite TIMEOUT 300)
 add_dependencies(failure_injection_test scrim)
 scrim_test(bad_input_matrix_test SOURCES app/bad_input_matrix_test.cpp DEPS scrim_image TIMEOUT 120)

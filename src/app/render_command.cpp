@@ -26,6 +26,7 @@
 
 #include "commands.hpp"
 #include "frame.hpp"
+#include "orbit_movie.hpp"  // --frames: a movie
 #include "render_flags.hpp"
 #include "render_session.hpp"
 #include "scrim/base/error.hpp"
@@ -106,7 +107,13 @@ Action add_render_command(CLI::App& app) {
   auto f = std::make_shared<RenderFlags>();
   CLI::App* cmd = app.add_subcommand("render", "Render a volume to an image (PNG or float .npy), alone or under mpirun");
   add_render_options(*cmd, *f);
-  return [f] { run_render(*f); };
+  // --frames N --orbit DEG | --camera-path FILE: a movie from one warm session (orbit_movie.cpp).
+  auto movie = std::make_shared<OrbitMovieFlags>();
+  add_orbit_movie_options(*cmd, *movie);
+  return [f, movie, cmd] {
+    if (movie_requested(*cmd)) return run_orbit_movie(*f, *movie, *cmd);
+    run_render(*f);
+  };
 }
 
 }  // namespace scrim::app

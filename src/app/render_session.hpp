@@ -51,6 +51,11 @@ struct RankRecord {
   int64_t composites = 0;  // compositing passes (1; one per slab or lens sample with depth of field)
 };
 
+// One frame of a movie or a served view, for --timings' "frames": the slowest rank's times.
+struct FrameTiming {
+  double frame_s = 0, render_s = 0, composite_s = 0;
+};
+
 class RenderSession {
  public:
   // Sets up and loads. `outputs`: the files this command will write, with the options that name
@@ -113,6 +118,8 @@ class RenderSession {
   void adopt(std::unique_ptr<AtomicFile> file) {
     if (file) pending_.push_back(std::move(file));
   }
+  // A frame of many (a movie's): --timings lists them.
+  void add_frame_timing(const FrameTiming& t) { frame_timings_.push_back(t); }
   // Leaves out the summary line of report() (the Python module, unless verbose).
   void set_quiet(bool quiet) { quiet_ = quiet; }
   // After the last frame: --trace and --timings written, every output committed, then the
@@ -162,6 +169,7 @@ class RenderSession {
   double t0_ = 0;
   int64_t non_finite_ = 0;
   bool quiet_ = false;
+  std::vector<FrameTiming> frame_timings_;
   std::string device_name_ = "cpu";  // --device
   std::vector<std::unique_ptr<AtomicFile>> pending_;  // written, not yet renamed into place (display rank)
 };

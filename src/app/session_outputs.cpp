@@ -157,6 +157,12 @@ void RenderSession::report(const RenderFlags& f, const std::string& wrote, doubl
                         {"rays_terminated", terminated},
                         {"non_finite_voxels", non_finite_}};
     if (!decisions_.empty()) j["compositor_decisions"] = decisions_;  // auto: the same on every rank
+    if (!frame_timings_.empty()) {  // a movie: each frame, the slowest rank's times
+      nlohmann::json frames = nlohmann::json::array();
+      for (const FrameTiming& t : frame_timings_)
+        frames.push_back({{"frame_s", t.frame_s}, {"render_s", t.render_s}, {"composite_s", t.composite_s}});
+      j["frames"] = frames;
+    }
     j.update(timings_json(all));
     auto file = std::make_unique<AtomicFile>(f.timings);
     std::string text = j.dump(2) + "\n";
