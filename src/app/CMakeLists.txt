@@ -1,4 +1,5 @@
-add_library(scrim_app STATIC render_command.cpp frame.cpp render_session.cpp render_session_changes.cpp session_outputs.cpp focus_planning.cpp scattered_volume.cpp embedded_render.cpp embedded_flags.cpp embedded_session.cpp sweep_command.cpp movie_output.cpp orbit_movie.cpp camera_path.cpp render_flags.cpp render_delay.cpp info_command.cpp composite_bench_command.cpp composite_bench.cpp bench_inputs.cpp composite_flags.cpp model_command.cpp calibrate_command.cpp cli_values.cpp volume_loading.cpp
+add_library(scrim_app STATIC render_command.cpp frame.cpp render_session.cpp render_session_changes.cpp session_outputs.cpp focus_planning.cpp scattered_volume.cpp embedded_render.cpp embedded_flags.cpp embedded_session.cpp sweep_command.cpp movie_output.cpp orbit_movie.cpp camera_path.cpp
+            serve_command.cpp http_server.cpp frame_exchange.cpp view_request.cpp serve_page.cpp render_flags.cpp render_delay.cpp info_command.cpp composite_bench_command.cpp composite_bench.cpp bench_inputs.cpp composite_flags.cpp model_command.cpp calibrate_command.cpp cli_values.cpp volume_loading.cpp
             default_scene.cpp thread_limit.cpp exact_sampling.cpp clock_offset.cpp)
 target_link_libraries(scrim_app PUBLIC scrim_render scrim_composite scrim_gpu scrim_partition scrim_model CLI11::CLI11)
 if(TARGET scrim_render_gl)  # --renderer gl

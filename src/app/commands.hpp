@@ -18,5 +18,6 @@ Action add_info_command(CLI::App& app);
 Action add_composite_bench_command(CLI::App& app);
 Action add_model_command(CLI::App& app);
 Action add_calibrate_command(CLI::App& app);
+Action add_serve_command(CLI::App& app);  // scrim serve (issue 35)
 
 }  // namespace scrim::app

@@ -118,6 +118,13 @@ class RenderSession {
   void adopt(std::unique_ptr<AtomicFile> file) {
     if (file) pending_.push_back(std::move(file));
   }
+  // --compositor auto: its latest choice and why ("" for the others).
+  std::string last_decision() const { return decisions_.empty() ? std::string() : decisions_.back(); }
+  // A served frame is done: its decisions and timings need not be kept for a report.
+  void forget_frames() {
+    decisions_.clear();
+    frame_timings_.clear();
+  }
   // A frame of many (a movie's): --timings lists them.
   void add_frame_timing(const FrameTiming& t) { frame_timings_.push_back(t); }
   // Leaves out the summary line of report() (the Python module, unless verbose).

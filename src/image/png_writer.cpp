@@ -6,6 +6,7 @@
 #include <cstring>
 #include <cmath>
 #include <csetjmp>
+#include <string>
 #include <vector>
 
 #include "scrim/base/error.hpp"
@@ -29,8 +30,14 @@ void write_png(const std::filesystem::path& path, const Image& image, const PngO
   file.commit();
 }
 
-void write_png(AtomicFile& file, const Image& image, const PngOptions& options) {
-  const std::filesystem::path& path = file.path();
+namespace {
+
+void append_bytes(png_structp png, png_bytep data, png_size_t n) {
+  static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), n);
+}
+
+// Into `stream`, or (null) appended to `memory`; `what` names the target in messages.
+void encode(const Image& image, const PngOptions& options, FILE* stream, std::string* memory, const std::string& what) {
   const int w = image.width(), h = image.height();
   if (w <= 0 || h <= 0) throw Error(cat("cannot write an empty image (", w, "x", h, ") to PNG"));
   const int channels = options.transparent ? 4 : 3;
@@ -63,10 +70,11 @@ void write_png(AtomicFile& file, const Image& image, const PngOptions& options) 
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
     const int error = errno;  // a failed fwrite's (ENOSPC, EFBIG), when libpng gave up on one
-    throw Error(cat("writing PNG '", path.string(), "' failed", error ? cat(": ", std::strerror(error)) : std::string()));
+    throw Error(cat("writing PNG ", what, " failed", error ? cat(": ", std::strerror(error)) : std::string()));
   }
   errno = 0;
-  png_init_io(png, file.stream());
+  if (stream) png_init_io(png, stream);
+  else png_set_write_fn(png, memory, append_bytes, nullptr);
   png_set_IHDR(png, info, static_cast<png_uint_32>(w), static_cast<png_uint_32>(h), 8,
                options.transparent ? PNG_COLOR_TYPE_RGBA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
@@ -75,6 +83,18 @@ void write_png(AtomicFile& file, const Image& image, const PngOptions& options) 
     png_write_row(png, bytes.data() + static_cast<std::size_t>(y) * w * channels);
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
+}
+
+}  // namespace
+
+void write_png(AtomicFile& file, const Image& image, const PngOptions& options) {
+  encode(image, options, file.stream(), nullptr, cat("'", file.path().string(), "'"));
+}
+
+std::string png_bytes(const Image& image, const PngOptions& options) {
+  std::string out;
+  encode(image, options, nullptr, &out, "into memory");
+  return out;
 }
 
 }  // namespace scrim::image

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 #include "scrim/image/image.hpp"
 
@@ -30,6 +31,8 @@ void write_image(const std::filesystem::path& path, const Image& image, const Pn
 void write_image(AtomicFile& file, const Image& image, const PngOptions& options);
 void write_png(AtomicFile& file, const Image& image, const PngOptions& options);
 void write_npy(AtomicFile& file, const Image& image);
+// The bytes write_png would write (a served frame).
+std::string png_bytes(const Image& image, const PngOptions& options);
 // True when write_image knows the extension of `path`.
 bool is_image_extension(const std::filesystem::path& path);
 bool is_png(const std::filesystem::path& path);
