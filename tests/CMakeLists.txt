@@ -76,6 +76,9 @@ add_test(NAME study_stimuli COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/study
 add_test(NAME study_analysis COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/study/tests/test_analysis.py)
 add_test(NAME study_browser COMMAND node ${PROJECT_SOURCE_DIR}/study/tests/browser_test.mjs)
 set_tests_properties(study_stimuli study_analysis study_browser PROPERTIES TIMEOUT 180)
+# scrim serve in Chromium (issue 35): token, drag, still frames equal to scrim render, 1 and 4 ranks.
+add_test(NAME serve_browser COMMAND node ${PROJECT_SOURCE_DIR}/tests/serve/serve_browser_test.mjs $<TARGET_FILE:scrim>)
+set_tests_properties(serve_browser PROPERTIES TIMEOUT 180 LABELS mpi PROCESSORS 2)
 
 # Results and their citations (bench/README.md): every path the docs name exists, docs/ holds no
 # results, every bench/results/ folder has its manifest; a run never writes over one unasked.

@@ -67,8 +67,9 @@ async function frames() {
         lastFrame = Number(r.headers.get("X-Scrim-Frame"));
         const meta = JSON.parse(r.headers.get("X-Scrim-Meta"));
         if (r.status === 200) {
-          const old = img.src;
-          img.src = URL.createObjectURL(await r.blob());
+          const old = img.src, blob = await r.blob();
+          window.scrim.lastPng = blob;
+          img.src = URL.createObjectURL(blob);
           if (old) URL.revokeObjectURL(old);
           $("error").textContent = "";
         } else { $("error").textContent = meta.error; }
