@@ -9,12 +9,14 @@ renderer's median frame time and the median of the per-round ratios VTK/scrim.
 
   /usr/bin/python3 bench/compare_vtk.py [--rounds 5] [--frames 7] [--sizes 512,1024]
       [--threads 1,2] [--volumes neghip,stent,combustion] [--json out.json]
-      [--baseline OTHER/raycast_bench] [--oneshot]
+      [--baseline OTHER/raycast_bench] [--oneshot] [--session]
 
 --baseline also times another build's raycast_bench in every round (an A/B of two versions of
 scrim, interleaved with VTK); --oneshot also times the one-shot `scrim render` of the same scene
 (its --timings frame_s: from the loaded volume to the final image, the frame a user waits for)
-against VTK's warm frames.
+against VTK's warm frames; --session also times warm frames of one loaded session (`scrim render
+--frames N --orbit 0`: the same view again and again, each frame's --timings frame_s, the first
+left out) against VTK's warm frames.
 
 Needs build/bin/raycast_bench (the release build) and python3-vtk9 + xvfb (scripts/setup).
 Results: what it prints and every case (cases.json) go into a new bench/results/<date>_compare-vtk/
@@ -59,6 +61,18 @@ def oneshot_run(volume, size, threads, extra, tmp):
         return json.load(f)["frame_s"]
 
 
+def session_run(volume, size, threads, frames, extra, tmp):
+    """The median frame_s of a warm session's frames 2..frames+1 (the benchmark's scene, again and again)."""
+    timings, out = os.path.join(tmp, "session.json"), os.path.join(tmp, "session-frames")
+    subprocess.run(["rm", "-rf", out], check=True)
+    cmd = [SCRIM, "render", volume, "--azimuth", "0", "--elevation", "0", "--tf", "Grayscale", "--opacity", "ramp",
+           "--size", f"{size}x{size}", "--threads", str(threads), "--frames", str(frames + 1), "--orbit", "0",
+           "-o", out, "--timings", timings] + list(extra)
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
+    with open(timings) as f:
+        return statistics.median(t["frame_s"] for t in json.load(f)["frames"][1:])
+
+
 def vtk_run(volume_args, size, threads, frames, camera, sample_distance):
     c = camera
     cmd = ["xvfb-run", "-a", "/usr/bin/python3", os.path.join(ROOT, "bench", "vtk_raycast.py")] + volume_args + [
@@ -79,6 +93,7 @@ def main():
     ap.add_argument("--json")
     ap.add_argument("--baseline", help="another build's raycast_bench, timed in every round too")
     ap.add_argument("--oneshot", action="store_true", help="also time one-shot `scrim render` frames")
+    ap.add_argument("--session", action="store_true", help="also time a warm session's frames (scrim render --frames)")
     run_folder.add_options(ap, "compare-vtk")
     args = ap.parse_args()
     run_folder.refuse_tracked(args.json, args.force)
@@ -103,6 +118,7 @@ def main():
             for threads in map(int, args.threads.split(",")):
                 ours, ours_noskip, theirs, ratios = [], [], [], []
                 base, base_ratios, oneshot, oneshot_ratios = [], [], [], []
+                warm, warm_ratios = [], []
                 for _ in range(args.rounds):
                     a = scrim_run(volume, size, threads, args.frames, True, scrim_extra)
                     b = vtk_run(vtk_volume, size, threads, args.frames, a["camera"], step_world)
@@ -119,6 +135,10 @@ def main():
                         o = oneshot_run(volume, size, threads, scrim_extra, tmp)
                         oneshot.append(o)
                         oneshot_ratios.append(b["median_s"] / o)
+                    if args.session:
+                        w = session_run(volume, size, threads, args.frames, scrim_extra, tmp)
+                        warm.append(w)
+                        warm_ratios.append(b["median_s"] / w)
                 row = {"volume": name, "size": size, "threads": threads, "rounds": args.rounds,
                        "scrim_median_s": statistics.median(ours), "scrim_noskip_median_s": statistics.median(ours_noskip),
                        "vtk_median_s": statistics.median(theirs), "vtk_over_scrim": statistics.median(ratios),
@@ -133,6 +153,11 @@ def main():
                                vtk_over_oneshot=statistics.median(oneshot_ratios))
                     extra_text += (f"  one-shot frame {1e3 * row['oneshot_frame_median_s']:7.1f} ms "
                                    f"(VTK warm/one-shot {row['vtk_over_oneshot']:.2f})")
+                if args.session:
+                    row.update(session_frame_median_s=statistics.median(warm),
+                               vtk_over_session=statistics.median(warm_ratios))
+                    extra_text += (f"  session frame {1e3 * row['session_frame_median_s']:7.1f} ms "
+                                   f"(VTK warm/session warm {row['vtk_over_session']:.2f})")
                 rows.append(row)
                 print(f"{name:10s} {size:5d}² {threads} thr  scrim {1e3 * row['scrim_median_s']:7.1f} ms "
                       f"(no skip {1e3 * row['scrim_noskip_median_s']:7.1f})  VTK {1e3 * row['vtk_median_s']:7.1f} ms  "
