@@ -78,7 +78,7 @@ add_test(NAME study_browser COMMAND node ${PROJECT_SOURCE_DIR}/study/tests/brows
 set_tests_properties(study_stimuli study_analysis study_browser PROPERTIES TIMEOUT 180)
 # scrim serve in Chromium (issue 35): token, drag, still frames equal to scrim render, 1 and 4 ranks.
 add_test(NAME serve_browser COMMAND node ${PROJECT_SOURCE_DIR}/tests/serve/serve_browser_test.mjs $<TARGET_FILE:scrim>)
-set_tests_properties(serve_browser PROPERTIES TIMEOUT 180 LABELS mpi PROCESSORS 2)
+set_tests_properties(serve_browser PROPERTIES TIMEOUT 300 LABELS mpi PROCESSORS 2)
 
 # Results and their citations (bench/README.md): every path the docs name exists, docs/ holds no
 # results, every bench/results/ folder has its manifest; a run never writes over one unasked.

@@ -113,7 +113,9 @@ TEST(SceneRoundTrip, CoversEveryOption) {
   const auto help = run_scrim({"render", "--help"});
   ASSERT_EQ(help.exit_code, 0) << help.output;
   const std::set<std::string> not_settings = {"--help",    "--output",       "--scene",           "--print-scene",
-                                              "--timings", "--trace",        "--list-presets",    "--list-compositors"};
+                                              "--timings", "--trace",        "--list-presets",    "--list-compositors",
+                                              // a movie's cameras and rate, not the scene's (orbit_movie.hpp)
+                                              "--frames", "--orbit", "--camera-path", "--fps"};
   std::set<std::string> covered;
   for (const Case& c : cases())
     for (const std::string& a : c.args)

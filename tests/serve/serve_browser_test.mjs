@@ -74,7 +74,7 @@ function freshRender(meta, extra = []) {
 }
 
 // The page's newest frame whose view is `request` or later and, unless `reduced`, still.
-async function waitForFrame(page, request, { reduced = false, timeout = 20000 } = {}) {
+async function waitForFrame(page, request, { reduced = false, timeout = 45000 } = {}) {
   try {
     await page.waitForFunction(([r, red]) => {
       const m = window.scrim && window.scrim.lastMeta;
@@ -184,13 +184,14 @@ async function main() {
     check(settled < 8000, `the last view's still frame comes within 8 s of the release (took ${settled} ms)`);
     check(rendered <= 102, `no more frames than views (${rendered} frames for 100 drag events)`);
     check(still.meta.width === 256, "the still frame is full size");
-    // 100 views at once (faster than any frame): the server renders the newest, not each.
+    // 100 views at once, each a 1024² frame (slower to render than the views come): the server
+    // renders the newest, not each.
     const burst = await page.evaluate(async () => {
       const firstFrame = window.scrim.lastMeta.frame;
       const sent = [];
       for (let i = 0; i < 100; i++)
         sent.push(fetch("/view" + location.search, { method: "POST",
-          body: JSON.stringify({ azimuth: 100 + i, elevation: 10, interacting: i < 99 }) }).then((r) => r.json()));
+          body: JSON.stringify({ azimuth: 100 + i, elevation: 10, width: 1024, height: 1024 }) }).then((r) => r.json()));
       const last = Math.max(...(await Promise.all(sent)).map((r) => r.request));
       const t = performance.now();
       for (;;) {
@@ -200,8 +201,15 @@ async function main() {
         if (m.request >= last) return { frames: m.frame - firstFrame, ms: performance.now() - t };
       }
     });
+    // The burst's views arrive in any order: one more view after them, back at the page's size.
+    const settle = await page.evaluate(async () => {
+      const r = await fetch("/view" + location.search, { method: "POST",
+                                                         body: JSON.stringify({ azimuth: 150, interacting: false }) });
+      return (await r.json()).request;
+    });
+    await waitForFrame(page, settle);
     check(burst.frames < 50, `100 views at once are not queued: ${burst.frames} frames rendered for them`);
-    check(burst.ms < 8000, `the newest of 100 views is on screen within 8 s (${burst.ms.toFixed(0)} ms)`);
+    check(burst.ms < 15000, `the newest of 100 views is on screen within 15 s (${burst.ms.toFixed(0)} ms)`);
     // --- a client that disconnects mid-request, and a second client ----------------------------
     await new Promise((ok) => {
       const s = net.connect(new URL(one.base).port, "127.0.0.1", () => {
@@ -231,13 +239,13 @@ async function main() {
     await waitForFrame(page4, 1, { timeout: 30000 });
     const view = JSON.parse(finalView);
     view.interacting = false;
+    // The frame answering this very view (not an earlier one that looks alike).
     const sameView = async (p) => {
-      await p.evaluate((v) => fetch("/view" + location.search, { method: "POST", body: JSON.stringify(v) }), view);
-      await p.waitForFunction((az) => {
-        const m = window.scrim.lastMeta;
-        return m && !m.reduced && Math.abs(Number(m.args[1]) - az) < 1e-9;
-      }, view.azimuth, { timeout: 30000 });
-      return waitForFrame(p, 0);
+      const n = await p.evaluate(async (v) => {
+        const r = await fetch("/view" + location.search, { method: "POST", body: JSON.stringify(v) });
+        return (await r.json()).request;
+      }, view);
+      return waitForFrame(p, n, { timeout: 30000 });
     };
     const a = await sameView(page), b = await sameView(page4);
     check(b.meta.ranks === 4, "the second server runs on 4 ranks");
