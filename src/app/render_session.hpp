@@ -80,9 +80,11 @@ class RenderSession {
   // Collective: new voxels on the same grid (a simulation's next step, a series' next time step);
   // the brick is read again from `source`, the range, classification and macro cells rebuilt.
   void replace_volume(std::unique_ptr<volume::VolumeSource> source);
-  // The same with this rank's brick already read (a prefetch thread read brick_region() from the
-  // next step); the source stays the session's for later reloads. Ranks without a brick pass {}.
-  void replace_volume(LoadedVolume brick, std::unique_ptr<volume::VolumeSource> source);
+  // Time series (issue 36's prefetch): this rank's brick of another step, already read from
+  // brick_region(), same grid, region and type. What depends on the data is rebuilt (the caster's
+  // tables and macro cells, the GL pass, the focus planner); the transfer function keeps the range
+  // it was set up with, so every step keeps the series' range. Not collective.
+  void replace_volume(LoadedVolume brick);
   // What this rank's brick must hold (empty on a rank without one): read it with load_region.
   Box3i brick_region() const;
 

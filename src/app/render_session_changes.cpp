@@ -130,16 +130,19 @@ void RenderSession::replace_volume(std::unique_ptr<volume::VolumeSource> source)
   classify();
 }
 
-void RenderSession::replace_volume(LoadedVolume brick, std::unique_ptr<volume::VolumeSource> source) {
-  comm::collectively(world_, [&] {
-    if (has_brick_ && !(brick.volume.region() == brick_region()))
-      throw Error(cat("the brick handed to replace_volume holds ", brick.volume.region(), ", not this rank's region ",
-                      brick_region(), " (read brick_region() from the new data)"));
-  });
-  if (source) source_ = std::move(source);
+void RenderSession::replace_volume(LoadedVolume brick) {
+  if (!has_brick_) return;
+  if (!(brick.volume.region() == brick_region()) || brick.volume.type() != loaded_.volume.type())
+    throw InternalError("RenderSession::replace_volume: a brick of another region or type");
   drop_caster();
-  use_brick(std::move(brick));
-  classify();
+  loaded_ = std::move(brick);
+  record_.voxels = loaded_.volume.voxel_count();
+  const scene::TransferFunction tf = transfer_function();  // over the range set up: the series'
+  caster_ = std::make_unique<render::RayCaster>(loaded_.volume, owned_, tf, scene_.render);
+#ifdef SCRIM_HAVE_GL
+  if (scene_.renderer == "gl") gl_ = std::make_unique<GlPass>(loaded_.volume, owned_, tf, scene_.render);
+#endif
+  focus_.emplace(world_, source_->info().grid, scene_.render.step, scene_.depth_of_field, caster_.get());
 }
 
 }  // namespace scrim::app
