@@ -43,6 +43,9 @@ scrim_test(tod_tree_cli_test SOURCES app/tod_tree_cli_test.cpp DEPS scrim_image 
 add_dependencies(tod_tree_cli_test scrim)
 scrim_test(dof_cli_test SOURCES app/dof_cli_test.cpp DEPS scrim_image TIMEOUT 300)
 add_dependencies(dof_cli_test scrim)
+# scrim render --frames: orbit and camera-path movies from a warm session (issue 35).
+scrim_test(movie_cli_test SOURCES app/movie_cli_test.cpp DEPS scrim_image nlohmann_json::nlohmann_json TIMEOUT 300)
+add_dependencies(movie_cli_test scrim)
 scrim_test(failure_injection_test SOURCES app/failure_injection_test.cpp DEPS scrim_composite TIMEOUT 300)
 add_dependencies(failure_injection_test scrim)
 scrim_test(bad_input_matrix_test SOURCES app/bad_input_matrix_test.cpp DEPS scrim_image TIMEOUT 120)
@@ -79,6 +82,9 @@ add_test(NAME study_stimuli COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/study
 add_test(NAME study_analysis COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/study/tests/test_analysis.py)
 add_test(NAME study_browser COMMAND node ${PROJECT_SOURCE_DIR}/study/tests/browser_test.mjs)
 set_tests_properties(study_stimuli study_analysis study_browser PROPERTIES TIMEOUT 180)
+# scrim serve in Chromium (issue 35): token, drag, still frames equal to scrim render, 1 and 4 ranks.
+add_test(NAME serve_browser COMMAND node ${PROJECT_SOURCE_DIR}/tests/serve/serve_browser_test.mjs $<TARGET_FILE:scrim>)
+set_tests_properties(serve_browser PROPERTIES TIMEOUT 300 LABELS mpi PROCESSORS 2)
 
 # Results and their citations (bench/README.md): every path the docs name exists, docs/ holds no
 # results, every bench/results/ folder has its manifest; a run never writes over one unasked.

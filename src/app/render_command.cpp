@@ -26,6 +26,7 @@
 
 #include "commands.hpp"
 #include "frame.hpp"
+#include "orbit_movie.hpp"  // --frames: a movie
 #include "render_flags.hpp"
 #include "render_session.hpp"
 #include "scrim/base/error.hpp"
@@ -110,7 +111,18 @@ Action add_render_command(CLI::App& app) {
   // Time series (issue 36): --time T, or a movie over --times A:B (time_movie.hpp).
   auto time = std::make_shared<TimeFlags>();
   add_time_options(*cmd, *time);
-  return [f, time] { renders_series(*f, *time) ? run_time_render(*f, *time) : run_render(*f); };
+  // --frames N --orbit DEG | --camera-path FILE: a movie from one warm session (orbit_movie.cpp).
+  auto movie = std::make_shared<OrbitMovieFlags>();
+  add_orbit_movie_options(*cmd, *movie);
+  return [f, time, movie, cmd] {
+    if (movie_requested(*cmd)) {
+      if (time->given())
+        throw Error("--frames/--orbit/--camera-path move the camera and --time/--times step through time: give one of them");
+      return run_orbit_movie(*f, *movie, *cmd);
+    }
+    time->fps = movie->fps;  // --fps is the orbit's option, and the time movie's too
+    renders_series(*f, *time) ? run_time_render(*f, *time) : run_render(*f);
+  };
 }
 
 }  // namespace scrim::app

@@ -2,7 +2,9 @@
 // k-d decomposition, this rank's brick loaded, the transfer function and the compositor — and
 // the frames rendered from it: ray cast, sliced, with slice-based depth of field (one composite
 // per slab) or the thin-lens reference (one composite per lens sample). `scrim render` renders
-// one frame, `scrim sweep` many. Its pieces: FocusPlanner (focus_planning.hpp) places the focal
+// one frame, `scrim sweep` many, and a warm session (Session, `scrim serve`, `scrim render --frames`)
+// renders again after change_scene() or replace_volume(), which re-do only what the change needs
+// (render_session_changes.cpp). Its pieces: FocusPlanner (focus_planning.hpp) places the focal
 // plane, GlPass (gl_pass.hpp) runs --renderer gl, and session_outputs.cpp writes the outputs.
 //
 // Every method is collective unless it says otherwise. Failures before compositing end in a
@@ -49,6 +51,11 @@ struct RankRecord {
   int64_t composites = 0;  // compositing passes (1; one per slab or lens sample with depth of field)
 };
 
+// One frame of a movie or a served view, for --timings' "frames": the slowest rank's times.
+struct FrameTiming {
+  double frame_s = 0, render_s = 0, composite_s = 0;
+};
+
 class RenderSession {
  public:
   // Sets up and loads. `outputs`: the files this command will write, with the options that name
@@ -58,6 +65,28 @@ class RenderSession {
   RenderSession(const RenderFlags& flags, const comm::Communicator& world, const std::vector<NamedPath>& outputs,
                 std::unique_ptr<volume::VolumeSource> source = nullptr);
   ~RenderSession();
+
+  // The scene `scrim render` draws for these flags (a scene file's with the flags over it, or the
+  // built-in one); `given`: the name of voxels that come from elsewhere (an array), or "".
+  static scene::Scene scene_for(const RenderFlags& flags, const std::string& given);
+
+  // Collective, every rank the same `next`: renders `next` from now on, re-doing only what the
+  // change needs — a camera change nothing but the camera, a transfer function the classification
+  // tables and macro-cell visibility, a size the camera and the image buffers' check, render
+  // settings the caster (and the brick when shading needs a wider margin), a compositor a new
+  // compositor (and the decomposition when it sets a rank aside). The volume must stay the same
+  // (replace_volume changes the data). Returns what was re-done, for the caller's report.
+  std::vector<std::string> change_scene(const scene::Scene& next);
+  // Collective: new voxels on the same grid (a simulation's next step, a series' next time step);
+  // the brick is read again from `source`, the range, classification and macro cells rebuilt.
+  void replace_volume(std::unique_ptr<volume::VolumeSource> source);
+  // Time series (issue 36's prefetch): this rank's brick of another step, already read from
+  // brick_region(), same grid, region and type. What depends on the data is rebuilt (the caster's
+  // tables and macro cells, the GL pass, the focus planner); the transfer function keeps the range
+  // it was set up with, so every step keeps the series' range. Not collective.
+  void replace_volume(LoadedVolume brick);
+  // What this rank's brick must hold (empty on a rank without one): read it with load_region.
+  Box3i brick_region() const;
 
   bool print_only() const { return print_only_; }  // --print-scene: nothing loaded
   const scene::Scene& scene() const { return scene_; }
@@ -79,14 +108,6 @@ class RenderSession {
   // The thin-lens reference: `samples` ray-cast lens samples, each composited exactly, averaged.
   image::Image render_thin_lens(const scene::Camera& camera, const render::Lens& lens, int samples);
 
-  // Time series (issue 36; `serve` adds its own replace_volume for sessions, to reconcile): the
-  // region this rank reads of each step (its brick plus ghost layer; empty without a brick), and
-  // the swap of the data for another step's brick of that region, same grid and type. What
-  // depends on the data is rebuilt (the ray caster's tables and macro cells, the GL pass); the
-  // transfer function stays as set up, so every step keeps the series' range. Not collective.
-  Box3i brick_region() const;
-  void replace_volume(LoadedVolume brick);
-
   // Focus and aperture for depth of field (not with print_only()).
   const FocusPlanner& focus() const { return *focus_; }
 
@@ -99,6 +120,15 @@ class RenderSession {
   void adopt(std::unique_ptr<AtomicFile> file) {
     if (file) pending_.push_back(std::move(file));
   }
+  // --compositor auto: its latest choice and why ("" for the others).
+  std::string last_decision() const { return decisions_.empty() ? std::string() : decisions_.back(); }
+  // A served frame is done: its decisions and timings need not be kept for a report.
+  void forget_frames() {
+    decisions_.clear();
+    frame_timings_.clear();
+  }
+  // A frame of many (a movie's): --timings lists them.
+  void add_frame_timing(const FrameTiming& t) { frame_timings_.push_back(t); }
   // Leaves out the summary line of report() (the Python module, unless verbose).
   void set_quiet(bool quiet) { quiet_ = quiet; }
   // After the last frame: --trace and --timings written, every output committed, then the
@@ -106,6 +136,16 @@ class RenderSession {
   void report(const RenderFlags& flags, const std::string& wrote, double total_s);
 
  private:
+  // The steps of setting up, which change_scene repeats where a change needs it.
+  void set_up_compositor();  // options_, compositor_ and device_ from scene_.compositing
+  void decompose();          // the k-d tree and this rank's brick (after the compositor: it may set a rank aside)
+  void load_brick();         // loaded_ and the whole volume's range
+  void use_brick(LoadedVolume brick);  // this rank's brick (read from source_), and the whole range
+  void drop_caster();        // what reads the brick: before it goes
+  void classify();           // the transfer function, caster_ (and gl_), focus_
+  scene::TransferFunction transfer_function() const;
+  void set_background();
+
   // One render of every brick and one composite: the final image on the display rank.
   image::Image pass(const scene::Camera& camera, const PartRenderer& part, image::Rgba background);
 
@@ -122,8 +162,10 @@ class RenderSession {
   bool has_brick_ = false;
   Box3d owned_;
   LoadedVolume loaded_;
+  Box3i loaded_region_;  // what loaded_ holds
+  double lo_ = 0, hi_ = 0;  // the whole volume's finite range (the transfer function spans it)
+  bool png_output_ = false;  // the frames become opaque PNGs (the compositor blends the background)
   std::unique_ptr<render::RayCaster> caster_;
-  std::optional<scene::TransferFunction> tf_;  // as set up, for replace_volume
 #ifdef SCRIM_HAVE_GL
   std::unique_ptr<GlPass> gl_;  // --renderer gl
 #endif
@@ -136,6 +178,7 @@ class RenderSession {
   double t0_ = 0;
   int64_t non_finite_ = 0;
   bool quiet_ = false;
+  std::vector<FrameTiming> frame_timings_;
   std::string device_name_ = "cpu";  // --device
   std::vector<std::unique_ptr<AtomicFile>> pending_;  // written, not yet renamed into place (display rank)
 };
