@@ -70,8 +70,10 @@ int scrim_set_grid(scrim_renderer* r, const int64_t dims[3], const double spacin
  * (x, y, z) voxels at index offset (x, y, z) of the grid, x fastest (C arrays [z][y][x],
  * Fortran arrays (x, y, z)). Read in place at every render: the memory must stay valid and
  * hold the current values. Call once per block; a rank may give none; the blocks of all ranks together cover the grid and may overlap (ghost layers).
- * Several blocks on one rank are rendered when they tile one box (copied into it at each
- * render); otherwise scrim_render returns SCRIM_ERROR_UNSUPPORTED. */
+ * Several blocks on one rank that tile one box are copied into it at each render; where some
+ * rank's blocks are disjoint but not a box together, every rank's blocks render where they lie
+ * (the blocks of all ranks must then tile the grid without overlap: docs/embedding.md); blocks
+ * of one rank that overlap each other give SCRIM_ERROR_UNSUPPORTED. */
 int scrim_add_block(scrim_renderer* r, const void* data, int type, const int64_t offset[3], const int64_t shape[3]);
 /* The same for a block inside a larger array (ghost cells): row_stride and slice_stride are in
  * voxels (0: contiguous). A strided block is copied at each render. */

@@ -20,10 +20,13 @@
 #include <utility>
 
 #include "render_flags.hpp"
+#include "scrim/app/block_render.hpp"
 #include "scrim/app/embedded_render.hpp"
 #include "scrim/app/scattered_volume.hpp"
+#include "scrim/base/files.hpp"
 #include "scrim/base/strings.hpp"
 #include "scrim/comm/communicator.hpp"
+#include "scrim/image/image_io.hpp"
 #include "scrim/scene/presets.hpp"
 
 namespace scrim {
@@ -233,7 +236,50 @@ struct Renderer::State {
   // This rank's piece for a ScatteredVolume: a contiguous block in place, or the blocks copied
   // into one box when they tile one.
   std::pair<Box3i, const void*> piece(volume::ScalarType& type);
+  // Whether this rank's blocks are several, disjoint, and not a box together: piece() cannot make
+  // one piece of them, and every rank's blocks then render in place (app::render_blocks).
+  bool renders_in_place() const;
+  // This rank's blocks for app::render_blocks: contiguous ones in place, strided ones copied.
+  std::vector<app::LocalBlock> local_blocks();
+  std::vector<std::vector<std::byte>> copies;  // strided blocks, made contiguous for render_blocks
 };
+
+bool Renderer::State::renders_in_place() const {
+  std::vector<const Block*> given;
+  for (const Block& b : blocks)
+    if (voxel_count(box_of(b)) > 0) given.push_back(&b);
+  if (given.size() <= 1) return false;
+  Box3i hull = box_of(*given.front());
+  int64_t voxels = 0;
+  for (const Block* b : given) {
+    const Box3i box = box_of(*b);
+    hull = {min(hull.lo, box.lo), max(hull.hi, box.hi)};
+    voxels += voxel_count(box);
+    for (const Block* other : given)
+      if (other < b && voxel_count(intersect(box_of(*other), box)) > 0) return false;  // piece() says why
+  }
+  return voxels != voxel_count(hull);
+}
+
+std::vector<app::LocalBlock> Renderer::State::local_blocks() {
+  copies.clear();
+  std::vector<app::LocalBlock> out;
+  for (const Block& b : blocks) {
+    const Box3i box = box_of(b);
+    if (voxel_count(box) == 0) continue;
+    if (b.type != blocks.front().type)
+      throw Error(cat("this rank's blocks are ", volume::scalar_name(blocks.front().type), " and ",
+                      volume::scalar_name(b.type), "; every block of a field has one type"));
+    if (contiguous(b)) {
+      out.push_back({box, b.data});
+      continue;
+    }
+    copies.emplace_back(static_cast<std::size_t>(voxel_count(box)) * volume::scalar_size(b.type));
+    copy_block(b, box, copies.back().data());
+    out.push_back({box, copies.back().data()});
+  }
+  return out;
+}
 
 std::pair<Box3i, const void*> Renderer::State::piece(volume::ScalarType& type) {
   std::vector<const Block*> given;
@@ -392,6 +438,34 @@ std::vector<std::string> Renderer::arguments() const {
 
 namespace {
 
+// Several blocks a rank that do not tile one box: rendered where they lie (app::render_blocks,
+// issue 37), which takes no output option; the display rank writes the file itself, as
+// `scrim render` would (an opaque PNG over the background, unless --transparent).
+image::Image render_in_place(Renderer::State& s, const std::vector<std::string>& args, const std::string& output) {
+  const comm::Communicator world = s.world();
+  app::BlockField field;
+  image::Image image;
+  scene::Scene scene;
+  agreeing(world, [&] {
+    scene = check_arguments(args);
+    field.grid = *s.grid;
+    field.blocks = s.local_blocks();
+    if (!s.blocks.empty()) field.type = s.blocks.front().type;
+  });
+  agreeing(world, [&] { image = app::render_blocks({args, false}, field, world); });
+  if (output.empty()) return image;
+  agreeing(world, [&] {
+    if (world.rank() != 0) return;
+    AtomicFile file(output);
+    const image::PngOptions png{{static_cast<float>(scene.background.r), static_cast<float>(scene.background.g),
+                                 static_cast<float>(scene.background.b), 1.0f},
+                                scene.transparent};
+    image::write_image(file, image, png);
+    file.commit();
+  });
+  return image;
+}
+
 // `check` runs on every rank inside the first agreement (before any rendering).
 image::Image render_blocks(Renderer::State& s, const std::vector<std::string>& options, const std::string& output,
                            const std::function<void()>& check = [] {}) {
@@ -409,6 +483,7 @@ image::Image render_blocks(Renderer::State& s, const std::vector<std::string>& o
     });
     preset_path = world.broadcast(preset_path, 0);
   }
+  bool mine_in_place = false;
   agreeing(world, [&] {  // local checks only in here: a rank that throws skips what follows
     check();
     if (!s.grid) throw Error("no grid: call set_grid (scrim_set_grid) with the whole field's dims before rendering");
@@ -416,9 +491,13 @@ image::Image render_blocks(Renderer::State& s, const std::vector<std::string>& o
       preset.emplace(preset_path, world.rank(), s.rgb_points, s.opacity_points);
       args.insert(args.end(), {"--tf", preset->path(), "--preset-range"});
     }
-    if (!output.empty()) args.insert(args.end(), {"--output", output});
-    std::tie(box, data) = s.piece(type);
+    mine_in_place = s.renders_in_place();
+    if (!mine_in_place) std::tie(box, data) = s.piece(type);
   });
+  // Blocks that make one piece a rank go to the k-d bricks (every option works there); where some
+  // rank's do not, every rank renders its blocks in place.
+  if (world.sum(mine_in_place ? int64_t{1} : int64_t{0}) > 0) return render_in_place(s, args, output);
+  if (!output.empty()) args.insert(args.end(), {"--output", output});
   // Every rank names the same type (a rank without blocks takes the others'); the same answer,
   // and so the same error, on every rank.
   const std::vector<int> types = world.allgather(data ? static_cast<int>(type) : -1);

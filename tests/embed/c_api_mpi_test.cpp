@@ -143,6 +143,32 @@ TEST(CApi, TilingBlocksAndStridedBlocksGiveTheSameImage) {
   }
 }
 
+// Each rank's two slabs of 2P, r and 2P − 1 − r: disjoint and, on every rank but the middle
+// ones, not a box together, so the blocks render in place (issue 37's render_blocks), every rank.
+TEST(CApi, BlocksThatAreNotABoxTogetherRenderInPlace) {
+  const int r = rank_of(MPI_COMM_WORLD), p = size_of(MPI_COMM_WORLD);
+  std::vector<std::vector<float>> voxels;
+  scrim_renderer* renderer = make(MPI_COMM_WORLD);
+  for (const int i : {r, 2 * p - 1 - r}) {
+    const int64_t z0 = NZ * i / (2 * p), z1 = NZ * (i + 1) / (2 * p);
+    voxels.push_back(slab(z0, z1));
+    const int64_t offset[3] = {0, 0, z0}, shape[3] = {NX, NY, z1 - z0};
+    ASSERT_EQ(scrim_add_block(renderer, voxels.back().data(), SCRIM_FLOAT32, offset, shape), SCRIM_OK);
+  }
+  const std::vector<float> image = render(renderer, MPI_COMM_WORLD);
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "scrim_c_api_in_place.npy";
+  if (r == 0) std::filesystem::remove(file);
+  EXPECT_EQ(scrim_render_to_file(renderer, file.c_str()), SCRIM_OK) << scrim_last_error();
+  scrim_destroy(renderer);
+  if (r == 0) {
+    const std::vector<float> expected = reference();
+    EXPECT_GT(max_value(expected), 0.1f);
+    EXPECT_LE(max_difference(image, expected), 1e-5f);
+    EXPECT_TRUE(std::filesystem::exists(file));  // written by the display rank
+    std::filesystem::remove(file);
+  }
+}
+
 // Checks that `status` is `code` with a message that names `words`, the same on every rank.
 void expect_error(int status, int code, const std::string& words) {
   EXPECT_EQ(status, code) << scrim_status_name(status) << ": " << scrim_last_error();
