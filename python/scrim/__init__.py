@@ -297,6 +297,12 @@ class Session:
         """A compositor (scrim.compositors()) and its options (e.g. encoding="sparse")."""
         return self.set(compositor=compositor, **options)
 
+    def set_time(self, time: float | int | None) -> list[str]:
+        """A session opened on a time series (docs/time-series.md): the step of that time value when
+        the series has times, else of that index (None: the first); only its brick is read, and the
+        transfer function keeps the series' range."""
+        return self.set(time=time)
+
     def render(self) -> np.ndarray | None:
         """The frame (float32 (H, W, 4) premultiplied RGBA) on rank 0; None elsewhere. Collective."""
         return self._session.render()

@@ -56,3 +56,17 @@ def test_read_volume_reads_the_step_asked_for(series, tmp_path):
 def test_a_movie_is_the_command_lines(series):
     with pytest.raises(scrim.Error, match="--times"):
         scrim.render(str(series / "s.series"), times="0:2", size=(40, 32))
+
+
+def test_a_session_steps_through_time_and_renders_what_a_fresh_render_of_the_step_does(series):
+    pattern = str(series / "s.series")
+    with scrim.Session(pattern, size=(40, 32)) as session:
+        first = session.render()
+        assert session.set_time(0.5) == ["time step"]
+        np.testing.assert_array_equal(session.render(), scrim.render(pattern, time=0.5, size=(40, 32)))
+        session.set_camera(azimuth=30)  # the step stays
+        np.testing.assert_array_equal(session.render(), scrim.render(pattern, time=0.5, size=(40, 32), azimuth=30))
+        session.set(time=None, azimuth=None)
+        np.testing.assert_array_equal(session.render(), first)
+        with pytest.raises(scrim.Error, match="no step|time"):
+            session.set_time(7.0)

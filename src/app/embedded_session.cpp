@@ -8,6 +8,8 @@
 #include "scrim/base/error.hpp"
 #include "scrim/base/strings.hpp"
 #include "scrim/comm/collective_error.hpp"
+#include "time_movie.hpp"
+#include "volume_loading.hpp"
 
 namespace scrim::app {
 
@@ -26,11 +28,22 @@ EmbeddedSession::EmbeddedSession(const EmbeddedOptions& options, std::unique_ptr
                                  const comm::Communicator& world)
     : world_(world), verbose_(options.verbose), from_array_(source != nullptr) {
   RenderFlags f;
+  TimeFlags time;
   CLI::App cli{"scrim.Session", "scrim.Session"};
   comm::collectively(world, [&] {
-    parse_embedded_flags(cli, f, options.args, from_array_);
+    parse_embedded_flags(cli, f, options.args, from_array_, &time);
     refuse_outputs(f);
   });
+  if (!source && renders_series(f, time)) {  // a time series: one step at a time, over its range
+    SeriesChoice choice = choose_series(f, time, world);
+    comm::collectively(world, [&] {
+      if (choice.movie) throw Error("times=: a session renders one step at a time; use set_time(t) for each");
+      source = choice.series->open_step(choice.steps.front());
+    });
+    series_ = std::move(choice.series);
+    series_range_ = *f.series_range;
+    step_ = choice.steps.front();
+  }
   session_ = std::make_unique<RenderSession>(f, world, std::vector<NamedPath>{}, std::move(source));
   session_->set_quiet(!verbose_);
 }
@@ -39,14 +52,32 @@ EmbeddedSession::~EmbeddedSession() = default;
 
 std::vector<std::string> EmbeddedSession::configure(const std::vector<std::string>& args) {
   scene::Scene next;
+  int64_t step = step_;
   comm::collectively(world_, [&] {
     RenderFlags f;
+    TimeFlags time;
     CLI::App cli{"scrim.Session", "scrim.Session"};
-    parse_embedded_flags(cli, f, args, from_array_);
+    parse_embedded_flags(cli, f, args, from_array_, &time);
     refuse_outputs(f);
-    next = RenderSession::scene_for(f, from_array_ ? session_->scene().volume.path : std::string());
+    if (time.given() && !series_) throw Error("time=: the session's volume is not a time series");
+    if (!time.times.empty()) throw Error("times=: a session renders one step at a time; use set_time(t) for each");
+    if (series_) {
+      f.series_range = series_range_;
+      step = time.given() ? series_->find_step(time.time, "time=") : 0;
+    }
+    // An array, or a series whose step the session was opened on: the name it opened.
+    next = RenderSession::scene_for(f, from_array_ || series_ ? session_->scene().volume.path : std::string());
   });
-  return session_->change_scene(next);
+  std::vector<std::string> done = session_->change_scene(next);
+  if (step != step_) {
+    comm::collectively(world_, [&] {
+      const Box3i region = session_->brick_region();
+      if (!region.empty()) session_->replace_volume(load_region(*series_->open_step(step), region, next.volume));
+    });
+    step_ = step;
+    done.push_back("time step");
+  }
+  return done;
 }
 
 image::Image EmbeddedSession::render() { return render_frame(*session_, !verbose_); }

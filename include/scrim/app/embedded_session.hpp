@@ -12,6 +12,7 @@
 #include "scrim/app/embedded_render.hpp"
 #include "scrim/comm/communicator.hpp"
 #include "scrim/image/image.hpp"
+#include "scrim/volume/volume_series.hpp"
 #include "scrim/volume/volume_source.hpp"
 
 namespace scrim::app {
@@ -27,7 +28,9 @@ class EmbeddedSession {
   ~EmbeddedSession();
 
   // The whole option list from now on (the volume's name first when it is a file, as opened).
-  // Returns what was set up again ("camera", "classification", "caster", ...).
+  // Returns what was set up again ("camera", "classification", "caster", ...; "time step" when
+  // --time names another step of a time series, whose brick is then read: RenderSession's
+  // replace_volume, the transfer function staying on the series' range).
   std::vector<std::string> configure(const std::vector<std::string>& args);
   // The frame on rank 0 (an empty image elsewhere), as scrim.render with the same options gives it.
   image::Image render();
@@ -39,6 +42,9 @@ class EmbeddedSession {
   bool verbose_ = false;
   bool from_array_ = false;
   std::unique_ptr<RenderSession> session_;
+  std::unique_ptr<volume::VolumeSeries> series_;  // a time series the session steps through
+  std::pair<double, double> series_range_{0, 0};
+  int64_t step_ = 0;
 };
 
 }  // namespace scrim::app
