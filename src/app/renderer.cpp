@@ -244,21 +244,40 @@ struct Renderer::State {
   std::vector<std::vector<std::byte>> copies;  // strided blocks, made contiguous for render_blocks
 };
 
-bool Renderer::State::renders_in_place() const {
-  std::vector<const Block*> given;
-  for (const Block& b : blocks)
-    if (voxel_count(box_of(b)) > 0) given.push_back(&b);
-  if (given.size() <= 1) return false;
-  Box3i hull = box_of(*given.front());
+namespace {
+
+// A rank's non-empty blocks, their hull, their voxels, and the first two of them that overlap.
+struct GivenBlocks {
+  std::vector<const Block*> blocks;
+  Box3i hull;
   int64_t voxels = 0;
-  for (const Block* b : given) {
+  const Block *overlap_a = nullptr, *overlap_b = nullptr;
+};
+
+GivenBlocks given_blocks(const std::vector<Block>& all) {
+  GivenBlocks g;
+  for (const Block& b : all)
+    if (voxel_count(box_of(b)) > 0) g.blocks.push_back(&b);
+  if (g.blocks.empty()) return g;
+  g.hull = box_of(*g.blocks.front());
+  for (const Block* b : g.blocks) {
     const Box3i box = box_of(*b);
-    hull = {min(hull.lo, box.lo), max(hull.hi, box.hi)};
-    voxels += voxel_count(box);
-    for (const Block* other : given)
-      if (other < b && voxel_count(intersect(box_of(*other), box)) > 0) return false;  // piece() says why
+    g.hull = {min(g.hull.lo, box.lo), max(g.hull.hi, box.hi)};
+    g.voxels += voxel_count(box);
+    for (const Block* other : g.blocks)
+      if (other < b && !g.overlap_a && voxel_count(intersect(box_of(*other), box)) > 0) {
+        g.overlap_a = other;
+        g.overlap_b = b;
+      }
   }
-  return voxels != voxel_count(hull);
+  return g;
+}
+
+}  // namespace
+
+bool Renderer::State::renders_in_place() const {
+  const GivenBlocks g = given_blocks(blocks);
+  return g.blocks.size() > 1 && !g.overlap_a && g.voxels != voxel_count(g.hull);  // overlaps: piece() says why
 }
 
 std::vector<app::LocalBlock> Renderer::State::local_blocks() {
@@ -282,9 +301,8 @@ std::vector<app::LocalBlock> Renderer::State::local_blocks() {
 }
 
 std::pair<Box3i, const void*> Renderer::State::piece(volume::ScalarType& type) {
-  std::vector<const Block*> given;
-  for (const Block& b : blocks)
-    if (voxel_count(box_of(b)) > 0) given.push_back(&b);
+  const GivenBlocks g = given_blocks(blocks);
+  const std::vector<const Block*>& given = g.blocks;
   if (given.empty()) return {Box3i{}, nullptr};
   type = given.front()->type;
   for (const Block* b : given) {
@@ -296,18 +314,12 @@ std::pair<Box3i, const void*> Renderer::State::piece(volume::ScalarType& type) {
                       "; offset + shape must lie within set_grid's dims"));
   }
   if (given.size() == 1 && contiguous(*given.front())) return {box_of(*given.front()), given.front()->data};
-  Box3i hull = box_of(*given.front());
-  int64_t voxels = 0;
-  for (const Block* b : given) {
-    const Box3i box = box_of(*b);
-    hull = {min(hull.lo, box.lo), max(hull.hi, box.hi)};
-    voxels += voxel_count(box);
-    for (const Block* other : given)
-      if (other < b && voxel_count(intersect(box_of(*other), box)) > 0)
-        throw UnsupportedError(cat("this rank's blocks ", box_of(*other), " and ", box, " overlap; this version "
-                                   "renders several blocks of a rank only when they tile one box (give their "
-                                   "union as one block, or one block per rank)"));
-  }
+  const Box3i& hull = g.hull;
+  const int64_t voxels = g.voxels;
+  if (g.overlap_a)
+    throw UnsupportedError(cat("this rank's blocks ", box_of(*g.overlap_a), " and ", box_of(*g.overlap_b),
+                               " overlap; this version renders several blocks of a rank only when they tile one box "
+                               "(give their union as one block, or one block per rank)"));
   if (voxels != voxel_count(hull))
     throw UnsupportedError(cat("this rank's ", given.size(), " blocks do not tile one box (their hull ", hull,
                                " has voxels no block holds); this version renders several blocks of a rank only "
