@@ -15,8 +15,10 @@
 
 #ifdef SCRIM_HAVE_SIMD_MARCHER
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <limits>
 
 #include "lattice.hpp"
 #include "opacity_restep.hpp"
@@ -40,6 +42,70 @@ template <typename S>
 struct PacketState {
   typename S::F r = S::zero(), g = S::zero(), b = S::zero(), t = S::set1(1.0f);
 };
+
+// Empty-space jump. Every active lane's sample k lies in a macro cell the transfer function
+// leaves invisible; returns how many of the following samples (k + 1 … k + m) can be skipped too,
+// because each lane's samples up to there stay in its cell and no waiting lane starts. The guess
+// (the nearest cell face along each lane's ray) is checked by computing the last skipped sample
+// exactly as the march does: positions grow monotonically with k, so if that sample is in the
+// cell, so is every one before it. A failed check skips less, so the image never changes.
+// Out of line: it runs only on empty steps, and inlined it would crowd the march's registers.
+template <typename S>
+[[gnu::noinline]] int64_t empty_steps_ahead(const Packet<S>& p, int64_t k, const typename S::M& active,
+                                            const typename S::M& pending, const typename S::F& gx,
+                                            const typename S::F& gy, const typename S::F& gz,
+                                            const typename S::F& inv_cell) {
+  using F = typename S::F;
+  using M = typename S::M;
+  const F zero = S::zero(), one = S::set1(1.0f), cell = S::set1(static_cast<float>(MacroCellGrid::kCell));
+  const F inf = S::set1(std::numeric_limits<float>::infinity());
+  const F g[3] = {gx, gy, gz};
+  F fl[3];
+  F ahead = inf;  // steps until the lane's ray reaches a face of its cell
+  for (int a = 0; a < 3; ++a) {
+    fl[a] = S::floor(S::mul(g[a], inv_cell));
+    const M up = S::gt(p.dg[a], zero), down = S::gt(zero, p.dg[a]);
+    const F face = S::mul(S::select(up, S::add(fl[a], one), fl[a]), cell);
+    ahead = S::min(ahead, S::select(S::mask_or(up, down), S::div(S::sub(face, g[a]), p.dg[a]), inf));
+  }
+  // Samples strictly before the face stay in the cell; lanes still to start (their first sample
+  // at rel = first) must not be passed.
+  const F rel = S::set1(static_cast<float>(k - p.k0));
+  const M waiting = S::mask_andnot(pending, active);
+  const F allowed = S::select(active, S::sub(S::ceil(ahead), one),
+                              S::select(waiting, S::sub(S::sub(p.first, rel), one), inf));
+  float lanes[S::W];
+  S::store(lanes, allowed);
+  float least = std::numeric_limits<float>::infinity();
+  for (float v : lanes) least = std::min(least, v);
+  if (!(least >= 1.0f)) return 0;
+  int64_t m = std::min<int64_t>(static_cast<int64_t>(std::min(least, 1e7f)), p.k1 - k);
+  // The check, at each active lane's last skipped sample (k + m, or its ray's last sample); a
+  // rounding at the face may cost the last step.
+  for (; m >= 1; m = m > 1 ? m - 1 : 0) {
+    const F kf = S::add(S::set1(static_cast<float>(p.k0)), S::min(S::set1(static_cast<float>(k + m - p.k0)), p.last));
+    M inside = active;
+    for (int a = 0; a < 3; ++a)
+      inside = S::mask_and(inside, S::eq(S::floor(S::mul(S::fmadd(kf, p.dg[a], p.g0[a]), inv_cell)), fl[a]));
+    if (S::bits(inside) == S::bits(active)) return m;
+    if (m == 1) break;
+  }
+  return 0;
+}
+
+// The lane samples in k + 1 … k + m (counted as skipped): each active lane's, up to its last.
+template <typename S>
+int64_t skipped_lane_samples(const Packet<S>& p, int64_t k, typename S::M active, int64_t m) {
+  if (m == 0) return 0;
+  float last[S::W];
+  S::store(last, p.last);
+  int64_t n = 0;
+  const unsigned bits = S::bits(active);
+  for (int lane = 0; lane < S::W; ++lane) {
+    if (bits >> lane & 1u) n += std::min<int64_t>(m, static_cast<int64_t>(last[lane]) - (k - p.k0));
+  }
+  return n;
+}
 
 // Marches the packet (samples inside the owned box); returns the lanes, as bits, that early ray
 // termination stopped.
@@ -80,8 +146,15 @@ unsigned march_packet(const MarchContext& c, const SimdSampler<T, S>& sample, co
       I cell = S::to_int(S::fmadd(z, cell_sz, S::fmadd(y, cell_sy, x)));
       const M seen = S::mask_and(S::nonzero(S::template load<4, 4>(visibility, S::offsets(cell))), active);
       stats.samples_skipped += std::popcount(S::bits(active)) - std::popcount(S::bits(seen));
+      if (!S::bits(seen)) {
+        const int64_t m = empty_steps_ahead<S>(p, k, active, pending, gx, gy, gz, inv_cell);
+        const int64_t jumped = skipped_lane_samples<S>(p, k, active, m);
+        stats.samples_skipped += jumped;
+        stats.samples_jumped += jumped;
+        k += m;
+        continue;
+      }
       active = seen;
-      if (!S::bits(active)) continue;
     }
     stats.samples += std::popcount(S::bits(active));
     const F s = sample(gx, gy, gz);

@@ -407,7 +407,7 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
   std::vector<Rect> shown(static_cast<std::size_t>(tiles));  // each tile's footprint
   std::vector<int32_t> row_active(static_cast<std::size_t>(rect.height()), 0);
   const int threads = settings_.threads > 0 ? settings_.threads : omp_get_max_threads();
-  int64_t rays = 0, samples = 0, skipped = 0, terminated = 0;
+  int64_t rays = 0, samples = 0, skipped = 0, jumped = 0, terminated = 0;
   const Slices* slice_ptr = slices ? &*slices : nullptr;
   // Off the view axis, slices need each sample's opacity re-corrected.
   c.restep = slices && !camera.orthographic();
@@ -416,7 +416,7 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
   // calls are skipped, and it is rethrown after the region.
   std::exception_ptr progress_failure;
   auto run = [&](const auto& render_one) {
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : rays, samples, skipped, terminated)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : rays, samples, skipped, jumped, terminated)
     for (int i = 0; i < tiles; ++i) {
       int tx = i % tiles_x, ty = i / tiles_x;
       Rect tile{rect.x0 + tx * kTile, rect.y0 + ty * kTile, std::min(rect.x1, rect.x0 + (tx + 1) * kTile),
@@ -441,6 +441,7 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
       rays += s.rays;
       samples += s.samples;
       skipped += s.samples_skipped;
+      jumped += s.samples_jumped;
       terminated += s.rays_terminated;
     }
   };
@@ -497,7 +498,8 @@ PartialImage RayCaster::render(const scene::Camera& camera, const std::function<
                                : std::vector<int32_t>(row_active.begin() + (tight.y0 - rect.y0), row_active.begin() + (tight.y1 - rect.y0));
   }
   out.row_active = std::move(row_active);
-  out.stats = {rays, samples, skipped, terminated, clock.seconds()};
+  out.stats = {.rays = rays, .samples = samples, .samples_skipped = skipped, .samples_jumped = jumped,
+               .rays_terminated = terminated, .seconds = clock.seconds()};
   return out;
 }
 

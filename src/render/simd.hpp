@@ -43,6 +43,7 @@ struct Avx2 {
   static F min(F a, F b) { return _mm256_min_ps(a, b); }
   static F max(F a, F b) { return _mm256_max_ps(a, b); }
   static F floor(F a) { return _mm256_floor_ps(a); }
+  static F ceil(F a) { return _mm256_ceil_ps(a); }
   static F sqrt(F a) { return _mm256_sqrt_ps(a); }
   static F abs(F a) { return _mm256_andnot_ps(_mm256_set1_ps(-0.0f), a); }
   static I to_int(F a) { return _mm256_cvttps_epi32(a); }
@@ -149,6 +150,8 @@ struct Avx2 {
   }
   static M mask_and(M a, M b) { return _mm256_and_ps(a, b); }
   static M mask_andnot(M a, M b) { return _mm256_andnot_ps(b, a); }  // a and not b
+  static M mask_or(M a, M b) { return _mm256_or_ps(a, b); }
+  static M eq(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_EQ_OQ); }
   static M ge(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
   static F keep(F a, M m) { return _mm256_and_ps(a, m); }  // a where m, else 0
   static F select(M m, F a, F b) { return _mm256_blendv_ps(b, a, m); }  // a where m, else b
@@ -178,6 +181,7 @@ struct Avx512 {
   static F min(F a, F b) { return _mm512_min_ps(a, b); }
   static F max(F a, F b) { return _mm512_max_ps(a, b); }
   static F floor(F a) { return _mm512_floor_ps(a); }
+  static F ceil(F a) { return _mm512_roundscale_ps(a, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC); }
   static F sqrt(F a) { return _mm512_sqrt_ps(a); }
   static F abs(F a) { return _mm512_abs_ps(a); }
   static I to_int(F a) { return _mm512_cvttps_epi32(a); }
@@ -231,6 +235,8 @@ struct Avx512 {
   static F from_uint(I a) { return _mm512_cvtepu32_ps(a); }
   static M mask_and(M a, M b) { return static_cast<M>(a & b); }
   static M mask_andnot(M a, M b) { return static_cast<M>(a & ~b); }
+  static M mask_or(M a, M b) { return static_cast<M>(a | b); }
+  static M eq(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_EQ_OQ); }
   static M ge(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GE_OQ); }
   static F keep(F a, M m) { return _mm512_maskz_mov_ps(m, a); }
   static F select(M m, F a, F b) { return _mm512_mask_blend_ps(m, b, a); }

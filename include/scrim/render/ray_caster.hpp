@@ -39,6 +39,7 @@ struct RenderStats {
   int64_t rays = 0;             // pixels whose ray meets the brick
   int64_t samples = 0;          // samples classified
   int64_t samples_skipped = 0;  // lattice samples skipped as empty space
+  int64_t samples_jumped = 0;   // of those, the ones an empty-space jump passed without a look
   int64_t rays_terminated = 0;  // rays stopped early by ERT
   double seconds = 0;
 };
