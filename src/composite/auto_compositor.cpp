@@ -10,8 +10,9 @@
 // started composites with the best of the others.
 //
 // Learning: each frame's measured time (from the slowest render's end to the last rank's end of
-// compositing) goes to model::AutoPolicy for what ran, from its compositor's second frame on (the
-// first warms its buffers); the policy trusts those times over the model and bounds the regret.
+// compositing) goes to model::AutoPolicy for what ran — its compositor's first frame, which warms
+// its buffers, as a cold one that counts in its trial only; the policy trusts those times over
+// the model and bounds the regret.
 // Deterministic: every rank sees the same measurements.
 #include <algorithm>
 #include <cmath>
@@ -204,9 +205,12 @@ class AutoCompositor final : public Compositor {
     const bool warming = ++runs_[ran_.compositor] < 2;
     char text[160];
     std::snprintf(text, sizeof text, "; last frame %s took %.2f ms (the model's %.2f)%s", ran_.describe().c_str(),
-                  1e3 * measured, 1e3 * ran_.model_s, warming ? ", its first: not learned from" : "");
+                  1e3 * measured, 1e3 * ran_.model_s, warming ? ", its first: cold, counted in its trial only" : "");
     last_measured_ = text;
-    if (warming) return;
+    if (warming) {
+      policy_.record_cold(ran_, measured);
+      return;
+    }
     policy_.record(ran_, measured);
   }
 

@@ -40,9 +40,15 @@ void AutoPolicy::record(const Candidate& ran, double seconds) {
   overlapping_[ran.compositor] = ran.overlaps_rendering;
 }
 
+void AutoPolicy::record_cold(const Candidate& ran, double seconds) {
+  if (!(seconds > 0)) return;
+  cold_[ran.key()] = seconds;
+  overlapping_[ran.compositor] = ran.overlaps_rendering;
+}
+
 std::size_t AutoPolicy::samples(const std::string& key) const {
   const auto t = times_.find(key);
-  return t == times_.end() ? 0 : t->second.size();
+  return (t == times_.end() ? 0 : t->second.size()) + cold_.count(key);
 }
 
 // The compositor's learned factor (its error is mostly the compositor's, whatever the encoding),
@@ -61,6 +67,7 @@ double AutoPolicy::factor(const Candidate& c) const {
 
 double AutoPolicy::estimate(const Candidate& c) const {
   if (const auto t = times_.find(c.key()); t != times_.end()) return lower_median(t->second);
+  if (const auto cold = cold_.find(c.key()); cold != cold_.end()) return cold->second;  // pessimistic
   return c.model_s * factor(c);
 }
 
@@ -84,7 +91,7 @@ AutoPolicy::Pick AutoPolicy::choose(const std::vector<Candidate>& candidates) {
     return pick;
   };
   // 1. The first frames: nothing measured, the model's best.
-  if (times_.empty()) return finish(all.front(), Why::model);
+  if (times_.empty() && cold_.empty()) return finish(all.front(), Why::model);
 
   auto measured = [&](const Candidate& c) { return samples(c.key()) > 0; };
   double best_measured = -1;
@@ -99,9 +106,12 @@ AutoPolicy::Pick AutoPolicy::choose(const std::vector<Candidate>& candidates) {
   auto untried = [&](const Candidate& c) { return samples(c.key()) < settings_.trial_samples; };
   const auto incumbent = std::find_if(all.begin(), all.end(), [&](const Candidate& c) { return c.key() == incumbent_; });
 
-  // 2. A trial goes on until it has its samples, unless it has shown it is far behind.
+  // 2. A trial goes on until it has its samples, unless a warm frame has shown it is far behind
+  // (a cold one may take twice the warm ones: DSRB's did on the development machine).
   pick.margin = settings_.explore_margin;
-  if (incumbent != all.end() && untried(*incumbent) && close(*incumbent)) return finish(*incumbent, Why::trying);
+  auto only_cold = [&](const Candidate& c) { return times_.count(c.key()) == 0; };
+  if (incumbent != all.end() && untried(*incumbent) && (close(*incumbent) || only_cold(*incumbent)))
+    return finish(*incumbent, Why::trying);
   // 3. The cheapest untried close contender: a compositor never run in any encoding, or another
   // encoding of the leading one.
   auto compositor_run = [&](const std::string& compositor) { return ratios_.count(compositor) > 0; };

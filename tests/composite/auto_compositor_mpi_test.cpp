@@ -174,7 +174,7 @@ TEST(AutoCompositor, LearnsWhatStartingBeforeTheRenderCosts) {
   int learned = 0;
   for (const std::string& d : run.decisions) {
     const std::size_t at = d.find("; last frame dsrb");
-    if (at == std::string::npos || d.find("not learned from", at) != std::string::npos) continue;
+    if (at == std::string::npos || d.find("its first: cold", at) != std::string::npos) continue;
     ++learned;
     EXPECT_GT(std::stod(d.substr(d.find(" took ", at) + 6)), 60.0) << d;
   }

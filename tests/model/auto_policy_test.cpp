@@ -163,5 +163,30 @@ TEST(AutoPolicy, AFactorLearnedByDsrbIsNotLentToCompositorsThatDoNotOverlapRende
   for (const std::string& c : chosen) EXPECT_EQ(c, "dsrb");
 }
 
+// A compositor's first frame is cold (here 2.5× its warm ones): it counts in the trial, so a
+// trial is that frame and one warm one; the estimate is the warm time once there is one; and a
+// cold frame alone, however slow, ends no trial — the best compositor, slow cold, still wins.
+TEST(AutoPolicy, AColdFirstFrameCountsInTheTrialButDoesNotJudgeIt) {
+  const std::vector<Candidate> candidates = {fake("a", 1.0), fake("b", 1.05), fake("c", 1.1)};
+  const std::map<std::string, double> truth = {{"a", 1.0}, {"b", 1.2}, {"c", 0.8}};
+  AutoPolicy policy;
+  std::map<std::string, int> runs;
+  std::vector<std::string> chosen;
+  for (int f = 0; f < 20; ++f) {
+    const Candidate c = policy.choose(candidates).best;
+    chosen.push_back(c.compositor);
+    if (runs[c.compositor]++ == 0) {
+      policy.record_cold(c, 2.5 * truth.at(c.compositor));
+      EXPECT_DOUBLE_EQ(policy.estimate(c), 2.5 * truth.at(c.compositor)) << "until a warm frame, the cold one";
+    } else {
+      policy.record(c, truth.at(c.compositor));
+    }
+  }
+  const std::vector<std::string> expected_start = {"a", "a", "b", "b", "c", "c"};  // two frames a trial
+  for (std::size_t f = 0; f < expected_start.size(); ++f) EXPECT_EQ(chosen[f], expected_start[f]) << "frame " << f;
+  for (std::size_t f = expected_start.size(); f < chosen.size(); ++f) EXPECT_EQ(chosen[f], "c") << "frame " << f;
+  EXPECT_DOUBLE_EQ(policy.estimate(candidates[2]), 0.8) << "the warm times, not the cold one";
+}
+
 }  // namespace
 }  // namespace scrim::model

@@ -9,8 +9,9 @@
 // composites after every render: what DSRB hides of the render imbalance by overlapping it says
 // nothing of how the model errs for those. Each frame:
 //   1. nothing measured yet: the model's best (the first frames come from the model alone);
-//   2. a trial in progress (the incumbent has fewer than `trial_samples` times) goes on while
-//      its estimate stays within `explore_margin` of the best measured one;
+//   2. a trial in progress (the incumbent has fewer than `trial_samples` times, its cold first
+//      frame counted) goes on while its estimate stays within `explore_margin` of the best
+//      measured one, or while only its cold frame is measured;
 //   3. else the cheapest untried candidate within that margin is tried (a second encoding only
 //      of the leading compositor, whose own factor ranks the others well enough);
 //   4. else the cheapest estimate, unless the incumbent's is within the hysteresis of it: half
@@ -35,7 +36,7 @@ class AutoPolicy {
  public:
   struct Settings {
     std::size_t window = 5;       // the times kept per candidate (its estimate is their median)
-    std::size_t trial_samples = 2;  // a trial's measured frames (a compositor's first warm ones still run cold)
+    std::size_t trial_samples = 2;  // a trial's measured frames: its compositor's cold first one and one warm
     double explore_margin = 0.5;  // an untried candidate within this fraction of the best measured is tried
     double least = 0.02, most = 0.10, unjudged = 0.05;  // the hysteresis's bounds, and before it can be judged
   };
@@ -54,6 +55,10 @@ class AutoPolicy {
 
   // A frame of `ran` (predicted model_s) took `seconds`.
   void record(const Candidate& ran, double seconds);
+  // Its compositor's first frame (fresh buffers, cold caches) took `seconds`: it counts towards
+  // the trial, but is the candidate's estimate only until a warm frame is measured, ends no
+  // trial by itself and teaches no factor.
+  void record_cold(const Candidate& ran, double seconds);
   // The candidate to run of `candidates`, priced by the model (model_s), the model's best first;
   // it becomes the incumbent.
   Pick choose(const std::vector<Candidate>& candidates);
@@ -68,6 +73,7 @@ class AutoPolicy {
 
   Settings settings_;
   std::map<std::string, std::deque<double>> times_;              // by candidate key
+  std::map<std::string, double> cold_;                           // a first frame, by candidate key
   std::map<std::string, std::deque<double>> ratios_;             // measured over model, by compositor
   std::map<std::string, bool> overlapping_;                      // each compositor run: does it overlap rendering
   std::string incumbent_;
