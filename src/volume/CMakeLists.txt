@@ -1,6 +1,6 @@
 scrim_part(volume SOURCES scalar_type.cpp volume.cpp gzip_stream.cpp data_layout.cpp
            raw_source.cpp nrrd_source.cpp vti_source.cpp vti_xml.cpp vti_bytes.cpp hdf5_source.cpp synthetic.cpp open_volume.cpp
-           netcdf_source.cpp volume_series.cpp file_series.cpp collection_series.cpp
+           netcdf_source.cpp mirrored_region.cpp volume_series.cpp file_series.cpp collection_series.cpp
            DEPS scrim_base ZLIB::ZLIB OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 if(SCRIM_HAVE_HDF5)
   target_compile_definitions(scrim_volume PRIVATE SCRIM_HAVE_HDF5 $<$<BOOL:${HDF5_IS_PARALLEL}>:SCRIM_HDF5_PARALLEL>)

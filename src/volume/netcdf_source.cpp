@@ -6,8 +6,10 @@
 // one named time/t, or whose coordinate variable has units "... since ..."). C order as in HDF5:
 // the last dimension varies fastest, so dims (X, Y, Z) come from the shape reversed.
 // Geometry from the coordinate variables (a 1-D variable named like its dimension): the first value
-// is the origin, the constant difference the spacing; irregular or descending coordinates are
-// refused (scrim renders regular grids). A dimension without one gets spacing 1, origin 0.
+// is the origin, the constant difference the spacing; a descending axis (latitude from north to
+// south, levels from the top) is presented ascending — origin its last value, grid index i the
+// file's n − 1 − i — and irregular coordinates are refused (scrim renders regular grids). A
+// dimension without one gets spacing 1, origin 0.
 // _FillValue voxels of floating variables become NaN (then --nan-value); packed variables
 // (scale_factor/add_offset) are refused rather than rendered in packed units.
 //
@@ -27,6 +29,7 @@
 #endif
 
 #include "scrim/base/strings.hpp"
+#include "mirrored_region.hpp"
 #include "volume_sources.hpp"
 
 namespace scrim::volume {
@@ -216,6 +219,7 @@ struct Layout {
   std::vector<double> times;  // the time coordinate, when there is one
   std::optional<ValueRange> stored_range;
   std::optional<double> fill;
+  AxisFlips flip{false, false, false};  // axes whose coordinates descend
 };
 
 Layout layout_of(const NcFile& f, const std::string& wanted) {
@@ -264,14 +268,18 @@ Layout layout_of(const NcFile& f, const std::string& wanted) {
     if (n < 2) continue;
     const double step = c[1] - c[0];
     const std::string axis = dim_name(f, dim);
-    if (!(step > 0))
-      throw Error(cat(l.name, ": coordinate '", axis, "' is ", step < 0 ? "descending" : "not increasing",
-                      "; scrim renders regular grids with increasing coordinates (reverse it: ncpdq -a -", axis, ")"));
+    if (!(step != 0) || !std::isfinite(step))
+      throw Error(cat(l.name, ": coordinate '", axis, "' repeats its first value (", c[0], ", ", c[1],
+                      "); scrim renders regular grids: give the axis distinct, evenly spaced coordinates"));
     for (std::size_t i = 1; i < n; ++i)
       if (std::fabs((c[i] - c[i - 1]) - step) > 1e-6 * std::fabs(step))
         throw Error(cat(l.name, ": coordinate '", axis, "' is irregular (", c[i - 1], " → ", c[i], " after a step of ",
                         step, "); scrim renders regular grids: resample it onto a uniform grid first"));
-    g.spacing[a] = step;
+    g.spacing[a] = std::fabs(step);
+    if (step < 0) {
+      g.origin[a] = c[n - 1];
+      l.flip[static_cast<std::size_t>(a)] = true;
+    }
   }
   validate(g, l.name);
   l.info.type = *type;
@@ -321,9 +329,10 @@ class NetcdfSource final : public VolumeSource {
       start.push_back(static_cast<std::size_t>(step_));
       count.push_back(1);
     }
+    const Box3i file_box = file_order_box(box, info_.grid.dims, layout_.flip);
     for (int a = 2; a >= 0; --a) {
-      start.push_back(static_cast<std::size_t>(box.lo[a]));
-      count.push_back(static_cast<std::size_t>(box.hi[a] - box.lo[a]));
+      start.push_back(static_cast<std::size_t>(file_box.lo[a]));
+      count.push_back(static_cast<std::size_t>(file_box.hi[a] - file_box.lo[a]));
     }
     {
       std::lock_guard<std::mutex> lock(netcdf_mutex());
@@ -337,6 +346,7 @@ class NetcdfSource final : public VolumeSource {
                         "); the file is truncated or corrupted: check it with `ncdump -h ", path_.string(), "`"));
     }
     if (layout_.fill) replace_fill(v, *layout_.fill);
+    if (layout_.flip[0] || layout_.flip[1] || layout_.flip[2]) return mirrored_region(v, info_.grid, box, layout_.flip);
     return v;
   }
 

@@ -14,6 +14,7 @@
 #include <regex>
 
 #include "data_layout.hpp"
+#include "mirrored_region.hpp"
 #include "scrim/base/strings.hpp"
 #include "scrim/volume/volume_source.hpp"
 #include "volume_sources.hpp"
@@ -38,7 +39,7 @@ constexpr long long kMaxDataFiles = 1 << 20;
 struct Header {
   Grid grid;
   DataLayout layout;
-  std::array<bool, 3> flip{false, false, false};
+  AxisFlips flip{false, false, false};
 };
 
 class HeaderParser {
@@ -411,29 +412,10 @@ class NrrdSource final : public VolumeSource {
   Volume read_region(const Box3i& requested) const override {
     const Grid& g = header_.grid;
     Box3i box = intersect(requested, g.index_box());
-    // The box in the file's own index order (mirrored on flipped axes).
-    Box3i file_box = box;
-    for (int a = 0; a < 3; ++a)
-      if (header_.flip[static_cast<std::size_t>(a)] && !box.empty()) {
-        file_box.lo[a] = g.dims[a] - box.hi[a];
-        file_box.hi[a] = g.dims[a] - box.lo[a];
-      }
-    Volume v = read_layout_region(header_.layout, g, file_box);
+    Volume v = read_layout_region(header_.layout, g, file_order_box(box, g.dims, header_.flip));
     // Not `file_box == box`: a box symmetric on a flipped axis (the whole axis) still needs mirroring.
     if (!header_.flip[0] && !header_.flip[1] && !header_.flip[2]) return v;
-    Volume out(g, v.type(), box);
-    const Vec3i n = box.size();
-    const std::size_t es = scalar_size(v.type());
-    for (int64_t k = 0; k < n.z; ++k)
-      for (int64_t j = 0; j < n.y; ++j)
-        for (int64_t i = 0; i < n.x; ++i) {
-          int64_t si = header_.flip[0] ? n.x - 1 - i : i;
-          int64_t sj = header_.flip[1] ? n.y - 1 - j : j;
-          int64_t sk = header_.flip[2] ? n.z - 1 - k : k;
-          std::memcpy(out.bytes().data() + ((k * n.y + j) * n.x + i) * es,
-                      v.bytes().data() + ((sk * n.y + sj) * n.x + si) * es, es);
-        }
-    return out;
+    return mirrored_region(v, g, box, header_.flip);
   }
 
  private:

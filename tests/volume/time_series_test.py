@@ -37,7 +37,9 @@ def write_nrrd(path, a, spacing=(1, 1, 1), origin=(0, 0, 0)):
         f.write(header.encode() + a.astype("<f4").tobytes())
 
 
-def write_netcdf(path, fmt, timed=True, irregular=False, actual_range=None):
+def write_netcdf(path, fmt, timed=True, irregular=False, actual_range=None, descending=""):
+    """`descending`: axes ("x", "y", "z") stored in descending order — coordinates and voxels
+    reversed, the same field on the same grid (as latitude from north to south is)."""
     d = netCDF4.Dataset(path, "w", format=fmt)
     if timed:
         d.createDimension("time", None)
@@ -48,16 +50,22 @@ def write_netcdf(path, fmt, timed=True, irregular=False, actual_range=None):
         c = o + s * np.arange(N)
         if irregular and axis == "y":
             c[5:] += 0.25
+        if axis in descending:
+            c = c[::-1]
         d.createVariable(axis, "f8", (axis,))[:] = c
+    def stored(a):
+        for axis in descending:
+            a = np.flip(a, axis="zyx".index(axis))
+        return a
     v = d.createVariable("density", "f4", ("time", "z", "y", "x") if timed else ("z", "y", "x"))
     if actual_range:
         v.actual_range = np.array(actual_range, dtype="f4")
     if timed:
         for t in range(STEPS):
-            v[t] = field(t)
+            v[t] = stored(field(t))
             d["time"][t] = 100 + 10 * t
     else:
-        v[:] = field(2)
+        v[:] = stored(field(2))
     d.close()
 
 
@@ -145,6 +153,27 @@ class TimeSeriesTest(unittest.TestCase):
             out = f"{self.dir}/still_{fmt}.png"
             self.render(path, out, "--range", self.range)
             self.assertSameImage(out, self.reference(2, nc=True))
+
+    def test_descending_coordinates_render_as_the_ascending_file(self):
+        # Latitude from north to south, levels from the top: the same grid and field, reversed in
+        # the file. On one rank and on two (each reads only its brick, mirrored).
+        for fmt, axes in (("NETCDF4", "y"), ("NETCDF3_CLASSIC", "xz")):
+            path = f"{self.dir}/descending_{axes}.nc"
+            write_netcdf(path, fmt, descending=axes)
+            r = run("info", f"{path}:density")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("spacing:  0.5 1 2", r.stdout)
+            self.assertIn("origin:   10 -3 7", r.stdout)
+            for ranks in (1, 2):
+                with self.subTest(axes=axes, ranks=ranks):
+                    out = f"{self.dir}/descending_{axes}_{ranks}.png"
+                    self.render(f"{path}:density", out, "--time", "120", np_=ranks)
+                    ascending = f"{self.dir}/ascending_{ranks}.png"
+                    if not os.path.exists(ascending):
+                        self.render(f"{self.dir}/run4.nc:density", ascending, "--time", "120", np_=ranks)
+                    self.assertSameImage(out, ascending)
+                    if ranks == 1:
+                        self.assertSameImage(out, self.reference(2, nc=True))
 
     def test_irregular_coordinates_are_refused(self):
         path = f"{self.dir}/irregular.nc"
