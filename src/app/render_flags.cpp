@@ -117,7 +117,10 @@ void apply_flags(const RenderFlags& f, scene::Scene& s) {
     if (f.opts.count(option) && f.given(option) && f.opts.at(option)->results().back().empty())
       throw Error(cat(option == std::string("volume") ? "the volume" : option, " is given an empty name; give a file",
                       option == std::string("volume") ? " (or leave it out for the built-in scene)" : ""));
-  if (!f.volume.empty()) s.volume.path = f.volume;
+  if (!f.volume.empty()) {
+    s.volume.path = f.volume;
+    s.volume.time.clear();  // a scene's step was of its own volume
+  }
   if (f.given("--dims")) s.volume.dims = parse_dims(f.dims);
   if (f.given("--type")) s.volume.type = f.type;
   if (f.given("--endian")) s.volume.endian = f.endian;

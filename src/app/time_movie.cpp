@@ -25,11 +25,8 @@ namespace {
 
 constexpr int kMaxPrefetch = 16;
 
-scene::VolumeSpec volume_spec(const RenderFlags& f) {
-  scene::Scene s;
-  apply_flags(f, s);
-  return s.volume;
-}
+// The volume the render names: the command line's, else the --scene file's (with its "time").
+scene::VolumeSpec volume_spec(const RenderFlags& f) { return RenderSession::scene_for(f, {}).volume; }
 
 std::string step_label(const volume::VolumeSeries& series, int64_t step) {
   return series.has_times() ? cat("step ", step, ", time ", *series.step(step).time) : cat("step ", step);
@@ -54,9 +51,16 @@ void add_time_options(CLI::App& cmd, TimeFlags& f) {
 
 bool renders_series(const RenderFlags& r, const TimeFlags& t) {
   if (t.given()) return true;
-  if (r.volume.empty()) return false;
+  scene::VolumeSpec spec;
   try {
-    return volume::open_series(r.volume, raw_options(volume_spec(r))) != nullptr;
+    spec = volume_spec(r);  // the command line's volume, else the scene file's
+  } catch (const std::exception&) {
+    return false;  // run_render reports it on every rank
+  }
+  if (!spec.time.empty()) return true;
+  if (spec.path.empty()) return false;
+  try {
+    return volume::open_series(spec.path, raw_options(spec)) != nullptr;
   } catch (const std::exception&) {
     return true;  // run_time_render reports it on every rank
   }
@@ -116,23 +120,28 @@ SeriesChoice choose_series(RenderFlags& f, const TimeFlags& t, const comm::Commu
                          ? std::string()
                          : "this rank was given other parameters than rank 0 (--time, --times or --prefetch differ); "
                            "every rank must run the same command line");
-  const scene::VolumeSpec spec = volume_spec(f);
+  scene::VolumeSpec spec;
   comm::collectively(world, [&] {
+    spec = volume_spec(f);
     if (t.time_option && t.time_option->count() > 0 && c.movie)
       throw Error("--time picks one step and --times a movie of several; give one of them");
     if (t.prefetch < 0 || t.prefetch > kMaxPrefetch)
       throw Error(cat("--prefetch ", t.prefetch, " must be between 0 and ", kMaxPrefetch,
                       " (each step read ahead holds a brick in memory)"));
-    if (f.volume.empty())
+    if (spec.path.empty())
       throw Error("--time/--times need a time series as the volume (run_%04d.nrrd, out/*.vti, run.series, run.pvd, "
                   "run.h5:/step_%04d/data, run.nc:VARIABLE)");
-    c.series = volume::open_series(f.volume, raw_options(spec));
+    c.series = volume::open_series(spec.path, raw_options(spec));
     if (!c.series)
-      throw Error(cat("--time/--times: '", f.volume, "' is a single volume, not a time series; name one as ",
+      throw Error(cat(spec.time.empty() ? "--time/--times" : "the scene's volume \"time\"", ": '", spec.path,
+                      "' is a single volume, not a time series; name one as ",
                       "run_%04d.nrrd, 'out/*.vti', run.series, run.pvd, run.h5:/step_%04d/data or run.nc:VARIABLE"));
+    // One step: --time, else the scene file's volume "time", else the first.
     const bool one = t.time_option && t.time_option->count() > 0;
     c.steps = c.movie ? volume::parse_step_range(t.times, c.series->size(), "--times")
-                      : std::vector<int64_t>{one ? c.series->find_step(t.time, "--time") : 0};
+              : one   ? std::vector<int64_t>{c.series->find_step(t.time, "--time")}
+              : !spec.time.empty() ? std::vector<int64_t>{c.series->find_step(spec.time, "the scene's volume \"time\"")}
+                                   : std::vector<int64_t>{0};
   });
   // One range for every frame, over every step of the series: a step renders the same alone
   // (--time) and in any movie.

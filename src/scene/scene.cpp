@@ -157,6 +157,13 @@ Scene scene_from_json(const json& j, const fs::path& base, const std::string& so
       f.get("spacing", s.volume.spacing);
       f.get("header_skip", s.volume.header_skip);
       f.get("nan_value", s.volume.nan_value);
+      if (f.has("time")) {  // a number (time value or index) or its text, as --time takes it
+        const json& t = f["time"];
+        if (!t.is_number() && !t.is_string())
+          throw Error(cat("scene ", source, " \"volume\": \"time\" must be a number or a string (a step's time "
+                          "value, else its index)"));
+        s.volume.time = t.is_string() ? t.get<std::string>() : t.dump();
+      }
     }
   }
   if (top.has("image")) {
@@ -267,6 +274,7 @@ json to_json(const Scene& s) {
   if (s.volume.spacing) v["spacing"] = vec(*s.volume.spacing);
   if (s.volume.header_skip) v["header_skip"] = s.volume.header_skip;
   v["nan_value"] = s.volume.nan_value;
+  if (!s.volume.time.empty()) v["time"] = s.volume.time;
   j["volume"] = v;
   j["image"] = {{"width", s.width}, {"height", s.height}};
   const CameraSpec& c = s.camera;

@@ -6,6 +6,7 @@ the step asked for, with its spacing, the same as the single file of that step; 
 rank and two); a missing, corrupt or mismatched step stops every rank naming it, and leaves no
 movie behind. Written with numpy, h5py and netCDF4 here."""
 import filecmp
+import json
 import os
 import subprocess
 import sys
@@ -174,6 +175,32 @@ class TimeSeriesTest(unittest.TestCase):
                     self.assertSameImage(out, ascending)
                     if ranks == 1:
                         self.assertSameImage(out, self.reference(2, nc=True))
+
+    def test_a_scene_file_names_a_series_and_its_step(self):
+        # "volume": {"path": SERIES, "time": T} renders step T as --time does (the path relative to
+        # the scene's folder; T a time value, else an index); without "time" the first step; --time
+        # overrides it; a step the series lacks is refused naming the scene's key.
+        d = self.dir
+        scene = f"{d}/run/series_scene.json"
+        cases = (({"path": "run_%04d.nrrd", "time": 2}, 2), ({"path": "run.series", "time": "0.5"}, 1),
+                 ({"path": "run.series"}, 0))
+        for volume, step in cases:
+            with self.subTest(volume=volume):
+                with open(scene, "w") as f:
+                    json.dump({"volume": volume}, f)
+                out = f"{d}/scene_{step}.png"
+                r = run("render", "--scene", scene, "-o", out, *SIZE)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertSameImage(out, self.reference(step))
+        r = run("render", "--scene", scene, "--time", "1.5", "-o", f"{d}/scene_override.png", *SIZE)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertSameImage(f"{d}/scene_override.png", self.reference(3))
+        with open(scene, "w") as f:
+            json.dump({"volume": {"path": "run.series", "time": 99}}, f)
+        r = run("render", "--scene", scene, "-o", f"{d}/scene_bad.png", *SIZE)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("the scene's volume \"time\"", r.stderr)
+        self.assertFalse(os.path.exists(f"{d}/scene_bad.png"))
 
     def test_irregular_coordinates_are_refused(self):
         path = f"{self.dir}/irregular.nc"

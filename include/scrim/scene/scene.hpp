@@ -28,6 +28,7 @@ struct VolumeSpec {
   std::optional<Vec3d> spacing;
   int64_t header_skip = 0;
   double nan_value = 0;  // what NaN/Inf voxels are replaced with
+  std::string time;       // a time series' step (its time value, else its index; as --time); empty: the first
 };
 
 struct CameraSpec {
