@@ -43,18 +43,20 @@ struct PacketState {
   typename S::F r = S::zero(), g = S::zero(), b = S::zero(), t = S::set1(1.0f);
 };
 
-// Empty-space jump. Every active lane's sample k lies in a macro cell the transfer function
-// leaves invisible; returns how many of the following samples (k + 1 … k + m) can be skipped too,
-// because each lane's samples up to there stay in its cell and no waiting lane starts. The guess
-// (the nearest cell face along each lane's ray) is checked by computing the last skipped sample
-// exactly as the march does: positions grow monotonically with k, so if that sample is in the
-// cell, so is every one before it. A failed check skips less, so the image never changes.
-// Out of line: it runs only on empty steps, and inlined it would crowd the march's registers.
+// Runs of samples in one macro cell. Returns m such that every `active` lane's samples k … k + m
+// stay in the macro cell of its sample k (up to its ray's last sample), and no `waiting` lane
+// starts before k + m + 1. The guess (the nearest cell face along each lane's ray) is checked by
+// computing the last sample exactly as the march does: positions grow monotonically with k, so if
+// that sample is in the cell, so is every one before it; a failed check gives a shorter run. The
+// march uses it twice: where every lane's cell is invisible, it jumps the run (empty-space jump);
+// where every lane's cell is visible, it skips the run's visibility reads. Either way the samples
+// classified, and so the image, are the scalar marcher's.
+// Out of line: inlined it would crowd the march's registers.
 template <typename S>
-[[gnu::noinline]] int64_t empty_steps_ahead(const Packet<S>& p, int64_t k, const typename S::M& active,
-                                            const typename S::M& pending, const typename S::F& gx,
-                                            const typename S::F& gy, const typename S::F& gz,
-                                            const typename S::F& inv_cell) {
+[[gnu::noinline]] int64_t steps_in_cells(const Packet<S>& p, int64_t k, const typename S::M& active,
+                                         const typename S::M& waiting, const typename S::F& gx,
+                                         const typename S::F& gy, const typename S::F& gz,
+                                         const typename S::F& inv_cell) {
   using F = typename S::F;
   using M = typename S::M;
   const F zero = S::zero(), one = S::set1(1.0f), cell = S::set1(static_cast<float>(MacroCellGrid::kCell));
@@ -71,7 +73,6 @@ template <typename S>
   // Samples strictly before the face stay in the cell; lanes still to start (their first sample
   // at rel = first) must not be passed.
   const F rel = S::set1(static_cast<float>(k - p.k0));
-  const M waiting = S::mask_andnot(pending, active);
   const F allowed = S::select(active, S::sub(S::ceil(ahead), one),
                               S::select(waiting, S::sub(S::sub(p.first, rel), one), inf));
   float lanes[S::W];
@@ -126,6 +127,8 @@ unsigned march_packet(const MarchContext& c, const SimdSampler<T, S>& sample, co
   const F cell_sy = S::set1(c.cell_stride_y), cell_sz = S::set1(c.cell_stride_z);
   const int* visibility = c.visibility;
   M alive = S::le(p.first, p.last);
+  int64_t visible_until = -1;  // every lane of `checked` stays in a visible cell up to this sample
+  unsigned checked = 0;
   for (int64_t k = p.k0; k <= p.k1; ++k) {
     const F rel = S::set1(static_cast<float>(k - p.k0));
     const M pending = S::mask_and(alive, S::le(rel, p.last));
@@ -136,7 +139,7 @@ unsigned march_packet(const MarchContext& c, const SimdSampler<T, S>& sample, co
     const F gx = S::select(active, S::fmadd(kf, p.dg[0], p.g0[0]), safe_x);
     const F gy = S::select(active, S::fmadd(kf, p.dg[1], p.g0[1]), safe_y);
     const F gz = S::select(active, S::fmadd(kf, p.dg[2], p.g0[2]), safe_z);
-    if (visibility) {
+    if (visibility && !(k <= visible_until && (S::bits(active) & ~checked) == 0)) {
       // Empty-space skipping: lanes whose sample lies in a macro cell that the transfer
       // function leaves invisible classify to zero opacity; when no lane is left, nothing is
       // sampled.
@@ -147,12 +150,16 @@ unsigned march_packet(const MarchContext& c, const SimdSampler<T, S>& sample, co
       const M seen = S::mask_and(S::nonzero(S::template load<4, 4>(visibility, S::offsets(cell))), active);
       stats.samples_skipped += std::popcount(S::bits(active)) - std::popcount(S::bits(seen));
       if (!S::bits(seen)) {
-        const int64_t m = empty_steps_ahead<S>(p, k, active, pending, gx, gy, gz, inv_cell);
+        const int64_t m = steps_in_cells<S>(p, k, active, S::mask_andnot(pending, active), gx, gy, gz, inv_cell);
         const int64_t jumped = skipped_lane_samples<S>(p, k, active, m);
         stats.samples_skipped += jumped;
         stats.samples_jumped += jumped;
         k += m;
         continue;
+      }
+      if (S::bits(seen) == S::bits(active)) {  // every lane visible: no more reads until one may leave its cell
+        visible_until = k + steps_in_cells<S>(p, k, active, S::mask_andnot(active, active), gx, gy, gz, inv_cell);
+        checked = S::bits(active);
       }
       active = seen;
     }
