@@ -13,12 +13,7 @@
 namespace scrim {
 namespace {
 
-struct Sparse {
-  volume::Volume data;
-  scene::TransferFunction tf;
-  scene::RenderSettings settings;
-  scene::Camera camera;
-};
+using Sparse = testing::MarchScene;
 
 // Three blobs of random size in an otherwise zero field; opacity is zero below a fifth of the
 // range, so that most macro cells are invisible and rays cross several of them.

@@ -14,12 +14,7 @@
 namespace scrim {
 namespace {
 
-struct Scene {
-  volume::Volume data;
-  scene::TransferFunction tf;
-  scene::RenderSettings settings;
-  scene::Camera camera;
-};
+using Scene = testing::MarchScene;
 
 // A smooth random field of `type` (sums of a few random waves) with a random transfer function
 // (zero opacity over part of the range, so that skipping has work) and a random orbit camera.

@@ -11,6 +11,14 @@
 
 namespace scrim::testing {
 
+// A volume with what it takes to render it: transfer function, settings and camera.
+struct MarchScene {
+  volume::Volume data;
+  scene::TransferFunction tf;
+  scene::RenderSettings settings;
+  scene::Camera camera;
+};
+
 inline render::PartialImage render_box(const volume::VolumeSource& source, const Box3d& owned,
                                        const scene::TransferFunction& tf,
                                        const scene::RenderSettings& settings,
