@@ -5,6 +5,10 @@ step's brick read ahead (--prefetch 1) and without (--prefetch 0), runs interlea
 each run's frames per second, read and wait seconds (scrim's own summary line) and the medians.
 
     /usr/bin/python3 bench/time_series_movie.py 'DIR/front_%04d.nrrd' [--steps 100] [--runs 3]
+        [--ranks 1,4] [--threads N]
+
+--threads N gives every rank N render threads (default: one rank all cores, several ranks one
+each); fewer render threads than cores leaves a core to the background read.
 """
 import argparse
 import os
@@ -18,11 +22,11 @@ LINE = re.compile(r"(\d+) steps in ([\d.]+) s \(([\d.]+) frames/s\); reading ([\
                   r"\((-?\d+)% hidden\); per rank per step \(slowest rank\) ([\d.]+ \w+) read for a brick of ([\d.]+ \w+)")
 
 
-def run(scrim, series, steps, ranks, prefetch, out):
+def run(scrim, series, steps, ranks, prefetch, out, threads=None):
     cmd = [scrim, "render", series, "--times", f"0:{steps - 1}", "--size", "512x512", "--range", "0,1.3", "--tf",
            "Black-Body Radiation", "--prefetch", str(prefetch), "-o", out]
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-               OMP_NUM_THREADS=str(os.cpu_count() if ranks == 1 else 1))
+               OMP_NUM_THREADS=str(threads or (os.cpu_count() if ranks == 1 else 1)))
     if ranks > 1:
         cmd = ["mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(ranks)] + cmd
     r = subprocess.run(cmd, capture_output=True, text=True, env=env, stdin=subprocess.DEVNULL, timeout=1800)
@@ -40,6 +44,7 @@ def main():
     p.add_argument("--runs", type=int, default=3)
     p.add_argument("--ranks", default="1,4")
     p.add_argument("--scrim", default="build/bin/scrim")
+    p.add_argument("--threads", type=int, default=None, help="render threads per rank")
     a = p.parse_args()
     configs = [(ranks, prefetch) for ranks in map(int, a.ranks.split(",")) for prefetch in (1, 0)]
     results = {c: [] for c in configs}
@@ -47,7 +52,7 @@ def main():
     try:
         for i in range(a.runs):
             for c in configs:  # interleaved: every configuration once per round
-                r = run(a.scrim, a.series, a.steps, c[0], c[1], os.path.join(scratch, "frames"))
+                r = run(a.scrim, a.series, a.steps, c[0], c[1], os.path.join(scratch, "frames"), a.threads)
                 results[c].append(r)
                 print(f"run {i} ranks {c[0]} prefetch {c[1]}: {r}", flush=True)
     finally:
