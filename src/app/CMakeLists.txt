@@ -17,3 +17,11 @@ target_sources(scrim_app PRIVATE time_movie.cpp step_prefetch.cpp)
 # shared library build on it (src/embed).
 target_sources(scrim_app PRIVATE renderer.cpp)
 set_source_files_properties(renderer.cpp PROPERTIES COMPILE_DEFINITIONS SCRIM_VERSION="${PROJECT_VERSION}")
+# scrim serve on a time series (issue 36's slider), and its JPEG frames while the user drags
+# (issue 35; libjpeg-turbo from Debian). Without libjpeg the drag frames are PNGs.
+target_sources(scrim_app PRIVATE served_volume.cpp jpeg_encoding.cpp)
+find_package(JPEG)
+if(JPEG_FOUND)
+  target_link_libraries(scrim_app PRIVATE JPEG::JPEG)
+  set_source_files_properties(jpeg_encoding.cpp PROPERTIES COMPILE_DEFINITIONS SCRIM_HAVE_JPEG)
+endif()

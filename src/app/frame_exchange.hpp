@@ -16,7 +16,8 @@ namespace scrim::app {
 struct ServedFrame {
   uint64_t id = 0;        // 1, 2, ... in the order rendered
   uint64_t request = 0;   // the request it answers
-  std::string png;        // empty when the request failed
+  std::string image;      // PNG or JPEG; empty when the request failed
+  std::string type;       // its Content-Type
   std::string meta_json;  // times, compositor, size, the equivalent `scrim render` options, or the error
 };
 

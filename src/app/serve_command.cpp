@@ -3,7 +3,8 @@
 // (http_server.cpp) and, whenever a new view is asked for, broadcasts it: all ranks change their
 // session to it (only what the change needs) and render together, and rank 0 encodes the frame
 // for the clients. The newest view wins, frames nobody took are dropped, frames while the user
-// drags are half size; a still frame is the PNG `scrim render` writes for the same view.
+// drags are half size (JPEG where libjpeg is built in); a still frame is the PNG `scrim render`
+// writes for the same view. On a time series the view names a step; only its bricks are read.
 //
 // Security: it listens on 127.0.0.1 unless --bind says otherwise; every request needs the random
 // token printed in the URL (401 without, 403 with another); requests naming another Host or
@@ -11,6 +12,7 @@
 // file — only views of the data the server was started with; sizes and rates are bounded.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -24,9 +26,12 @@
 #include "frame.hpp"
 #include "frame_exchange.hpp"
 #include "http_server.hpp"
+#include "jpeg_encoding.hpp"
 #include "render_flags.hpp"
 #include "render_session.hpp"
 #include "serve_page.hpp"
+#include "served_volume.hpp"
+#include "time_movie.hpp"
 #include "view_request.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/strings.hpp"
@@ -40,8 +45,13 @@ namespace scrim::app {
 
 namespace {
 
+// Reduced frames while dragging: JPEG at this quality (libjpeg's default; trame's interactive
+// frames use about the same).
+constexpr int kDragJpegQuality = 75;
+
 struct ServeFlags {
   RenderFlags render;
+  TimeFlags time;  // --time: the step of a series shown first
   int port = 8765;
   std::string bind = "127.0.0.1";
   std::string url_file;  // where the URL is written too (scripts and tests wait for it)
@@ -63,7 +73,7 @@ bool same_token(const std::string& a, const std::string& b) {
 }
 
 // The `scrim render` options that give the same frame as a served view (with the server's own).
-nlohmann::json equivalent_options(const scene::Scene& s) {
+nlohmann::json equivalent_options(const scene::Scene& s, const ServedVolume& volume) {
   nlohmann::json a = nlohmann::json::array({"--azimuth", precise(s.camera.azimuth), "--elevation",
                                             precise(s.camera.elevation), "--zoom", precise(s.camera.zoom), "--size",
                                             cat(s.width, "x", s.height), "--tf", s.transfer_function.preset,
@@ -72,13 +82,14 @@ nlohmann::json equivalent_options(const scene::Scene& s) {
   if (s.depth_of_field.focus_pixel)
     a.insert(a.end(), {"--dof", "--focus-pixel",
                        cat(precise((*s.depth_of_field.focus_pixel)[0]), ",", precise((*s.depth_of_field.focus_pixel)[1]))});
+  for (const std::string& t : volume.time_options()) a.push_back(t);
   return a;
 }
 
 class Server {
  public:
-  Server(const ServeFlags& f, RenderSession& session, const std::string& token)
-      : flags_(f), session_(session), token_(token) {}
+  Server(const ServeFlags& f, RenderSession& session, ServedVolume& volume, const std::string& token)
+      : flags_(f), session_(session), volume_(volume), token_(token) {}
 
   HttpResponse handle(const HttpRequest& q) {
     const std::string host = q.header("host");
@@ -97,7 +108,7 @@ class Server {
     if (q.path == "/info" && q.method == "GET") return {200, "application/json", info_, {}};
     if (q.path == "/view" && q.method == "POST") {
       try {
-        (void)parse_view_request(q.body);
+        (void)parse_view_request(q.body, volume_.steps());
       } catch (const Error& e) {
         return {422, "text/plain", cat(e.what(), "\n"), {}};
       }
@@ -114,8 +125,8 @@ class Server {
       }
       const std::optional<ServedFrame> frame = exchange_.frame_after(after, std::chrono::seconds(10));
       if (!frame) return {204, "text/plain", "", {}};
-      return {frame->png.empty() ? 422 : 200, frame->png.empty() ? "application/json" : "image/png",
-              frame->png.empty() ? frame->meta_json : frame->png,
+      return {frame->image.empty() ? 422 : 200, frame->image.empty() ? "application/json" : frame->type,
+              frame->image.empty() ? frame->meta_json : frame->image,
               {{"X-Scrim-Frame", cat(frame->id)}, {"X-Scrim-Meta", frame->meta_json}}};
     }
     if (q.path == "/" || q.path == "/info" || q.path == "/view" || q.path == "/frame")
@@ -134,10 +145,12 @@ class Server {
       for (const composite::CompositorInfo& c : composite::registry())
         if (c.ordered && c.name.rfind("icet:", 0) != 0) compositors.push_back(c.name);
       nlohmann::json view = nlohmann::json::parse(view_of(base));
+      if (volume_.is_series()) view["time_step"] = volume_.first_step();
       info_ = nlohmann::json{{"presets", scene::builtin_preset_names()},
                              {"compositors", compositors},
                              {"view", view},
                              {"volume", base.volume.path},
+                             {"series", volume_.info()},
                              {"ranks", world.size()}}
                   .dump();
       exchange_.submit(view.dump());  // the first frame: the view the server was started with
@@ -187,10 +200,12 @@ class Server {
     frame.request = request;
     nlohmann::json meta = {{"request", request}, {"ranks", world.size()}};
     try {
-      const ViewRequest view = parse_view_request(message);  // checked on rank 0 already
+      const ViewRequest view = parse_view_request(message, volume_.steps());  // checked on rank 0 already
       const scene::Scene next = apply_view_request(base, view);
       Stopwatch clock;
-      session_.change_scene(next);
+      const std::vector<std::string> redone = session_.change_scene(next);
+      if (std::find(redone.begin(), redone.end(), "brick") != redone.end()) volume_.session_reloaded();
+      const double read_s = volume_.show(session_, view.time_step.value_or(volume_.first_step()));
       const RankRecord before = session_.record();
       const image::Image image = render_frame(session_, true);
       const RankRecord after = session_.record();
@@ -200,9 +215,13 @@ class Server {
       if (session_.display()) {
         Stopwatch encode;
         const scene::Scene& s = session_.scene();
-        frame.png = image::png_bytes(image, {{static_cast<float>(s.background.r), static_cast<float>(s.background.g),
-                                              static_cast<float>(s.background.b), 1.0f},
-                                             s.transparent});
+        const image::PngOptions png{{static_cast<float>(s.background.r), static_cast<float>(s.background.g),
+                                     static_cast<float>(s.background.b), 1.0f},
+                                    s.transparent};
+        // JPEG has no alpha: a --transparent server sends PNGs throughout.
+        const bool jpeg = view.interacting && jpeg_available() && !s.transparent;
+        frame.image = jpeg ? jpeg_bytes(image, png.background, kDragJpegQuality) : image::png_bytes(image, png);
+        frame.type = jpeg ? "image/jpeg" : "image/png";
         meta.update({{"frame", exchange_frame_ + 1},
                      {"width", s.width},
                      {"height", s.height},
@@ -210,10 +229,14 @@ class Server {
                      {"render_s", render_s},
                      {"composite_s", composite_s},
                      {"encode_s", encode.seconds()},
+                     {"format", jpeg ? "jpeg" : "png"},
+                     {"bytes", frame.image.size()},
+                     {"read_s", read_s},
+                     {"time_step", volume_.step()},
                      {"frame_s", clock.seconds()},
                      {"compositor", session_.compositor().name()},
                      {"decision", session_.last_decision()},
-                     {"args", equivalent_options(s)}});
+                     {"args", equivalent_options(s, volume_)}});
       }
     } catch (const Error& e) {  // collective: every rank has the same message
       meta["error"] = e.what();
@@ -227,6 +250,7 @@ class Server {
 
   const ServeFlags& flags_;
   RenderSession& session_;
+  ServedVolume& volume_;
   std::string token_;
   FrameExchange exchange_;
   std::string info_;
@@ -248,7 +272,8 @@ void run_serve(ServeFlags& f) {
       throw Error("--timings and --trace time one command's frames; scrim serve shows each frame's times on the page");
   });
   r.output = "frame.png";  // the frames are opaque PNGs (unless --transparent)
-  RenderSession session(r, world, {});
+  ServedVolume volume(r, f.time, world);  // a time series: the series' range over every step
+  RenderSession session(r, world, {}, volume.take_first_source());
   session.set_quiet(true);
   if (!r.given("--compositor") && r.scene_file.empty()) {  // the page starts with auto's choice
     scene::Scene automatic = session.scene();
@@ -256,7 +281,7 @@ void run_serve(ServeFlags& f) {
     session.change_scene(automatic);
   }
   const std::string token = world.broadcast(world.rank() == kDisplayRank ? random_token() : std::string(), kDisplayRank);
-  Server server(f, session, token);
+  Server server(f, session, volume, token);
   server.run();
 }
 
@@ -272,6 +297,9 @@ Action add_serve_command(CLI::App& app) {
   cmd->add_option("--bind", f->bind, "Address to listen on (0.0.0.0: every interface; the token still guards it)")
       ->capture_default_str();
   cmd->add_option("--url-file", f->url_file, "Also write the page's URL (with its token) into this file");
+  f->time.time_option = cmd->add_option("--time", f->time.time,
+                                        "A time series' step shown first: its time value when the series has times, "
+                                        "else its index (default: the first); the page's slider picks the others");
   return [f] { run_serve(*f); };
 }
 

@@ -3,8 +3,9 @@
 namespace scrim::app {
 
 // The protocol (docs/serve.md): POST /view?token=T with the view as JSON (the newest wins);
-// GET /frame?token=T&after=N waits for a frame newer than N (PNG; X-Scrim-Frame: its number,
-// X-Scrim-Meta: its times as JSON). While the user drags, frames come at half size.
+// GET /frame?token=T&after=N waits for a frame newer than N (PNG, or JPEG while the user drags;
+// X-Scrim-Frame: its number, X-Scrim-Meta: its times as JSON). While the user drags, frames come
+// at half size. On a time series the view's time_step picks the step (the slider).
 const char* const kServePage = R"PAGE(<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>scrim serve</title>
 <style>
@@ -14,6 +15,7 @@ body { margin: 0; font: 13px system-ui, sans-serif; background: #1b1d21; color: 
 #frame.dragging { cursor: grabbing; }
 #panel { width: 290px; padding: 12px; background: #24272c; display: flex; flex-direction: column; gap: 10px; }
 label { display: flex; flex-direction: column; gap: 3px; }
+[hidden] { display: none !important; }
 select, canvas { background: #111; color: #ddd; border: 1px solid #444; }
 canvas { cursor: crosshair; }
 #stats { white-space: pre-wrap; font: 12px ui-monospace, monospace; color: #9c9; margin: 0; }
@@ -29,6 +31,8 @@ small { color: #888; }
     <small>click: add a point · drag: move · double-click: remove</small></label>
   <label>Compositor <select id="compositor"></select></label>
   <label>Size <select id="size"></select></label>
+  <label id="timeRow" hidden>Time <input type="range" id="time" min="0" max="0" step="1" value="0">
+    <small id="timeLabel"></small></label>
   <label><span><input type="checkbox" id="dof"> depth of field — click the image to focus</span></label>
   <pre id="stats">connecting…</pre>
   <div id="error"></div>
@@ -39,7 +43,7 @@ const token = new URLSearchParams(location.search).get("token") || "";
 const url = (p) => p + (p.includes("?") ? "&" : "?") + "token=" + encodeURIComponent(token);
 const $ = (id) => document.getElementById(id);
 const img = $("frame"), curve = $("curve"), stats = $("stats");
-let view = {};
+let view = {}, times = [];
 let points = [[0, 0], [1, 1]];
 let lastFrame = 0, sending = false, dirty = false, wheelTimer = null;
 const submitted = new Map();  // request number → time sent (input-to-pixels latency)
@@ -68,7 +72,7 @@ async function frames() {
         const meta = JSON.parse(r.headers.get("X-Scrim-Meta"));
         if (r.status === 200) {
           const old = img.src, blob = await r.blob();
-          window.scrim.lastPng = blob;
+          window.scrim.lastImage = blob;
           img.src = URL.createObjectURL(blob);
           if (old) URL.revokeObjectURL(old);
           $("error").textContent = "";
@@ -91,6 +95,8 @@ function show(m) {
   stats.textContent = m.error ? "" :
     `frame ${m.frame} (view ${m.request}) ${m.width}×${m.height}${m.reduced ? " (reduced while dragging)" : ""}\n` +
     `render ${ms(m.render_s)}  composite ${ms(m.composite_s)}  encode ${ms(m.encode_s)}\n` +
+    `${m.format.toUpperCase()} ${(m.bytes / 1024).toFixed(1)} KiB` + (times.length > 1 ? `  step ${m.time_step}` +
+    (m.read_s ? ` read in ${ms(m.read_s)}` : "") : "") + "\n" +
     `compositor ${m.compositor}${m.decision ? " — " + m.decision : ""}\n${m.ranks} rank${m.ranks > 1 ? "s" : ""}`;
 }
 
@@ -174,6 +180,18 @@ img.addEventListener("wheel", (e) => {
   clearTimeout(wheelTimer);
   wheelTimer = setTimeout(() => { view.interacting = false; send(); }, 250);
 }, { passive: false });
+function showTime() {
+  const t = view.time_step, value = times[t];
+  $("timeLabel").textContent = `step ${t} of ${times.length - 1}` + (value === null ? "" : ` · time ${value}`);
+}
+// Dragging the slider: reduced frames, each the newest step asked for (no reads queue up); the
+// still frame when it is let go.
+$("time").addEventListener("input", () => {
+  view.time_step = Number($("time").value); showTime(); view.interacting = true; send();
+});
+$("time").addEventListener("change", () => {
+  view.time_step = Number($("time").value); showTime(); view.interacting = false; send();
+});
 $("dof").addEventListener("change", () => {
   if (!$("dof").checked) { view.focus = null; send(); }
   else { view.focus = [Math.round(view.width / 2), Math.round(view.height / 2)]; send(); }
@@ -205,6 +223,13 @@ for (const id of ["preset", "compositor", "size"])
   img.style.width = view.width + "px"; img.style.height = view.height + "px";
   if (view.opacity) { points = []; for (let i = 0; i < view.opacity.length; i += 2) points.push([view.opacity[i], view.opacity[i + 1]]); }
   $("dof").checked = !!view.focus;
+  times = info.series.times.length ? info.series.times : [null];
+  if (times.length > 1) {
+    $("timeRow").hidden = false;
+    $("time").max = String(times.length - 1);
+    $("time").value = String(view.time_step);
+    showTime();
+  }
   drawCurve();
   frames();
 })();

@@ -22,7 +22,7 @@ double number(const nlohmann::json& v, const std::string& key, double lo, double
 
 }  // namespace
 
-ViewRequest parse_view_request(const std::string& text) {
+ViewRequest parse_view_request(const std::string& text, int64_t time_steps) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -66,6 +66,14 @@ ViewRequest parse_view_request(const std::string& text) {
       if (v.is_null()) continue;
       if (!v.is_array() || v.size() != 2) throw Error("'focus' must be [x, y] (a pixel) or null");
       r.focus = std::array<double, 2>{number(v[0], "focus", 0, kMaxServedSide), number(v[1], "focus", 0, kMaxServedSide)};
+    } else if (key == "time_step") {
+      const bool index = v.is_number_integer() && v.get<int64_t>() >= 0;
+      if (index && v.get<int64_t>() < time_steps) r.time_step = v.get<int64_t>();
+      else if (time_steps == 1)
+        throw Error("'time_step' must be 0: the server was started on a single volume, not a time series");
+      else
+        throw Error(cat("'time_step' must be a step index from 0 to ", time_steps - 1, " (the series has ",
+                        time_steps, " steps)"));
     } else {
       throw Error(cat("unknown key '", key, "' in the view request"));
     }

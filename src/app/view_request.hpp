@@ -1,12 +1,14 @@
 // ViewRequest: what a `scrim serve` client may ask for — a view of the data the server was
 // started with, never a file or a path: the orbit camera, the image size, a built-in transfer
-// function preset with an opacity curve, the compositor, a pixel to focus depth of field on, and
-// whether the user is dragging (then the frame is rendered at half size). Parsed strictly from
+// function preset with an opacity curve, the compositor, a pixel to focus depth of field on, a
+// time step of the server's series (by index), and whether the user is dragging (then the frame
+// is rendered at half size). Parsed strictly from
 // the client's JSON (unknown keys, wrong types, values out of range: refused with the reason), on
 // rank 0 before it is broadcast and again, identically, on every rank.
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,11 +28,13 @@ struct ViewRequest {
   std::optional<std::string> compositor;
   std::optional<std::array<double, 2>> focus;  // full-size pixel; null in JSON: depth of field off
   bool focus_given = false;
+  std::optional<int64_t> time_step;  // an index into the server's series
   bool interacting = false;
 };
 
-// Throws Error saying what is wrong with `json_text`.
-ViewRequest parse_view_request(const std::string& json_text);
+// Throws Error saying what is wrong with `json_text`. `time_steps`: how many steps the server's
+// volume has (1: a single volume, where only step 0 exists).
+ViewRequest parse_view_request(const std::string& json_text, int64_t time_steps = 1);
 
 // `base` (the scene the server started with) with the request over it; a reduced frame while
 // interacting (half the size, at least 16 px a side).

@@ -43,11 +43,11 @@ const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), "scrim-serve-test-"));
 const servers = [];
 
-async function startServer(ranks, name) {
+async function startServer(ranks, name, volume = VOLUME) {
   const urlFile = path.join(tmp, name + ".url");
   const env = { ...process.env, OMP_NUM_THREADS: "1", OMPI_ALLOW_RUN_AS_ROOT: "1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM: "1",
                 OMPI_MCA_rmaps_base_oversubscribe: "1", OMPI_MCA_mpi_yield_when_idle: "1" };
-  const serve = [scrim, "serve", VOLUME, "--size", SIZE, "--exact", "--port", "0", "--url-file", urlFile];
+  const serve = [scrim, "serve", volume, "--size", SIZE, "--exact", "--port", "0", "--url-file", urlFile];
   const cmd = ranks > 1 ? ["mpirun", "--oversubscribe", "--bind-to", "none", "-np", String(ranks), ...serve] : serve;
   const proc = spawn(cmd[0], cmd.slice(1), { env, stdio: ["ignore", "pipe", "pipe"], detached: true });
   let log = "";
@@ -60,15 +60,16 @@ async function startServer(ranks, name) {
   return { proc, url, base: url.slice(0, url.indexOf("/?")), token: new URL(url).searchParams.get("token"), log: () => log };
 }
 function stopServers() {
-  for (const p of servers) {
-    try { process.kill(-p.pid, "SIGTERM"); } catch (e) { /* gone already */ }
-  }
+  for (const p of servers) stopServer(p);
+}
+function stopServer(p) {
+  try { process.kill(-p.pid, "SIGTERM"); } catch (e) { /* gone already */ }
 }
 
 // `scrim render` for a served frame's view: the PNG's bytes.
-function freshRender(meta, extra = []) {
+function freshRender(meta, extra = [], volume = VOLUME) {
   const out = path.join(tmp, `fresh-${meta.frame}-${Math.random().toString(36).slice(2)}.png`);
-  execFileSync(scrim, ["render", VOLUME, "--exact", ...meta.args, ...extra, "-o", out],
+  execFileSync(scrim, ["render", volume, "--exact", ...meta.args, ...extra, "-o", out],
                { env: { ...process.env, OMP_NUM_THREADS: "1" }, stdio: "pipe", timeout: 60000 });
   return fs.readFileSync(out);
 }
@@ -87,14 +88,74 @@ async function waitForFrame(page, request, { reduced = false, timeout = 45000 } 
   return page.evaluate(async () => {
     const img = document.getElementById("frame");
     await img.decode();
-    const bytes = new Uint8Array(await window.scrim.lastPng.arrayBuffer());
+    const bytes = new Uint8Array(await window.scrim.lastImage.arrayBuffer());
     let s = "";
     for (const b of bytes) s += String.fromCharCode(b);
-    return { meta: window.scrim.lastMeta, png: btoa(s), frames: window.scrim.frames };
+    return { meta: window.scrim.lastMeta, png: btoa(s), type: window.scrim.lastImage.type, frames: window.scrim.frames };
   });
 }
 const pngOf = (f) => Buffer.from(f.png, "base64");
+const lastFrameNumber = (page) => page.evaluate(() => window.scrim.lastMeta ? window.scrim.lastMeta.frame : 0);
 const lastRequest = (page) => page.evaluate(() => window.scrim.lastMeta ? window.scrim.lastMeta.request : 0);
+
+// Every frame the page receives, with its type and meta (until stop()).
+function recordFrames(page) {
+  const frames = [];
+  const listen = (r) => {
+    if (!r.url().includes("/frame?") || r.status() !== 200) return;
+    try {
+      frames.push({ type: r.headers()["content-type"], meta: JSON.parse(r.headers()["x-scrim-meta"]) });
+    } catch (e) { /* the page went on */ }
+  };
+  page.on("response", listen);
+  return { frames, stop: () => page.off("response", listen) };
+}
+// A JPEG's width and height from its start-of-frame marker.
+function jpegSize(b) {
+  if (b[0] !== 0xff || b[1] !== 0xd8) return null;
+  for (let i = 2; i + 9 < b.length; i += 2 + b.readUInt16BE(i + 2)) {
+    if (b[i] !== 0xff) return null;
+    if (b[i + 1] >= 0xc0 && b[i + 1] <= 0xc3) return { height: b.readUInt16BE(i + 5), width: b.readUInt16BE(i + 7) };
+  }
+  return null;
+}
+
+// A small time series: NRRD steps of a blob that moves and brightens, in a ParaView .series with
+// times, written here.
+const SERIES_TIMES = [0.5, 1.25, 2, 2.75];
+function writeSeries() {
+  const n = 24, files = [];
+  SERIES_TIMES.forEach((time, t) => {
+    const v = Buffer.alloc(4 * n * n * n);
+    for (let z = 0; z < n; z++) for (let y = 0; y < n; y++) for (let x = 0; x < n; x++)
+      v.writeFloatLE(Math.exp(-((x - 5 - 4 * t) ** 2 + (y - 12) ** 2 + (z - 11) ** 2) / 18) * (1 + t),
+                     4 * ((z * n + y) * n + x));
+    const name = `blob_${t}.nrrd`;
+    fs.writeFileSync(path.join(tmp, name), Buffer.concat([Buffer.from(
+      `NRRD0004\ntype: float\ndimension: 3\nsizes: ${n} ${n} ${n}\nencoding: raw\nendian: little\n\n`), v]));
+    files.push({ name, time });
+  });
+  const series = path.join(tmp, "blob.nrrd.series");
+  fs.writeFileSync(series, JSON.stringify({ "file-series-version": "1.0", files }));
+  return series;
+}
+const postView = (server, view) => fetch(`${server.base}/view?token=${server.token}`, { method: "POST", body: JSON.stringify(view) });
+
+// The largest difference of two PNGs' 8-bit channels (decoded in the page), 999 when their sizes differ.
+const maxDifference = (page, a, b) => page.evaluate(async ([x, y]) => {
+  const pixels = async (png) => {
+    const bytes = Uint8Array.from(atob(png), (c) => c.charCodeAt(0));
+    const bitmap = await createImageBitmap(new Blob([bytes], { type: "image/png" }));
+    const c = new OffscreenCanvas(bitmap.width, bitmap.height), g = c.getContext("2d");
+    g.drawImage(bitmap, 0, 0);
+    return g.getImageData(0, 0, bitmap.width, bitmap.height).data;
+  };
+  const p = await pixels(x), q = await pixels(y);
+  if (p.length !== q.length) return 999;
+  let w = 0;
+  for (let i = 0; i < p.length; i++) w = Math.max(w, Math.abs(p[i] - q[i]));
+  return w;
+}, [a, b]);
 
 async function drag(page, dx, dy, steps) {
   const box = await (await page.$("#frame")).boundingBox();
@@ -134,6 +195,7 @@ async function main() {
     check(first.meta.width === 256 && pngOf(first).length > 1000, "an image appears");
     check(Buffer.compare(pngOf(first), freshRender(first.meta)) === 0, "the first frame equals scrim render's PNG");
     // --- a drag changes it; the still frame equals scrim render --------------------------------
+    const received = recordFrames(page);
     let before = await lastRequest(page);
     await drag(page, 60, 25, 6);
     const dragged = await waitForFrame(page, before + 1);
@@ -184,6 +246,33 @@ async function main() {
     check(settled < 8000, `the last view's still frame comes within 8 s of the release (took ${settled} ms)`);
     check(rendered <= 102, `no more frames than views (${rendered} frames for 100 drag events)`);
     check(still.meta.width === 256, "the still frame is full size");
+    // While dragging: reduced JPEGs of half the size; once still: the PNG.
+    received.stop();
+    const jpegs = received.frames.filter((f) => f.type === "image/jpeg");
+    check(jpegs.length > 0, `drag frames arrive as JPEG (${jpegs.length} of ${received.frames.length} frames)`);
+    check(jpegs.every((f) => f.meta.reduced && f.meta.format === "jpeg" && f.meta.width === 128),
+          "every JPEG frame is a reduced frame while dragging");
+    // One drag view from here: its frame is a 128x128 JPEG (read from the JPEG's own header).
+    const dragView = await (await postView(one, { azimuth: 77, interacting: true })).json();
+    let dragFrame = null;
+    for (let i = 0; i < 50 && !dragFrame; i++) {
+      const r = await fetch(`${one.base}/frame?token=${one.token}&after=${(await lastFrameNumber(page))}`);
+      if (r.status !== 200) continue;
+      const meta = JSON.parse(r.headers.get("x-scrim-meta"));
+      const body = Buffer.from(await r.arrayBuffer());
+      if (meta.request >= dragView.request) dragFrame = { type: r.headers.get("content-type"), size: jpegSize(body) };
+    }
+    check(dragFrame && dragFrame.type === "image/jpeg" && JSON.stringify(dragFrame.size) === '{"height":128,"width":128}',
+          `a drag view of a 256x256 view comes as a 128x128 JPEG (${JSON.stringify(dragFrame)})`);
+    check(received.frames.filter((f) => !f.meta.reduced).every((f) => f.type === "image/png" && f.meta.format === "png"),
+          "every still frame is a PNG");
+    check(still.type === "image/png", "the page shows the still frame as a PNG");
+    // A single volume: no time slider, and no step but 0.
+    check(await page.isHidden("#timeRow"), "no time slider on a single volume");
+    const noSteps = await postView(one, { time_step: 1 });
+    check(noSteps.status === 422 && (await noSteps.text()).includes("single volume, not a time series"),
+          "a single volume refuses time_step 1 with a reason");
+    check((await postView(one, { time_step: 0 })).status === 200, "a single volume takes time_step 0");
     // 100 views at once, each a 1024² frame (slower to render than the views come): the server
     // renders the newest, not each.
     const burst = await page.evaluate(async () => {
@@ -249,21 +338,91 @@ async function main() {
     };
     const a = await sameView(page), b = await sameView(page4);
     check(b.meta.ranks === 4, "the second server runs on 4 ranks");
-    const worst = await page.evaluate(async ([x, y]) => {
-      const pixels = async (png) => {
-        const bytes = Uint8Array.from(atob(png), (c) => c.charCodeAt(0));
-        const bitmap = await createImageBitmap(new Blob([bytes], { type: "image/png" }));
-        const c = new OffscreenCanvas(bitmap.width, bitmap.height), g = c.getContext("2d");
-        g.drawImage(bitmap, 0, 0);
-        return g.getImageData(0, 0, bitmap.width, bitmap.height).data;
-      };
-      const p = await pixels(x), q = await pixels(y);
-      if (p.length !== q.length) return 999;
-      let w = 0;
-      for (let i = 0; i < p.length; i++) w = Math.max(w, Math.abs(p[i] - q[i]));
-      return w;
-    }, [a.png, b.png]);
+    const worst = await maxDifference(page, a.png, b.png);
     check(worst <= 1, `the 4-rank server's still frame equals the 1-rank one (largest difference ${worst} of 255)`);
+    await page4.close();
+    stopServer(four.proc);
+    // --- a time series: the slider; each step's still frame is scrim render --time T ------------
+    const series = writeSeries();
+    const timed = await startServer(1, "series", series);
+    const pageT = await context.newPage();
+    pageT.on("pageerror", (e) => pageErrors.push(String(e)));
+    await pageT.goto(timed.url);
+    const t0frame = await waitForFrame(pageT, 1);
+    check(await pageT.isVisible("#timeRow"), "a time series shows the time slider");
+    check((await pageT.textContent("#timeLabel")).includes("step 0 of 3 · time 0.5"), "the slider names the step and its time");
+    check(Buffer.compare(pngOf(t0frame), freshRender(t0frame.meta, [], series)) === 0,
+          "the first step's frame equals scrim render SERIES --time 0.5");
+    await pageT.focus("#time");
+    before = await lastRequest(pageT);
+    await pageT.keyboard.press("ArrowRight");
+    await pageT.keyboard.press("ArrowRight");
+    await pageT.waitForFunction(() => { const m = window.scrim.lastMeta; return m && !m.reduced && m.time_step === 2; },
+                                null, { timeout: 30000 });
+    const step2 = await waitForFrame(pageT, before + 1);
+    check(step2.meta.args.join(" ").includes("--time 2"), "the step reaches the server (--time 2)");
+    check(Buffer.compare(pngOf(step2), freshRender(step2.meta, [], series)) === 0,
+          "the slider's still frame at step 2 equals scrim render SERIES --time 2 (the PNG)");
+    check(Buffer.compare(pngOf(step2), pngOf(t0frame)) !== 0, "another step, another image");
+    // A drag along the slider: the newest step wins, no reads queue up.
+    const sliderFrames = await pageT.evaluate(() => window.scrim.frames);
+    const bar = await (await pageT.$("#time")).boundingBox();
+    await pageT.mouse.move(bar.x + 2, bar.y + bar.height / 2);
+    await pageT.mouse.down();
+    for (let i = 0; i <= 40; i++) await pageT.mouse.move(bar.x + 2 + (bar.width - 4) * (i % 20) / 19, bar.y + bar.height / 2);
+    await pageT.mouse.move(bar.x + bar.width - 2, bar.y + bar.height / 2);
+    await pageT.mouse.up();
+    await pageT.waitForFunction(() => { const m = window.scrim.lastMeta; return m && !m.reduced && m.time_step === 3; },
+                                null, { timeout: 30000 });
+    const step3 = await waitForFrame(pageT, 0);
+    check((await pageT.evaluate(() => window.scrim.frames)) - sliderFrames <= 43,
+          "a slider drag renders no more frames than it sent views");
+    check(Buffer.compare(pngOf(step3), freshRender(step3.meta, [], series)) === 0,
+          "after a slider drag the still frame at the last step equals scrim render SERIES --time 2.75");
+    // Bad steps are refused with the reason; the server goes on.
+    const beyond = await postView(timed, { time_step: 4 });
+    check(beyond.status === 422 && (await beyond.text()).includes("from 0 to 3 (the series has 4 steps)"),
+          "a step beyond the series is refused with its range");
+    check((await postView(timed, { time_step: 1.5 })).status === 422, "a fractional step is refused");
+    // --- the series on 2 ranks: equal to 1 rank; a corrupt step stops no rank -------------------
+    const two = await startServer(2, "series2", series);
+    const page2 = await context.newPage();
+    await page2.goto(two.url);
+    await waitForFrame(page2, 1, { timeout: 30000 });
+    const seriesView = { ...JSON.parse(await pageT.evaluate(() => JSON.stringify(window.scrim.view()))),
+                         azimuth: 70, time_step: 1, interacting: false };
+    const atStep = async (p, v) => {
+      const n = await p.evaluate(async (v) => {
+        const r = await fetch("/view" + location.search, { method: "POST", body: JSON.stringify(v) });
+        return (await r.json()).request;
+      }, v);
+      return waitForFrame(p, n, { timeout: 30000 });
+    };
+    const s1 = await atStep(pageT, seriesView), s2 = await atStep(page2, seriesView);
+    check(s2.meta.ranks === 2 && s2.meta.time_step === 1, "the series server runs on 2 ranks at step 1");
+    const worstSeries = await maxDifference(pageT, s1.png, s2.png);
+    check(worstSeries <= 1, `the 2-rank series frame equals the 1-rank one (largest difference ${worstSeries} of 255)`);
+    // DSRB sets a rank aside: a new decomposition, each brick read again — of the step shown.
+    const dsrb = await atStep(page2, { ...seriesView, compositor: "dsrb" });
+    const worstDsrb = await maxDifference(pageT, s1.png, dsrb.png);
+    check(dsrb.meta.compositor === "dsrb" && worstDsrb <= 1,
+          `after a new decomposition the 2-rank frame still shows step 1 (largest difference ${worstDsrb} of 255)`);
+    fs.truncateSync(path.join(tmp, "blob_3.nrrd"), 2000);  // step 3 cut short after the server started
+    const broken = await page2.evaluate(async () => {
+      const r = await fetch("/view" + location.search, { method: "POST", body: JSON.stringify({ time_step: 3 }) });
+      const n = (await r.json()).request;
+      for (let i = 0; i < 100; i++) {
+        const f = await fetch("/frame" + location.search + "&after=" + window.scrim.lastMeta.frame);
+        if (f.status === 204) continue;
+        const m = JSON.parse(f.headers.get("X-Scrim-Meta"));
+        if (m.request >= n) return { status: f.status, meta: m };
+      }
+      return null;
+    });
+    check(broken && broken.status === 422 && /blob_3/.test(broken.meta.error),
+          `a corrupt step comes back as an error naming it (${broken && broken.meta.error})`);
+    const after = await atStep(page2, { ...seriesView, time_step: 2 });
+    check(after.meta.time_step === 2 && pngOf(after).length > 500, "after a corrupt step both ranks go on serving");
     check(pageErrors.length === 0, `no errors in the page: ${pageErrors.join("; ")}`);
   } finally {
     await browser.close();
