@@ -82,7 +82,7 @@ try {
   const rows = kinds.map((k) => {
     const s = samples.get(JSON.stringify(k)), m = (f) => median(s.map(f));
     return { volume, ranks, view: `${k.size}x${k.size}`, frame: k.interacting ? "drag" : "still",
-             sent: `${s[0].meta.width}x${s[0].meta.height} ${s[0].meta.format}`,
+             sent: `${s[0].meta.width}x${s[0].meta.height} ${s[0].meta.format || s[0].type.replace("image/", "")}`,
              render_ms: m((x) => 1000 * x.meta.render_s), composite_ms: m((x) => 1000 * x.meta.composite_s),
              encode_ms: m((x) => 1000 * x.meta.encode_s), server_frame_ms: m((x) => 1000 * x.meta.frame_s),
              bytes: m((x) => x.bytes), to_headers_ms: m((x) => x.to_headers_ms), transfer_ms: m((x) => x.transfer_ms),

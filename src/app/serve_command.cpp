@@ -217,7 +217,7 @@ class Server {
         const scene::Scene& s = session_.scene();
         const image::PngOptions png{{static_cast<float>(s.background.r), static_cast<float>(s.background.g),
                                      static_cast<float>(s.background.b), 1.0f},
-                                    s.transparent};
+                                    s.transparent, /*fast=*/true};
         // JPEG has no alpha: a --transparent server sends PNGs throughout.
         const bool jpeg = view.interacting && jpeg_available() && !s.transparent;
         frame.image = jpeg ? jpeg_bytes(image, png.background, kDragJpegQuality) : image::png_bytes(image, png);

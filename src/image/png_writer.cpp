@@ -75,6 +75,10 @@ void encode(const Image& image, const PngOptions& options, FILE* stream, std::st
   errno = 0;
   if (stream) png_init_io(png, stream);
   else png_set_write_fn(png, memory, append_bytes, nullptr);
+  if (options.fast) {
+    png_set_compression_level(png, 2);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
+  }
   png_set_IHDR(png, info, static_cast<png_uint_32>(w), static_cast<png_uint_32>(h), 8,
                options.transparent ? PNG_COLOR_TYPE_RGBA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);

@@ -3,12 +3,13 @@
 // Starts `scrim serve` (one rank, then four under mpirun) and drives Debian's Chromium through
 // playwright-core (study/web/node_modules; no browser is downloaded). Checks: the page and its
 // requests are refused without the token (401) or with another (403), and from another origin;
-// the page loads and an image appears; a drag changes it and the still frame that follows is
-// byte for byte the PNG `scrim render` writes for the same view; a transfer-function change and
-// a focus click likewise; 100 rapid drag events do not queue up (the last view's still frame
+// the page loads and an image appears; a drag changes it (drag frames are half-size JPEGs) and
+// the still frame that follows has exactly the pixels of the PNG `scrim render` writes for the
+// same view; a transfer-function change and a focus click likewise; 100 rapid drag events do not queue up (the last view's still frame
 // comes within a bound, and far fewer than 100 frames are rendered); a client that disconnects
 // mid-request and a second client leave the server working; a 4-rank server's still frame is
-// the 1-rank one (within one 8-bit step: the ranks' floats differ by ≤ 5e-6). Every wait has a
+// the 1-rank one (within one 8-bit step: the ranks' floats differ by ≤ 5e-6); on a time series the
+// slider's still frames are `scrim render SERIES --time T`'s, on 1 rank and 2. Every wait has a
 // timeout; the servers are stopped at the end whatever happens. Exit status 0 only if all pass.
 import { spawn, execFileSync } from "node:child_process";
 import { createRequire } from "node:module";
@@ -95,6 +96,9 @@ async function waitForFrame(page, request, { reduced = false, timeout = 45000 } 
   });
 }
 const pngOf = (f) => Buffer.from(f.png, "base64");
+// A served still frame against `scrim render`'s PNG: the same pixels, exactly (the server encodes
+// its PNGs faster, so their bytes differ).
+const samePixels = async (page, frame, png) => (await maxDifference(page, frame.png, png.toString("base64"))) === 0;
 const lastFrameNumber = (page) => page.evaluate(() => window.scrim.lastMeta ? window.scrim.lastMeta.frame : 0);
 const lastRequest = (page) => page.evaluate(() => window.scrim.lastMeta ? window.scrim.lastMeta.request : 0);
 
@@ -193,7 +197,7 @@ async function main() {
     // --- an image appears ----------------------------------------------------------------------
     const first = await waitForFrame(page, 1);
     check(first.meta.width === 256 && pngOf(first).length > 1000, "an image appears");
-    check(Buffer.compare(pngOf(first), freshRender(first.meta)) === 0, "the first frame equals scrim render's PNG");
+    check(await samePixels(page, first, freshRender(first.meta)), "the first frame equals scrim render's PNG");
     // --- a drag changes it; the still frame equals scrim render --------------------------------
     const received = recordFrames(page);
     let before = await lastRequest(page);
@@ -201,21 +205,21 @@ async function main() {
     const dragged = await waitForFrame(page, before + 1);
     check(dragged.meta.args.join(" ") !== first.meta.args.join(" "), "a drag changes the view");
     check(Buffer.compare(pngOf(dragged), pngOf(first)) !== 0, "a drag changes the image");
-    check(Buffer.compare(pngOf(dragged), freshRender(dragged.meta)) === 0,
+    check(await samePixels(page, dragged, freshRender(dragged.meta)),
           "the still frame after a drag equals scrim render's PNG with the same camera");
     // --- a transfer-function change ------------------------------------------------------------
     before = await lastRequest(page);
     await page.selectOption("#preset", "Viridis (matplotlib)");
     const tf = await waitForFrame(page, before + 1);
     check(tf.meta.args.includes("Viridis (matplotlib)"), "the preset reaches the server");
-    check(Buffer.compare(pngOf(tf), freshRender(tf.meta)) === 0, "the transfer-function change equals scrim render");
+    check(await samePixels(page, tf, freshRender(tf.meta)), "the transfer-function change equals scrim render");
     // The opacity curve: a click adds a point.
     before = await lastRequest(page);
     const curve = await (await page.$("#curve")).boundingBox();
     await page.mouse.click(curve.x + curve.width * 0.5, curve.y + curve.height * 0.15);
     const curved = await waitForFrame(page, before + 1);
     check(curved.meta.args.includes("--opacity"), "an opacity edit reaches the server");
-    check(Buffer.compare(pngOf(curved), freshRender(curved.meta)) === 0, "the opacity edit equals scrim render");
+    check(await samePixels(page, curved, freshRender(curved.meta)), "the opacity edit equals scrim render");
     // --- a focus click -------------------------------------------------------------------------
     await page.check("#dof");
     await waitForFrame(page, (await lastRequest(page)) + 1);
@@ -224,7 +228,7 @@ async function main() {
     await page.mouse.click(box.x + box.width * 0.45, box.y + box.height * 0.55);
     const focused = await waitForFrame(page, before + 1);
     check(focused.meta.args.includes("--focus-pixel"), "a click focuses depth of field");
-    check(Buffer.compare(pngOf(focused), freshRender(focused.meta)) === 0, "the focused frame equals scrim render");
+    check(await samePixels(page, focused, freshRender(focused.meta)), "the focused frame equals scrim render");
     await page.uncheck("#dof");
     await waitForFrame(page, (await lastRequest(page)) + 1);
     // --- 100 rapid drag events do not queue ----------------------------------------------------
@@ -318,7 +322,7 @@ async function main() {
     before = await lastRequest(page);
     await drag(page, -40, 10, 4);
     const afterAll = await waitForFrame(page, before + 1);
-    check(Buffer.compare(pngOf(afterAll), freshRender(afterAll.meta)) === 0, "the first client still gets right frames");
+    check(await samePixels(page, afterAll, freshRender(afterAll.meta)), "the first client still gets right frames");
     if (screenshot) await page.screenshot({ path: screenshot });
     await second.close();
     // --- four ranks: the same frame --------------------------------------------------------------
@@ -351,7 +355,7 @@ async function main() {
     const t0frame = await waitForFrame(pageT, 1);
     check(await pageT.isVisible("#timeRow"), "a time series shows the time slider");
     check((await pageT.textContent("#timeLabel")).includes("step 0 of 3 · time 0.5"), "the slider names the step and its time");
-    check(Buffer.compare(pngOf(t0frame), freshRender(t0frame.meta, [], series)) === 0,
+    check(await samePixels(pageT, t0frame, freshRender(t0frame.meta, [], series)),
           "the first step's frame equals scrim render SERIES --time 0.5");
     await pageT.focus("#time");
     before = await lastRequest(pageT);
@@ -361,7 +365,7 @@ async function main() {
                                 null, { timeout: 30000 });
     const step2 = await waitForFrame(pageT, before + 1);
     check(step2.meta.args.join(" ").includes("--time 2"), "the step reaches the server (--time 2)");
-    check(Buffer.compare(pngOf(step2), freshRender(step2.meta, [], series)) === 0,
+    check(await samePixels(pageT, step2, freshRender(step2.meta, [], series)),
           "the slider's still frame at step 2 equals scrim render SERIES --time 2 (the PNG)");
     check(Buffer.compare(pngOf(step2), pngOf(t0frame)) !== 0, "another step, another image");
     // A drag along the slider: the newest step wins, no reads queue up.
@@ -377,7 +381,7 @@ async function main() {
     const step3 = await waitForFrame(pageT, 0);
     check((await pageT.evaluate(() => window.scrim.frames)) - sliderFrames <= 43,
           "a slider drag renders no more frames than it sent views");
-    check(Buffer.compare(pngOf(step3), freshRender(step3.meta, [], series)) === 0,
+    check(await samePixels(pageT, step3, freshRender(step3.meta, [], series)),
           "after a slider drag the still frame at the last step equals scrim render SERIES --time 2.75");
     // Bad steps are refused with the reason; the server goes on.
     const beyond = await postView(timed, { time_step: 4 });

@@ -17,6 +17,9 @@ namespace scrim::image {
 struct PngOptions {
   Rgba background{0, 0, 0, 1};
   bool transparent = false;  // write alpha instead of compositing over the background
+  // zlib level 2 and the Up filter instead of libpng's defaults: the same pixels, encoded ~5x
+  // faster into ~25% more bytes (scrim serve's still frames; BENCHMARKS.md, issue 35).
+  bool fast = false;
 };
 
 void write_png(const std::filesystem::path& path, const Image& image, const PngOptions& options);
