@@ -221,8 +221,13 @@ async function main() {
     check(curved.meta.args.includes("--opacity"), "an opacity edit reaches the server");
     check(await samePixels(page, curved, freshRender(curved.meta)), "the opacity edit equals scrim render");
     // --- a focus click -------------------------------------------------------------------------
+    // The frame showing a state (not "the next frame": the page's may have come already).
+    const frameWith = (focus) => page.waitForFunction((f) => {
+      const m = window.scrim.lastMeta;
+      return m && !m.error && !m.reduced && m.args.includes("--focus-pixel") === f;
+    }, focus, { timeout: 45000 });
     await page.check("#dof");
-    await waitForFrame(page, (await lastRequest(page)) + 1);
+    await frameWith(true);
     before = await lastRequest(page);
     const box = await (await page.$("#frame")).boundingBox();
     await page.mouse.click(box.x + box.width * 0.45, box.y + box.height * 0.55);
@@ -230,7 +235,7 @@ async function main() {
     check(focused.meta.args.includes("--focus-pixel"), "a click focuses depth of field");
     check(await samePixels(page, focused, freshRender(focused.meta)), "the focused frame equals scrim render");
     await page.uncheck("#dof");
-    await waitForFrame(page, (await lastRequest(page)) + 1);
+    await frameWith(false);
     // --- 100 rapid drag events do not queue ----------------------------------------------------
     const framesBefore = await page.evaluate(() => window.scrim.frames);
     const x0 = box.x + box.width / 2, y0 = box.y + box.height / 2;
@@ -287,12 +292,13 @@ async function main() {
           body: JSON.stringify({ azimuth: 100 + i, elevation: 10, width: 1024, height: 1024 }) }).then((r) => r.json()));
       const last = Math.max(...(await Promise.all(sent)).map((r) => r.request));
       const t = performance.now();
-      for (;;) {
+      while (performance.now() - t < 60000) {  // bounded: the check below fails instead of a hang
         const r = await fetch("/frame" + location.search + "&after=" + firstFrame);
         if (r.status !== 200) continue;
         const m = JSON.parse(r.headers.get("X-Scrim-Meta"));
         if (m.request >= last) return { frames: m.frame - firstFrame, ms: performance.now() - t };
       }
+      return { frames: 999, ms: performance.now() - t };
     });
     // The burst's views arrive in any order: one more view after them, back at the page's size.
     const settle = await page.evaluate(async () => {
