@@ -85,9 +85,8 @@ set_tests_properties(study_stimuli study_analysis study_browser PROPERTIES TIMEO
 # scrim serve in Chromium (issue 35): token, drag, still frames equal to scrim render, 1 and 4 ranks.
 add_test(NAME serve_browser COMMAND node ${PROJECT_SOURCE_DIR}/tests/serve/serve_browser_test.mjs $<TARGET_FILE:scrim>)
 set_tests_properties(serve_browser PROPERTIES TIMEOUT 300 LABELS mpi PROCESSORS 2)
-# scrim serve's frame request parsed strictly (the view, a series' time step; issues 35, 36) and
-# the exchange that keeps only the newest view, numbered views overtaking each other too.
-scrim_test(view_request_test SOURCES app/view_request_test.cpp app/frame_exchange_test.cpp DEPS scrim_app)
+# scrim serve's frame request parsed strictly: the view, a series' time step (issues 35, 36).
+scrim_test(view_request_test SOURCES app/view_request_test.cpp DEPS scrim_app)
 target_include_directories(view_request_test PRIVATE ${PROJECT_SOURCE_DIR}/src/app)
 
 # Results and their citations (bench/README.md): every path the docs name exists, docs/ holds no

@@ -1,29 +1,18 @@
 #include "frame_exchange.hpp"
 
-#include <algorithm>
-
 namespace scrim::app {
 
-Submitted FrameExchange::submit(std::string request_json, const std::string& client, uint64_t seq,
-                                 int max_per_second) {
+uint64_t FrameExchange::submit(std::string request_json, int max_per_second) {
   std::lock_guard lock(mutex_);
   const auto now = std::chrono::steady_clock::now();
   if (now - window_start_ >= std::chrono::seconds(1)) {
     window_start_ = now;
     window_count_ = 0;
   }
-  if (++window_count_ > max_per_second) return {0, true, false};
-  if (!client.empty()) {
-    auto it = clients_.find(client);
-    if (it != clients_.end() && seq <= it->second.first) return {0, false, true};
-    clients_[client] = {seq, requests_ + 1};
-    if (clients_.size() > kMaxClients)
-      clients_.erase(std::min_element(clients_.begin(), clients_.end(),
-                                      [](const auto& a, const auto& b) { return a.second.second < b.second.second; }));
-  }
+  if (++window_count_ > max_per_second) return 0;
   newest_ = std::move(request_json);
   request_ready_.notify_all();
-  return {++requests_, false, false};
+  return ++requests_;
 }
 
 std::optional<std::pair<uint64_t, std::string>> FrameExchange::newest_after(uint64_t seen,

@@ -2,15 +2,11 @@
 // submit view requests; the loop takes only the newest (older ones not yet taken are dropped:
 // the newest input wins) and publishes each frame, replacing the one before (a frame no client
 // took is dropped). Clients wait, for a bounded time, for a frame newer than the one they have.
-// A client that keeps several views in flight numbers them (its id and a sequence number): one
-// that arrives after a later one of the same client is superseded, so the newest input still
-// wins when requests overtake each other on their way in.
 #pragma once
 
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
-#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -25,18 +21,10 @@ struct ServedFrame {
   std::string meta_json;  // times, compositor, size, the equivalent `scrim render` options, or the error
 };
 
-struct Submitted {
-  uint64_t request = 0;     // its number (0 when refused)
-  bool refused = false;     // requests came faster than max_per_second
-  bool superseded = false;  // its client already submitted a later one: dropped
-};
-
 class FrameExchange {
  public:
-  static constexpr std::size_t kMaxClients = 64;  // numbered clients remembered (the least recent forgotten)
-  // `client` (empty: unnumbered) and `seq`: the client's id and the view's number.
-  Submitted submit(std::string request_json, const std::string& client = {}, uint64_t seq = 0,
-                   int max_per_second = 500);
+  // Returns the request's number; 0 when requests come faster than `max_per_second` (refused).
+  uint64_t submit(std::string request_json, int max_per_second = 500);
   // The render loop: the newest request after `seen`, waiting up to `timeout`.
   std::optional<std::pair<uint64_t, std::string>> newest_after(uint64_t seen, std::chrono::milliseconds timeout);
   void publish(ServedFrame frame);
@@ -54,7 +42,6 @@ class FrameExchange {
   bool closed_ = false;
   std::chrono::steady_clock::time_point window_start_{};
   int window_count_ = 0;
-  std::map<std::string, std::pair<uint64_t, uint64_t>> clients_;  // id → (newest seq, when: requests_)
 };
 
 }  // namespace scrim::app

@@ -107,16 +107,14 @@ class Server {
                                            "frame-ancestors 'none'"}}};
     if (q.path == "/info" && q.method == "GET") return {200, "application/json", info_, {}};
     if (q.path == "/view" && q.method == "POST") {
-      ViewRequest view;
       try {
-        view = parse_view_request(q.body, volume_.steps());
+        (void)parse_view_request(q.body, volume_.steps());
       } catch (const Error& e) {
         return {422, "text/plain", cat(e.what(), "\n"), {}};
       }
-      const Submitted s = exchange_.submit(q.body, view.client, view.seq);
-      if (s.refused) return {429, "text/plain", "too many view requests; slow down\n", {}};
-      if (s.superseded) return {200, "application/json", "{\"request\":0,\"superseded\":true}", {}};
-      return {200, "application/json", cat("{\"request\":", s.request, "}"), {}};
+      const uint64_t n = exchange_.submit(q.body);
+      if (n == 0) return {429, "text/plain", "too many view requests; slow down\n", {}};
+      return {200, "application/json", cat("{\"request\":", n, "}"), {}};
     }
     if (q.path == "/frame" && q.method == "GET") {
       uint64_t after = 0;

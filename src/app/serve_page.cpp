@@ -45,25 +45,21 @@ const $ = (id) => document.getElementById(id);
 const img = $("frame"), curve = $("curve"), stats = $("stats");
 let view = {}, times = [];
 let points = [[0, 0], [1, 1]];
-let lastFrame = 0, inFlight = 0, dirty = false, wheelTimer = null;
-// Up to kInFlight views on their way at once, numbered: the server keeps the newest even when
-// they overtake each other, and a view need not wait for the previous one's answer.
-const kInFlight = 3, client = Array.from(crypto.getRandomValues(new Uint8Array(8)), (b) => b.toString(16).padStart(2, "0")).join("");
-let seq = 0;
+let lastFrame = 0, sending = false, dirty = false, wheelTimer = null;
 const submitted = new Map();  // request number → time sent (input-to-pixels latency)
 window.scrim = { frames: 0, latencies: [], lastMeta: null, view: () => view };
 
 async function send() {
-  if (inFlight >= kInFlight) { dirty = true; return; }  // the newest view goes when one is answered
-  inFlight++; dirty = false;
+  if (sending) { dirty = true; return; }  // the newest view goes when the one in flight is answered
+  sending = true; dirty = false;
   const t = performance.now();
   try {
     const r = await fetch(url("/view"), { method: "POST", headers: { "Content-Type": "application/json" },
-                                          body: JSON.stringify({ ...view, client, seq: ++seq }) });
-    if (r.ok) { const a = await r.json(); if (!a.superseded) submitted.set(a.request, t); }
+                                          body: JSON.stringify(view) });
+    if (r.ok) submitted.set((await r.json()).request, t);
     else if (r.status !== 429) $("error").textContent = await r.text();
   } catch (e) { $("error").textContent = "the server does not answer"; }
-  inFlight--;
+  sending = false;
   if (dirty) send();
 }
 

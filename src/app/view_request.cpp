@@ -66,15 +66,6 @@ ViewRequest parse_view_request(const std::string& text, int64_t time_steps) {
       if (v.is_null()) continue;
       if (!v.is_array() || v.size() != 2) throw Error("'focus' must be [x, y] (a pixel) or null");
       r.focus = std::array<double, 2>{number(v[0], "focus", 0, kMaxServedSide), number(v[1], "focus", 0, kMaxServedSide)};
-    } else if (key == "client") {
-      if (!v.is_string() || v.get<std::string>().empty() || v.get<std::string>().size() > 32 ||
-          v.get<std::string>().find_first_not_of("0123456789abcdefghijklmnopqrstuvwxyz") != std::string::npos)
-        throw Error("'client' must be 1 to 32 lower-case letters and digits");
-      r.client = v.get<std::string>();
-    } else if (key == "seq") {
-      if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > (int64_t{1} << 53))
-        throw Error("'seq' must be a whole number from 0 to 2^53");
-      r.seq = v.get<uint64_t>();
     } else if (key == "time_step") {
       const bool index = v.is_number_integer() && v.get<int64_t>() >= 0;
       if (index && v.get<int64_t>() < time_steps) r.time_step = v.get<int64_t>();

@@ -29,8 +29,6 @@ struct ViewRequest {
   std::optional<std::array<double, 2>> focus;  // full-size pixel; null in JSON: depth of field off
   bool focus_given = false;
   std::optional<int64_t> time_step;  // an index into the server's series
-  std::string client;                // the page's random id and its view's number: views in
-  uint64_t seq = 0;                  // flight that overtake each other keep the newest (FrameExchange)
   bool interacting = false;
 };
 

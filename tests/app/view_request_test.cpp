@@ -42,16 +42,6 @@ TEST(ViewRequest, RefusesUnknownKeysPathsAndBadValues) {
   EXPECT_THAT(refusal(R"({"opacity": [0, 0, 0, 1]})"), HasSubstr("increasing x"));
 }
 
-TEST(ViewRequest, TakesAClientIdAndSequenceNumber) {
-  const ViewRequest r = parse_view_request(R"({"client": "3f9c0a", "seq": 17})");
-  EXPECT_EQ(r.client, "3f9c0a");
-  EXPECT_EQ(r.seq, 17u);
-  EXPECT_THAT(refusal(R"({"client": "../x"})"), HasSubstr("'client' must be 1 to 32 lower-case letters and digits"));
-  EXPECT_THAT(refusal(R"({"client": ""})"), HasSubstr("'client'"));
-  EXPECT_THAT(refusal(R"({"seq": -1})"), HasSubstr("'seq' must be a whole number"));
-  EXPECT_THAT(refusal(R"({"seq": 1.5})"), HasSubstr("'seq'"));
-}
-
 TEST(ViewRequest, TakesATimeStepOfTheSeries) {
   EXPECT_EQ(*parse_view_request(R"({"time_step": 0})", 5).time_step, 0);
   EXPECT_EQ(*parse_view_request(R"({"time_step": 4, "azimuth": 10})", 5).time_step, 4);

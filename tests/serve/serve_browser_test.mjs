@@ -308,17 +308,6 @@ async function main() {
     });
     await waitForFrame(page, settle);
     check(burst.frames < 50, `100 views at once are not queued: ${burst.frames} frames rendered for them`);
-    // Numbered views (the page keeps several in flight): one overtaken by a later one of the same
-    // client is dropped, so the newest input still wins.
-    const order = await page.evaluate(async () => {
-      const post = (v) => fetch("/view" + location.search, { method: "POST", body: JSON.stringify(v) }).then((r) => r.json());
-      const later = await post({ azimuth: 111, interacting: false, client: "testclient", seq: 10 });
-      const earlier = await post({ azimuth: 99, interacting: false, client: "testclient", seq: 9 });
-      return { later, earlier };
-    });
-    check(order.later.request > 0 && order.earlier.superseded === true, "a numbered view arriving after a later one is superseded");
-    await waitForFrame(page, order.later.request);
-    check((await page.evaluate(() => window.scrim.lastMeta.args[1])) === "111", "the later numbered view is the one rendered");
     check(burst.ms < 15000, `the newest of 100 views is on screen within 15 s (${burst.ms.toFixed(0)} ms)`);
     // --- a client that disconnects mid-request, and a second client ----------------------------
     await new Promise((ok) => {
