@@ -1,6 +1,10 @@
 """Time series in the Python module (issue 36): scrim.render(SERIES, time=T) is the render of
 that step's own file over the series' range, and read_volume(SERIES, time=T) reads that step."""
 import json
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import netCDF4
 import numpy as np
@@ -70,3 +74,14 @@ def test_a_session_steps_through_time_and_renders_what_a_fresh_render_of_the_ste
         np.testing.assert_array_equal(session.render(), first)
         with pytest.raises(scrim.Error, match="no step|time"):
             session.set_time(7.0)
+
+
+def test_a_distributed_session_keeps_its_step_when_a_change_rereads_the_bricks(series):
+    # DSRB sets a rank aside and shading widens the ghost margin: both re-read each rank's brick,
+    # which must stay the step set_time chose (it used to fall back to the step the session opened).
+    script = Path(__file__).with_name("mpi_series_session.py")
+    env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    r = subprocess.run(["mpirun", "--oversubscribe", "--bind-to", "none", "-np", "2", sys.executable, str(script),
+                        str(series)], capture_output=True, text=True, timeout=240, env=env, stdin=subprocess.DEVNULL)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "2 ranks, series session: ok" in r.stdout

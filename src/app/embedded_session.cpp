@@ -1,5 +1,7 @@
 #include "scrim/app/embedded_session.hpp"
 
+#include <algorithm>
+
 #include <CLI/CLI.hpp>
 
 #include "embedded_flags.hpp"
@@ -42,7 +44,7 @@ EmbeddedSession::EmbeddedSession(const EmbeddedOptions& options, std::unique_ptr
     });
     series_ = std::move(choice.series);
     series_range_ = *f.series_range;
-    step_ = choice.steps.front();
+    step_ = opened_step_ = choice.steps.front();
   }
   session_ = std::make_unique<RenderSession>(f, world, std::vector<NamedPath>{}, std::move(source));
   session_->set_quiet(!verbose_);
@@ -69,6 +71,9 @@ std::vector<std::string> EmbeddedSession::configure(const std::vector<std::strin
     next = RenderSession::scene_for(f, from_array_ || series_ ? session_->scene().volume.path : std::string());
   });
   std::vector<std::string> done = session_->change_scene(next);
+  // A change that re-read the brick (another decomposition, shading's wider margin) read it from
+  // the source the session was opened with: it holds that step again.
+  if (std::find(done.begin(), done.end(), "brick") != done.end()) step_ = opened_step_;
   if (step != step_) {
     comm::collectively(world_, [&] {
       const Box3i region = session_->brick_region();

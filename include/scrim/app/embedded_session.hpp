@@ -44,7 +44,8 @@ class EmbeddedSession {
   std::unique_ptr<RenderSession> session_;
   std::unique_ptr<volume::VolumeSeries> series_;  // a time series the session steps through
   std::pair<double, double> series_range_{0, 0};
-  int64_t step_ = 0;
+  int64_t step_ = 0;         // the step the session holds
+  int64_t opened_step_ = 0;  // the step of its source: what a re-read of its brick reads
 };
 
 }  // namespace scrim::app
