@@ -9,7 +9,11 @@ one scrim.render call on rank 0 between barriers, and the field bytes that cross
   disk           scrim.render(FILE, comm=...): every rank reads its own k-d brick from a raw file
   blocks-slab    scrim.render(blocks=[slab], comm=...): the z slab rendered where it lies
   blocks-64      64 blocks of (n/4)³, the 16 of each z slab on its rank
-  blocks-64-rr   64 blocks dealt as a checkerboard, (i + j + k) mod P (not contiguous: several passes)
+  blocks-64-rr   64 blocks dealt as a checkerboard, (i + j + k) mod P (not contiguous: 12 passes,
+                 which go in one round of direct send over the blocks, fragments="auto")
+  blocks-64-rr-passes   the same, pass by pass (fragments="passes")
+  blocks-64-2    blocks-64 with one corner block moved to rank 0: two passes, kept (fragments="auto")
+  blocks-64-2-direct    the same in one round of direct send (fragments="direct-send")
 
 Prints the medians as a Markdown table on rank 0.
 """
@@ -52,6 +56,7 @@ def cube(k, j, i):
 
 grouped = [cube(*c) for c in cubes if c[0] * P // 4 == rank]
 dealt = [cube(*c) for c in cubes if sum(c) % P == rank]  # a checkerboard: no plane separates the ranks
+moved = [cube(*c) for c in cubes if (0 if c == (3, 3, 3) else c[0] * P // 4) == rank]  # rank 0 twice in the order
 
 path = None
 if rank == 0:
@@ -82,6 +87,10 @@ modes = {
     "blocks-slab": lambda rep: scrim.render(blocks=[slab], comm=comm, report=rep, **options),
     "blocks-64": lambda rep: scrim.render(blocks=grouped, comm=comm, report=rep, **options),
     "blocks-64-rr": lambda rep: scrim.render(blocks=dealt, comm=comm, report=rep, **options),
+    "blocks-64-rr-passes": lambda rep: scrim.render(blocks=dealt, comm=comm, report=rep, fragments="passes", **options),
+    "blocks-64-2": lambda rep: scrim.render(blocks=moved, comm=comm, report=rep, **options),
+    "blocks-64-2-direct": lambda rep: scrim.render(blocks=moved, comm=comm, report=rep, fragments="direct-send",
+                                                   **options),
 }
 times = {m: [] for m in modes}
 moved = {m: 0 for m in modes}
@@ -98,7 +107,7 @@ for frame in range(args.frames + 1):
             times[name].append(t)
         if rep:
             moved[name] = comm.allreduce(rep["ghost_bytes_sent"])
-            passes[name] = str(comm.allreduce(rep["passes"], op=MPI.MAX))
+            passes[name] = str(comm.allreduce(rep["passes"], op=MPI.MAX)) + (" (direct send)" if rep["direct_send"] else "")
 moved["redistribute"] = kd_redistribution_bytes()
 if rank == 0:
     os.unlink(path)

@@ -127,11 +127,11 @@ scrim_mpi_test(auto_compositor_mpi_test SOURCES composite/auto_compositor_mpi_te
 
 # Several partial images per rank, contiguous in the order and not (blocks in place, issue 37).
 scrim_mpi_test(fragments_mpi_test SOURCES composite/fragments_mpi_test.cpp DEPS scrim_composite
-               RANKS 1 2 3 5 8 TIMEOUT 120)
+               RANKS 1 2 3 4 5 6 7 8 TIMEOUT 120)
 
 # Blocks rendered in place against the single-process render, and their ghost bytes (issue 37).
 scrim_mpi_test(block_render_mpi_test SOURCES app/block_render_mpi_test.cpp DEPS scrim_app
-               RANKS 1 2 4 5 8 TIMEOUT 180)
+               RANKS 1 2 3 4 5 6 7 8 TIMEOUT 180)
 
 # The compositors' images, bytes and messages, bit for bit against a table recorded from the code
 # before a restructuring (SCRIM_WRITE_BIT_HASHES=FILE records it).

@@ -164,7 +164,8 @@ def render(volume: Volume | np.ndarray | str | os.PathLike | None = None, *, blo
              output=, dof=, renderer= (see docs/insitu.md)
     report   with blocks=: a dict filled with what this rank did (ghost_bytes_sent,
              ghost_bytes_received, ghost_bytes_copied, pieces, passes, ghost_s, render_s,
-             composite_s, composite_bytes_sent)
+             composite_s, composite_bytes_sent, direct_send); fragments="auto"|"passes"|
+             "direct-send" says how pieces not contiguous in the order are composited
     comm     an mpi4py communicator for a distributed render (collective over it); None: this
              process alone
     verbose  print what `scrim render` prints

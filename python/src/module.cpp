@@ -159,6 +159,7 @@ py::object render_blocks(const std::vector<std::string>& args, const std::vector
                   py::arg("ghost_bytes_copied") = r.ghost_bytes_copied, py::arg("pieces") = r.pieces,
                   py::arg("passes") = r.passes, py::arg("ghost_s") = r.ghost_s, py::arg("render_s") = r.render_s,
                   py::arg("composite_s") = r.composite_s, py::arg("composite_bytes_sent") = r.composite.bytes_sent);
+  report["direct_send"] = r.direct_send;  // the passes went in one round of direct send (--fragments)
   return py::make_tuple(image.width() == 0 ? py::object(py::none()) : to_numpy(std::move(image)), report);
 }
 

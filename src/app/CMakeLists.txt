@@ -4,6 +4,8 @@ add_library(scrim_app STATIC render_command.cpp frame.cpp render_session.cpp ren
 target_link_libraries(scrim_app PUBLIC scrim_render scrim_composite scrim_gpu scrim_partition scrim_model CLI11::CLI11)
 # Blocks rendered in place, with their ghost exchange (issue 37).
 target_sources(scrim_app PRIVATE block_render.cpp block_ghosts.cpp)
+# Compositing several blocks per rank at scale, against one brick per rank (issue 37).
+target_sources(scrim_app PRIVATE blocks_bench.cpp)
 if(TARGET scrim_render_gl)  # --renderer gl
   target_link_libraries(scrim_app PUBLIC scrim_render_gl)
   target_sources(scrim_app PRIVATE gl_pass.cpp)

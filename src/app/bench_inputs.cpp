@@ -24,11 +24,6 @@ namespace scrim::app {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-constexpr int kReferenceTag = 900;
-
-// Premultiplied pixels with alpha up to 0.6 inside `rect`, the same on every run for a seed.
 image::Image random_image(int w, int h, const Rect& rect, unsigned seed) {
   image::Image im(w, h, rect, image::Image::Uninitialised{});
   if (sim::timing_only()) return im;  // shared garbage pixels: only their number matters
@@ -43,6 +38,10 @@ image::Image random_image(int w, int h, const Rect& rect, unsigned seed) {
   }
   return im;
 }
+
+namespace {
+
+constexpr int kReferenceTag = 900;
 
 // What every source shares: this rank, the ranks that hold images, the reserved one.
 struct Ranks {
@@ -71,6 +70,47 @@ void brick_inputs(BenchInputs& in, unsigned seed, int w, int h, const Ranks& rk)
   in.order = tree.visibility_order(camera);
 }
 
+}  // namespace
+
+double smallest_value(const volume::Volume& brick) {
+  double lo = std::numeric_limits<double>::infinity();
+  volume::dispatch(brick.type(), [&](auto t) {
+    using T = decltype(t);
+    const T* v = brick.data<T>();
+    for (int64_t i = 0; i < brick.voxel_count(); ++i) lo = std::min(lo, static_cast<double>(v[i]));
+  });
+  return lo;
+}
+
+Box3d visible_part(const volume::Volume& brick, const Box3d& owned, double lo, int64_t& count) {
+  count = 0;
+  const Box3i& region = brick.region();
+  const Vec3i n = brick.extent();
+  Box3d visible;
+  bool any = false;
+  volume::dispatch(brick.type(), [&](auto t) {
+    using T = decltype(t);
+    const T* v = brick.data<T>();
+    for (int64_t z = 0; z < n.z; ++z)
+      for (int64_t y = 0; y < n.y; ++y)
+        for (int64_t x = 0; x < n.x; ++x) {
+          const Vec3d g{static_cast<double>(region.lo.x + x), static_cast<double>(region.lo.y + y),
+                        static_cast<double>(region.lo.z + z)};
+          if (!(g.x >= owned.lo.x && g.x < owned.hi.x && g.y >= owned.lo.y && g.y < owned.hi.y && g.z >= owned.lo.z &&
+                g.z < owned.hi.z))
+            continue;
+          if (!(static_cast<double>(v[(z * n.y + y) * n.x + x]) > lo)) continue;
+          ++count;
+          const Box3d cell{g - Vec3d{1, 1, 1}, g + Vec3d{1, 1, 1}};  // its interpolation reach
+          visible = any ? Box3d{min(visible.lo, cell.lo), max(visible.hi, cell.hi)} : cell;
+          any = true;
+        }
+  });
+  return any ? intersect(visible, owned) : Box3d{};
+}
+
+namespace {
+
 // model:NAME: partial images at scale, computed rather than rendered: each rank's rect is the
 // screen footprint of the visible part of its brick (voxels above the data minimum, which the
 // default opacity ramp shows) of a synthetic volume, and its work the count of those voxels.
@@ -87,50 +127,22 @@ void model_inputs(BenchInputs& in, const std::string& spec, unsigned seed, int w
   partition::KdTree tree(grid, P);
   scene::Camera camera = scene::Camera::orbit(grid.world_bounds(), 30, 20, 1, {0, 1, 0}, w, h, 30, false);
   in.order = tree.visibility_order(camera);
-  Box3d visible;  // in voxel coordinates, of this brick
   int64_t count = 0;
   double lo = std::numeric_limits<double>::infinity();
   volume::Volume brick;
   comm::collectively(world, [&] {  // a rank's failed read stops every rank before the collectives below
     if (idle) return;
     brick = source->read_region(render::required_region(tree.brick(me), grid, false));
-    volume::dispatch(brick.type(), [&](auto t) {
-      using T = decltype(t);
-      const T* v = brick.data<T>();
-      for (int64_t i = 0; i < brick.voxel_count(); ++i) lo = std::min(lo, static_cast<double>(v[i]));
-    });
+    lo = smallest_value(brick);
   });
   lo = world.min(lo);
   if (!idle) {
-    const Box3d owned = tree.brick(me);
-    const Box3i& region = brick.region();
-    const Vec3i n = brick.extent();
-    bool any = false;
-    volume::dispatch(brick.type(), [&](auto t) {
-      using T = decltype(t);
-      const T* v = brick.data<T>();
-      for (int64_t z = 0; z < n.z; ++z)
-        for (int64_t y = 0; y < n.y; ++y)
-          for (int64_t x = 0; x < n.x; ++x) {
-            const Vec3d g{static_cast<double>(region.lo.x + x), static_cast<double>(region.lo.y + y),
-                          static_cast<double>(region.lo.z + z)};
-            if (!(g.x >= owned.lo.x && g.x < owned.hi.x && g.y >= owned.lo.y && g.y < owned.hi.y && g.z >= owned.lo.z &&
-                  g.z < owned.hi.z))
-              continue;
-            if (!(static_cast<double>(v[(z * n.y + y) * n.x + x]) > lo)) continue;
-            ++count;
-            const Box3d cell{g - Vec3d{1, 1, 1}, g + Vec3d{1, 1, 1}};  // its interpolation reach
-            visible = any ? Box3d{min(visible.lo, cell.lo), max(visible.hi, cell.hi)} : cell;
-            any = true;
-          }
-    });
-    if (any) {
-      visible = intersect(visible, owned);
+    const Box3d visible = visible_part(brick, tree.brick(me), lo, count);
+    if (!visible.empty())
       in.mine = random_image(w, h, camera.screen_rect({grid.world(visible.lo), grid.world(visible.hi)}),
                              seed * 1000003u + static_cast<unsigned>(me));
-    } else {
+    else
       in.mine = image::Image(w, h, Rect{});
-    }
   }
   const double most = world.max(static_cast<double>(count));
   in.work = most > 0 ? static_cast<double>(count) / most : 0;

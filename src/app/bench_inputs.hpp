@@ -9,7 +9,9 @@
 
 #include "scrim/comm/communicator.hpp"
 #include "scrim/composite/compositor.hpp"
+#include "scrim/base/box.hpp"
 #include "scrim/image/image.hpp"
+#include "scrim/volume/volume.hpp"
 
 namespace scrim::app {
 
@@ -20,6 +22,17 @@ struct BenchInputs {
   double work = -1;      // this brick's visible voxels / the most of any brick (model:), −1 otherwise
   std::vector<int32_t> row_active;  // its pixels with alpha > 0 in each row of mine.rect()
 };
+
+// Premultiplied pixels with alpha up to 0.6 inside `rect`, the same on every run for a seed
+// (timing-only simulation: uninitialised shared pixels).
+image::Image random_image(int w, int h, const Rect& rect, unsigned seed);
+
+// What model: sources show of a brick: the smallest value of `brick`, and the part of `owned`
+// (voxel coordinates) whose voxels in `brick` lie above `lo` (what the default opacity ramp
+// shows), grown by their interpolation reach and cut to `owned`; empty when none does. `count`
+// gets their number.
+double smallest_value(const volume::Volume& brick);
+Box3d visible_part(const volume::Volume& brick, const Box3d& owned, double lo, int64_t& count);
 
 // The screen size of a dump:DIR source, from its layout.json.
 std::pair<int, int> dumped_size(const std::string& source);

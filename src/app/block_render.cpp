@@ -37,10 +37,15 @@ struct FieldRecord {
   int blocks;
 };
 
-// The flags of a block render: `scrim render`'s, less what has no meaning here, into `f` (bound
-// to `cli`, which must outlive its use of them). Returns whether --scheduler was given.
-bool parse_block_flags(const EmbeddedOptions& options, CLI::App& cli, RenderFlags& f) {
+// The flags of a block render: `scrim render`'s, less what has no meaning here, and --fragments,
+// into `f` and `fragments` (bound to `cli`, which must outlive its use of them). Returns whether
+// --scheduler was given.
+bool parse_block_flags(const EmbeddedOptions& options, CLI::App& cli, RenderFlags& f, std::string& fragments) {
   add_render_options(cli, f);
+  cli.add_option("--fragments", fragments,
+                 "Pieces not contiguous in the order: auto (passes of the compositor up to 2, else one round of "
+                 "direct send over the pieces), passes or direct-send")
+      ->check(CLI::IsMember({"auto", "passes", "direct-send"}));
   std::vector<std::string> reversed(options.args.rbegin(), options.args.rend());  // CLI11's order
   try {
     cli.parse(reversed);
@@ -115,11 +120,12 @@ image::Image render_blocks(const EmbeddedOptions& options, const BlockField& fie
   RenderFlags f;
   CLI::App cli{"scrim.render", "scrim.render"};
   bool scheduler_given = false;
+  std::string fragments = "auto";
   scene::Scene scene;
   composite::Options copts;
   std::unique_ptr<composite::Compositor> compositor;
   comm::collectively(world, [&] {
-    scheduler_given = parse_block_flags(options, cli, f);
+    scheduler_given = parse_block_flags(options, cli, f, fragments);
     apply_flags(f, scene);
     scene.volume.path = field.name;
     scene::validate(scene);
@@ -137,7 +143,7 @@ image::Image render_blocks(const EmbeddedOptions& options, const BlockField& fie
     }
   });
   // Every rank must have been given the same parameters (what compositing relies on).
-  const std::string params = scene::to_json(scene).dump();
+  const std::string params = scene::to_json(scene).dump() + "\nfragments " + fragments;  // the same path everywhere
   comm::agree(world, params == world.broadcast(params, 0)
                          ? std::string()
                          : "this rank was given other options than rank 0; every rank must render with the same options");
@@ -238,10 +244,16 @@ image::Image render_blocks(const EmbeddedOptions& options, const BlockField& fie
   Stopwatch composite_clock;
   composite::FragmentFrame frame{camera.width(), camera.height(), image::Rgba{0, 0, 0, 0}, kDisplayRank, copts,
                                  scene.render.threads};
+  frame.path = fragments == "passes"        ? composite::FragmentPath::passes
+               : fragments == "direct-send" ? composite::FragmentPath::direct_send
+                                            : composite::FragmentPath::automatic;
   image::Image image;
+  composite::FragmentOutcome outcome;
   try {
     image = composite::compose_fragments(*compositor, world, order_owners, std::move(mine), frame, rep.composite,
-                                         &rep.passes);
+                                         &outcome);
+    rep.passes = outcome.passes;
+    rep.direct_send = outcome.direct_send;
   } catch (const std::exception& e) {  // others may wait for messages that never come: stop the job
     if (world.size() == 1) throw;
     comm::abort_job(world, cat("compositing with ", compositor->name(), " failed: ", e.what()));

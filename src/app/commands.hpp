@@ -19,5 +19,6 @@ Action add_composite_bench_command(CLI::App& app);
 Action add_model_command(CLI::App& app);
 Action add_calibrate_command(CLI::App& app);
 Action add_serve_command(CLI::App& app);  // scrim serve (issue 35)
+Action add_blocks_bench_command(CLI::App& app);  // scrim blocks-bench (issue 37)
 
 }  // namespace scrim::app

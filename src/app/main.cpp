@@ -114,6 +114,7 @@ int main(int argc, char** argv) {
   scrim::app::Action model = scrim::app::add_model_command(app);
   scrim::app::Action calibrate = scrim::app::add_calibrate_command(app);
   scrim::app::Action serve = scrim::app::add_serve_command(app);  // issue 35
+  scrim::app::Action blocks_bench = scrim::app::add_blocks_bench_command(app);  // issue 37
   // The parse's outcome, agreed by every rank: a rank that stopped here alone (a bad option, or
   // --help, on one rank) would leave the others waiting in their first collective for ever.
   enum Outcome { kRun = 0, kPrinted = 1, kBadArguments = 2 };
@@ -162,6 +163,7 @@ int main(int argc, char** argv) {
     else if (app.got_subcommand("model")) model();
     else if (app.got_subcommand("calibrate")) calibrate();
     else if (app.got_subcommand("serve")) serve();
+    else if (app.got_subcommand("blocks-bench")) blocks_bench();  // issue 37
     return 0;
   } catch (const scrim::Error& e) {
     if (speaker) std::fprintf(stderr, "scrim: error: %s\n", e.what());

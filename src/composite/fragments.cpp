@@ -5,6 +5,7 @@
 #include "scrim/base/error.hpp"
 #include "scrim/base/strings.hpp"
 #include "scrim/image/blend.hpp"
+#include "fragment_direct_send.hpp"
 
 namespace scrim::composite {
 
@@ -42,7 +43,8 @@ std::vector<std::vector<int>> fragment_passes(const std::vector<int>& owners) {
 }
 
 image::Image compose_fragments(Compositor& compositor, const comm::Communicator& comm, const std::vector<int>& owners,
-                               std::vector<image::Image> mine, const FragmentFrame& frame, Stats& stats, int* passes) {
+                               std::vector<image::Image> mine, const FragmentFrame& frame, Stats& stats,
+                               FragmentOutcome* outcome) {
   const int me = comm.rank(), P = comm.size();
   const auto mine_count = std::count(owners.begin(), owners.end(), me);
   SCRIM_CHECK(static_cast<std::size_t>(mine_count) == mine.size());
@@ -69,7 +71,14 @@ image::Image compose_fragments(Compositor& compositor, const comm::Communicator&
     }
   }
   const std::vector<std::vector<int>> plan = fragment_passes(owners);
-  if (passes) *passes = static_cast<int>(plan.size());
+  const bool fits = std::max(frame.width, frame.height) <= kDirectSendMaxSide;
+  if (frame.path == FragmentPath::direct_send && !fits)
+    throw Error(cat("direct send over fragments takes screens up to ", kDirectSendMaxSide, " pixels a side, not ",
+                    frame.width, "x", frame.height, "; composite in passes or render a smaller image"));
+  const bool direct = frame.path == FragmentPath::direct_send ||
+                      (frame.path == FragmentPath::automatic && fits && static_cast<int>(plan.size()) > kPassesKept);
+  if (outcome) *outcome = {static_cast<int>(plan.size()), direct};
+  if (direct) return compose_runs_direct(comm, runs_of(owners), runs, frame, stats);
   // One pass: the frame is one compose() call with the real background, as for one image per rank.
   const bool one = plan.size() == 1;
   const image::Rgba pass_background = one ? frame.background : image::Rgba{0, 0, 0, 0};

@@ -3,7 +3,8 @@
 // perspective and orthographic, the image on rank 0 equals the single-process render of the
 // whole field (render_embedded on one process, through RenderSession) to 1e-5 without early ray
 // termination, for every ordered compositor; the only bytes that cross ranks are the ghost
-// layers, and they are exactly the ghost voxels counted one by one from the tiling.
+// layers, and they are exactly the ghost voxels counted one by one from the tiling. Pieces that
+// are not contiguous in the order give that image pass by pass and in one round of direct send.
 #include <gtest/gtest.h>
 #include <gmock/gmock.h>
 
@@ -205,6 +206,56 @@ TEST(BlockRender, EqualsTheSingleProcessRenderWithEveryCompositor) {
     }
   }
   if (me == 0) std::printf("blocks: %d renders with several passes, %d with split blocks\n", several_passes, split_blocks);
+}
+
+// Pieces that are not contiguous in the order, composited pass by pass and in one round of direct
+// send over the pieces (--fragments): both equal the single-process render, and each other.
+TEST(BlockRender, PassesAndDirectSendEqualTheSingleProcessRender) {
+  comm::Communicator world = comm::Communicator::world();
+  const int P = world.size(), me = world.rank();
+  const volume::Grid grid{kDims, {1, 1, 1}, {0, 0, 0}};
+  const std::vector<float> whole = whole_field();
+  int several_passes = 0;
+  for (int trial = 0; trial < 3; ++trial) {
+    const Tiling t = make_tiling(P, 7000u + 10u * static_cast<unsigned>(P) + static_cast<unsigned>(trial));
+    std::vector<std::vector<float>> voxels;
+    app::BlockField field{grid, volume::ScalarType::Float32, {}, "blocks"};
+    for (std::size_t b = 0; b < t.blocks.size(); ++b)
+      if (t.rank[b] == me) voxels.push_back(block_voxels(t.blocks[b]));
+    for (std::size_t b = 0, i = 0; b < t.blocks.size(); ++b)
+      if (t.rank[b] == me) field.blocks.push_back({t.blocks[b], voxels[i++].data()});
+    std::vector<std::string> base = {"--size", "36x28", "--ert-threshold", "1"};
+    const std::vector<std::string> cam = camera_args(trial);
+    base.insert(base.end(), cam.begin(), cam.end());
+    image::Image reference;
+    if (me == 0) {
+      auto source = std::make_unique<app::ScatteredVolume>(grid, volume::ScalarType::Float32, grid.index_box(),
+                                                           whole.data(), "blocks");
+      reference = app::render_embedded({base}, std::move(source), comm::Communicator::local()).expanded();
+    }
+    image::Image passes_image;
+    for (const std::string path : {"passes", "direct-send"}) {
+      std::vector<std::string> args = base;
+      args.insert(args.end(), {"--compositor", "binary-swap", "--fragments", path});
+      app::BlockRenderReport report;
+      const image::Image out = app::render_blocks({args}, field, world, &report);
+      EXPECT_EQ(report.direct_send, path == "direct-send") << path;
+      if (path == "passes" && report.passes > 1) ++several_passes;
+      if (me != 0) continue;
+      const image::Image full = out.expanded();
+      float error = 0, between = 0;
+      for (std::size_t i = 0; i < full.floats().size(); ++i) {
+        error = std::max(error, std::fabs(full.floats()[i] - reference.floats()[i]));
+        if (path != "passes") between = std::max(between, std::fabs(full.floats()[i] - passes_image.floats()[i]));
+      }
+      EXPECT_LE(error, 1e-5f) << path << " trial " << trial << ", " << P << " ranks, " << report.passes << " passes";
+      EXPECT_LE(between, 1e-5f) << path << " against the passes, trial " << trial;
+      if (path == "passes") passes_image = full;
+    }
+  }
+  if (P > 2) {
+    EXPECT_GT(world.max(static_cast<double>(several_passes)), 0) << "no tiling had pieces that are not contiguous";
+  }
 }
 
 TEST(BlockRender, RefusesBlocksThatDoNotTileTheGrid) {

@@ -7,7 +7,8 @@
 //
 // The blocks are ordered for the camera by a partition over their faces (partition::BoxOrder,
 // which splits a block's box where no plane separates the blocks), rendered piece by piece, and
-// composited by any compositor through composite::compose_fragments. The image equals the
+// composited by any compositor through composite::compose_fragments (--fragments auto, passes or
+// direct-send says how pieces that are not contiguous in the order go; auto by default). The image equals the
 // single-process render of the whole field (to float rounding; exactly so without early ray
 // termination, --ert-threshold 1). `scrim.render(blocks=[...], comm=...)` in Python calls this.
 #pragma once
@@ -46,7 +47,8 @@ struct BlockRenderReport {
   int64_t ghost_bytes_sent = 0, ghost_bytes_received = 0;  // the only voxels that crossed ranks
   int64_t ghost_bytes_copied = 0;  // ghost voxels taken from this rank's own neighbouring blocks
   int pieces = 0;   // pieces of blocks rendered on this rank (a block may be split into several)
-  int passes = 0;   // compose() calls (1 where every rank's pieces are contiguous in the order)
+  int passes = 0;   // passes the order needs (1 where every rank's pieces are contiguous in the order)
+  bool direct_send = false;  // they went in one round of direct send over the pieces, not pass by pass
   double ghost_s = 0, render_s = 0, composite_s = 0;
   composite::Stats composite;  // summed over the passes
 };

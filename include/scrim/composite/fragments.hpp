@@ -11,6 +11,15 @@
 // run in the pass gives an empty image, which lies anywhere in the order); the display rank
 // blends the passes' images front to back and the background once, at the end. Passes are
 // consecutive in the order and each is exact, so the frame is exact with every compositor.
+//
+// Each pass costs a whole compose() (its latency, its gather) and the display's blend of its
+// image, so where the runs need more than kPassesKept passes (a checkerboard of blocks: 12 on
+// four ranks) the frame goes instead in one round of direct send over the runs
+// (fragment_direct_send.hpp: each rank sends each run's part of each of P row strips to the
+// strip's owner, which blends them in the global order; the display gathers the strips). That
+// path is exact too, but it is direct send whatever the compositor: the user's compositor (its
+// tree, its schedule, IceT, DSRB's overlap with rendering) composites the frames of one pass or
+// up to kPassesKept, and direct send those of more. FragmentPath forces either.
 #pragma once
 
 #include <vector>
@@ -26,6 +35,18 @@ namespace scrim::composite {
 // (with no ranks where there are no fragments).
 std::vector<std::vector<int>> fragment_passes(const std::vector<int>& owners);
 
+// How compose_fragments composites runs that need several passes.
+enum class FragmentPath {
+  automatic,    // the passes up to kPassesKept of them, else direct send over the runs
+  passes,       // always the passes, each a compose() of the given compositor
+  direct_send,  // always one round of direct send over the runs (also for one pass)
+};
+// The most passes kept under FragmentPath::automatic (BENCHMARKS.md, issue 37: measured against
+// direct send over the runs on four ranks and simulated at 1,024).
+constexpr int kPassesKept = 2;
+// Direct send packs a rect in one word: screens up to this side (automatic keeps the passes above).
+constexpr int kDirectSendMaxSide = 32767;
+
 // What compose_fragments needs of the frame besides the images.
 struct FragmentFrame {
   int width = 0, height = 0;
@@ -33,15 +54,23 @@ struct FragmentFrame {
   int display_rank = 0;
   Options options;
   int threads = 0;
+  FragmentPath path = FragmentPath::automatic;
+};
+
+// What compose_fragments did.
+struct FragmentOutcome {
+  int passes = 0;            // the passes the order needs (fragment_passes), whichever path ran
+  bool direct_send = false;  // they went in one round of direct send over the runs
 };
 
 // Collective. `owners`: every fragment's rank front to back (the same on every rank); `mine`:
 // this rank's fragments in the order they appear there (each with its rect). The final image on
-// the display rank, an empty one elsewhere; `stats` sums the passes, and `passes` (when given)
-// is set to their number. Throws the same Error on every rank for a bad context (make_context's
-// checks); a failure inside compose() propagates as the compositor's does.
+// the display rank, an empty one elsewhere; `stats` sums the passes, and `outcome` (when given)
+// says what ran. Throws the same Error on every rank for a bad context (make_context's checks,
+// FragmentPath::direct_send on a screen over kDirectSendMaxSide); a failure inside compose()
+// propagates as the compositor's does.
 image::Image compose_fragments(Compositor& compositor, const comm::Communicator& comm, const std::vector<int>& owners,
                                std::vector<image::Image> mine, const FragmentFrame& frame, Stats& stats,
-                               int* passes = nullptr);
+                               FragmentOutcome* outcome = nullptr);
 
 }  // namespace scrim::composite
