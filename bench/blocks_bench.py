@@ -15,7 +15,8 @@ one scrim.render call on rank 0 between barriers, and the field bytes that cross
   blocks-64-2    blocks-64 with one corner block moved to rank 0: two passes, kept (fragments="auto")
   blocks-64-2-direct    the same in one round of direct send (fragments="direct-send")
 
-Prints the medians as a Markdown table on rank 0.
+Prints the medians as a Markdown table on rank 0; for the blocks modes also the slowest rank's
+compose_fragments time (report["composite_s"]).
 """
 import argparse
 import os
@@ -56,7 +57,7 @@ def cube(k, j, i):
 
 grouped = [cube(*c) for c in cubes if c[0] * P // 4 == rank]
 dealt = [cube(*c) for c in cubes if sum(c) % P == rank]  # a checkerboard: no plane separates the ranks
-moved = [cube(*c) for c in cubes if (0 if c == (3, 3, 3) else c[0] * P // 4) == rank]  # rank 0 twice in the order
+two_runs = [cube(*c) for c in cubes if (0 if c == (3, 3, 3) else c[0] * P // 4) == rank]  # rank 0 twice in the order
 
 path = None
 if rank == 0:
@@ -88,13 +89,14 @@ modes = {
     "blocks-64": lambda rep: scrim.render(blocks=grouped, comm=comm, report=rep, **options),
     "blocks-64-rr": lambda rep: scrim.render(blocks=dealt, comm=comm, report=rep, **options),
     "blocks-64-rr-passes": lambda rep: scrim.render(blocks=dealt, comm=comm, report=rep, fragments="passes", **options),
-    "blocks-64-2": lambda rep: scrim.render(blocks=moved, comm=comm, report=rep, **options),
-    "blocks-64-2-direct": lambda rep: scrim.render(blocks=moved, comm=comm, report=rep, fragments="direct-send",
+    "blocks-64-2": lambda rep: scrim.render(blocks=two_runs, comm=comm, report=rep, **options),
+    "blocks-64-2-direct": lambda rep: scrim.render(blocks=two_runs, comm=comm, report=rep, fragments="direct-send",
                                                    **options),
 }
 times = {m: [] for m in modes}
 moved = {m: 0 for m in modes}
 passes = {m: "" for m in modes}
+composite = {m: [] for m in modes}  # blocks modes: the slowest rank's compose_fragments seconds
 for frame in range(args.frames + 1):
     for name, run in modes.items():
         rep = {}
@@ -105,6 +107,8 @@ for frame in range(args.frames + 1):
         t = time.perf_counter() - t0
         if frame > 0:  # the first round warms caches and pools
             times[name].append(t)
+        if rep and frame > 0:
+            composite[name].append(comm.allreduce(rep["composite_s"], op=MPI.MAX))
         if rep:
             moved[name] = comm.allreduce(rep["ghost_bytes_sent"])
             passes[name] = str(comm.allreduce(rep["passes"], op=MPI.MAX)) + (" (direct send)" if rep["direct_send"] else "")
@@ -116,9 +120,11 @@ if rank == 0:
     def ratio(name, base):
         return statistics.median(a / b for a, b in zip(times[name], times[base]))
 
-    print("| mode | frame, median (ms) | frames (ms) | / redistribute | / disk | field bytes moved per frame | passes |")
-    print("|---|---|---|---|---|---|---|")
+    print("| mode | frame, median (ms) | frames (ms) | / redistribute | / disk | field bytes moved per frame | passes "
+          "| compositing, median (ms) |")
+    print("|---|---|---|---|---|---|---|---|")
     for name in modes:
         ms = [1000 * t for t in times[name]]
+        comp = f"{1000 * statistics.median(composite[name]):.1f}" if composite[name] else ""
         print(f"| {name} | {statistics.median(ms):.1f} | {', '.join(f'{v:.0f}' for v in ms)} | "
-              f"{ratio(name, 'redistribute'):.2f} | {ratio(name, 'disk'):.2f} | {moved[name]:,} | {passes[name]} |")
+              f"{ratio(name, 'redistribute'):.2f} | {ratio(name, 'disk'):.2f} | {moved[name]:,} | {passes[name]} | {comp} |")

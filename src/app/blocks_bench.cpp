@@ -2,12 +2,12 @@
 // scale, against one k-d brick per rank. The images are composite-bench's model: footprints (the
 // screen rect of the visible part of each block of a synthetic volume, random or, simulated,
 // shared garbage pixels), for a lattice of blocks dealt to the ranks in groups (each rank a box
-// of neighbouring blocks: contiguous in the order) or one by one (block i to rank i mod P: not
-// contiguous), or for one k-d brick per rank (--blocks kd). Each frame is one
+// of neighbouring blocks: contiguous in the order) or dealt out (shuffled, then dealt like cards:
+// not contiguous), or for one k-d brick per rank (--blocks kd). Each frame is one
 // composite::compose_fragments call, pass by pass or in one round of direct send (--paths), timed
 // from a barrier to the last rank's return, as composite-bench times a frame.
 //
-//   smpirun -np 1024 ... scrim blocks-bench --source model:combustion:128 --blocks 16x16x32 \
+//   smpirun -np 1024 ... scrim blocks-bench --source model:combustion:128 --blocks 16x16x32
 //       --deal grouped --paths passes,direct-send --frames 2 --timing-only --params FILE
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -17,6 +17,8 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <numeric>
+#include <random>
 #include <tuple>
 
 #include "bench_inputs.hpp"
@@ -116,8 +118,12 @@ std::vector<OrderedPiece> global_order(const BlocksBenchFlags& f, const volume::
       std::vector<int> owners;
       if (f.deal == "grouped") {
         owners = grouped_owners(lattice, P);
-      } else {
-        for (std::size_t i = 0; i < boxes.size(); ++i) owners.push_back(static_cast<int>(i % static_cast<std::size_t>(P)));
+      } else {  // shuffled, then dealt like cards: a rank's blocks lie anywhere
+        std::vector<std::size_t> deck(boxes.size());
+        std::iota(deck.begin(), deck.end(), std::size_t{0});
+        std::shuffle(deck.begin(), deck.end(), std::mt19937(f.seed));
+        owners.assign(boxes.size(), 0);
+        for (std::size_t i = 0; i < deck.size(); ++i) owners[deck[i]] = static_cast<int>(i % static_cast<std::size_t>(P));
       }
       const partition::BoxOrder order(grid, boxes, owners);
       for (int p : order.visibility_order(camera)) {
@@ -151,7 +157,7 @@ void run_blocks_bench(const BlocksBenchFlags& f) {
     std::tie(w, h) = parse_size(f.size, "--size");
     if (f.frames < 1 || f.warmup < 0) throw Error("--frames must be at least 1 and --warmup 0 or more");
     if (f.deal != "grouped" && f.deal != "dealt")
-      throw Error(cat("--deal '", f.deal, "' must be grouped (boxes of neighbouring blocks) or dealt (block i to rank i mod P)"));
+      throw Error(cat("--deal '", f.deal, "' must be grouped (boxes of neighbouring blocks) or dealt (shuffled, dealt like cards)"));
     if (f.source.rfind("model:", 0) != 0)
       throw Error(cat("--source '", f.source, "': blocks-bench takes model:box|sphere|combustion[:N]"));
     options = f.compositing.options();
@@ -205,9 +211,9 @@ void run_blocks_bench(const BlocksBenchFlags& f) {
   const std::string arrangement = f.blocks == "kd" ? "kd" : cat(f.blocks, " ", f.deal);
   if (me == kDisplayRank)
     std::printf("%d ranks, %dx%d, %s, blocks %s, %d pieces in %d runs, compositor %s, %d frames (+%d warm-up)\n"
-                "%-12s %10s %10s %8s %8s %12s %12s %12s\n",
+                "%-12s %10s %10s %8s %8s %12s %12s %12s %8s\n",
                 P, w, h, f.source.c_str(), arrangement.c_str(), fragments, runs, f.compositor.c_str(), f.frames, f.warmup, "path", "median ms", "min ms", "passes",
-                "direct", "sent max MB", "sent all MB", "messages");
+                "direct", "sent max MB", "sent all MB", "messages", "owners");
   for (std::size_t k = 0; k < paths.size(); ++k) {
     composite::FragmentFrame frame{w, h, image::Rgba{0, 0, 0, 0}, kDisplayRank, options, 0};
     frame.path = paths[k];
@@ -232,16 +238,18 @@ void run_blocks_bench(const BlocksBenchFlags& f) {
     const double sent_all = static_cast<double>(world.sum(last.bytes_sent));
     const double messages = static_cast<double>(world.sum(last.messages_sent));
     if (me != kDisplayRank) continue;
-    std::printf("%-12s %10.3f %10.3f %8d %8s %12.2f %12.2f %12.0f\n", path_names[k].c_str(), 1e3 * median(times),
+    const auto owners_figure = last.figures.find("strip_owners");  // direct send's strips
+    const int strip_owners = owners_figure == last.figures.end() ? 0 : static_cast<int>(owners_figure->second);
+    std::printf("%-12s %10.3f %10.3f %8d %8s %12.2f %12.2f %12.0f %8d\n", path_names[k].c_str(), 1e3 * median(times),
                 1e3 * *std::min_element(times.begin(), times.end()), outcome.passes, outcome.direct_send ? "yes" : "no",
-                sent_max / 1e6, sent_all / 1e6, messages);
+                sent_max / 1e6, sent_all / 1e6, messages, strip_owners);
     std::fflush(stdout);
     results.push_back({{"path", path_names[k]}, {"compositor", f.compositor}, {"blocks", f.blocks},
                        {"deal", f.blocks == "kd" ? "kd" : f.deal}, {"ranks", P}, {"width", w}, {"height", h},
                        {"source", f.source}, {"pieces", fragments}, {"runs", runs}, {"passes", outcome.passes},
                        {"direct_send", outcome.direct_send}, {"frames", f.frames}, {"median_s", median(times)},
                        {"times_s", times}, {"bytes_sent_max", sent_max}, {"bytes_sent_total", sent_all},
-                       {"messages_sent_total", messages}, {"timing_only", f.timing_only}});
+                       {"messages_sent_total", messages}, {"strip_owners", strip_owners}, {"timing_only", f.timing_only}});
   }
   comm::collectively(world, [&] {
     if (me != kDisplayRank || f.json.empty()) return;
@@ -261,7 +269,7 @@ Action add_blocks_bench_command(CLI::App& app) {
   cmd->add_option("--size", f->size, "Image size WxH")->capture_default_str();
   cmd->add_option("--source", f->source, "The footprints' volume: model:box|sphere|combustion[:N]")->capture_default_str();
   cmd->add_option("--blocks", f->blocks, "kd (one k-d brick per rank) or a lattice LxMxN of blocks")->capture_default_str();
-  cmd->add_option("--deal", f->deal, "A lattice's blocks to ranks: grouped (boxes of neighbours) or dealt (i mod P)")
+  cmd->add_option("--deal", f->deal, "A lattice's blocks to ranks: grouped (boxes of neighbours) or dealt (shuffled by --seed, dealt like cards)")
       ->capture_default_str();
   cmd->add_option("--compositor", f->compositor, "The compositor of the passes")->capture_default_str();
   cmd->add_option("--paths", f->paths, "Comma-separated: auto, passes, direct-send (each timed in turn)")

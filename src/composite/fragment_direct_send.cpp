@@ -37,6 +37,43 @@ std::pair<std::size_t, std::size_t> strips_meeting(const std::vector<Rect>& stri
   return {static_cast<std::size_t>(first - strips.begin()), static_cast<std::size_t>(last - strips.begin())};
 }
 
+// The strips for `count` owners (ranks 0 … count − 1), padded to P with empty strips below the
+// covered area (so that the strips stay in row order).
+std::vector<Rect> owned_strips(const Rect& covered, int count, int P, std::span<const int64_t> row_work) {
+  std::vector<Rect> strips = comm::split_rows(covered, count, row_work);
+  strips.resize(static_cast<std::size_t>(P), Rect{covered.x0, covered.y1, covered.x1, covered.y1});
+  return strips;
+}
+
+// How many ranks own a strip: of P, P/2, P/4, …, 1, the count whose exchange the cost model
+// (α a message, β a pixel sent, γ a pixel blended) prices lowest — the busiest owner's messages
+// and pixels, the busiest sender's messages, and the display's α a strip. Every run's part in a
+// strip is one message, so strips of a row or two (P in the thousands) make a message of every
+// run at every row, where pixels cost little next to α.
+int owner_count(const std::vector<Rect>& rects, const std::vector<int>& run_owners, const Rect& covered, int P,
+                std::span<const int64_t> row_work, const model::Machine& m) {
+  int best = P;
+  double best_cost = -1;
+  for (int count = P; count >= 1; count /= 2) {
+    const std::vector<Rect> strips = owned_strips(covered, count, P, row_work);
+    std::vector<double> received(static_cast<std::size_t>(P), 0), sent(static_cast<std::size_t>(P), 0);
+    for (std::size_t g = 0; g < rects.size(); ++g) {
+      const auto [first, last] = strips_meeting(strips, rects[g]);
+      for (std::size_t v = first; v < last; ++v) {
+        const int64_t pixels = intersect(rects[g], strips[v]).area();
+        if (pixels == 0 || static_cast<int>(v) == run_owners[g]) continue;
+        received[v] += m.alpha + (m.beta + m.gamma) * static_cast<double>(pixels);
+        sent[static_cast<std::size_t>(run_owners[g])] += m.alpha;
+      }
+    }
+    const double cost = *std::max_element(received.begin(), received.end()) +
+                        *std::max_element(sent.begin(), sent.end()) + m.alpha * count;
+    if (best_cost < 0 || cost < best_cost) best = count, best_cost = cost;
+    if (count == 1) break;
+  }
+  return best;
+}
+
 }  // namespace
 
 image::Image compose_runs_direct(const comm::Communicator& comm, const std::vector<int>& run_owners,
@@ -61,7 +98,9 @@ image::Image compose_runs_direct(const comm::Communicator& comm, const std::vect
   std::vector<Rect> rects(packed.size());
   Rect covered;
   for (std::size_t g = 0; g < packed.size(); ++g) covered = bounding(covered, rects[g] = unpack(packed[g]));
-  const std::vector<Rect> strips = comm::split_rows(covered, P, ctx.row_work);
+  const int owners = owner_count(rects, run_owners, covered, P, ctx.row_work, ctx.options.machine);
+  stats.figures["strip_owners"] = owners;
+  const std::vector<Rect> strips = owned_strips(covered, owners, P, ctx.row_work);
   const Rect& my_strip = strips[static_cast<std::size_t>(me)];
 
   // My strip: the part of every run inside it, in the global order. The accumulation starts

@@ -1,8 +1,10 @@
 // Fragments that are not contiguous in the order, composited in one round (composite-internal;
 // fragments.hpp says when compose_fragments takes this path).
 //
-// Direct send over fragments: the screen area the fragments cover is cut into P row strips (as
-// many fragment pixels in each as rows allow), rank v owns strip v. Every rank sends the part
+// Direct send over fragments: the screen area the fragments cover is cut into S ≤ P row strips
+// (as the compositors balance theirs), rank v < S owns strip v; S is the count of P, P/2, …, 1
+// that the cost model (options.machine) prices lowest, since every run's part in a strip is a
+// message of its own (at thousands of ranks, P strips would be a row each). Every rank sends the part
 // of each of its runs inside each strip to the strip's owner (through the wire: dense, sparse,
 // compressed as --encoding and --compress say; an empty part is not sent), and each owner blends
 // what it gets in the global order of the runs, whatever order it arrives in. The display rank
@@ -13,7 +15,7 @@
 // from every run that covers it. Against the passes (each a whole compose() over every rank,
 // then the display's blend of the passes' images) it costs one exchange and one gather whatever
 // the number of passes, but every message carries one run's piece, so a rank sends up to
-// runs × P messages where a compositor sends a few per round.
+// runs × S messages where a compositor sends a few per round.
 #pragma once
 
 #include <vector>
