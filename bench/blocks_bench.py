@@ -12,8 +12,8 @@ one scrim.render call on rank 0 between barriers, and the field bytes that cross
   blocks-64-rr   64 blocks dealt as a checkerboard, (i + j + k) mod P (not contiguous: 12 passes,
                  which go in one round of direct send over the blocks, fragments="auto")
   blocks-64-rr-passes   the same, pass by pass (fragments="passes")
-  blocks-64-2    blocks-64 with one corner block moved to rank 0: two passes, kept (fragments="auto")
-  blocks-64-2-direct    the same in one round of direct send (fragments="direct-send")
+  blocks-64-2    blocks-64 with one corner block moved to rank 0: two passes (fragments="passes")
+  blocks-64-2-direct    the same in one round of direct send (fragments="direct-send", what auto does)
 
 Prints the medians as a Markdown table on rank 0; for the blocks modes also the slowest rank's
 compose_fragments time (report["composite_s"]).
@@ -89,7 +89,7 @@ modes = {
     "blocks-64": lambda rep: scrim.render(blocks=grouped, comm=comm, report=rep, **options),
     "blocks-64-rr": lambda rep: scrim.render(blocks=dealt, comm=comm, report=rep, **options),
     "blocks-64-rr-passes": lambda rep: scrim.render(blocks=dealt, comm=comm, report=rep, fragments="passes", **options),
-    "blocks-64-2": lambda rep: scrim.render(blocks=two_runs, comm=comm, report=rep, **options),
+    "blocks-64-2": lambda rep: scrim.render(blocks=two_runs, comm=comm, report=rep, fragments="passes", **options),
     "blocks-64-2-direct": lambda rep: scrim.render(blocks=two_runs, comm=comm, report=rep, fragments="direct-send",
                                                    **options),
 }

@@ -43,8 +43,9 @@ struct FieldRecord {
 bool parse_block_flags(const EmbeddedOptions& options, CLI::App& cli, RenderFlags& f, std::string& fragments) {
   add_render_options(cli, f);
   cli.add_option("--fragments", fragments,
-                 "Pieces not contiguous in the order: auto (passes of the compositor up to 2, else one round of "
-                 "direct send over the pieces), passes or direct-send")
+                 "Pieces not contiguous in the order: auto (one round of direct send over the pieces; the compositor "
+                 "where they are contiguous), passes (a compose() of the compositor per pass) or direct-send (also "
+                 "where they are contiguous)")
       ->check(CLI::IsMember({"auto", "passes", "direct-send"}));
   std::vector<std::string> reversed(options.args.rbegin(), options.args.rend());  // CLI11's order
   try {

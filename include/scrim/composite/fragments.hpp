@@ -13,13 +13,13 @@
 // consecutive in the order and each is exact, so the frame is exact with every compositor.
 //
 // Each pass costs a whole compose() (its latency, its gather) and the display's blend of its
-// image, so where the runs need more than kPassesKept passes (a checkerboard of blocks: 12 on
+// image, so where the runs need more than kPassesKept = 1 pass (a checkerboard of blocks: 12 on
 // four ranks) the frame goes instead in one round of direct send over the runs
 // (fragment_direct_send.hpp: each rank sends each run's part of each of P row strips to the
 // strip's owner, which blends them in the global order; the display gathers the strips). That
 // path is exact too, but it is direct send whatever the compositor: the user's compositor (its
-// tree, its schedule, IceT, DSRB's overlap with rendering) composites the frames of one pass or
-// up to kPassesKept, and direct send those of more. FragmentPath forces either.
+// tree, its schedule, IceT, DSRB's overlap with rendering) composites the frames of one pass,
+// direct send those of more. FragmentPath forces either.
 #pragma once
 
 #include <vector>
@@ -37,13 +37,15 @@ std::vector<std::vector<int>> fragment_passes(const std::vector<int>& owners);
 
 // How compose_fragments composites runs that need several passes.
 enum class FragmentPath {
-  automatic,    // the passes up to kPassesKept of them, else direct send over the runs
+  automatic,    // the compositor where kPassesKept passes do, else direct send over the runs
   passes,       // always the passes, each a compose() of the given compositor
   direct_send,  // always one round of direct send over the runs (also for one pass)
 };
-// The most passes kept under FragmentPath::automatic (BENCHMARKS.md, issue 37: measured against
-// direct send over the runs on four ranks and simulated at 1,024).
-constexpr int kPassesKept = 2;
+// The most passes kept under FragmentPath::automatic. Measured (BENCHMARKS.md, issue 37): on four
+// ranks direct send over the runs took 0.6-0.84 of two radix-k passes' compositing time; at 1,024
+// simulated ranks one TOD-Tree pass cost 1.18 ms and direct send over the same runs 1.34 ms, so
+// two passes (2.4 ms and the display's blend) lose to it too.
+constexpr int kPassesKept = 1;
 // Direct send packs a rect in one word: screens up to this side (automatic keeps the passes above).
 constexpr int kDirectSendMaxSide = 32767;
 
