@@ -136,6 +136,16 @@ Tiling slab_tiling(int P) {
   return t;
 }
 
+// Rank `me`'s blocks of `t` as a field; `voxels` gets their values (it must outlive the field).
+app::BlockField field_of(const Tiling& t, int me, const volume::Grid& grid, std::vector<std::vector<float>>& voxels) {
+  app::BlockField field{grid, volume::ScalarType::Float32, {}, "blocks"};
+  for (std::size_t b = 0; b < t.blocks.size(); ++b)
+    if (t.rank[b] == me) voxels.push_back(block_voxels(t.blocks[b]));
+  for (std::size_t b = 0, i = 0; b < t.blocks.size(); ++b)
+    if (t.rank[b] == me) field.blocks.push_back({t.blocks[b], voxels[i++].data()});
+  return field;
+}
+
 std::vector<std::string> camera_args(int i) {
   switch (i % 3) {
     case 0: return {"--azimuth", "37", "--elevation", "-24"};
@@ -163,11 +173,7 @@ TEST(BlockRender, EqualsTheSingleProcessRenderWithEveryCompositor) {
     }
     const bool shade = trial == 2;
     std::vector<std::vector<float>> voxels;
-    app::BlockField field{grid, volume::ScalarType::Float32, {}, "blocks"};
-    for (std::size_t b = 0; b < t.blocks.size(); ++b)
-      if (t.rank[b] == me) voxels.push_back(block_voxels(t.blocks[b]));
-    for (std::size_t b = 0, i = 0; b < t.blocks.size(); ++b)
-      if (t.rank[b] == me) field.blocks.push_back({t.blocks[b], voxels[i++].data()});
+    app::BlockField field = field_of(t, me, grid, voxels);
     if (field.blocks.empty()) field.grid = {};  // a rank with none need not know the grid
     std::vector<std::string> base = {"--size", "36x28", "--ert-threshold", "1"};
     const std::vector<std::string> cam = camera_args(trial);
@@ -219,11 +225,7 @@ TEST(BlockRender, PassesAndDirectSendEqualTheSingleProcessRender) {
   for (int trial = 0; trial < 3; ++trial) {
     const Tiling t = make_tiling(P, 7000u + 10u * static_cast<unsigned>(P) + static_cast<unsigned>(trial));
     std::vector<std::vector<float>> voxels;
-    app::BlockField field{grid, volume::ScalarType::Float32, {}, "blocks"};
-    for (std::size_t b = 0; b < t.blocks.size(); ++b)
-      if (t.rank[b] == me) voxels.push_back(block_voxels(t.blocks[b]));
-    for (std::size_t b = 0, i = 0; b < t.blocks.size(); ++b)
-      if (t.rank[b] == me) field.blocks.push_back({t.blocks[b], voxels[i++].data()});
+    app::BlockField field = field_of(t, me, grid, voxels);
     std::vector<std::string> base = {"--size", "36x28", "--ert-threshold", "1"};
     const std::vector<std::string> cam = camera_args(trial);
     base.insert(base.end(), cam.begin(), cam.end());
