@@ -47,6 +47,12 @@ void progress_bar(const std::string& label, int done, int total, const std::stri
   std::fflush(stderr);
 }
 
+std::string frame_name(int i) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%04d.png", i);
+  return name;
+}
+
 }  // namespace
 
 bool MovieTarget::mp4() const { return ends_with(out, ".mp4"); }
@@ -61,24 +67,19 @@ void check_movie_target(const comm::Communicator& world, const MovieTarget& t) {
       throw Error(cat(t.option, " ", t.out, ": ",
                       fs::is_directory(t.out) ? "the directory is not empty" : "a file of that name exists",
                       "; give a new or empty directory for the frames, or FILE.mp4"));
-    if (!t.mp4()) {
-      const fs::path parent = fs::absolute(t.out).parent_path();
-      if (!fs::is_directory(parent))
-        throw Error(cat(t.option, " ", t.out, ": directory '", parent.string(), "' does not exist; create it first"));
-    }
+    const fs::path parent = fs::absolute(t.out).parent_path();
+    if (!fs::is_directory(parent))
+      throw Error(cat(t.option, " ", t.out, ": directory '", parent.string(), "' does not exist; create it first"));
   });
 }
 
 MovieOutput::MovieOutput(RenderSession& session, MovieTarget target, int frames, std::string label)
-    : session_(session), target_(std::move(target)), frames_(frames), label_(std::move(label)), dir_(target_.out) {
-  comm::collectively(session_.world(), [&] {
-    if (!session_.display()) return;
+    : session_(&session), world_(session.world()), target_(std::move(target)), frames_(frames), label_(std::move(label)),
+      dir_(target_.out) {
+  comm::collectively(world_, [&] {
+    if (world_.rank() != kDisplayRank) return;
     if (target_.mp4()) {
-      const fs::path parent = fs::absolute(target_.out).parent_path();
-      std::string pattern = (parent / ".scrim-frames-XXXXXX").string();
-      if (!::mkdtemp(pattern.data())) throw Error(cat("cannot create a scratch directory in ", parent, " for the frames"));
-      dir_ = pattern;
-      scratch_ = std::make_unique<ScratchDirectory>(dir_);
+      make_scratch();
     } else if (!fs::exists(dir_)) {
       // A directory this run makes goes again if the run fails (or is killed).
       fs::create_directories(dir_);
@@ -87,21 +88,49 @@ MovieOutput::MovieOutput(RenderSession& session, MovieTarget target, int frames,
   });
 }
 
+MovieOutput::MovieOutput(const comm::Communicator& world, MovieTarget target, std::string label)
+    : world_(world), target_(std::move(target)), label_(std::move(label)) {
+  comm::collectively(world_, [&] {
+    if (world_.rank() == kDisplayRank) make_scratch();
+  });
+  dir_ = world_.broadcast(dir_.string(), kDisplayRank);
+}
+
+void MovieOutput::make_scratch() {
+  const fs::path parent = fs::absolute(target_.out).parent_path();
+  std::string pattern = (parent / ".scrim-frames-XXXXXX").string();
+  if (!::mkdtemp(pattern.data())) throw Error(cat("cannot create a scratch directory in ", parent, " for the frames"));
+  dir_ = pattern;
+  scratch_ = std::make_unique<ScratchDirectory>(dir_);
+}
+
 MovieOutput::~MovieOutput() = default;
 
 void MovieOutput::add(const image::Image& frame, const std::string& status) {
-  char name[32];
-  std::snprintf(name, sizeof name, "frame_%04d.png", added_++);
-  session_.write(dir_ / name, frame);
-  if (session_.display()) progress_bar(label_, added_, std::max(frames_, added_), status);
+  SCRIM_CHECK(session_ != nullptr);
+  session_->write(next_frame(), frame);
+  added(status);
+}
+
+std::filesystem::path MovieOutput::next_frame() const { return dir_ / frame_name(added_); }
+
+void MovieOutput::added(const std::string& status) {
+  ++added_;
+  if (world_.rank() == kDisplayRank && !label_.empty()) progress_bar(label_, added_, std::max(frames_, added_), status);
 }
 
 std::string MovieOutput::finish() {
-  if (!target_.mp4()) return cat(target_.out, "/frame_*.png");
-  session_.commit();  // the frames into the scratch directory, for ffmpeg
+  const std::string frames = cat(target_.out, "/frame_*.png");
+  if (!target_.mp4() && session_) return frames;
+  if (session_) session_->commit();  // the frames into the scratch directory, for ffmpeg
   std::unique_ptr<AtomicFile> video;
-  comm::collectively(session_.world(), [&] {
-    if (!session_.display()) return;
+  comm::collectively(world_, [&] {
+    if (world_.rank() != kDisplayRank) return;
+    if (!target_.mp4()) {  // without a session: the frames from the scratch directory into the folder
+      fs::create_directories(target_.out);
+      for (int i = 0; i < added_; ++i) fs::rename(dir_ / frame_name(i), fs::path(target_.out) / frame_name(i));
+      return;
+    }
     // ffmpeg writes the video into the temporary file, which takes its name with the others.
     video = std::make_unique<AtomicFile>(target_.out);
     video->close();
@@ -112,10 +141,11 @@ std::string MovieOutput::finish() {
                                     quoted(video->temp_path().string()));
     const int rc = std::system(command.c_str());
     if (rc != 0) throw Error(cat("ffmpeg failed (exit status ", rc, ") making ", target_.out, " from the frames"));
+    if (!session_) video->commit();
   });
-  session_.adopt(std::move(video));
+  if (session_) session_->adopt(std::move(video));
   scratch_.reset();
-  return target_.out;
+  return target_.mp4() ? target_.out : frames;
 }
 
 void MovieOutput::keep() {
