@@ -8,6 +8,9 @@
  *   for (step...) { ...; scrim_set_time_step(r, step, t); scrim_render_to_file(r, "frame_{step}.png"); }
  *   scrim_destroy(r);
  *
+ * or, for a movie: scrim_movie_open(r, "u.mp4", 10); every N steps scrim_movie_add_frame(r);
+ * at the end scrim_movie_close(r).
+ *
  * Every function returns SCRIM_OK (0) or an error code; scrim_last_error() gives the message
  * (what is wrong and how to fix it). No function exits or aborts the program. Collective calls
  * (marked so) must be made by every rank of the renderer's communicator, and return the same
@@ -60,7 +63,9 @@ typedef struct scrim_renderer scrim_renderer;
 int scrim_create(MPI_Comm comm, scrim_renderer** out);
 /* The same for a Fortran communicator handle (MPI_Comm_c2f; what `use mpi` gives). */
 int scrim_create_f(MPI_Fint comm, scrim_renderer** out);
-/* Frees the renderer (NULL: nothing to do). Before MPI_Finalize. */
+/* Frees the renderer (NULL: nothing to do). Before MPI_Finalize. A movie still open is discarded
+ * (nothing of it is written) and the call returns SCRIM_ERROR_ARGUMENT saying so; the renderer is
+ * freed in every case. */
 int scrim_destroy(scrim_renderer* r);
 
 /* The whole field's grid, the same on every rank: dims (x, y, z) in voxels; spacing and origin
@@ -109,6 +114,22 @@ int scrim_render(scrim_renderer* r, float* rgba, size_t capacity);
 /* Collective. Renders and writes the image on rank 0: .png (8-bit, over the background) or .npy
  * (float32 RGBA). The file appears whole or not at all. */
 int scrim_render_to_file(scrim_renderer* r, const char* path);
+
+/* A movie of the renderer's frames: FILE.mp4 (made by ffmpeg) or a directory of PNG frames
+ * (frame_0000.png, ...), what `scrim render --frames` and `scrim sweep` write. One movie at a time
+ * per renderer (another view of the field: another renderer). The movie appears at
+ * scrim_movie_close, whole, or not at all; nothing that exists is overwritten.
+ *
+ * Collective. Opens the movie: `path` FILE.mp4 (its directory exists, the file does not; ffmpeg
+ * installed on rank 0) or a directory that is new (its parent exists) or empty; `fps` the MP4's
+ * frame rate, in (0, 1000]. */
+int scrim_movie_open(scrim_renderer* r, const char* path, double fps);
+/* Collective. Renders the blocks' current values as the movie's next frame (the image
+ * scrim_render_to_file would write as a PNG). A failed frame is not added; the movie stays open. */
+int scrim_movie_add_frame(scrim_renderer* r);
+/* Collective. Writes the movie and closes it (also when that fails: nothing of it stays then).
+ * A movie needs one frame at least. */
+int scrim_movie_close(scrim_renderer* r);
 
 /* The message of this thread's last failed call ("" when the last call succeeded). Valid until
  * the thread's next scrim call. */

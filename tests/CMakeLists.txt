@@ -266,6 +266,9 @@ endif()
 # error path's code and message, several communicators, a thousand create/render/destroy cycles).
 # (np1's thousand cycles take 6 s here, about 4 minutes under ASan: hence the timeout.)
 scrim_mpi_test(c_api_mpi_test SOURCES embed/c_api_mpi_test.cpp DEPS scrim_embed RANKS 1 2 3 TIMEOUT 600)
+# Movies through the C API (scrim_movie_*): folder frames equal to render_to_file, an MP4, and
+# every error path (bad path, existing output, calls out of order, destroy with a movie open).
+scrim_mpi_test(c_api_movie_test SOURCES embed/c_api_movie_test.cpp DEPS scrim_embed RANKS 1 3 TIMEOUT 240)
 # The installed package (cmake --install into a temporary prefix): files, SONAME and exports, the
 # ABI check with the shared and the static library, and both mini-apps of examples/ built against
 # the prefix (CMake and make + pkg-config) and run on 4 and 3 ranks, their frames against

@@ -67,6 +67,8 @@ class Renderer {
 
   int rank() const;
   int size() const;
+  // The renderer's own communicator (its duplicate of the one it was given, freed with it).
+  MPI_Comm communicator() const;
 
   // The whole field's grid, the same on every rank: voxels (x, y, z), spacing and the world
   // position of voxel (0, 0, 0). Grid points are nodes (as in VTK).

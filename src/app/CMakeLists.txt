@@ -17,3 +17,5 @@ target_sources(scrim_app PRIVATE time_movie.cpp step_prefetch.cpp)
 # shared library build on it (src/embed).
 target_sources(scrim_app PRIVATE renderer.cpp)
 set_source_files_properties(renderer.cpp PROPERTIES COMPILE_DEFINITIONS SCRIM_VERSION="${PROJECT_VERSION}")
+# scrim::Movie (include/scrim/movie.hpp): a renderer's frames through MovieOutput (issue 38).
+target_sources(scrim_app PRIVATE renderer_movie.cpp)

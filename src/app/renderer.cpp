@@ -346,6 +346,7 @@ Renderer::~Renderer() {
 
 int Renderer::rank() const { return state_->world().rank(); }
 int Renderer::size() const { return state_->world().size(); }
+MPI_Comm Renderer::communicator() const { return state_->comm; }
 
 void Renderer::set_grid(std::array<int64_t, 3> dims, std::array<double, 3> spacing, std::array<double, 3> origin) {
   for (int a = 0; a < 3; ++a) {

@@ -9,6 +9,9 @@
 !   call scrim_render_to_file(r, 'frame_{step}.png', ierr)
 !   call scrim_destroy(r, ierr)
 !
+! or a movie: scrim_movie_open(r, 'u.mp4', 10d0, ierr), every N steps scrim_movie_add_frame(r, ierr),
+! at the end scrim_movie_close(r, ierr).
+!
 ! Offsets are 0-based voxel indices into the whole grid (x, y, z), as in the C API.
 module scrim
   use, intrinsic :: iso_c_binding
@@ -24,7 +27,8 @@ module scrim
   public :: c_ptr, c_null_ptr, c_float, c_double
   public :: scrim_create, scrim_destroy, scrim_set_grid, scrim_add_block, scrim_clear_blocks, scrim_set_option, &
             scrim_set_image_size, scrim_set_orbit_camera, scrim_set_transfer_function, scrim_set_time_step, &
-            scrim_render, scrim_render_to_file, scrim_last_error, scrim_version
+            scrim_render, scrim_render_to_file, scrim_last_error, scrim_version, &
+            scrim_movie_open, scrim_movie_add_frame, scrim_movie_close
 
   ! A block: a 3-D array of real(c_float) or real(c_double), (x, y, z), read in place.
   interface scrim_add_block
@@ -95,6 +99,20 @@ module scrim
       import :: c_int, c_ptr, c_char
       type(c_ptr), value :: r
       character(kind=c_char), intent(in) :: path(*)
+    end function
+    integer(c_int) function c_movie_open(r, path, fps) bind(C, name='scrim_movie_open')
+      import :: c_int, c_ptr, c_char, c_double
+      type(c_ptr), value :: r
+      character(kind=c_char), intent(in) :: path(*)
+      real(c_double), value :: fps
+    end function
+    integer(c_int) function c_movie_add_frame(r) bind(C, name='scrim_movie_add_frame')
+      import :: c_int, c_ptr
+      type(c_ptr), value :: r
+    end function
+    integer(c_int) function c_movie_close(r) bind(C, name='scrim_movie_close')
+      import :: c_int, c_ptr
+      type(c_ptr), value :: r
     end function
     type(c_ptr) function c_last_error() bind(C, name='scrim_last_error')
       import :: c_ptr
@@ -285,6 +303,30 @@ contains
     character(len=*), intent(in) :: path
     integer, intent(out) :: ierr
     ierr = c_render_to_file(r, c_string(path))
+  end subroutine
+
+  ! Collective. A movie of the renderer's frames: 'FILE.mp4' (ffmpeg) or a new or empty directory of
+  ! PNG frames; fps: the MP4's frame rate. It appears at scrim_movie_close, whole or not at all.
+  subroutine scrim_movie_open(r, path, fps, ierr)
+    type(c_ptr), intent(in) :: r
+    character(len=*), intent(in) :: path
+    real(c_double), intent(in) :: fps
+    integer, intent(out) :: ierr
+    ierr = c_movie_open(r, c_string(path), fps)
+  end subroutine
+
+  ! Collective. The blocks' current values as the movie's next frame.
+  subroutine scrim_movie_add_frame(r, ierr)
+    type(c_ptr), intent(in) :: r
+    integer, intent(out) :: ierr
+    ierr = c_movie_add_frame(r)
+  end subroutine
+
+  ! Collective. Writes the movie and closes it.
+  subroutine scrim_movie_close(r, ierr)
+    type(c_ptr), intent(in) :: r
+    integer, intent(out) :: ierr
+    ierr = c_movie_close(r)
   end subroutine
 
   ! The message of this thread's last failed call.

@@ -8,11 +8,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "scrim/movie.hpp"
 #include "scrim/renderer.hpp"
 
 struct scrim_renderer {
   explicit scrim_renderer(MPI_Comm comm) : cxx(comm) {}
   scrim::Renderer cxx;
+  std::unique_ptr<scrim::Movie> movie;  // the open movie (destroyed before the renderer)
 };
 
 namespace {
@@ -92,7 +94,14 @@ int scrim_create_f(MPI_Fint comm, scrim_renderer** out) {
 }
 
 int scrim_destroy(scrim_renderer* r) {
-  return guarded([&] { std::unique_ptr<scrim_renderer> owned(r); });
+  return guarded([&] {
+    std::unique_ptr<scrim_renderer> owned(r);
+    if (!owned || !owned->movie) return;
+    const std::string path = owned->movie->path();
+    owned.reset();  // the movie's frames go with it
+    throw std::invalid_argument("movie " + path + " was still open: it is discarded, nothing of it written (the "
+                                "renderer is freed); call scrim_movie_close before scrim_destroy");
+  });
 }
 
 int scrim_set_grid(scrim_renderer* r, const int64_t dims[3], const double spacing[3], const double origin[3]) {
@@ -197,6 +206,34 @@ int scrim_render_to_file(scrim_renderer* r, const char* path) {
   return guarded([&] {
     need(path, "the output path");
     cxx(r).render_to_file(path);
+  });
+}
+
+int scrim_movie_open(scrim_renderer* r, const char* path, double fps) {
+  return guarded([&] {
+    need(path, "the movie's path");
+    scrim::Renderer& renderer = cxx(r);
+    if (r->movie)
+      throw std::invalid_argument("movie " + r->movie->path() + " is open on this renderer; close it first (one movie " +
+                                  "per renderer: another view takes another renderer)");
+    r->movie = std::make_unique<scrim::Movie>(renderer, path, fps);
+  });
+}
+
+int scrim_movie_add_frame(scrim_renderer* r) {
+  return guarded([&] {
+    cxx(r);
+    if (!r->movie) throw std::invalid_argument("no movie is open on this renderer: call scrim_movie_open first");
+    r->movie->add_frame();
+  });
+}
+
+int scrim_movie_close(scrim_renderer* r) {
+  return guarded([&] {
+    cxx(r);
+    if (!r->movie) throw std::invalid_argument("no movie is open on this renderer: call scrim_movie_open first");
+    const std::unique_ptr<scrim::Movie> movie = std::move(r->movie);  // closed, whatever happens
+    movie->close();
   });
 }
 
