@@ -1,15 +1,16 @@
 ! Linear advection of a blob, u_t + c . grad u = 0, on a periodic N^3 grid, decomposed in z slabs
 ! (each rank nz/P planes, with one ghost plane below), first-order upwind, rendered in situ with
-! scrim's Fortran module every few steps into a movie of PNG frames. With --dump it also writes
-! the field (float64 raw, x fastest) at each frame, so that `scrim render` can render it from disk.
+! scrim's Fortran module every few steps into a movie: an MP4, or a folder of PNG frames. Given a
+! dump directory, it also writes the field there (float64 raw, x fastest) at each frame, so that
+! `scrim render` can render it from disk.
 !
-!   mpirun -np 3 advection [n steps every outdir dump(0|1)]
+!   mpirun -np 3 advection [n steps every movie(FILE.mp4|DIR) dumpdir(DIR|-)]
 program advection
   use mpi
   use scrim
   implicit none
-  integer :: n = 40, steps = 40, every = 20, dump = 0
-  character(len=256) :: outdir = 'frames', arg
+  integer :: n = 40, steps = 40, every = 20
+  character(len=256) :: movie = 'advection.mp4', dumpdir = '-', arg
   integer :: ierr, rank, nranks, z0, z1, nzl, s, x, y, z, provided, below, above, fh
   real(c_double), allocatable, target :: u(:, :, :), un(:, :, :)
   real(c_double), parameter :: cx = 0.4d0, cy = 0.2d0, cz = 0.3d0   ! Courant numbers (upwind: >= 0, sum <= 1)
@@ -25,8 +26,8 @@ program advection
     call get_command_argument(1, arg); read(arg, *) n
     call get_command_argument(2, arg); read(arg, *) steps
     call get_command_argument(3, arg); read(arg, *) every
-    call get_command_argument(4, outdir)
-    call get_command_argument(5, arg); read(arg, *) dump
+    call get_command_argument(4, movie)
+    call get_command_argument(5, dumpdir)
   end if
   z0 = n * rank / nranks          ! this rank's planes z0 .. z1-1 (0-based, as scrim counts)
   z1 = n * (rank + 1) / nranks
@@ -49,6 +50,7 @@ program advection
   call scrim_set_orbit_camera(renderer, 30d0, 20d0, 1.0d0, ierr); call check('scrim_set_orbit_camera')
   call scrim_set_transfer_function(renderer, 'Cool to Warm', 0d0, 1d0, ierr); call check('scrim_set_transfer_function')
   call scrim_set_option(renderer, 'exact', '', ierr); call check('scrim_set_option')
+  call scrim_movie_open(renderer, trim(movie), 5d0, ierr); call check('scrim_movie_open')
 
   do s = 0, steps
     if (mod(s, every) == 0) then
@@ -56,9 +58,9 @@ program advection
       call scrim_clear_blocks(renderer, ierr)
       call scrim_add_block(renderer, u(:, :, 1:nzl), [0, 0, z0], ierr); call check('scrim_add_block')
       call scrim_set_time_step(renderer, s, s * 1d0, ierr)
-      call scrim_render_to_file(renderer, trim(outdir) // '/advection_{step}.png', ierr); call check('scrim_render_to_file')
-      if (dump /= 0) then
-        write(frame, '(a, a, i6.6, a)') trim(outdir), '/advection_', s, '.raw'
+      call scrim_movie_add_frame(renderer, ierr); call check('scrim_movie_add_frame')
+      if (trim(dumpdir) /= '-') then
+        write(frame, '(a, a, i6.6, a)') trim(dumpdir), '/advection_', s, '.raw'
         call MPI_File_open(MPI_COMM_WORLD, trim(frame), MPI_MODE_CREATE + MPI_MODE_WRONLY, MPI_INFO_NULL, fh, ierr)
         offset = int(z0, MPI_OFFSET_KIND) * n * n * 8
         call MPI_File_write_at_all(fh, offset, u(:, :, 1:nzl), n * n * nzl, MPI_DOUBLE_PRECISION, &
@@ -83,6 +85,8 @@ program advection
     u(:, :, 1:nzl) = un(:, :, 1:nzl)
   end do
 
+  call scrim_movie_close(renderer, ierr); call check('scrim_movie_close')
+  if (rank == 0) print '(a, a)', 'advection: wrote ', trim(movie)
   call scrim_destroy(renderer, ierr)
   call MPI_Finalize(ierr)
 
@@ -92,6 +96,7 @@ contains
     character(len=*), intent(in) :: what
     if (ierr /= SCRIM_OK) then
       if (rank == 0) print '(a, a, a, a)', 'advection: ', what, ': ', scrim_last_error()
+      call scrim_destroy(renderer, ierr)   ! an open movie goes with it: nothing half-written stays
       call MPI_Finalize(ierr)
       stop 1
     end if

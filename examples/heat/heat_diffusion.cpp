@@ -1,12 +1,14 @@
 // Heat diffusion on an N³ grid, decomposed in pencils (a 2-D Cartesian grid of ranks over y and
 // z, every rank holding all of x), rendered in situ with scrim's C++ API every few steps into a
-// movie of PNG frames. Each rank hands scrim its interior in place (the array has a ghost layer:
-// a strided block); with --dump it also writes the field (float64 raw, x fastest) at each frame,
+// movie: an MP4, or a folder of PNG frames (scrim::Movie). Each rank hands scrim its interior in
+// place (the array has a ghost layer: a strided block); with --dump DIR it also writes the field
+// (float64 raw, x fastest) at each frame and the `scrim render` options of the frames into DIR,
 // so that `scrim render` can render the same field from disk.
 //
-//   mpirun -np 4 heat_diffusion [--n 48] [--steps 60] [--every 20] [--out frames] [--dump]
+//   mpirun -np 4 heat_diffusion [--n 48] [--steps 60] [--every 20] [--movie heat.mp4|DIR] [--dump DIR]
 #include <mpi.h>
 
+#include <scrim/movie.hpp>
 #include <scrim/renderer.hpp>
 
 #include <cmath>
@@ -21,8 +23,9 @@ namespace {
 
 struct Options {
   int n = 48, steps = 60, every = 20;
-  std::string out = "frames";
-  bool dump = false;
+  std::string movie = "heat.mp4";
+  std::string dump;  // a directory for the fields, or ""
+
 };
 
 Options parse(int argc, char** argv) {
@@ -33,8 +36,8 @@ Options parse(int argc, char** argv) {
     if (a == "--n") o.n = std::stoi(next());
     else if (a == "--steps") o.steps = std::stoi(next());
     else if (a == "--every") o.every = std::stoi(next());
-    else if (a == "--out") o.out = next();
-    else if (a == "--dump") o.dump = true;
+    else if (a == "--movie") o.movie = next();
+    else if (a == "--dump") o.dump = next();
     else throw std::runtime_error("unknown argument " + a);
   }
   return o;
@@ -151,12 +154,13 @@ int main(int argc, char** argv) {
     renderer.set_transfer_function("Black-Body Radiation", 0.0, 0.6);  // fixed: colours mean the same in every frame
     renderer.set_option("opacity", "ramp:0.05,0.9");
     renderer.set_option("exact");
-    if (rank == 0) {
-      std::filesystem::create_directories(o.out);
-      std::ofstream args(o.out + "/render_args.txt");
+    if (!o.dump.empty() && rank == 0) {
+      std::filesystem::create_directories(o.dump);
+      std::ofstream args(o.dump + "/render_args.txt");
       for (const std::string& a : renderer.arguments()) args << a << "\n";
     }
     MPI_Barrier(cart);
+    scrim::Movie movie(renderer, o.movie, 5);  // checks the path before the first step
 
     for (int s = 0; s <= o.steps; ++s) {
       if (s % o.every == 0) {
@@ -165,14 +169,20 @@ int main(int argc, char** argv) {
         renderer.clear_blocks();
         renderer.add_block(block);
         renderer.set_time_step(s, s * 0.1);
-        const std::string frame = renderer.render_to_file(o.out + "/heat_{step}.png");
-        if (o.dump) dump(p, cart, o.out + "/heat_" + frame.substr(frame.size() - 10, 6) + ".raw");
-        if (rank == 0) std::printf("step %d: %s\n", s, frame.c_str());
+        movie.add_frame();
+        if (!o.dump.empty()) {
+          char name[32];
+          std::snprintf(name, sizeof name, "/heat_%06d.raw", s);
+          dump(p, cart, o.dump + name);
+        }
+        if (rank == 0) std::printf("step %d: frame %d\n", s, movie.frames());
       }
       if (s == o.steps) break;
       exchange_ghosts(p, cart);
       step(p, 0.1);
     }
+    const std::string written = movie.close();
+    if (rank == 0) std::printf("heat_diffusion: wrote %s\n", written.c_str());
     MPI_Comm_free(&cart);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "heat_diffusion: error: %s\n", e.what());
