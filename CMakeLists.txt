@@ -25,6 +25,9 @@ if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
 endif()
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# MPI's C API only, without its MPI-2 C++ bindings (deprecated, unused): their inline code would
+# tie libscrim.a to libmpi_cxx, which a C or Fortran program linking it statically does not link.
+add_compile_definitions(OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)

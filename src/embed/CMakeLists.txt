@@ -63,58 +63,15 @@ add_custom_command(OUTPUT ${static_archive}
   COMMENT "Merging the parts into lib/libscrim.a")
 add_custom_target(scrim_static ALL DEPENDS ${static_archive})
 
-# The external libraries a static link needs: the parts' link items that are files or -l flags,
-# and the imported targets' files (MPI and OpenMP come from the consumer's own find_package).
-function(scrim_external_libraries target out)
-  set(seen ${${out}})
-  get_target_property(items ${target} LINK_LIBRARIES)
-  get_target_property(interface ${target} INTERFACE_LINK_LIBRARIES)
-  foreach(item IN LISTS items interface)
-    if(item MATCHES "^\\$<LINK_ONLY:([^>]+)>$")  # a static library's private dependency
-      set(item ${CMAKE_MATCH_1})
-    endif()
-    if(NOT item OR item MATCHES "^\\$<" OR item MATCHES "^(MPI|OpenMP)::" OR item IN_LIST seen)
-      continue()
-    endif()
-    if(TARGET ${item})
-      get_target_property(type ${item} TYPE)
-      get_target_property(imported ${item} IMPORTED)
-      if(NOT type STREQUAL "INTERFACE_LIBRARY" AND imported)
-        get_target_property(location ${item} IMPORTED_LOCATION_RELEASE)
-        if(NOT location)
-          get_target_property(location ${item} IMPORTED_LOCATION)
-        endif()
-        if(location)
-          list(APPEND seen ${location})
-        endif()
-      endif()
-      if(imported OR NOT item MATCHES "^scrim_")
-        list(APPEND seen ${item})  # visited
-      endif()
-      scrim_external_libraries(${item} seen)
-    elseif(item MATCHES "^/" OR item MATCHES "^-l")
-      list(APPEND seen ${item})
-    elseif(NOT item MATCHES "::")
-      list(APPEND seen -l${item})
-    endif()
-  endforeach()
-  set(${out} ${seen} PARENT_SCOPE)
-endfunction()
 # Imported targets are seen only in the folder that found them: find the parts' own here again.
 if(TARGET scrim_render_gl)
   set(OpenGL_GL_PREFERENCE GLVND)
   find_package(OpenGL QUIET COMPONENTS OpenGL EGL)
 endif()
 find_package(Threads QUIET)
-set(static_external)
-scrim_external_libraries(scrim_embed static_external)
-list(FILTER static_external EXCLUDE REGEX "^scrim_|::")
-list(REMOVE_DUPLICATES static_external)
-set(SCRIM_STATIC_LIBS "")
-foreach(lib ${static_external})
-  string(APPEND SCRIM_STATIC_LIBS " ${lib}")
-endforeach()
-string(APPEND SCRIM_STATIC_LIBS " -lstdc++ -lm")
+# The external libraries a static link needs, by name (scrim.pc) and found again by the package
+# (scrimConfig.cmake): static_usage.cmake.
+include(static_usage.cmake)
 
 # The Fortran module (use scrim), where a Fortran compiler exists (gfortran: scripts/setup).
 include(CheckLanguage)
@@ -124,12 +81,19 @@ if(CMAKE_Fortran_COMPILER)
   enable_language(Fortran)
   set(SCRIM_HAVE_FORTRAN ON)
   set(fortran_modules ${PROJECT_BINARY_DIR}/fortran)
-  add_library(scrim_fortran SHARED scrim.f90)
+  # One compile of the module (one scrim.mod) for both libraries: libscrim_fortran.so over
+  # libscrim.so, and libscrim_fortran.a for a static link with libscrim.a.
+  add_library(scrim_fortran_objects OBJECT scrim.f90)
+  set_target_properties(scrim_fortran_objects PROPERTIES POSITION_INDEPENDENT_CODE ON Fortran_MODULE_DIRECTORY ${fortran_modules})
+  add_library(scrim_fortran SHARED $<TARGET_OBJECTS:scrim_fortran_objects>)
   target_link_libraries(scrim_fortran PRIVATE scrim_shared)
+  add_library(scrim_fortran_static STATIC $<TARGET_OBJECTS:scrim_fortran_objects>)
+  set_target_properties(scrim_fortran_static PROPERTIES OUTPUT_NAME scrim_fortran ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
   set_target_properties(scrim_fortran PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${SCRIM_SOVERSION}
-                        Fortran_MODULE_DIRECTORY ${fortran_modules} LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib
                         INSTALL_RPATH "$ORIGIN")  # libscrim.so.N beside it, wherever the prefix is
-  install(TARGETS scrim_fortran LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(TARGETS scrim_fortran scrim_fortran_static LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(FILES ${fortran_modules}/scrim.mod DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/scrim/fortran)
 else()
   message(STATUS "scrim: no Fortran compiler, the Fortran module is left out (install gfortran)")
@@ -143,9 +107,10 @@ set_target_properties(scrim PROPERTIES INSTALL_RPATH_USE_LINK_PATH ON)
 install(TARGETS scrim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS scrim_shared LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES ${static_archive} DESTINATION ${CMAKE_INSTALL_LIBDIR})
-# The API's headers: the C header and the C++ one with what it includes.
+# The API's headers: the C header and the C++ ones with what they include.
 install(FILES ${PROJECT_SOURCE_DIR}/include/scrim.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES ${PROJECT_SOURCE_DIR}/include/scrim/renderer.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/scrim)
+install(FILES ${PROJECT_SOURCE_DIR}/include/scrim/renderer.hpp ${PROJECT_SOURCE_DIR}/include/scrim/movie.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/scrim)
 install(FILES ${PROJECT_SOURCE_DIR}/include/scrim/base/error.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/scrim/base)
 install(FILES ${PROJECT_SOURCE_DIR}/include/scrim/volume/scalar_type.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/scrim/volume)
 
