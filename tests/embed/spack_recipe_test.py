@@ -9,10 +9,17 @@ would, with CMAKE_INSTALL_PREFIX a temporary prefix), checking that each option 
 arrives in the cache with its value and that CMake uses every one.
 
     spack_recipe_test.py SOURCE_DIR            configure for each variant choice (the test)
-    spack_recipe_test.py SOURCE_DIR --install  also build and install the default choice (slow)
+    spack_recipe_test.py SOURCE_DIR --install  also build +netcdf (+mpi +openmp +hdf5 ~icet ~python
+                                               ~cuda) with those arguments, install it, and run
+                                               tests/embed/install_test.py on that build: the
+                                               mini-apps against the installed package (slow: a
+                                               whole build; scripts/check-spack-recipe)
+
+The arguments Spack's CMakeBuilder adds to every package (std_cmake_args) come first, as there.
 """
 import os
 import re
+import time
 import shutil
 import subprocess
 import sys
@@ -121,16 +128,44 @@ def cmake_args(**choice):
 
 
 def configure(args, build, prefix):
-    cmd = ["cmake", "-S", str(SOURCE), "-B", str(build), "-G", "Ninja", f"-DCMAKE_INSTALL_PREFIX={prefix}",
-           "-DCMAKE_BUILD_TYPE=Release", *args]
+    # Spack's std_cmake_args (CMakeBuilder), then the recipe's.
+    std = ["-G", "Ninja", f"-DCMAKE_INSTALL_PREFIX={prefix}", "-DCMAKE_BUILD_TYPE=Release",
+           "-DCMAKE_INTERPROCEDURAL_OPTIMIZATION:BOOL=OFF", "-DCMAKE_VERBOSE_MAKEFILE:BOOL=ON",
+           "-DCMAKE_INSTALL_RPATH_USE_LINK_PATH:BOOL=ON", f"-DCMAKE_INSTALL_RPATH:STRING={prefix}/lib;{prefix}/lib64",
+           "-DCMAKE_FIND_FRAMEWORK:STRING=LAST"]
+    cmd = ["cmake", "-S", str(SOURCE), "-B", str(build), *std, *args]
     env = dict(os.environ, CMAKE_CXX_COMPILER_LAUNCHER="ccache", CMAKE_C_COMPILER_LAUNCHER="ccache")
     r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=240)
     return r
 
 
+def install(build, prefix, label):
+    """Spack's build and install phases with the recipe's configuration, then the installed
+    package as a simulation uses it (install_test.py: ABI checks, both mini-apps, shared and static)."""
+    start = time.monotonic()
+    b = subprocess.run(["cmake", "--build", str(build)], capture_output=True, text=True)
+    check(b.returncode == 0, f"{label}: builds ({time.monotonic() - start:.0f} s)" + ("" if b.returncode == 0 else b.stdout[-3000:]))
+    if b.returncode != 0:
+        return
+    i = subprocess.run(["cmake", "--install", str(build)], capture_output=True, text=True)
+    check(i.returncode == 0 and (prefix / "lib" / "cmake" / "scrim" / "scrimConfig.cmake").exists(),
+          f"{label}: installs into the prefix" + ("" if i.returncode == 0 else i.stderr[-2000:]))
+    cache = (build / "CMakeCache.txt").read_text()
+    for name, value in (("SCRIM_WITH_NETCDF", "ON"), ("SCRIM_WITH_HDF5", "ON"), ("SCRIM_NATIVE", "OFF")):
+        check(re.search(rf"^{name}:\w+={value}$", cache, re.M) is not None, f"{label}: built with {name}={value}")
+    r = subprocess.run(["/usr/bin/python3", str(SOURCE / "tests" / "embed" / "install_test.py"), str(build), str(SOURCE)],
+                       capture_output=True, text=True, timeout=900)
+    print(r.stdout)
+    check(r.returncode == 0, f"{label}: the installed package builds and runs both mini-apps (install_test.py)"
+          + ("" if r.returncode == 0 else r.stderr[-3000:]))
+    print(f"note: {label}: build, install and mini-apps took {time.monotonic() - start:.0f} s")
+
+
 tmp = Path(tempfile.mkdtemp(prefix="scrim-spack-"))
 try:
-    choices = [dict(), dict(hdf5=False, icet=True)]
+    # The representative choice (built and installed with --install), and one with IceT.
+    built = dict(netcdf=True)
+    choices = [built, dict(hdf5=False, icet=True)]
     # +cuda where nvcc is (scripts/install-cuda-toolkit puts one into .deps/cuda).
     if list(SOURCE.glob(".deps/cuda/nvidia/cu*/bin/nvcc")) or Path("/usr/local/cuda/bin/nvcc").exists() or shutil.which("nvcc"):
         choices.append(dict(cuda=True, cuda_arch=("90",)))
@@ -157,17 +192,15 @@ try:
             m = re.search(rf"^{name}:\w+=(.*)$", cache, re.M)
             check(m is not None and m.group(1) == value, f"{label}: {name}={value} in the cache")
         unused = re.findall(r"Manually-specified variables were not used by the project:\s+((?:\s*\w+\n)+)", r.stderr)
-        unused_names = set(unused[0].split()) if unused else set()
-        check(unused_names <= pending, f"{label}: CMake uses every argument (unused: {sorted(unused_names) or 'none'})")
+        # Of the recipe's (Spack passes its standard ones to every package: CMAKE_VERBOSE_MAKEFILE
+        # is unused with Ninja).
+        unused_names = (set(unused[0].split()) if unused else set()) & set(names)
+        check(unused_names <= pending, f"{label}: CMake uses every argument of the recipe (unused: {sorted(unused_names) or 'none'})")
         if "icet" in choice:
             check("IceT adapter: " in r.stdout and "not found" not in r.stdout.split("IceT adapter:")[1].split("\n")[0],
                   f"{label}: the IceT adapter is configured")
-        if INSTALL and not choice:
-            b = subprocess.run(["cmake", "--build", str(build)], capture_output=True, text=True)
-            check(b.returncode == 0, "defaults: builds" + ("" if b.returncode == 0 else b.stdout[-3000:]))
-            i = subprocess.run(["cmake", "--install", str(build)], capture_output=True, text=True)
-            check(i.returncode == 0 and (prefix / "lib" / "cmake" / "scrim" / "scrimConfig.cmake").exists(),
-                  "defaults: installs into the prefix" + ("" if i.returncode == 0 else i.stderr[-2000:]))
+        if INSTALL and choice is built:
+            install(build, prefix, label)
 finally:
     shutil.rmtree(tmp, ignore_errors=True)
 
