@@ -27,7 +27,10 @@ endif()
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 # MPI's C API only, without its MPI-2 C++ bindings (deprecated, unused): their inline code would
 # tie libscrim.a to libmpi_cxx, which a C or Fortran program linking it statically does not link.
-add_compile_definitions(OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+# (SimGrid's mpi.h has none; the smpi build's commands stay as they were, for ccache.)
+if(NOT SCRIM_SMPI)
+  add_compile_definitions(OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+endif()
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
