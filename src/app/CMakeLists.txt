@@ -27,3 +27,5 @@ if(JPEG_FOUND)
   target_link_libraries(scrim_app PRIVATE JPEG::JPEG)
   set_source_files_properties(jpeg_encoding.cpp PROPERTIES COMPILE_DEFINITIONS SCRIM_HAVE_JPEG)
 endif()
+# scrim::Movie (include/scrim/movie.hpp): a renderer's frames through MovieOutput (issue 38).
+target_sources(scrim_app PRIVATE renderer_movie.cpp)
