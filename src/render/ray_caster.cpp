@@ -280,7 +280,7 @@ RayCaster::RayCaster(const volume::Volume& data, const Box3d& owned, const scene
   step_world_ = settings.step * min_component(g.spacing);
   check_data();
   if (settings.empty_space_skipping && !owned.empty()) cells_ = std::make_shared<const MacroCellGrid>(data, owned);
-  // The SIMD marcher reads 8- and 16-bit voxels four at a time from rows interleaved in pairs.
+  // The SIMD marcher reads a cell's voxels four at a time from rows interleaved in pairs.
   if (marcher_path_or_scalar(settings.simd) != "scalar" && !owned.empty() && RowPairs::fits(data))
     row_pairs_ = std::make_shared<const RowPairs>(data, settings.threads);
   set_transfer_function(tf);

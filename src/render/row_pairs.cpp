@@ -12,7 +12,7 @@ bool RowPairs::fits(const volume::Volume& brick) {
   const std::size_t size = volume::scalar_size(brick.type());
   const uint64_t bytes = 2 * static_cast<uint64_t>(brick.byte_count());
   // A speed-up only: where memory is short, the marcher reads the voxels directly instead.
-  return (size == 1 || size == 2) && brick.voxel_count() > 0 && bytes <= kBudgetBytes && 4 * bytes <= available_memory_bytes();
+  return (size == 1 || size == 2 || size == 4) && brick.voxel_count() > 0 && bytes <= kBudgetBytes && 4 * bytes <= available_memory_bytes();
 }
 
 RowPairs::RowPairs(const volume::Volume& brick, int threads) : pairs_(2 * brick.byte_count() + 64) {
@@ -22,7 +22,7 @@ RowPairs::RowPairs(const volume::Volume& brick, int threads) : pairs_(2 * brick.
   std::memset(pairs_.data() + 2 * brick.byte_count(), 0, 64);
   volume::dispatch(brick.type(), [&](auto t) {
     using T = decltype(t);
-    if constexpr (sizeof(T) <= 2) {
+    if constexpr (sizeof(T) <= 4) {
       const T* v = brick.data<T>();
       T* out = reinterpret_cast<T*>(pairs_.data());
       const int64_t nx = n.x, nxy = n.x * n.y;

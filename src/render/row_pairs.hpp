@@ -1,8 +1,8 @@
-// RowPairs (render-internal): an 8- or 16-bit brick with rows y and y + 1 interleaved — element
+// RowPairs (render-internal): a brick of 8-, 16- or 32-bit voxels with rows y and y + 1 interleaved — element
 // (x, y, z) holds v(x, y, z) in its low half and v(x, y + 1, z) in its high half — so that one
 // read of two elements at (x, y, z) brings four of a cell's eight voxels: (x, y), (x, y + 1),
 // (x + 1, y), (x + 1, y + 1). The SIMD marcher then reads a sample's voxels with two reads a
-// lane (planes z and z + 1) instead of four. Element (x, y, z) sits where voxel (x, y, z) sits,
+// lane (planes z and z + 1) instead of four (16 bytes each for float32 voxels). Element (x, y, z) sits where voxel (x, y, z) sits,
 // so the sampler computes one index for either layout; the values are the brick's own, so the
 // interpolated floats are the same. Twice the brick's bytes: built below kBudgetBytes, and only
 // while four times that is available.
@@ -20,7 +20,7 @@ class RowPairs {
  public:
   static constexpr uint64_t kBudgetBytes = uint64_t{1} << 30;
 
-  // Whether `brick` has 8- or 16-bit voxels and its pairs fit the budget and the free memory.
+  // Whether `brick` has 8-, 16- or 32-bit voxels and its pairs fit the budget and the free memory.
   static bool fits(const volume::Volume& brick);
   RowPairs(const volume::Volume& brick, int threads);
 

@@ -119,11 +119,12 @@ struct Avx2 {
     first = _mm256_permute4x64_epi64(_mm256_castps_si256(a), _MM_SHUFFLE(3, 1, 2, 0));
     second = _mm256_permute4x64_epi64(_mm256_castps_si256(c), _MM_SHUFFLE(3, 1, 2, 0));
   }
-  // Entry `entry` of a table of float quadruples, split into its four components.
-  SCRIM_SIMD_INLINE static void load_quads(const float* table, I entry, F& x, F& y, F& z, F& w) {
-    const Offsets o = offsets(_mm256_slli_epi32(entry, 4));  // byte offsets
-    const auto* bytes = reinterpret_cast<const unsigned char*>(table);
-    auto at = [&](int k) { return _mm_load_ps(reinterpret_cast<const float*>(bytes + o.v[k])); };
+  // The four 32-bit words at base + scale·offset of each lane, as raw bits: the first word of
+  // every lane in x, the second in y, and so on (eight 16-byte reads and a transpose).
+  template <int scale>
+  SCRIM_SIMD_INLINE static void load_quads(const void* base, const Offsets& o, F& x, F& y, F& z, F& w) {
+    const auto* bytes = static_cast<const unsigned char*>(base);
+    auto at = [&](int k) { return _mm_loadu_ps(reinterpret_cast<const float*>(bytes + int64_t{o.v[k]} * scale)); };
     const __m256 ae = _mm256_insertf128_ps(_mm256_castps128_ps256(at(0)), at(4), 1);
     const __m256 bf = _mm256_insertf128_ps(_mm256_castps128_ps256(at(1)), at(5), 1);
     const __m256 cg = _mm256_insertf128_ps(_mm256_castps128_ps256(at(2)), at(6), 1);
@@ -134,6 +135,11 @@ struct Avx2 {
     y = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t0), _mm256_castps_pd(t2)));
     z = _mm256_castpd_ps(_mm256_unpacklo_pd(_mm256_castps_pd(t1), _mm256_castps_pd(t3)));
     w = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t1), _mm256_castps_pd(t3)));
+  }
+
+  // Entry `entry` of a table of float quadruples, split into its four components.
+  SCRIM_SIMD_INLINE static void load_quads(const float* table, I entry, F& x, F& y, F& z, F& w) {
+    load_quads<1>(table, offsets(_mm256_slli_epi32(entry, 4)), x, y, z, w);  // byte offsets: one shift for all lanes
   }
 
   static M le(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
@@ -217,6 +223,18 @@ struct Avx512 {
   }
   SCRIM_SIMD_INLINE static void load_pairs(const void* base, const Offsets& o, I& first, I& second) {
     gather_pairs(base, o.v, first, second);
+  }
+  template <int scale>
+  SCRIM_SIMD_INLINE static void load_quads(const void* base, const Offsets& o, F& x, F& y, F& z, F& w) {
+    static_assert(scale % 4 == 0);
+    const I e = _mm512_mullo_epi32(o.v, _mm512_set1_epi32(scale / 4));  // in 32-bit words
+    I bx, by, bz, bw;
+    gather_pairs(base, e, bx, by);
+    gather_pairs(base, _mm512_add_epi32(e, _mm512_set1_epi32(2)), bz, bw);
+    x = _mm512_castsi512_ps(bx);
+    y = _mm512_castsi512_ps(by);
+    z = _mm512_castsi512_ps(bz);
+    w = _mm512_castsi512_ps(bw);
   }
   SCRIM_SIMD_INLINE static void load_quads(const float* table, I entry, F& x, F& y, F& z, F& w) {
     const I e = _mm512_slli_epi32(entry, 2);

@@ -1,7 +1,9 @@
 // Trilinear interpolation of W samples at once (8 lanes with AVX2, 16 with AVX-512), written
 // once over the traits of simd.hpp: the same operations, in the same order, as ScalarSampler,
-// so that every lane's value equals the scalar one exactly. 8- and 16-bit voxels come two per
-// 32-bit read (a cell's x-neighbours are adjacent in memory), 32-bit ones as 64-bit pairs.
+// so that every lane's value equals the scalar one exactly. With RowPairs a plane's four voxels
+// of a cell come in one read a lane (32 bits for 8-bit voxels, 64 for 16-bit, 128 for 32-bit);
+// without, 8- and 16-bit voxels come two per 32-bit read (a cell's x-neighbours are adjacent in
+// memory), 32-bit ones as 64-bit pairs.
 #pragma once
 
 #include "simd.hpp"
@@ -24,7 +26,7 @@ struct SimdSampler {
   using F = typename S::F;
   using I = typename S::I;
   const unsigned char* bytes;      // the brick's voxels
-  const unsigned char* row_pairs;  // the same as RowPairs (8- and 16-bit voxels), or null
+  const unsigned char* row_pairs;  // the same as RowPairs, or null
   int nx, nxy;                 // strides in voxels (the brick has < 2³¹ voxels)
   I lo_x, lo_y, lo_z;          // global index of the brick's first voxel
   I last_x, last_y, last_z;    // dims − 2: the last interpolation cell of the whole grid
@@ -100,6 +102,13 @@ struct SimdSampler {
         v10 = S::to_float(S::andi(second, half));
         v11 = S::to_float(S::template shr<16>(second));
       }
+    } else {
+      F a, b, c, d;  // raw bits, one 16-byte read a lane
+      S::template load_quads<8>(row_pairs + 8 * int64_t{shift}, o, a, b, c, d);
+      v00 = from_int(S::float_bits(a));
+      v01 = from_int(S::float_bits(b));
+      v10 = from_int(S::float_bits(c));
+      v11 = from_int(S::float_bits(d));
     }
   }
 
@@ -120,14 +129,12 @@ struct SimdSampler {
                     S::subi(ix, lo_x));
     F a0, a1, b0, b1, c0, c1, d0, d1;
     const typename S::Offsets o = S::offsets(idx);
-    if constexpr (sizeof(T) <= 2) {
-      if (row_pairs) {
-        F v00, v01, v10, v11, w00, w01, w10, w11;  // planes z and z + 1
-        quad(o, 0, v00, v01, v10, v11);
-        quad(o, nxy, w00, w01, w10, w11);
-        F e00 = lerp(v00, v10, fx), e10 = lerp(v01, v11, fx), e01 = lerp(w00, w10, fx), e11 = lerp(w01, w11, fx);
-        return lerp(lerp(e00, e10, fy), lerp(e01, e11, fy), fz);
-      }
+    if (row_pairs) {
+      F v00, v01, v10, v11, w00, w01, w10, w11;  // planes z and z + 1
+      quad(o, 0, v00, v01, v10, v11);
+      quad(o, nxy, w00, w01, w10, w11);
+      F e00 = lerp(v00, v10, fx), e10 = lerp(v01, v11, fx), e01 = lerp(w00, w10, fx), e11 = lerp(w01, w11, fx);
+      return lerp(lerp(e00, e10, fy), lerp(e01, e11, fy), fz);
     }
     pair(o, 0, a0, a1);
     pair(o, nx, b0, b1);
