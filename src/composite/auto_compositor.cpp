@@ -134,8 +134,17 @@ class AutoCompositor final : public Compositor {
     }
     last_ = ran_.describe();
     stats.decision = last_ + " — " + why + last_measured_;
-    if (ctx.options.explain && ctx.rank() == ctx.display_rank)
+    if (ctx.options.explain && ctx.rank() == ctx.display_rank) {
       std::fprintf(stderr, "scrim: auto, frame %d: %s\n", frame_, stats.decision.c_str());
+      std::string priced_text;  // every candidate: the model's figure, and the estimate it was judged by
+      for (const model::Candidate& c : priced.candidates) {
+        char text[64];
+        std::snprintf(text, sizeof text, ": model %.2f ms, estimate %.2f ms, %zu measured", 1e3 * c.model_s,
+                      1e3 * policy_.estimate(c), policy_.samples(c.key()));
+        priced_text += (priced_text.empty() ? "" : "; ") + c.describe() + text;
+      }
+      std::fprintf(stderr, "scrim: auto, frame %d, candidates: %s\n", frame_, priced_text.c_str());
+    }
     ++frame_;
     Image out;
     if (overlapped) {

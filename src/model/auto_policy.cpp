@@ -71,6 +71,26 @@ double AutoPolicy::estimate(const Candidate& c) const {
   return c.model_s * factor(c);
 }
 
+// How far the model has been off, as a factor ≥ 1: the largest learned factor, or its inverse, of
+// the compositors that composite after rendering (DSRB's factor also holds what it hid of the
+// render imbalance, which is no error of the model).
+double AutoPolicy::model_error() const {
+  double error = 1;
+  for (const auto& [name, ratios] : ratios_) {
+    if (overlapping_.at(name)) continue;
+    const double f = lower_median(ratios);
+    error = std::max({error, f, 1 / f});
+  }
+  return error;
+}
+
+// A model that has been off by a factor e ranks the candidates it has not measured no better:
+// the margin widens with it (on 2 shared cores the models were off by about 3×, and their
+// ranking of DSRB against TOD-Tree by 2.6×; on the calibrated simulation, by a few per cent).
+double AutoPolicy::exploration_margin() const {
+  return std::min(settings_.explore_margin * model_error(), settings_.most_explore_margin);
+}
+
 double AutoPolicy::hysteresis() const {
   const auto t = times_.find(incumbent_);
   if (t == times_.end() || t->second.size() < 3) return settings_.unjudged;
@@ -102,19 +122,20 @@ AutoPolicy::Pick AutoPolicy::choose(const std::vector<Candidate>& candidates) {
   const auto cheapest = std::min_element(all.begin(), all.end(),
                                          [](const Candidate& a, const Candidate& b) { return a.predicted_s < b.predicted_s; });
   const double yardstick = best_measured > 0 ? best_measured : cheapest->predicted_s;
-  auto close = [&](const Candidate& c) { return c.predicted_s <= yardstick * (1 + settings_.explore_margin); };
+  const double explore = exploration_margin();
+  auto compositor_run = [&](const std::string& compositor) { return ratios_.count(compositor) > 0; };
+  auto close = [&](const Candidate& c) { return c.predicted_s <= yardstick * (1 + explore); };
   auto untried = [&](const Candidate& c) { return samples(c.key()) < settings_.trial_samples; };
   const auto incumbent = std::find_if(all.begin(), all.end(), [&](const Candidate& c) { return c.key() == incumbent_; });
 
   // 2. A trial goes on until it has its samples, unless a warm frame has shown it is far behind
   // (a cold one may take twice the warm ones: DSRB's did on the development machine).
-  pick.margin = settings_.explore_margin;
+  pick.margin = explore;
   auto only_cold = [&](const Candidate& c) { return times_.count(c.key()) == 0; };
   if (incumbent != all.end() && untried(*incumbent) && (close(*incumbent) || only_cold(*incumbent)))
     return finish(*incumbent, Why::trying);
   // 3. The cheapest untried close contender: a compositor never run in any encoding, or another
   // encoding of the leading one.
-  auto compositor_run = [&](const std::string& compositor) { return ratios_.count(compositor) > 0; };
   const std::string& leader = cheapest->compositor;
   const Candidate* trial = nullptr;
   for (const Candidate& c : all)

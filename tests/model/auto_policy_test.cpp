@@ -4,6 +4,7 @@
 // an incumbent that has become slower than the runner-up's measurement.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <map>
 
@@ -186,6 +187,29 @@ TEST(AutoPolicy, AColdFirstFrameCountsInTheTrialButDoesNotJudgeIt) {
   for (std::size_t f = 0; f < expected_start.size(); ++f) EXPECT_EQ(chosen[f], expected_start[f]) << "frame " << f;
   for (std::size_t f = expected_start.size(); f < chosen.size(); ++f) EXPECT_EQ(chosen[f], "c") << "frame " << f;
   EXPECT_DOUBLE_EQ(policy.estimate(candidates[2]), 0.8) << "the warm times, not the cold one";
+}
+
+// On 2 shared cores the models were off by about 3×, and ranked DSRB 2.2× behind TOD-Tree where it
+// was 1.2× ahead: a model shown to be off by a factor e ranks what it has not measured no better,
+// so the exploration margin widens with e (up to most_explore_margin), and DSRB gets its trial.
+// Where the model has been right (the factors near 1), a candidate 2.2× behind is not tried.
+TEST(AutoPolicy, TheExplorationMarginWidensWithTheModelsError) {
+  Candidate tod = fake("tod-tree", 7.8), radix = fake("radix-k", 7.8), dsrb = fake("dsrb", 17.0);
+  dsrb.overlaps_rendering = true;
+  const std::vector<Candidate> candidates{tod, radix, dsrb};
+  auto dsrb_frames = [&](double factor) {
+    AutoPolicy policy;
+    const std::map<std::string, double> truth = {{"tod-tree", 7.8 * factor}, {"radix-k", 7.8 * factor * 1.05},
+                                                 {"dsrb", 7.8 * factor * 0.85}};
+    const std::vector<std::string> chosen = run(policy, candidates, truth, 20, Noise(0.02));
+    EXPECT_NEAR(policy.model_error(), factor, 0.1 * factor);
+    return std::count(chosen.begin(), chosen.end(), "dsrb");
+  };
+  EXPECT_GE(dsrb_frames(3.0), 14) << "off by 3×: DSRB tried, and then kept";
+  EXPECT_EQ(dsrb_frames(1.0), 0) << "a calibrated model: DSRB, 2.2× behind by it, is not tried";
+  AutoPolicy far_off;
+  far_off.record(tod, 7.8 * 100);
+  EXPECT_DOUBLE_EQ(far_off.exploration_margin(), AutoPolicy::Settings{}.most_explore_margin) << "capped";
 }
 
 }  // namespace
