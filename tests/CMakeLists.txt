@@ -28,7 +28,8 @@ scrim_test(volume_test SOURCES volume/readers_test.cpp volume/bad_input_test.cpp
 scrim_test(scene_test SOURCES scene/camera_test.cpp scene/transfer_function_test.cpp scene/scene_test.cpp
            DEPS scrim_scene)
 scrim_test(render_test SOURCES render/slab_test.cpp render/brick_test.cpp render/skipping_test.cpp
-           render/classification_test.cpp render/marcher_test.cpp render/packet_test.cpp render/empty_space_jump_test.cpp render/depth_of_field_test.cpp DEPS scrim_render TIMEOUT 300)
+           render/classification_test.cpp render/marcher_test.cpp render/packet_test.cpp render/empty_space_jump_test.cpp render/depth_of_field_test.cpp
+           render/ray_table_test.cpp DEPS scrim_render TIMEOUT 300)
 scrim_test(model_test SOURCES model/cost_model_test.cpp model/compositor_choice_test.cpp model/auto_policy_test.cpp DEPS scrim_model)
 scrim_test(partition_test SOURCES partition/kd_tree_test.cpp partition/box_order_test.cpp DEPS scrim_partition)
 scrim_test(schedule_test SOURCES comm/schedule_test.cpp comm/tod_tree_layout_test.cpp comm/dsrb_scheduler_test.cpp DEPS scrim_schedule)
