@@ -84,9 +84,10 @@ double AutoPolicy::model_error() const {
   return error;
 }
 
-// A model that has been off by a factor e ranks the candidates it has not measured no better:
-// the margin widens with it (on 2 shared cores the models were off by about 3×, and their
-// ranking of DSRB against TOD-Tree by 2.6×; on the calibrated simulation, by a few per cent).
+// A model that has been off by a factor e prices DSRB, whose figure is an assumption, no better:
+// its margin widens with e (on 2 shared cores the models were off by about 3×, and ranked DSRB
+// 2.2× behind TOD-Tree where it was 1.2× ahead; in the calibrated simulation, by a few per cent).
+// Widening it for every candidate explored too much there (BENCHMARKS.md).
 double AutoPolicy::exploration_margin() const {
   return std::min(settings_.explore_margin * model_error(), settings_.most_explore_margin);
 }
@@ -122,18 +123,23 @@ AutoPolicy::Pick AutoPolicy::choose(const std::vector<Candidate>& candidates) {
   const auto cheapest = std::min_element(all.begin(), all.end(),
                                          [](const Candidate& a, const Candidate& b) { return a.predicted_s < b.predicted_s; });
   const double yardstick = best_measured > 0 ? best_measured : cheapest->predicted_s;
-  const double explore = exploration_margin();
   auto compositor_run = [&](const std::string& compositor) { return ratios_.count(compositor) > 0; };
-  auto close = [&](const Candidate& c) { return c.predicted_s <= yardstick * (1 + explore); };
+  // DSRB's model figure is an assumption and, before it has run, its factor is borrowed from the
+  // others: its margin widens with the model's error (exploration_margin); the others' stays.
+  auto margin_for = [&](const Candidate& c) {
+    return c.overlaps_rendering && !compositor_run(c.compositor) ? exploration_margin() : settings_.explore_margin;
+  };
+  auto close = [&](const Candidate& c) { return c.predicted_s <= yardstick * (1 + margin_for(c)); };
   auto untried = [&](const Candidate& c) { return samples(c.key()) < settings_.trial_samples; };
   const auto incumbent = std::find_if(all.begin(), all.end(), [&](const Candidate& c) { return c.key() == incumbent_; });
 
   // 2. A trial goes on until it has its samples, unless a warm frame has shown it is far behind
   // (a cold one may take twice the warm ones: DSRB's did on the development machine).
-  pick.margin = explore;
   auto only_cold = [&](const Candidate& c) { return times_.count(c.key()) == 0; };
-  if (incumbent != all.end() && untried(*incumbent) && (close(*incumbent) || only_cold(*incumbent)))
+  if (incumbent != all.end() && untried(*incumbent) && (close(*incumbent) || only_cold(*incumbent))) {
+    pick.margin = margin_for(*incumbent);
     return finish(*incumbent, Why::trying);
+  }
   // 3. The cheapest untried close contender: a compositor never run in any encoding, or another
   // encoding of the leading one.
   const std::string& leader = cheapest->compositor;
@@ -142,7 +148,10 @@ AutoPolicy::Pick AutoPolicy::choose(const std::vector<Candidate>& candidates) {
     if (untried(c) && close(c) && (measured(c) || !compositor_run(c.compositor) || c.compositor == leader) &&
         (!trial || c.predicted_s < trial->predicted_s))
       trial = &c;
-  if (trial) return finish(*trial, Why::trying);
+  if (trial) {
+    pick.margin = margin_for(*trial);
+    return finish(*trial, Why::trying);
+  }
   // 4. The cheapest estimate, with hysteresis for the incumbent.
   const double margin = hysteresis();
   pick.margin = 0;

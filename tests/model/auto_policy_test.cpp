@@ -190,23 +190,29 @@ TEST(AutoPolicy, AColdFirstFrameCountsInTheTrialButDoesNotJudgeIt) {
 }
 
 // On 2 shared cores the models were off by about 3×, and ranked DSRB 2.2× behind TOD-Tree where it
-// was 1.2× ahead: a model shown to be off by a factor e ranks what it has not measured no better,
-// so the exploration margin widens with e (up to most_explore_margin), and DSRB gets its trial.
-// Where the model has been right (the factors near 1), a candidate 2.2× behind is not tried.
-TEST(AutoPolicy, TheExplorationMarginWidensWithTheModelsError) {
-  Candidate tod = fake("tod-tree", 7.8), radix = fake("radix-k", 7.8), dsrb = fake("dsrb", 17.0);
+// was 1.2× ahead: a model shown to be off by a factor e prices DSRB (an assumption) no better, so
+// DSRB's margin before it has run widens with e (up to most_explore_margin), and DSRB gets its
+// trial. The others' margin stays: binary swap, 1.8× behind by the corrected model, is not tried
+// (widening it for every candidate explored too much on that machine). Where the model has been
+// right (the factors near 1), DSRB 2.2× behind is not tried either.
+TEST(AutoPolicy, DsrbsExplorationMarginWidensWithTheModelsError) {
+  Candidate tod = fake("tod-tree", 7.8), radix = fake("radix-k", 7.8), swap = fake("binary-swap", 14.0),
+            dsrb = fake("dsrb", 17.0);
   dsrb.overlaps_rendering = true;
-  const std::vector<Candidate> candidates{tod, radix, dsrb};
-  auto dsrb_frames = [&](double factor) {
+  const std::vector<Candidate> candidates{tod, radix, swap, dsrb};
+  auto frames_of = [&](double factor) {
     AutoPolicy policy;
     const std::map<std::string, double> truth = {{"tod-tree", 7.8 * factor}, {"radix-k", 7.8 * factor * 1.05},
-                                                 {"dsrb", 7.8 * factor * 0.85}};
+                                                 {"binary-swap", 7.8 * factor * 1.1}, {"dsrb", 7.8 * factor * 0.85}};
     const std::vector<std::string> chosen = run(policy, candidates, truth, 20, Noise(0.02));
     EXPECT_NEAR(policy.model_error(), factor, 0.1 * factor);
-    return std::count(chosen.begin(), chosen.end(), "dsrb");
+    return std::make_pair(std::count(chosen.begin(), chosen.end(), "dsrb"),
+                          std::count(chosen.begin(), chosen.end(), "binary-swap"));
   };
-  EXPECT_GE(dsrb_frames(3.0), 14) << "off by 3×: DSRB tried, and then kept";
-  EXPECT_EQ(dsrb_frames(1.0), 0) << "a calibrated model: DSRB, 2.2× behind by it, is not tried";
+  const auto [dsrb_off, swap_off] = frames_of(3.0);
+  EXPECT_GE(dsrb_off, 14) << "off by 3×: DSRB tried, and then kept";
+  EXPECT_EQ(swap_off, 0) << "the others' margin does not widen";
+  EXPECT_EQ(frames_of(1.0).first, 0) << "a calibrated model: DSRB, 2.2× behind by it, is not tried";
   AutoPolicy far_off;
   far_off.record(tod, 7.8 * 100);
   EXPECT_DOUBLE_EQ(far_off.exploration_margin(), AutoPolicy::Settings{}.most_explore_margin) << "capped";

@@ -10,12 +10,13 @@
 // nothing of how the model errs for those. Each frame:
 //   1. nothing measured yet: the model's best (the first frames come from the model alone);
 //   2. a trial in progress (the incumbent has fewer than `trial_samples` times, its cold first
-//      frame counted) goes on while its estimate stays within the exploration margin of the best
-//      measured one, or while only its cold frame is measured — `explore_margin` times the
-//      model's error so far (the largest learned factor or its inverse, DSRB's excepted), at most
-//      `most_explore_margin`;
+//      frame counted) goes on while its estimate stays within `explore_margin` of the best
+//      measured one, or while only its cold frame is measured;
 //   3. else the cheapest untried candidate within that margin is tried (a second encoding only
-//      of the leading compositor, whose own factor ranks the others well enough);
+//      of the leading compositor, whose own factor ranks the others well enough) — for DSRB
+//      before it has run, whose figure is an assumption, the margin times the model's error so
+//      far (the largest learned factor or its inverse, DSRB's excepted), at most
+//      `most_explore_margin`;
 //   4. else the cheapest estimate, unless the incumbent's is within the hysteresis of it: half
 //      the spread of the incumbent's own times over their median, within [least, most]
 //      (`unjudged` while it has fewer than three).
@@ -40,7 +41,7 @@ class AutoPolicy {
     std::size_t window = 5;       // the times kept per candidate (its estimate is their median)
     std::size_t trial_samples = 2;  // a trial's measured frames: its compositor's cold first one and one warm
     double explore_margin = 0.5;  // an untried candidate within this fraction of the best measured is tried
-    double most_explore_margin = 2.0;  // the margin grows with the model's error (exploration_margin), up to this
+    double most_explore_margin = 2.0;  // DSRB's untried margin grows with the model's error, up to this
     double least = 0.02, most = 0.10, unjudged = 0.05;  // the hysteresis's bounds, and before it can be judged
   };
   enum class Why { model, trying, best, kept };
@@ -70,7 +71,7 @@ class AutoPolicy {
   std::size_t samples(const std::string& key) const;
   double hysteresis() const;                  // the incumbent's, now
   double model_error() const;                 // how far the model has been off, a factor ≥ 1
-  double exploration_margin() const;          // explore_margin × model_error(), at most most_explore_margin
+  double exploration_margin() const;          // DSRB's before it has run: explore_margin × model_error(), capped
   const std::string& incumbent() const { return incumbent_; }
 
  private:
