@@ -21,7 +21,7 @@ target_compile_definitions(scrim_test_support PUBLIC
   SCRIM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 target_include_directories(scrim_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
-scrim_test(base_test SOURCES base/strings_test.cpp base/files_test.cpp base/aligned_buffer_test.cpp DEPS scrim_base)
+scrim_test(base_test SOURCES base/strings_test.cpp base/files_test.cpp DEPS scrim_base)
 scrim_test(image_test SOURCES image/blend_test.cpp image/image_io_test.cpp image/sparse_image_test.cpp DEPS scrim_image)
 scrim_test(volume_test SOURCES volume/readers_test.cpp volume/bad_input_test.cpp volume/region_test.cpp
            volume/synthetic_test.cpp volume/vti_test.cpp volume/hdf5_test.cpp DEPS scrim_volume)

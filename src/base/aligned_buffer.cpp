@@ -1,7 +1,6 @@
 #include "scrim/base/aligned_buffer.hpp"
 
 #include <array>
-#include <bit>
 #include <cstdlib>
 #include <mutex>
 #include <new>
@@ -21,15 +20,6 @@ struct Cache {
   std::array<void*, kCachedBlocks> blocks{};
   std::array<std::size_t, kCachedBlocks> capacity{};
 };
-
-// Large blocks come in size classes a quarter of a power of two apart, so that a slightly larger
-// request (a depth-of-field frame's slab images grow from one slab to the next) still finds a
-// cached block. The rounding costs no memory: a block's tail past its buffer is never touched,
-// so never mapped.
-std::size_t size_class(std::size_t bytes) {
-  const std::size_t quarter = std::bit_floor(bytes) / 4;
-  return (bytes + quarter - 1) / quarter * quarter;
-}
 
 Cache& cache() {
   static Cache* c = new Cache;  // never destroyed: blocks may be released during static teardown
@@ -54,7 +44,6 @@ void* acquire_block(std::size_t bytes, std::size_t& capacity, bool pixels) {
     return block;
   }
   if (bytes >= kLarge) {
-    bytes = size_class(bytes);
     Cache& c = cache();
     std::lock_guard<std::mutex> lock(c.mutex);
     // The smallest cached block that fits without wasting more than its half.
