@@ -224,10 +224,11 @@ struct Avx512 {
   SCRIM_SIMD_INLINE static void load_pairs(const void* base, const Offsets& o, I& first, I& second) {
     gather_pairs(base, o.v, first, second);
   }
+  // As Avx2's: the four 32-bit words at base + scale·offset of each lane (scale 8 or 16).
   template <int scale>
   SCRIM_SIMD_INLINE static void load_quads(const void* base, const Offsets& o, F& x, F& y, F& z, F& w) {
-    static_assert(scale % 4 == 0);
-    const I e = _mm512_mullo_epi32(o.v, _mm512_set1_epi32(scale / 4));  // in 32-bit words
+    static_assert(scale == 8 || scale == 16);
+    const I e = _mm512_slli_epi32(o.v, scale == 8 ? 1 : 2);  // in 32-bit words
     I bx, by, bz, bw;
     gather_pairs(base, e, bx, by);
     gather_pairs(base, _mm512_add_epi32(e, _mm512_set1_epi32(2)), bz, bw);
@@ -237,14 +238,7 @@ struct Avx512 {
     w = _mm512_castsi512_ps(bw);
   }
   SCRIM_SIMD_INLINE static void load_quads(const float* table, I entry, F& x, F& y, F& z, F& w) {
-    const I e = _mm512_slli_epi32(entry, 2);
-    I bx, by, bz, bw;
-    gather_pairs(table, e, bx, by);
-    gather_pairs(table, _mm512_add_epi32(e, _mm512_set1_epi32(2)), bz, bw);
-    x = _mm512_castsi512_ps(bx);
-    y = _mm512_castsi512_ps(by);
-    z = _mm512_castsi512_ps(bz);
-    w = _mm512_castsi512_ps(bw);
+    load_quads<16>(table, offsets(entry), x, y, z, w);
   }
 
   static M le(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
