@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cstring>
 
 #include "scrim/base/error.hpp"
 
@@ -20,17 +21,38 @@ int thread_count(int threads, int64_t n) {
   return static_cast<int>(std::clamp<int64_t>(n / kMinPixelsPerThread, 1, t));
 }
 
-// The loops below are written so that GCC vectorises them (one pixel = 4 lanes; alpha is
-// broadcast within each pixel); see bench/blend_bench.cpp for their bandwidth.
-inline void over_span(const float* __restrict front, const float* __restrict back,
-                      float* __restrict out, int64_t n) {
-#pragma omp simd
-  for (int64_t i = 0; i < n; ++i) {
-    float t = 1.0f - front[4 * i + 3];
-    out[4 * i + 0] = front[4 * i + 0] + t * back[4 * i + 0];
-    out[4 * i + 1] = front[4 * i + 1] + t * back[4 * i + 1];
-    out[4 * i + 2] = front[4 * i + 2] + t * back[4 * i + 2];
-    out[4 * i + 3] = front[4 * i + 3] + t * back[4 * i + 3];
+// Four pixels at a time, as one vector of 16 floats (GCC's and Clang's vector extensions:
+// AVX-512 holds it in one register, AVX2 in two, SSE in four), each pixel's alpha spread over its
+// four lanes by one shuffle. Written plainly, as `a[c] += t * b[c]` over the channels, GCC
+// vectorised these loops by splitting the pixels into channels and back, at about ten cycles a
+// pixel: slower than memory, so that blending in cache gained nothing (BENCHMARKS.md, issue 30).
+// The arithmetic is the scalar loop's, lane by lane (one multiply-add a channel, contracted or
+// not as the scalar one is), so the pixels are the same to the bit.
+// (The vectors never cross a call that is not inlined, so how they are passed does not matter.)
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef float Pixels4 __attribute__((vector_size(64)));
+constexpr int64_t kVectorPixels = 4;
+
+inline Pixels4 load4(const float* p) {
+  Pixels4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store4(float* p, Pixels4 v) { std::memcpy(p, &v, sizeof v); }
+// 1 − alpha of each pixel, in all four of its lanes.
+inline Pixels4 transparency(Pixels4 v) {
+  return 1.0f - __builtin_shufflevector(v, v, 3, 3, 3, 3, 7, 7, 7, 7, 11, 11, 11, 11, 15, 15, 15, 15);
+}
+
+inline void over_span(const float* front, const float* back, float* out, int64_t n) {
+  int64_t i = 0;
+  for (; i + kVectorPixels <= n; i += kVectorPixels) {
+    const Pixels4 f = load4(front + 4 * i);
+    store4(out + 4 * i, f + transparency(f) * load4(back + 4 * i));
+  }
+  for (; i < n; ++i) {
+    const float t = 1.0f - front[4 * i + 3];
+    for (int c = 0; c < 4; ++c) out[4 * i + c] = front[4 * i + c] + t * back[4 * i + c];
   }
 }
 
@@ -56,34 +78,25 @@ void parallel_spans(int64_t n, int threads, Kernel kernel) {
 
 void blend_over(const float* front, const float* back, float* out, int64_t n, int threads) {
   if (sim::timing_only()) return sim::charge_blend(n);  // simulation: the cost, not the pixels
+  // Aliasing out with an input is allowed: each vector of pixels is read before it is written.
   parallel_spans(n, threads, [=](int64_t begin, int64_t count) {
-    // Aliasing out with an input is allowed: each pixel reads its inputs before writing.
-    const float* f = front + 4 * begin;
-    const float* b = back + 4 * begin;
-    float* o = out + 4 * begin;
-    if (o == f || o == b) {
-      for (int64_t i = 0; i < count; ++i) {
-        float t = 1.0f - f[4 * i + 3];
-        for (int c = 0; c < 4; ++c) o[4 * i + c] = f[4 * i + c] + t * b[4 * i + c];
-      }
-    } else {
-      over_span(f, b, o, count);
-    }
+    over_span(front + 4 * begin, back + 4 * begin, out + 4 * begin, count);
   });
 }
 
 void blend_under(float* acc, const float* back, int64_t n, int threads) {
   if (sim::timing_only()) return sim::charge_blend(n);  // simulation: the cost, not the pixels
   parallel_spans(n, threads, [=](int64_t begin, int64_t count) {
-    float* __restrict a = acc + 4 * begin;
-    const float* __restrict b = back + 4 * begin;
-#pragma omp simd
-    for (int64_t i = 0; i < count; ++i) {
-      float t = 1.0f - a[4 * i + 3];
-      a[4 * i + 0] += t * b[4 * i + 0];
-      a[4 * i + 1] += t * b[4 * i + 1];
-      a[4 * i + 2] += t * b[4 * i + 2];
-      a[4 * i + 3] += t * b[4 * i + 3];
+    float* a = acc + 4 * begin;
+    const float* b = back + 4 * begin;
+    int64_t i = 0;
+    for (; i + kVectorPixels <= count; i += kVectorPixels) {
+      const Pixels4 v = load4(a + 4 * i);
+      store4(a + 4 * i, v + transparency(v) * load4(b + 4 * i));
+    }
+    for (; i < count; ++i) {
+      const float t = 1.0f - a[4 * i + 3];
+      for (int c = 0; c < 4; ++c) a[4 * i + c] += t * b[4 * i + c];
     }
   });
 }
@@ -91,44 +104,55 @@ void blend_under(float* acc, const float* back, int64_t n, int threads) {
 void blend_in_front(float* acc, const float* front, int64_t n, int threads) {
   if (sim::timing_only()) return sim::charge_blend(n);  // simulation: the cost, not the pixels
   parallel_spans(n, threads, [=](int64_t begin, int64_t count) {
-    float* __restrict a = acc + 4 * begin;
-    const float* __restrict f = front + 4 * begin;
-#pragma omp simd
-    for (int64_t i = 0; i < count; ++i) {
-      float t = 1.0f - f[4 * i + 3];
-      a[4 * i + 0] = f[4 * i + 0] + t * a[4 * i + 0];
-      a[4 * i + 1] = f[4 * i + 1] + t * a[4 * i + 1];
-      a[4 * i + 2] = f[4 * i + 2] + t * a[4 * i + 2];
-      a[4 * i + 3] = f[4 * i + 3] + t * a[4 * i + 3];
+    float* a = acc + 4 * begin;
+    const float* f = front + 4 * begin;
+    int64_t i = 0;
+    for (; i + kVectorPixels <= count; i += kVectorPixels) {
+      const Pixels4 v = load4(f + 4 * i);
+      store4(a + 4 * i, v + transparency(v) * load4(a + 4 * i));
+    }
+    for (; i < count; ++i) {
+      const float t = 1.0f - f[4 * i + 3];
+      for (int c = 0; c < 4; ++c) a[4 * i + c] = f[4 * i + c] + t * a[4 * i + c];
     }
   });
 }
 
 void blend_background(float* px, int64_t n, Rgba bg, int threads) {
   if (sim::timing_only()) return sim::charge_blend(n);  // simulation: the cost, not the pixels
+  const float colour[4] = {bg.r, bg.g, bg.b, bg.a};
+  const Pixels4 background = {bg.r, bg.g, bg.b, bg.a, bg.r, bg.g, bg.b, bg.a, bg.r, bg.g, bg.b, bg.a, bg.r, bg.g, bg.b, bg.a};
   parallel_spans(n, threads, [=](int64_t begin, int64_t count) {
-    float* __restrict p = px + 4 * begin;
-#pragma omp simd
-    for (int64_t i = 0; i < count; ++i) {
-      float t = 1.0f - p[4 * i + 3];
-      p[4 * i + 0] += t * bg.r;
-      p[4 * i + 1] += t * bg.g;
-      p[4 * i + 2] += t * bg.b;
-      p[4 * i + 3] += t * bg.a;
+    float* p = px + 4 * begin;
+    int64_t i = 0;
+    for (; i + kVectorPixels <= count; i += kVectorPixels) {
+      const Pixels4 v = load4(p + 4 * i);
+      store4(p + 4 * i, v + transparency(v) * background);
+    }
+    for (; i < count; ++i) {
+      const float t = 1.0f - p[4 * i + 3];
+      for (int c = 0; c < 4; ++c) p[4 * i + c] += t * colour[c];
     }
   });
 }
 
 void strip_alpha(const float* rgba, float* rgb, int64_t n, Rgba bg, int threads) {
   if (sim::timing_only()) return sim::charge_blend(n);  // simulation: the cost, not the pixels
+  const float colour[3] = {bg.r, bg.g, bg.b};
+  const Pixels4 background = {bg.r, bg.g, bg.b, 0, bg.r, bg.g, bg.b, 0, bg.r, bg.g, bg.b, 0, bg.r, bg.g, bg.b, 0};
   parallel_spans(n, threads, [=](int64_t begin, int64_t count) {
-    const float* __restrict c = rgba + 4 * begin;
-    float* __restrict o = rgb + 3 * begin;
-    for (int64_t i = 0; i < count; ++i) {
+    const float* c = rgba + 4 * begin;
+    float* o = rgb + 3 * begin;
+    int64_t i = 0;
+    for (; i + kVectorPixels <= count; i += kVectorPixels) {
+      const Pixels4 v = load4(c + 4 * i);
+      const Pixels4 out = v + transparency(v) * background;
+      const Pixels4 packed = __builtin_shufflevector(out, out, 0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, 0, 0, 0, 0);
+      std::memcpy(o + 3 * i, &packed, 12 * sizeof(float));  // the three colours of four pixels
+    }
+    for (; i < count; ++i) {
       const float t = 1 - c[4 * i + 3];
-      o[3 * i + 0] = c[4 * i + 0] + t * bg.r;
-      o[3 * i + 1] = c[4 * i + 1] + t * bg.g;
-      o[3 * i + 2] = c[4 * i + 2] + t * bg.b;
+      for (int ch = 0; ch < 3; ++ch) o[3 * i + ch] = c[4 * i + ch] + t * colour[ch];
     }
   });
 }

@@ -61,6 +61,40 @@ TEST(Blend, AccumulatingKernelsAgreeWithOver) {
   EXPECT_EQ(aliased, out);
 }
 
+// The kernels work on four pixels at a time with a scalar tail: every length and start (so
+// that each pixel falls in every lane and in the tail) gives what the definition, pixel by
+// pixel, gives, to the bit.
+TEST(Blend, EveryKernelIsTheDefinitionPixelByPixelAtEveryLengthAndStart) {
+  const std::size_t most = 23;
+  const auto f = random_pixels(most + 3, 8), b = random_pixels(most + 3, 9);
+  const Rgba bg{0.25f, 0.5f, 0.75f, 1.0f};
+  const float colour[4] = {bg.r, bg.g, bg.b, bg.a};
+  for (std::size_t start = 0; start < 3; ++start)
+    for (std::size_t n = 0; n <= most; ++n) {
+      const float* fp = f.data() + 4 * start;
+      const float* bp = b.data() + 4 * start;
+      std::vector<float> over(4 * n), in_front(bp, bp + 4 * n), background(fp, fp + 4 * n);
+      std::vector<float> want_over(4 * n), want_background(4 * n), rgb(3 * n), want_rgb(3 * n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const float t = 1.0f - fp[4 * i + 3];
+        for (int c = 0; c < 4; ++c) want_over[4 * i + c] = fp[4 * i + c] + t * bp[4 * i + c];
+        for (int c = 0; c < 4; ++c) want_background[4 * i + c] = fp[4 * i + c] + t * colour[c];
+        for (int c = 0; c < 3; ++c) want_rgb[3 * i + c] = fp[4 * i + c] + t * colour[c];
+      }
+      std::vector<float> under(fp, fp + 4 * n);
+      image::blend_over(fp, bp, over.data(), static_cast<int64_t>(n), 1);
+      image::blend_under(under.data(), bp, static_cast<int64_t>(n), 1);
+      image::blend_in_front(in_front.data(), fp, static_cast<int64_t>(n), 1);
+      image::blend_background(background.data(), static_cast<int64_t>(n), bg, 1);
+      image::strip_alpha(fp, rgb.data(), static_cast<int64_t>(n), bg, 1);
+      ASSERT_EQ(over, want_over) << "over, " << n << " pixels from " << start;
+      ASSERT_EQ(under, want_over) << "under, " << n << " pixels from " << start;
+      ASSERT_EQ(in_front, want_over) << "in front, " << n << " pixels from " << start;
+      ASSERT_EQ(background, want_background) << "background, " << n << " pixels from " << start;
+      ASSERT_EQ(rgb, want_rgb) << "strip alpha, " << n << " pixels from " << start;
+    }
+}
+
 TEST(Blend, ThreadCountDoesNotChangeResults) {
   const std::size_t n = 300000;  // large enough to run on several threads
   auto f = random_pixels(n, 6), b = random_pixels(n, 7);
