@@ -22,7 +22,7 @@ target_compile_definitions(scrim_test_support PUBLIC
 target_include_directories(scrim_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 scrim_test(base_test SOURCES base/strings_test.cpp base/files_test.cpp DEPS scrim_base)
-scrim_test(image_test SOURCES image/blend_test.cpp image/image_io_test.cpp image/sparse_image_test.cpp DEPS scrim_image)
+scrim_test(image_test SOURCES image/blend_test.cpp image/fill_test.cpp image/image_io_test.cpp image/sparse_image_test.cpp DEPS scrim_image)
 scrim_test(volume_test SOURCES volume/readers_test.cpp volume/bad_input_test.cpp volume/region_test.cpp
            volume/synthetic_test.cpp volume/vti_test.cpp volume/hdf5_test.cpp DEPS scrim_volume)
 scrim_test(scene_test SOURCES scene/camera_test.cpp scene/transfer_function_test.cpp scene/scene_test.cpp
@@ -120,6 +120,8 @@ endfunction()
 
 scrim_test(compression_test SOURCES composite/compression_test.cpp DEPS scrim_composite)
 target_include_directories(compression_test PRIVATE ${PROJECT_SOURCE_DIR}/src/composite)
+scrim_test(blend_sweep_test SOURCES composite/blend_sweep_test.cpp DEPS scrim_composite)
+target_include_directories(blend_sweep_test PRIVATE ${PROJECT_SOURCE_DIR}/src/composite)
 scrim_mpi_test(compositor_mpi_test SOURCES composite/compositor_mpi_test.cpp DEPS scrim_composite
                RANKS 1 2 3 4 5 7 8 9 12 16 17 TIMEOUT 240)
 scrim_mpi_test(tod_tree_mpi_test SOURCES composite/tod_tree_mpi_test.cpp DEPS scrim_composite

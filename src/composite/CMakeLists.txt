@@ -1,5 +1,5 @@
 scrim_part(composite SOURCES options.cpp context.cpp exchange.cpp wire.cpp compression.cpp serial_direct_send.cpp direct_send.cpp binary_tree.cpp
-           binary_swap.cpp radix_k.cpp tod_tree.cpp tod_tree_plan.cpp tod_tree_gather.cpp dsrb.cpp dsrb_plan.cpp dsrb_messages.cpp dsrb_scheduler_rank.cpp dsrb_display.cpp dsrb_rank.cpp dsrb_tod.cpp auto_compositor.cpp registry.cpp
+           binary_swap.cpp radix_k.cpp blend_sweep.cpp tod_tree.cpp tod_tree_plan.cpp tod_tree_gather.cpp dsrb.cpp dsrb_plan.cpp dsrb_messages.cpp dsrb_scheduler_rank.cpp dsrb_display.cpp dsrb_rank.cpp dsrb_tod.cpp auto_compositor.cpp registry.cpp
            DEPS scrim_comm scrim_image scrim_model)
 # Several partial images per rank (blocks in place, issue 37).
 target_sources(scrim_composite PRIVATE fragments.cpp fragment_direct_send.cpp)

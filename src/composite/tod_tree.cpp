@@ -5,8 +5,10 @@
 // vectorised kernels of image/blend.cpp.
 #include <optional>
 
+#include "blend_sweep.hpp"
 #include "exchange.hpp"
 #include "wire.hpp"
+#include "scrim/base/simulation.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/composite/compositor.hpp"
 #include "scrim/composite/tod_tree_driver.hpp"
@@ -55,24 +57,29 @@ class HostBackend {
     return in;
   }
   void arrive(Incoming& in) { in.piece = wait_and_take(in.request, in.in, stats_); }
+  bool ready(Incoming& in) {
+    // The simulation blends piece by piece, as it charges them (a test there costs simulated time).
+    if (sim::timing_only()) return in.request.done();
+    int64_t words = 0;
+    if (!in.request.test(&words)) return false;
+    in.in.arrived(words);
+    in.piece = in.in.take(stats_);
+    return true;
+  }
   void send(const Image& image, const Rect& piece, int to, int tag) { pieces_.send(image, piece, to, tag); }
   void flush() {}
 
-  void start(Image& acc, const Image& image, const Rect& piece) { timed([&] { start_from(acc, image, piece); }); }
-  void start(Image& acc, Incoming& in) { timed([&] { start_from(acc, in.piece); }); }
-  // Straight from the image's rows, without copying the piece out first.
-  void blend(Image& acc, const Image& image, const Rect& piece, bool behind) {
-    timed([&] {
-      for (int y = piece.y0; y < piece.y1; ++y) {
-        float* a = acc.row(y) + 4 * (piece.x0 - acc.rect().x0);
-        const float* p = image.row(y) + 4 * (piece.x0 - image.rect().x0);
-        behind ? image::blend_under(a, p, piece.width(), ctx_.threads) : image::blend_in_front(a, p, piece.width(), ctx_.threads);
-      }
-    });
-  }
-  void blend(Image& acc, Incoming& in, bool behind) {
-    timed([&] { behind ? accumulate_under(acc, in.piece, ctx_.threads) : accumulate_in_front(acc, in.piece, ctx_.threads); });
-    in.piece = Piece();
+  // In one sweep over the buffer (blend_sweep.hpp); the arrived pieces go once blended.
+  void blend(Image& acc, std::span<const TodTreeStep<Image, Incoming>> steps) {
+    using Op = TodTreeStep<Image, Incoming>::Op;
+    std::vector<Layer> layers;
+    for (const auto& step : steps) {
+      const Layer::Op op = step.op == Op::start ? Layer::Op::start : step.op == Op::behind ? Layer::Op::behind : Layer::Op::in_front;
+      layers.push_back(step.in ? Layer::of(step.in->piece, op) : Layer::of(*step.image, step.rect, op));
+    }
+    timed([&] { blend_sweep(acc, layers, ctx_.threads); });
+    for (const auto& step : steps)
+      if (step.in) step.in->piece = Piece();
   }
 
   Final finish(Image& acc, int region, bool may_send_runs) {

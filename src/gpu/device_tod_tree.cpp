@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <optional>
+#include <span>
 
 #include "scrim/base/error.hpp"
 #include "scrim/comm/request.hpp"
@@ -145,8 +146,22 @@ class DeviceBackend {
   }
   void flush() { io_.flush(); }
 
-  void start(DeviceImage& acc, const DeviceImage& image, const Rect& piece) { start_from(d_, acc, image, piece); }
-  void start(DeviceImage& acc, Incoming& in) { start_from(d_, acc, in.piece, in.piece.rect()); }
+  // Only a piece with nothing in it is ready without a wait: a device blends piece by piece, one
+  // kernel each (its memory is fast enough that sweeps have not been needed).
+  bool ready(Incoming& in) { return !in.piece.data(); }
+  void blend(DeviceImage& acc, std::span<const composite::TodTreeStep<DeviceImage, Incoming>> steps) {
+    using Op = composite::TodTreeStep<DeviceImage, Incoming>::Op;
+    for (const auto& step : steps) {
+      const DeviceImage& image = step.in ? step.in->piece : *step.image;
+      const Rect rect = step.in ? step.in->piece.rect() : step.rect;
+      if (step.op == Op::start)
+        start_from(d_, acc, image, rect);
+      else
+        blend(acc, image, rect, step.op == Op::behind);
+    }
+  }
+
+ private:
   void blend(DeviceImage& acc, const DeviceImage& image, const Rect& rect, bool behind) {
     if (rect.empty()) return;
     float* a = acc.at(rect.x0, rect.y0);
@@ -156,8 +171,8 @@ class DeviceBackend {
     else
       d_.in_front(a, acc.rect().width(), p, image.rect().width(), rect.width(), rect.height());
   }
-  void blend(DeviceImage& acc, Incoming& in, bool behind) { blend(acc, in.piece, in.piece.rect(), behind); }
 
+ public:
   Final finish(DeviceImage& acc, int region, bool /*may_send_runs: the wire's runs are the host's*/) {
     Final f{region, {}, {}};
     if (!opaque_) {

@@ -1,18 +1,54 @@
 #include "scrim/image/fill.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 #include "scrim/base/error.hpp"
 #include "scrim/base/simulation.hpp"
 
 namespace scrim::image {
 
+namespace {
+
+// n pixels of `value` from p on, four pixels a store (a pixel a store, as std::copy_n of four
+// floats compiles, is several times slower).
+void fill_pixels(float* p, int64_t n, const float value[4]) {
+  float four[16];
+  for (int i = 0; i < 16; ++i) four[i] = value[i % 4];
+  int64_t i = 0;
+  for (; i + 4 <= n; i += 4) std::memcpy(p + 4 * i, four, sizeof four);
+  for (; i < n; ++i) std::memcpy(p + 4 * i, four, 4 * sizeof(float));
+}
+
+// The same with stores that bypass the caches, for pixels nothing reads soon (a final image's
+// background): half the memory traffic of ordinary stores, which read each line before writing
+// it. Pixels are 16-byte aligned (rows of 64-byte aligned images). finish_streaming() after.
+void stream_pixels(float* p, int64_t n, const float value[4]) {
+#if defined(__SSE2__)
+  if (reinterpret_cast<std::uintptr_t>(p) % 16 != 0) return fill_pixels(p, n, value);
+  const __m128 v = _mm_loadu_ps(value);
+  for (int64_t i = 0; i < n; ++i) _mm_stream_ps(p + 4 * i, v);
+#else
+  fill_pixels(p, n, value);
+#endif
+}
+
+void finish_streaming() {
+#if defined(__SSE2__)
+  _mm_sfence();
+#endif
+}
+
+}  // namespace
+
 void fill_rect(Image& image, const Rect& rect, Rgba value) {
   if (sim::timing_only()) return;  // simulation: shared garbage pixels, nothing to write
   const float v[4] = {value.r, value.g, value.b, value.a};
-  for (int y = rect.y0; y < rect.y1; ++y)
-    for (float *p = image.row(y) + 4 * (rect.x0 - image.rect().x0), *end = p + 4 * rect.width(); p < end; p += 4)
-      std::copy_n(v, 4, p);
+  for (int y = rect.y0; y < rect.y1; ++y) fill_pixels(image.row(y) + 4 * (rect.x0 - image.rect().x0), rect.width(), v);
 }
 
 void zero_outside(Image& image, const Rect& piece) {
@@ -43,9 +79,7 @@ void fill_uncovered(Image& image, std::vector<Rect> covered, Rgba value) {
       throw InternalError(cat("fill_uncovered: rects ", covered[i - 1], " and ", covered[i], " share rows"));
   if (sim::timing_only()) return;  // simulation: shared garbage pixels, nothing to write
   const float v[4] = {value.r, value.g, value.b, value.a};
-  auto fill = [&](float* from, float* to) {
-    for (float* p = from; p < to; p += 4) std::copy_n(v, 4, p);
-  };
+  auto fill = [&](float* from, float* to) { stream_pixels(from, (to - from) / 4, v); };
   std::size_t next = 0;
   for (int y = 0; y < image.height(); ++y) {
     while (next < covered.size() && covered[next].y1 <= y) ++next;
@@ -55,6 +89,7 @@ void fill_uncovered(Image& image, std::vector<Rect> covered, Rgba value) {
     fill(row, row + 4 * x0);
     fill(row + 4 * x1, row + 4 * image.width());
   }
+  finish_streaming();
 }
 
 }  // namespace scrim::image

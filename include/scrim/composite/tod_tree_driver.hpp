@@ -10,15 +10,17 @@
 //     blends front to back (each piece behind what it has), the second half back to front (each
 //     piece in front), so that not everyone sends to the same member first. The blend buffer
 //     starts as a copy of the first piece in blending order (zeroed only where that piece does
-//     not reach), not zeroed while the messages fly: one pass less.
+//     not reach), not zeroed while the messages fly: one pass less. Pieces are blended in
+//     sweeps: the next piece in order, waited for, and every later one already there, in one
+//     pass over the buffer (the host's blend_sweep.hpp), not one pass a piece.
 //   Stage 2 (Alg. 2), a k-ary tree per region over the region's owners, one per locality: in each
 //     round the first of every k receives the others' images, which lie behind it. The last
 //     round's receiver then blends the background behind everything in the same pass that drops
 //     alpha (the dissertation blends it "while waiting", which would put it in front of images
 //     that had not arrived yet). Over an opaque background only colour travels on: a quarter less.
-//   Stage 3 (Alg. 3), gather: the display's final image is the receive buffer; each region lands
-//     in place. The display posts these receives before stage 1, so that regions finished early
-//     land while it composites its own.
+//   Stage 3 (Alg. 3), gather: each region lands in the display's final image, in place where its
+//     rows are whole ones, else unpacked into place on arrival. The display posts these receives
+//     before stage 1, so that regions finished early land while it composites its own.
 //
 // Sends are asynchronous throughout (stage 2's are blocking in the original; a rank that owns
 // several regions takes part in several trees, where blocking sends could deadlock) and are
@@ -33,10 +35,9 @@
 //   void arrive(Incoming&)                          waits for it
 //   void send(const Buffer&, piece, to_rank, tag)   the rows of `piece` (queued until flush())
 //   void flush()                                    sends what is queued
-//   void start(acc, const Buffer&, piece)           acc = piece of the image, transparent elsewhere
-//   void start(acc, Incoming&)                      acc = the arrived piece, transparent elsewhere
-//   void blend(acc, const Buffer&, piece, behind)   acc over piece (behind), or piece over acc
-//   void blend(acc, Incoming&, behind)              the same with an arrived piece
+//   bool ready(Incoming&)                           whether it arrived (then it is taken), without waiting
+//   void blend(acc, std::span<const Step>)          the steps in order (TodTreeStep), in as few
+//                                                   passes over acc as the backend can
 //   Final finish(acc, region, may_send_runs)        background behind, alpha dropped if opaque
 //   void send_final(const Final&, to_rank)          stage 3 (queued until flush())
 //   void place(const std::vector<Final>&, TodTreeGather&)   the display's own regions
@@ -44,8 +45,10 @@
 #pragma once
 
 #include <optional>
+#include <span>
 #include <vector>
 
+#include "scrim/base/aligned_buffer.hpp"
 #include "scrim/base/fault.hpp"
 #include "scrim/base/trace.hpp"
 #include "scrim/comm/request.hpp"
@@ -56,8 +59,8 @@
 namespace scrim::composite {
 
 // The display's end of stage 3, in host memory whatever the backend: the final image, with the
-// background where no region lands, and one receive per region another rank holds, landing in
-// place (`channels` floats a pixel: 3 over an opaque background, else 4). A holder may send the
+// background where no region lands, and one receive per region another rank holds (`channels`
+// floats a pixel: 3 over an opaque background, else 4). A holder may send the
 // wire's pieces of its region instead (a sparse encoding; TodTreeFrame's may_send_runs): a
 // shorter message, decoded and blended over the background on arrival.
 class TodTreeGather {
@@ -76,9 +79,21 @@ class TodTreeGather {
   Stats& stats_;
   int channels_;
   image::Image out_;
-  std::vector<Rect> rects_;
+  std::vector<Rect> rects_;                   // by receive
   std::vector<comm::Datatype> types_;
   std::vector<comm::Request> receives_;
+};
+
+// One step of blending into a buffer: the part of this rank's image inside `rect`, or a piece
+// that arrived, as the buffer's start (acc = it, transparent wherever it does not reach), behind
+// what the buffer holds, or in front of it.
+template <typename Buffer, typename Incoming>
+struct TodTreeStep {
+  enum class Op { start, behind, in_front };
+  Op op;
+  const Buffer* image = nullptr;
+  Rect rect;
+  Incoming* in = nullptr;
 };
 
 template <typename Backend>
@@ -87,6 +102,8 @@ class TodTreeFrame {
   using Buffer = typename Backend::Buffer;
   using Incoming = typename Backend::Incoming;
   using Final = typename Backend::Final;
+  using Step = TodTreeStep<Buffer, Incoming>;
+  using Op = typename Step::Op;
 
   // `mine` is this rank's image (ctx.rects[rank], or the whole screen for whole regions).
   TodTreeFrame(Backend& backend, const Buffer& mine, const TodTreePlan& plan, const Context& ctx, Stats& stats)
@@ -144,27 +161,18 @@ class TodTreeFrame {
     }
     phase.reset();
     for (std::size_t m = 0; m < my_regions_.size(); ++m) {
-      Buffer& acc = acc_[m];
-      bool started = false;
+      // The region's pieces in blending order: the first starts the buffer, each later one goes
+      // behind it (first half) or in front of it (second half).
+      std::vector<Step> steps;
       for (int step = 0; step < locality_.size; ++step) {
         const int u = member_at(step);
-        if (u == v_) {
-          const Rect piece = intersect(mine_.rect(), strip(my_regions_[m]));
-          TraceScope blending(stats_.trace, "stage 1: blend");
-          started ? b_.blend(acc, mine_, piece, first_half_) : b_.start(acc, mine_, piece);
-          started = true;
-          continue;
-        }
-        Incoming& in = incoming[m][static_cast<std::size_t>(u - locality_.first)];
-        {
-          TraceScope waiting(stats_.trace, "stage 1: receive / wait");
-          b_.arrive(in);
-        }
-        TraceScope blending(stats_.trace, "stage 1: blend");
-        started ? b_.blend(acc, in, first_half_) : b_.start(acc, in);
-        started = true;
+        const Op op = step == 0 ? Op::start : first_half_ ? Op::behind : Op::in_front;
+        if (u == v_)
+          steps.push_back({op, &mine_, intersect(mine_.rect(), strip(my_regions_[m])), nullptr});
+        else
+          steps.push_back({op, nullptr, Rect{}, &incoming[m][static_cast<std::size_t>(u - locality_.first)]});
       }
-      if (!started) b_.start(acc, mine_, Rect{});
+      blend_in_sweeps(acc_[m], steps, "stage 1: receive / wait", "stage 1: blend");
       incoming[m].clear();  // the receive buffers go
     }
   }
@@ -192,14 +200,9 @@ class TodTreeFrame {
           from.push_back(b_.receive(plan_.merged(region, t, step), rank_at(plan_.layout.owner(t, region)),
                                     tod_stage2_tag(region, j)));
         }
-        for (Incoming& in : from) {
-          {
-            TraceScope waiting(stats_.trace, "stage 2: receive / wait");
-            b_.arrive(in);
-          }
-          TraceScope blending(stats_.trace, "stage 2: blend");
-          b_.blend(acc, in, true);
-        }
+        std::vector<Step> steps;
+        for (Incoming& in : from) steps.push_back({Op::behind, nullptr, Rect{}, &in});
+        blend_in_sweeps(acc, steps, "stage 2: receive / wait", "stage 2: blend");
         if (j == rounds - 1) finish(acc, region);
       }
       if (rounds == 0) finish(acc, region);  // one locality: its owners are the final holders
@@ -222,6 +225,22 @@ class TodTreeFrame {
     TraceScope waiting(stats_.trace, "send completion");
     b_.wait_for_sends();
     return out;
+  }
+
+  // Blends the steps into acc in order, in sweeps: each takes the next step, waiting for its
+  // piece, and every later one already there, and blends them in one pass over the buffer.
+  void blend_in_sweeps(Buffer& acc, std::vector<Step>& steps, const char* waiting, const char* blending) {
+    for (std::size_t next = 0; next < steps.size();) {
+      if (steps[next].in) {
+        TraceScope wait(stats_.trace, waiting);
+        b_.arrive(*steps[next].in);
+      }
+      std::size_t end = next + 1;
+      while (end < steps.size() && (!steps[end].in || b_.ready(*steps[end].in))) ++end;
+      TraceScope blend(stats_.trace, blending);
+      b_.blend(acc, std::span<const Step>(steps).subspan(next, end - next));
+      next = end;
+    }
   }
 
   // The region's last holder: the background behind, alpha dropped over an opaque one.
