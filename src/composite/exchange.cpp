@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <optional>
 
+#include "blend_sweep.hpp"
 #include "scrim/base/error.hpp"
+#include "scrim/base/simulation.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/image/blend.hpp"
 #include "scrim/image/fill.hpp"
@@ -52,9 +54,13 @@ void start_from(Image& acc, const Piece& piece) {
 }
 
 void OrderedAccumulator::arrive(int position, Piece piece, Stats& stats) {
+  hold(position, std::move(piece));
+  drain(stats);
+}
+
+void OrderedAccumulator::hold(int position, Piece piece) {
   waiting_[static_cast<std::size_t>(position)] = std::move(piece);
   arrived_[static_cast<std::size_t>(position)] = true;
-  drain(stats);
 }
 
 void OrderedAccumulator::drain(Stats& stats) {
@@ -64,18 +70,17 @@ void OrderedAccumulator::drain(Stats& stats) {
   TraceScope scope(stats.trace, "blend");
   Stopwatch clock;
   // Grow the blended run [front_, back_] while its neighbours are there: front pieces go in
-  // front of the accumulation, back pieces behind it. Over is associative, so any interleaving
-  // of the two sides gives the same image.
-  while (front_ > 0 && arrived_[static_cast<std::size_t>(front_ - 1)]) {
-    Piece& piece = waiting_[static_cast<std::size_t>(--front_)];
-    accumulate_in_front(acc_, piece, threads_);
-    piece = Piece();
-  }
-  while (back_ < members_ - 1 && arrived_[static_cast<std::size_t>(back_ + 1)]) {
-    Piece& piece = waiting_[static_cast<std::size_t>(++back_)];
-    accumulate_under(acc_, piece, threads_);
-    piece = Piece();
-  }
+  // front of the accumulation, back pieces behind it, all in one sweep (blend_sweep.hpp). Over is
+  // associative, so any interleaving of the two sides gives the same image.
+  const int front = front_, back = back_;
+  std::vector<Layer> layers;
+  while (front_ > 0 && arrived_[static_cast<std::size_t>(front_ - 1)])
+    layers.push_back(Layer::of(waiting_[static_cast<std::size_t>(--front_)], Layer::Op::in_front));
+  while (back_ < members_ - 1 && arrived_[static_cast<std::size_t>(back_ + 1)])
+    layers.push_back(Layer::of(waiting_[static_cast<std::size_t>(++back_)], Layer::Op::behind));
+  blend_sweep(acc_, layers, threads_);
+  for (int m = front_; m < front; ++m) waiting_[static_cast<std::size_t>(m)] = Piece();
+  for (int m = back + 1; m <= back_; ++m) waiting_[static_cast<std::size_t>(m)] = Piece();
   stats.blend_seconds += clock.seconds();
 }
 
@@ -86,6 +91,11 @@ Image OrderedAccumulator::take() {
 
 void accumulate_arrivals(std::vector<comm::Request>& requests, std::vector<IncomingPiece>& buffers,
                          const std::vector<int>& members, OrderedAccumulator& acc, Stats& stats) {
+  auto hold = [&](std::size_t i, int64_t words) {
+    IncomingPiece& in = buffers[i];
+    in.arrived(words);
+    acc.hold(members[i], in.take(stats));
+  };
   while (true) {
     int done;
     int64_t words = 0;
@@ -94,9 +104,13 @@ void accumulate_arrivals(std::vector<comm::Request>& requests, std::vector<Incom
       done = comm::wait_any(requests, &words);
     }
     if (done < 0) return;
-    IncomingPiece& in = buffers[static_cast<std::size_t>(done)];
-    in.arrived(words);
-    acc.arrive(members[static_cast<std::size_t>(done)], in.take(stats), stats);
+    hold(static_cast<std::size_t>(done), words);
+    // And every other piece already there, so that one sweep blends them all. (Not in the
+    // simulation, where a test costs simulated time and blending is charged piece by piece.)
+    if (!sim::timing_only())
+      for (std::size_t i = 0; i < requests.size(); ++i)
+        if (!requests[i].done() && requests[i].test(&words)) hold(i, words);
+    acc.drain(stats);
   }
 }
 

@@ -32,13 +32,17 @@ class OrderedAccumulator {
   // `own` is this rank's contribution: the part of `image` inside `piece` (piece ⊆ rect). When it
   // covers the whole rect it initialises the accumulation directly; otherwise the rest is zeroed.
   OrderedAccumulator(const image::Image& image, const Rect& piece, const Rect& rect, int self, int members, int threads);
-  // The piece of member `position` arrived (an empty piece when the member sends nothing).
+  // The piece of member `position` arrived (an empty piece when the member sends nothing);
+  // blends whatever can be blended now.
   void arrive(int position, Piece piece, Stats& stats);
+  // The same, blending nothing yet: pieces that arrived together are then blended in one sweep.
+  void hold(int position, Piece piece);
+  // Blends every held piece that is next to what has been blended, in one sweep.
+  void drain(Stats& stats);
   bool complete() const { return front_ == 0 && back_ == members_ - 1; }
   image::Image take();
 
  private:
-  void drain(Stats& stats);
   image::Image acc_;
   std::vector<Piece> waiting_;
   std::vector<bool> arrived_;
