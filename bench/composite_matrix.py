@@ -5,7 +5,7 @@ ratio of scrim's best to IceT's best per case.
 
   /usr/bin/python3 bench/composite_matrix.py [--ranks 2,4,8] [--sizes 1024,2048]
       [--sources dense,brick] [--frames 10] [--repeats 1] [--json out.json]
-      [--focus tod-tree] [--params calibration.json]
+      [--focus tod-tree] [--params calibration.json] [--interleave]
 
 --focus NAME also reports NAME's median and its ratio to IceT's best (per run, then the median).
 --params FILE (from `scrim calibrate`) is passed to composite-bench, so that TOD-Tree picks r and
@@ -67,6 +67,8 @@ def main():
     ap.add_argument("--json")
     ap.add_argument("--focus", help="a scrim compositor to compare with IceT's best, e.g. tod-tree")
     ap.add_argument("--params", help="α, β, γ from scrim calibrate: TOD-Tree's parameters and the model column")
+    ap.add_argument("--interleave", action="store_true",
+                    help="composite-bench --interleave: every compositor's frame 1, then every one's frame 2, …")
     run_folder.add_options(ap, "composite-matrix")
     args = ap.parse_args()
     run_folder.refuse_tracked(args.json, args.force)
@@ -74,6 +76,7 @@ def main():
     folder.tee("output.txt", "what the script printed: per case the best scrim compositor and the best IceT strategy, "
                              "their medians and ratio (and --focus, the model with --params)")
     extra = ["--compositors", args.compositors] + (["--params", args.params] if args.params else [])
+    extra += ["--interleave"] if args.interleave else []
     cases = []
     for source in args.sources.split(","):
         for size in map(int, args.sizes.split(",")):

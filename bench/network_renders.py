@@ -1,0 +1,86 @@
+#!/usr/bin/python3
+"""scrim's compositors against IceT's over a network stack (issue 30's two-host target): the
+emulated two-host cluster of ../shared/tools/netns-cluster (two network namespaces joined by a
+veth pair, shaped to --rate; Open MPI over TCP, two ranks a "host", both on this machine's cores),
+a real render's partial images, every encoding, frame by frame (--interleave), --runs times; per
+run the best scrim compositor and TOD-Tree's best over IceT's best strategy, and their medians.
+Needs root (it makes the namespaces, and removes them at the end).
+
+  /usr/bin/python3 bench/network_renders.py [--volume data/headsq/quarter.nhdr] [--sizes 1024,2048]
+      [--runs 3] [--frames 8] [--rate 10gbit]
+
+What it prints goes into a new bench/results/<date>_network-renders/ (table.md, runs.json, with
+its manifest.md), or into --out DIR.
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import run_folder  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SCRIM = os.path.join(ROOT, "build", "bin", "scrim")
+CLUSTER = os.path.normpath(os.path.join(ROOT, "..", "shared", "tools", "netns-cluster"))
+COMPOSITORS = "tod-tree,radix-k,direct-send,icet:direct,icet:sequential-automatic,icet:reduce"
+
+
+def one_run(volume, size, frames):
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "r.json")
+        env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+        cmd = ["ip", "netns", "exec", "scrimA", "mpirun", "--mca", "plm_rsh_agent", os.path.join(CLUSTER, "agent"),
+               "--mca", "btl", "tcp,self", "--mca", "btl_tcp_if_include", "10.77.0.0/24", "--mca", "oob_tcp_if_include",
+               "10.77.0.0/24", "-x", "OMPI_ALLOW_RUN_AS_ROOT", "-x", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "-x", "OMP_NUM_THREADS",
+               "--host", "10.77.0.1:2,10.77.0.2:2", "-np", "4", SCRIM, "composite-bench", "--size", f"{size}x{size}",
+               "--source", f"render:{volume}", "--compositors", COMPOSITORS, "--encodings", "dense,sparse,auto",
+               "--frames", str(frames), "--interleave", "--json", out]
+        subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL, stdin=subprocess.DEVNULL, timeout=900)
+        return json.load(open(out))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--volume", default="data/headsq/quarter.nhdr")
+    ap.add_argument("--sizes", default="1024,2048")
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--frames", type=int, default=8)
+    ap.add_argument("--rate", default="10gbit", help="the veth pair's rate (tc tbf)")
+    run_folder.add_options(ap, "network-renders")
+    args = ap.parse_args()
+    if os.geteuid() != 0:
+        run_folder.fail("the emulated cluster needs root (network namespaces); run it as root")
+    volume = os.path.abspath(args.volume) if os.path.exists(args.volume) else args.volume
+    folder = run_folder.RunFolder("network-renders", args.out, args.force)
+    folder.tee("table.md", "the table the script printed: per size, each run's IceT best, scrim best and the ratios")
+    subprocess.run([os.path.join(CLUSTER, "up.sh"), args.rate], check=True)
+    everything = []
+    try:
+        print("| image | run | IceT best ms | scrim best ms | scrim / IceT | TOD-Tree / IceT |")
+        print("|---|---|---|---|---|---|")
+        for size in map(int, args.sizes.split(",")):
+            ratios, tod_ratios = [], []
+            for run in range(1, args.runs + 1):
+                rows = one_run(volume, size, args.frames)
+                everything.append({"size": size, "run": run, "rows": rows})
+                t = {r["label"]: r["median_s"] for r in rows}
+                icet = min((k for k in t if k.startswith("icet:")), key=t.get)
+                scrim = min((k for k in t if not k.startswith("icet:")), key=t.get)
+                tod = min((k for k in t if k.startswith("tod-tree")), key=t.get)
+                ratios.append(t[scrim] / t[icet])
+                tod_ratios.append(t[tod] / t[icet])
+                print(f"| {size}² | {run} | {1e3 * t[icet]:.1f} ({icet}) | {1e3 * t[scrim]:.1f} ({scrim}) | "
+                      f"{ratios[-1]:.2f} | {tod_ratios[-1]:.2f} |", flush=True)
+            print(f"| {size}² | median | | | **{statistics.median(ratios):.2f}** | **{statistics.median(tod_ratios):.2f}** |")
+    finally:
+        subprocess.run([os.path.join(CLUSTER, "down.sh")], check=False)
+        with open(folder.file("runs.json", "every run's composite-bench JSON, by size"), "w") as f:
+            json.dump(everything, f)
+
+
+if __name__ == "__main__":
+    main()
