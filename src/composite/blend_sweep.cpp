@@ -83,6 +83,7 @@ void blend_sweep(Image& acc, std::span<const Layer> layers, int threads) {
   int64_t work = 0;
   for (const Layer& layer : layers) {
     SCRIM_CHECK(layer.rect.empty() || intersect(a, layer.rect) == layer.rect);
+    SCRIM_CHECK(!layer.image || layer.rect.empty() || intersect(layer.image->rect(), layer.rect) == layer.rect);
     SCRIM_CHECK(!layer.piece || !layer.piece->is_sparse || layer.piece->sparse.format() == image::PixelFormat::f32);
     work += layer.op == Op::start ? a.area() : layer.rect.area();
   }
