@@ -157,12 +157,10 @@ class DeviceBackend {
       if (step.op == Op::start)
         start_from(d_, acc, image, rect);
       else
-        blend(acc, image, rect, step.op == Op::behind);
+        blend_piece(acc, image, rect, step.op == Op::behind);
     }
   }
-
- private:
-  void blend(DeviceImage& acc, const DeviceImage& image, const Rect& rect, bool behind) {
+  void blend_piece(DeviceImage& acc, const DeviceImage& image, const Rect& rect, bool behind) {
     if (rect.empty()) return;
     float* a = acc.at(rect.x0, rect.y0);
     const float* p = image.at(rect.x0, rect.y0);
@@ -172,7 +170,6 @@ class DeviceBackend {
       d_.in_front(a, acc.rect().width(), p, image.rect().width(), rect.width(), rect.height());
   }
 
- public:
   Final finish(DeviceImage& acc, int region, bool /*may_send_runs: the wire's runs are the host's*/) {
     Final f{region, {}, {}};
     if (!opaque_) {

@@ -44,6 +44,8 @@ inline Pixels4 transparency(Pixels4 v) {
   return 1.0f - __builtin_shufflevector(v, v, 3, 3, 3, 3, 7, 7, 7, 7, 11, 11, 11, 11, 15, 15, 15, 15);
 }
 
+// out = front over back, n pixels; out may be front or back (each vector of pixels, and in the
+// tail each pixel, is read before it is written).
 inline void over_span(const float* front, const float* back, float* out, int64_t n) {
   int64_t i = 0;
   for (; i + kVectorPixels <= n; i += kVectorPixels) {
@@ -78,43 +80,23 @@ void parallel_spans(int64_t n, int threads, Kernel kernel) {
 
 void blend_over(const float* front, const float* back, float* out, int64_t n, int threads) {
   if (sim::timing_only()) return sim::charge_blend(n);  // simulation: the cost, not the pixels
-  // Aliasing out with an input is allowed: each vector of pixels is read before it is written.
   parallel_spans(n, threads, [=](int64_t begin, int64_t count) {
     over_span(front + 4 * begin, back + 4 * begin, out + 4 * begin, count);
   });
 }
 
+// Accumulating is over with the output on one of its inputs.
 void blend_under(float* acc, const float* back, int64_t n, int threads) {
   if (sim::timing_only()) return sim::charge_blend(n);  // simulation: the cost, not the pixels
   parallel_spans(n, threads, [=](int64_t begin, int64_t count) {
-    float* a = acc + 4 * begin;
-    const float* b = back + 4 * begin;
-    int64_t i = 0;
-    for (; i + kVectorPixels <= count; i += kVectorPixels) {
-      const Pixels4 v = load4(a + 4 * i);
-      store4(a + 4 * i, v + transparency(v) * load4(b + 4 * i));
-    }
-    for (; i < count; ++i) {
-      const float t = 1.0f - a[4 * i + 3];
-      for (int c = 0; c < 4; ++c) a[4 * i + c] += t * b[4 * i + c];
-    }
+    over_span(acc + 4 * begin, back + 4 * begin, acc + 4 * begin, count);
   });
 }
 
 void blend_in_front(float* acc, const float* front, int64_t n, int threads) {
   if (sim::timing_only()) return sim::charge_blend(n);  // simulation: the cost, not the pixels
   parallel_spans(n, threads, [=](int64_t begin, int64_t count) {
-    float* a = acc + 4 * begin;
-    const float* f = front + 4 * begin;
-    int64_t i = 0;
-    for (; i + kVectorPixels <= count; i += kVectorPixels) {
-      const Pixels4 v = load4(f + 4 * i);
-      store4(a + 4 * i, v + transparency(v) * load4(a + 4 * i));
-    }
-    for (; i < count; ++i) {
-      const float t = 1.0f - f[4 * i + 3];
-      for (int c = 0; c < 4; ++c) a[4 * i + c] = f[4 * i + c] + t * a[4 * i + c];
-    }
+    over_span(front + 4 * begin, acc + 4 * begin, acc + 4 * begin, count);
   });
 }
 
