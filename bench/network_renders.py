@@ -7,7 +7,15 @@ run the best scrim compositor and TOD-Tree's best over IceT's best strategy, and
 Needs root (it makes the namespaces, and removes them at the end).
 
   /usr/bin/python3 bench/network_renders.py [--volume data/headsq/quarter.nhdr] [--sizes 1024,2048]
-      [--runs 3] [--frames 8] [--rate 10gbit]
+      [--runs 3] [--frames 8] [--rate 10gbit] [--mca mpi_yield_when_idle=1]
+
+--mca lists Open MPI settings to run under, alternated run by run: `;` separates the
+alternatives, `,` the NAME=VALUE pairs of one, `default` is none. An mpirun setting applies to
+every rank, and so to scrim and IceT alike. Both "hosts" share this machine's two cores while
+each tells Open MPI it has two slots, so Open MPI does not know it is oversubscribed and its
+waiting ranks spin, taking the core from the rank they wait for; `mpi_yield_when_idle=1` is what
+it sets by itself when it knows, and the default here (`default` measures the spinning: every
+frame 3-5x as long, IceT's more than scrim's).
 
 What it prints goes into a new bench/results/<date>_network-renders/ (table.md, runs.json, with
 its manifest.md), or into --out DIR.
@@ -26,16 +34,22 @@ import run_folder  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIM = os.path.join(ROOT, "build", "bin", "scrim")
 CLUSTER = os.path.normpath(os.path.join(ROOT, "..", "shared", "tools", "netns-cluster"))
-COMPOSITORS = "tod-tree,radix-k,direct-send,icet:direct,icet:sequential-automatic,icet:reduce"
+COMPOSITORS = "tod-tree,radix-k,direct-send,serial-direct-send,binary-swap,icet:direct,icet:sequential-automatic,icet:reduce"
 
 
-def one_run(volume, size, frames):
+def mca_args(setting):
+    if setting == "default":
+        return []
+    return [a for pair in setting.split(",") for a in ["--mca", *pair.split("=", 1)]]
+
+
+def one_run(volume, size, frames, setting):
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "r.json")
         env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
         cmd = ["ip", "netns", "exec", "scrimA", "mpirun", "--mca", "plm_rsh_agent", os.path.join(CLUSTER, "agent"),
                "--mca", "btl", "tcp,self", "--mca", "btl_tcp_if_include", "10.77.0.0/24", "--mca", "oob_tcp_if_include",
-               "10.77.0.0/24", "-x", "OMPI_ALLOW_RUN_AS_ROOT", "-x", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "-x", "OMP_NUM_THREADS",
+               "10.77.0.0/24", *mca_args(setting), "-x", "OMPI_ALLOW_RUN_AS_ROOT", "-x", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "-x", "OMP_NUM_THREADS",
                "--host", "10.77.0.1:2,10.77.0.2:2", "-np", "4", SCRIM, "composite-bench", "--size", f"{size}x{size}",
                "--source", f"render:{volume}", "--compositors", COMPOSITORS, "--encodings", "dense,sparse,auto",
                "--frames", str(frames), "--interleave", "--json", out]
@@ -50,6 +64,8 @@ def main():
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--frames", type=int, default=8)
     ap.add_argument("--rate", default="10gbit", help="the veth pair's rate (tc tbf)")
+    ap.add_argument("--mca", default="mpi_yield_when_idle=1",
+                    help="Open MPI settings to alternate run by run: 'default;NAME=VALUE,NAME=VALUE;…'")
     run_folder.add_options(ap, "network-renders")
     args = ap.parse_args()
     if os.geteuid() != 0:
@@ -60,22 +76,27 @@ def main():
     subprocess.run([os.path.join(CLUSTER, "up.sh"), args.rate], check=True)
     everything = []
     try:
-        print("| image | run | IceT best ms | scrim best ms | scrim / IceT | TOD-Tree / IceT |")
-        print("|---|---|---|---|---|---|")
+        modes = args.mca.split(";")
+        print("| image | Open MPI settings | run | IceT best ms | scrim best ms | scrim / IceT | TOD-Tree / IceT |")
+        print("|---|---|---|---|---|---|---|")
         for size in map(int, args.sizes.split(",")):
-            ratios, tod_ratios = [], []
+            ratios = {m: [] for m in modes}
+            tod_ratios = {m: [] for m in modes}
             for run in range(1, args.runs + 1):
-                rows = one_run(volume, size, args.frames)
-                everything.append({"size": size, "run": run, "rows": rows})
-                t = {r["label"]: r["median_s"] for r in rows}
-                icet = min((k for k in t if k.startswith("icet:")), key=t.get)
-                scrim = min((k for k in t if not k.startswith("icet:")), key=t.get)
-                tod = min((k for k in t if k.startswith("tod-tree")), key=t.get)
-                ratios.append(t[scrim] / t[icet])
-                tod_ratios.append(t[tod] / t[icet])
-                print(f"| {size}² | {run} | {1e3 * t[icet]:.1f} ({icet}) | {1e3 * t[scrim]:.1f} ({scrim}) | "
-                      f"{ratios[-1]:.2f} | {tod_ratios[-1]:.2f} |", flush=True)
-            print(f"| {size}² | median | | | **{statistics.median(ratios):.2f}** | **{statistics.median(tod_ratios):.2f}** |")
+                for mode in modes:
+                    rows = one_run(volume, size, args.frames, mode)
+                    everything.append({"size": size, "mca": mode, "run": run, "rows": rows})
+                    t = {r["label"]: r["median_s"] for r in rows}
+                    icet = min((k for k in t if k.startswith("icet:")), key=t.get)
+                    scrim = min((k for k in t if not k.startswith("icet:")), key=t.get)
+                    tod = min((k for k in t if k.startswith("tod-tree")), key=t.get)
+                    ratios[mode].append(t[scrim] / t[icet])
+                    tod_ratios[mode].append(t[tod] / t[icet])
+                    print(f"| {size}² | {mode} | {run} | {1e3 * t[icet]:.1f} ({icet}) | {1e3 * t[scrim]:.1f} ({scrim}) | "
+                          f"{ratios[mode][-1]:.2f} | {tod_ratios[mode][-1]:.2f} |", flush=True)
+            for mode in modes:
+                print(f"| {size}² | {mode} | median | | | **{statistics.median(ratios[mode]):.2f}** | "
+                      f"**{statistics.median(tod_ratios[mode]):.2f}** |")
     finally:
         subprocess.run([os.path.join(CLUSTER, "down.sh")], check=False)
         with open(folder.file("runs.json", "every run's composite-bench JSON, by size"), "w") as f:

@@ -64,13 +64,19 @@ void put_dense(const Image& image, const Rect& piece, PixelFormat format, float*
 
 }  // namespace
 
-bool choose_sparse(const Image& image, const Rect& piece, const WireOptions& requested) {
+bool in_frame_runs_pay(double active, const model::Machine& m) {
+  return m.gamma <= 0 || (m.beta + m.gamma) * (1 - active) > m.gamma;
+}
+
+bool choose_sparse(const Image& image, const Rect& piece, const WireOptions& requested,
+                   const model::Machine* in_frame) {
   const WireOptions wire = effective(requested);
   if (piece.empty() || wire.encoding == Encoding::dense) return false;
   const double active = sampled_active_fraction(image, piece);
-  // Under sparse, not a piece whose runs could save no more than a few per cent: encoding it
-  // would cost a pass over its pixels for nothing.
-  return wire.encoding == Encoding::sparse ? active < kDenseEnough : active < wire.sparse_below;
+  if (wire.encoding == Encoding::automatic) return active < wire.sparse_below;
+  // Under sparse, not a piece whose runs could save no more than a few per cent, nor one whose
+  // encoding pass costs the frame more than its runs save: either would be slower than dense.
+  return active < kDenseEnough && (!in_frame || in_frame_runs_pay(active, *in_frame));
 }
 
 std::optional<SparseImage> encode_runs(const Image& image, const WireOptions& wire, Stats& stats, int threads) {
@@ -100,7 +106,8 @@ std::optional<OutgoingPiece> final_runs(const Image& image, const Rect& rect, in
   return runs;
 }
 
-OutgoingPiece encode_piece(const Image& image, const Rect& piece, const WireOptions& requested, Stats& stats, int threads) {
+OutgoingPiece encode_piece(const Image& image, const Rect& piece, const WireOptions& requested, Stats& stats, int threads,
+                           const model::Machine* in_frame) {
   const WireOptions wire = effective(requested);
   OutgoingPiece out;
   const bool whole_rows = piece.empty() || (piece.x0 == image.rect().x0 && piece.x1 == image.rect().x1);
@@ -111,7 +118,7 @@ OutgoingPiece encode_piece(const Image& image, const Rect& piece, const WireOpti
   Stopwatch clock;
   const std::size_t dense = dense_words(piece, wire.pixels);
   if (sim::timing_only()) {  // a modelled sparse piece: its size, and the scan charged
-    if (choose_sparse(image, piece, wire) && modelled_sparse_words(piece) < dense) {
+    if (choose_sparse(image, piece, wire, in_frame) && modelled_sparse_words(piece) < dense) {
       // Its words: garbage, as every pixel here, so the image's own rows from the piece's first
       // on (there are at least that many) — no buffer to allocate, which at thousands of ranks
       // is the kernel mapping and writing back SMPI's shared block, piece after piece.
@@ -123,7 +130,7 @@ OutgoingPiece encode_piece(const Image& image, const Rect& piece, const WireOpti
     return out;
   }
   std::optional<SparseImage> sparse;
-  if (choose_sparse(image, piece, wire))
+  if (choose_sparse(image, piece, wire, in_frame))
     sparse = SparseImage::encode(image, piece, wire.pixels, dense - 1, threads);  // strictly smaller, or dense
   const std::size_t raw_words = sparse ? sparse->words().size() : dense;
   if (wire.compression == Compression::none) {
@@ -199,7 +206,7 @@ void Outbox::send(const Image& image, const Rect& piece, int to, int tag) {
     out.view_ = *slice;
     pieces_.push_back(std::move(out));
   } else {
-    pieces_.push_back(encode_piece(image, piece, ctx_.options.wire, stats_, ctx_.threads));
+    pieces_.push_back(encode_piece(image, piece, ctx_.options.wire, stats_, ctx_.threads, &ctx_.options.machine));
   }
   const std::span<const float> words = pieces_.back().words();
   requests_.push_back(comm::Request::send(*ctx_.comm, words, to, tag));

@@ -43,24 +43,34 @@ class OutgoingPiece {
   std::span<const float> words() const { return owned_.size() ? std::span<const float>(owned_.data(), used_) : view_; }
 
  private:
-  friend OutgoingPiece encode_piece(const image::Image&, const Rect&, const WireOptions&, Stats&, int);
+  friend OutgoingPiece encode_piece(const image::Image&, const Rect&, const WireOptions&, Stats&, int,
+                                    const model::Machine*);
   friend class Outbox;
   std::span<const float> view_;
   AlignedBuffer<float> owned_;
   std::size_t used_ = 0;
 };
 // Whether `piece` of `image` goes sparse under `wire`: under automatic when the sampled active
-// share is below wire.sparse_below, under sparse unless it is nearly dense (≥ 95 %).
-bool choose_sparse(const image::Image& image, const Rect& piece, const WireOptions& wire);
+// share is below wire.sparse_below, under sparse unless it is nearly dense (≥ 95 %) — and, with
+// `in_frame` (the piece's runs would be encoded inside the frame, not sliced from runs made while
+// rendering), only where that machine's model says the encoding pass pays for itself
+// (`in_frame_runs_pay`).
+bool choose_sparse(const image::Image& image, const Rect& piece, const WireOptions& wire,
+                   const model::Machine* in_frame = nullptr);
+// Whether encoding runs inside the frame pays at `active` share: the pass costs about a blend's
+// time a pixel (γ); every transparent pixel then saves its time on the wire (β) and its blend at
+// the receiver (γ). Over shared memory (β ≈ γ) that is below about half active, on a network
+// (β ≫ γ) nearly always. Without figures (γ = 0) it is taken to pay.
+bool in_frame_runs_pay(double active, const model::Machine& m);
 // The whole of `image` as f32 runs where `wire` sends it sparse and runs are smaller (for
 // compositors that merge runs with runs, as IceT does); nothing in the simulation's timing-only
 // mode, whose pixels are garbage and whose sparse pieces are modelled on the wire.
 std::optional<image::SparseImage> encode_runs(const image::Image& image, const WireOptions& wire, Stats& stats,
                                              int threads = 1);
 // The part of `image` inside `piece` (rows of the image's rect, or any sub-rect of whole rows);
-// runs are encoded on up to `threads` threads.
+// runs are encoded on up to `threads` threads; `in_frame` as for choose_sparse.
 OutgoingPiece encode_piece(const image::Image& image, const Rect& piece, const WireOptions& wire, Stats& stats,
-                           int threads = 1);
+                           int threads = 1, const model::Machine* in_frame = nullptr);
 // A finished region — `rect` of a blend buffer, before the background — as the wire's pieces,
 // when they should go to the display instead of the finished pixels (`channels` floats a pixel,
 // which land there in place with no work): under sparse or automatic only where the sample is

@@ -4,7 +4,10 @@
 // transparent holes and on partial images rendered from a synthetic volume, under the option
 // variants each compositor reads. The table was recorded from the code before issue 31's
 // restructuring; issue 30 made rendered rects tight (their entries re-recorded then, the images
-// equal to the serial reference) and added the variants whose regions are balanced by work.
+// equal to the serial reference) and added the variants whose regions are balanced by work;
+// later in issue 30, pieces that sparse would encode inside the frame go dense over shared memory
+// where the runs do not pay (wire_choice_test.cpp): 242 sparse entries' bytes were re-recorded
+// then, with every hash and message count as before.
 //
 // Where arrival order decides how *over* is grouped, the last bits of an image are not the same
 // from run to run of the same code: for the compositors built on the ordered accumulator only

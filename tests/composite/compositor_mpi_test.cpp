@@ -36,16 +36,20 @@ TEST(Compositors, EqualTheSerialReference) {
 
 // Every encoding, compression and (f32) pixel format is exact, on images with transparent holes
 // (so that pieces do go sparse) and without (so that they fall back to dense); uncompressed, also
-// with the runs made beforehand (as the renderer makes them), of which slices are sent.
+// with the runs made beforehand (as the renderer makes them), of which slices are sent. Sparse
+// on Edison's figures too, where runs encoded inside the frame always pay (over shared memory
+// the denser of those pieces go dense).
 TEST(Compositors, EveryWireEncodingEqualsTheSerialReference) {
   comm::Communicator world = comm::Communicator::world();
   using composite::Compression;
   using composite::Encoding;
-  for (Encoding encoding : {Encoding::sparse, Encoding::automatic})
+  for (int variant = 0; variant < 3; ++variant)
     for (Compression compression : {Compression::none, Compression::lz4, Compression::zstd}) {
+      const Encoding encoding = variant == 2 ? Encoding::automatic : Encoding::sparse;
       composite::Options options;
       options.wire.encoding = encoding;
       options.wire.compression = compression;
+      if (variant == 1) options.machine = model::edison();
       for (const composite::CompositorInfo& info : composite::registry()) {
         if (!info.ordered || !info.uses_wire) continue;
         for (bool holes : {true, false})
@@ -56,7 +60,8 @@ TEST(Compositors, EveryWireEncodingEqualsTheSerialReference) {
               const float error = compose_error(*c, s, options, world, holes, encoded);
               EXPECT_LE(error, 1e-5f) << info.name << " on " << s.name << (holes ? " with holes" : "")
                                       << (encoded ? ", runs made beforehand" : "") << ", encoding "
-                                      << static_cast<int>(encoding) << ", compression " << static_cast<int>(compression)
+                                      << static_cast<int>(encoding) << (variant == 1 ? " on Edison's figures" : "")
+                                      << ", compression " << static_cast<int>(compression)
                                       << ", " << world.size() << " ranks";
             }
           }
