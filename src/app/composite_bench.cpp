@@ -323,6 +323,7 @@ class CompositeBench {
     const double sent_max = world_.max(static_cast<double>(last.bytes_sent));
     const double sent_all = static_cast<double>(world_.sum(last.bytes_sent));
     const double dense_all = static_cast<double>(world_.sum(last.dense_bytes_sent));
+    const double in_place_all = static_cast<double>(world_.sum(last.bytes_read_in_place));
     const double messages_max = world_.max(static_cast<double>(last.messages_sent));
     const double messages_all = static_cast<double>(world_.sum(last.messages_sent));
     const double error = display_ && !f_.timing_only ? image::max_abs_difference(run.out, reference_) : 0.0;
@@ -345,7 +346,8 @@ class CompositeBench {
     std::printf("%-30s %10.3f %10.3f %10.3f %10.3f %12.2f %12.2f %10.3f %9.3f %9.3f %9.3f %10s %9.3f %9s  %s\n",
                 run.label.c_str(), 1e3 * med, 1e3 * lo, 1e3 * hi, 1e3 * frame_med, sent_max / 1e6, sent_all / 1e6, ratio,
                 1e3 * encode_med, 1e3 * blend_med, 1e3 * std::max(0.0, med - encode_med - blend_med), error_cell,
-                1e3 * first_med, steady_cell, c.parameters(ctx_).c_str());
+                1e3 * first_med, steady_cell,
+                (c.parameters(ctx_) + (in_place_all > 0 ? cat("; ", in_place_all / 1e6, " MB read in place") : "")).c_str());
     std::fflush(stdout);
     results_.push_back({{"compositor", c.name()},
                         {"label", run.label},
@@ -382,6 +384,7 @@ class CompositeBench {
                         {"timing_only", f_.timing_only},
                         {"bytes_sent_max", sent_max},
                         {"bytes_sent_total", sent_all},
+                        {"bytes_read_in_place_total", in_place_all},
                         {"messages_sent_max", messages_max},
                         {"messages_sent_total", messages_all},
                         {"figures", figures}});

@@ -42,6 +42,9 @@ void CompositeFlags::add_to(CLI::App& cmd) {
   cmd.add_option("--params", params, "α, β, γ from scrim calibrate (JSON) for choosing TOD-Tree's r and k");
   cmd.add_flag("--keep-alpha", keep_alpha, "TOD-Tree: keep alpha in the final image for further compositing");
   cmd.add_flag("--tod-dense", tod_dense, "TOD-Tree: send whole regions, as published (to measure what sparsity saves)");
+  cmd.add_flag("--tod-no-window", tod_no_window,
+               "TOD-Tree: stage 1 sends pixels through MPI between ranks of one node too, instead of reading them in "
+               "a shared window");
   cmd.add_option("--encoding", encoding,
                  "How pieces travel: dense (every pixel of the rect), sparse (run lengths of active pixels) or auto "
                  "(sparse where the piece is mostly transparent)")
@@ -79,6 +82,7 @@ composite::Options CompositeFlags::options() const {
     o.tod.choice = composite::TodTreeOptions::Choice::edison;
   }
   o.tod.whole_regions = tod_dense;
+  o.tod.node_window = !tod_no_window;
   o.keep_alpha = keep_alpha;
   if (!params.empty()) o.machine = read_machine(params);
   o.dsrb.regions = regions;

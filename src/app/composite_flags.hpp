@@ -25,7 +25,7 @@ struct CompositeFlags {
   std::string balance = "active";
   double sparse_below = 0.5;
   int r = 0, k = 0, regions = 16, group = 4;
-  bool keep_alpha = false, tod_dense = false, explain = false;
+  bool keep_alpha = false, tod_dense = false, tod_no_window = false, explain = false;
   CLI::Option* r_option = nullptr;
   CLI::Option* k_option = nullptr;
 

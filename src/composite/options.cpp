@@ -7,7 +7,7 @@ namespace scrim::composite {
 
 std::vector<int> Options::fingerprint() const {
   std::vector<int> all = radix;
-  all.insert(all.end(), {-1, static_cast<int>(balance), tod.r, tod.k, static_cast<int>(tod.choice), tod.whole_regions, dsrb.regions,
+  all.insert(all.end(), {-1, static_cast<int>(balance), tod.r, tod.k, static_cast<int>(tod.choice), tod.whole_regions, tod.node_window, dsrb.regions,
                          static_cast<int>(dsrb.scheduler), static_cast<int>(dsrb.collectors), dsrb.group, keep_alpha,
                          static_cast<int>(wire.encoding), static_cast<int>(wire.pixels), static_cast<int>(wire.compression),
                          static_cast<int>(wire.sparse_below * 1e6)});

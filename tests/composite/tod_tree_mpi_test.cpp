@@ -3,8 +3,12 @@
 // multiple of r, extraneous ranks and several tree rounds — with empty ranks and non-overlapping
 // images, with --keep-alpha on and off, over opaque, translucent and transparent backgrounds,
 // with whole regions sent (--tod-dense) and with the Edison preset; bad parameters fail on every
-// rank with a message.
+// rank with a message. Frame after frame, stage 1 read in place in the node window gives the
+// image that pieces through MPI give, bit for bit, while ranks start each frame at different times.
 #include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
 
 #include "partial_images.hpp"
 #include "scrim/base/error.hpp"
@@ -16,6 +20,7 @@ namespace {
 using testing::compose_error;
 using testing::kScenarios;
 using testing::Scenario;
+using image::Image;
 
 TEST(TodTree, EveryRAndKEqualsTheSerialReference) {
   comm::Communicator world = comm::Communicator::world();
@@ -58,6 +63,66 @@ TEST(TodTree, WholeRegionsAndThePresetGiveTheSameImage) {
     for (const Scenario& s : {kScenarios[1], kScenarios[2]}) {
       std::unique_ptr<composite::Compositor> c = composite::make_compositor("tod-tree");
       EXPECT_LE(compose_error(*c, s, o, world), 1e-5f) << s.name << (!o.tod.whole_regions ? " edison preset" : " dense");
+    }
+}
+
+// Frames of changing images through one compositor with the node window and one without: the
+// first frame makes the window, later ones read the pixels of the other ranks of the node in place.
+// Between frames nothing collective runs and ranks reach compose() at different times, so a rank
+// whose readers are slow would overwrite its segment with the next frame's image if compose()
+// returned before they were done with it.
+TEST(TodTree, NodeWindowGivesTheImageOfPiecesThroughMpi) {
+  comm::Communicator world = comm::Communicator::world();
+  const int P = world.size(), me = world.rank();
+  constexpr int kFrames = 5;
+  for (const Scenario& base : kScenarios)
+    for (int r : {2, 4}) {
+      std::vector<Scenario> scenes;
+      std::vector<std::vector<Image>> images;
+      for (int frame = 0; frame < kFrames; ++frame) {
+        Scenario s = base;
+        s.seed = base.seed + 31u * static_cast<unsigned>(frame);
+        scenes.push_back(s);
+        images.push_back(testing::make_images(s, P));
+      }
+      const std::vector<int> order = testing::make_order(base, P);  // the seed's order, every frame
+      const int display = base.display < 0 ? P - 1 : base.display;
+      Image out[2][kFrames];
+      int64_t in_place[2][kFrames] = {};
+      for (int which = 0; which < 2; ++which) {
+        composite::Options o;
+        o.tod.r = r;
+        o.tod.k = 2;
+        o.tod.node_window = which == 0;
+        std::vector<composite::Context> contexts;  // made first: make_context is collective
+        for (int frame = 0; frame < kFrames; ++frame)
+          contexts.push_back(composite::make_context(world, order, images[frame][static_cast<std::size_t>(me)].rect(),
+                                                     base.width, base.height, base.background, display, o, 1));
+        std::unique_ptr<composite::Compositor> c = composite::make_compositor("tod-tree");
+        for (int frame = 0; frame < kFrames; ++frame) {
+          const Image& mine = images[frame][static_cast<std::size_t>(me)];
+          composite::Stats stats;
+          std::this_thread::sleep_for(std::chrono::milliseconds((me * 7 + frame * 3) % 5));
+          c->prepare(mine, contexts[frame]);
+          out[which][frame] = c->compose(mine, contexts[frame], stats);
+          in_place[which][frame] = stats.bytes_read_in_place;
+        }
+      }
+      for (int frame = 0; frame < kFrames; ++frame) {
+        const std::string what = std::string(base.name) + " r " + std::to_string(r) + " frame " + std::to_string(frame);
+        EXPECT_EQ(world.sum(in_place[1][frame]), 0) << what;
+        // Every rank has a rect in the dense scenarios: from the second frame, pieces are read in place.
+        if (P > 1 && frame > 0 && base.rects == Scenario::Full) EXPECT_GT(world.sum(in_place[0][frame]), 0) << what;
+        float error = 0, difference = 0;
+        if (me == display) {
+          std::vector<Image> in_order;
+          for (int rank : order) in_order.push_back(images[frame][static_cast<std::size_t>(rank)]);
+          error = image::max_abs_difference(out[0][frame], composite::serial_reference(in_order, base.background));
+          difference = image::max_abs_difference(out[0][frame], out[1][frame]);
+        }
+        EXPECT_LE(world.max(error), 1e-5f) << what;
+        EXPECT_EQ(world.max(difference), 0.0f) << what;
+      }
     }
 }
 

@@ -40,6 +40,14 @@ class AlignedBuffer {
   // Pixels: values that only images hold (see sim::timing_only); anything else must not say so.
   struct Pixels {};
   AlignedBuffer(std::size_t n, Pixels) : AlignedBuffer(n, true) {}
+  // A view of `n` values that something else owns and keeps alive (another rank's segment of a
+  // shared window): never freed by this buffer. A copy of it owns its values.
+  static AlignedBuffer borrowed(T* values, std::size_t n) {
+    AlignedBuffer b;
+    b.data_ = std::unique_ptr<T, Free>(values, Free{0, true, true});
+    b.size_ = n;
+    return b;
+  }
   AlignedBuffer(const AlignedBuffer& o) : AlignedBuffer(o.size_, o.data_.get_deleter().pixels) {
     if (size_) std::memcpy(data_.get(), o.data_.get(), size_ * sizeof(T));
   }
@@ -74,7 +82,10 @@ class AlignedBuffer {
   struct Free {
     std::size_t capacity = 0;
     bool pixels = false;
-    void operator()(T* p) const { detail::release_block(p, capacity); }
+    bool borrowed = false;
+    void operator()(T* p) const {
+      if (!borrowed) detail::release_block(p, capacity);
+    }
   };
   std::unique_ptr<T, Free> data_;
   std::size_t size_ = 0;

@@ -23,6 +23,7 @@ enum Tag : int {
   kDirect = 3,
   kFold = 4,
   kText = 5,  // Communicator::gather of strings
+  kWindowReleased = 6,  // a reader is done with a rank's node-window segment (TOD-Tree)
   kRound = 100,
   kTodStage1 = 1000,
   kTodStage2 = 20000,

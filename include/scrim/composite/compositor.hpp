@@ -28,6 +28,7 @@ struct Stats {
   double blend_seconds = 0;  // blending
   double encode_seconds = 0;  // encoding, compressing, decompressing and decoding pieces (not plain dense)
   int64_t dense_bytes_sent = 0;  // what the pieces sent would have taken as dense float32 rects
+  int64_t bytes_read_in_place = 0;  // read in other ranks' shared memory instead of received (TOD-Tree's node window)
   Trace* trace = nullptr;    // when set, the phases of compose() are recorded in it
   // Figures particular to one compositor (DSRB's scheduler: build time, decisions, response
   // times), by name, for reports.

@@ -43,6 +43,9 @@ struct TodTreeOptions {
   int r = 0, k = 0;                          // 0: chosen
   Choice choice = Choice::cost_model;
   bool whole_regions = false;  // every rank sends whole regions, as published (--tod-dense)
+  // Stage 1 reads the pixels of ranks on the same node where they lie, in a shared window,
+  // instead of having MPI copy them (plain dense wire only; --tod-no-window: through MPI).
+  bool node_window = true;
 };
 
 // DSRB (ch. 6) and its hybrid.
