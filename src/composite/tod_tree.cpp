@@ -8,8 +8,9 @@
 // segment of a node window (comm/node_window.hpp) — where a renderer could draw it — and a
 // piece's message is then empty, telling its owner to blend it where it lies. The owner says
 // when it is done (kWindowReleased), and compose() returns only when every reader has, so the
-// next frame may overwrite the segment. Plain dense pieces only: runs and other formats still
-// travel, as they would between nodes.
+// next frame may overwrite the segment. float32 uncompressed only, and under a sparse encoding
+// a slice of the renderer's runs still travels where copying its share costs less than blending
+// everything in place (runs_beat_in_place); f16 and compressed pieces travel, as between nodes.
 #include <omp.h>
 
 #include <algorithm>
@@ -94,7 +95,7 @@ class HostBackend {
     return true;
   }
   void send(const Image& image, const Rect& piece, int to, int tag) {
-    if (&image != windowed_ || !window_->of(to)) {
+    if (&image != windowed_ || !window_->of(to) || runs_beat_in_place(ctx_, image, piece)) {
       pieces_.send(image, piece, to, tag);
       return;
     }
@@ -248,8 +249,9 @@ class TodTree final : public Compositor {
  private:
   // Every rank decides alike: the same options and communicator everywhere.
   static bool uses_window(const Context& ctx) {
-    return ctx.options.tod.node_window && !ctx.options.tod.whole_regions && ctx.options.wire.plain() &&
-           comm::NodeWindow::supported(*ctx.comm);
+    const WireOptions& wire = ctx.options.wire;
+    return ctx.options.tod.node_window && !ctx.options.tod.whole_regions && wire.pixels == image::PixelFormat::f32 &&
+           wire.compression == Compression::none && comm::NodeWindow::supported(*ctx.comm);
   }
   // A segment holds the whole screen, so that any rect fits.
   static std::size_t window_bytes(const Context& ctx) {

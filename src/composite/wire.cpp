@@ -199,6 +199,15 @@ std::optional<std::span<const float>> encoded_slice(const Context& ctx, const Im
   return words;
 }
 
+bool runs_beat_in_place(const Context& ctx, const Image& image, const Rect& piece) {
+  const std::optional<std::span<const float>> slice = encoded_slice(ctx, image, piece);
+  if (!slice) return false;
+  const model::Machine& m = ctx.options.machine;
+  if (m.gamma <= 0) return true;
+  const double share = static_cast<double>(slice->size()) / static_cast<double>(dense_words(piece, PixelFormat::f32));
+  return (m.beta + m.gamma) * share < m.gamma;
+}
+
 void Outbox::send(const Image& image, const Rect& piece, int to, int tag) {
   if (piece.empty()) return;
   if (std::optional<std::span<const float>> slice = encoded_slice(ctx_, image, piece)) {

@@ -82,6 +82,13 @@ OutgoingPiece encode_piece(const image::Image& image, const Rect& piece, const W
 std::optional<OutgoingPiece> final_runs(const image::Image& image, const Rect& rect, int channels, const Context& ctx,
                                         Stats& stats);
 
+// Between ranks of one node that read each other's pixels in place (TOD-Tree's node window):
+// whether `piece` of `image` should travel as runs all the same. Only a slice of the runs made with
+// the image can (encoding inside the frame costs about a blend a pixel, what reading in place
+// costs in all), and only where copying and blending its share of the pixels costs less than
+// blending all of them where they lie: (β + γ)·share < γ. Without figures (γ = 0), runs.
+bool runs_beat_in_place(const Context& ctx, const image::Image& image, const Rect& piece);
+
 // Sends pieces and keeps what they send alive until every send has finished.
 class Outbox {
  public:

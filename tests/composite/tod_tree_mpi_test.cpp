@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <optional>
 #include <thread>
 
 #include "partial_images.hpp"
@@ -70,20 +71,26 @@ TEST(TodTree, WholeRegionsAndThePresetGiveTheSameImage) {
 // first frame makes the window, later ones read the pixels of the other ranks of the node in place.
 // Between frames nothing collective runs and ranks reach compose() at different times, so a rank
 // whose readers are slow would overwrite its segment with the next frame's image if compose()
-// returned before they were done with it.
+// returned before they were done with it. Under the sparse encodings the images have holes and
+// come with runs made beforehand, whose slices may still travel (runs_beat_in_place).
 TEST(TodTree, NodeWindowGivesTheImageOfPiecesThroughMpi) {
   comm::Communicator world = comm::Communicator::world();
   const int P = world.size(), me = world.rank();
   constexpr int kFrames = 5;
+  using composite::Encoding;
+  for (Encoding encoding : {Encoding::dense, Encoding::sparse, Encoding::automatic})
   for (const Scenario& base : kScenarios)
     for (int r : {2, 4}) {
-      std::vector<Scenario> scenes;
       std::vector<std::vector<Image>> images;
+      std::vector<std::optional<image::SparseImage>> runs;
       for (int frame = 0; frame < kFrames; ++frame) {
         Scenario s = base;
         s.seed = base.seed + 31u * static_cast<unsigned>(frame);
-        scenes.push_back(s);
         images.push_back(testing::make_images(s, P));
+        if (encoding == Encoding::dense) continue;
+        testing::punch_holes(images.back());
+        const Image& mine = images.back()[static_cast<std::size_t>(me)];
+        runs.push_back(image::SparseImage::encode(mine, mine.rect(), image::PixelFormat::f32, SIZE_MAX, 1));
       }
       const std::vector<int> order = testing::make_order(base, P);  // the seed's order, every frame
       const int display = base.display < 0 ? P - 1 : base.display;
@@ -94,10 +101,14 @@ TEST(TodTree, NodeWindowGivesTheImageOfPiecesThroughMpi) {
         o.tod.r = r;
         o.tod.k = 2;
         o.tod.node_window = which == 0;
+        o.wire.encoding = encoding;
         std::vector<composite::Context> contexts;  // made first: make_context is collective
-        for (int frame = 0; frame < kFrames; ++frame)
-          contexts.push_back(composite::make_context(world, order, images[frame][static_cast<std::size_t>(me)].rect(),
-                                                     base.width, base.height, base.background, display, o, 1));
+        for (int frame = 0; frame < kFrames; ++frame) {
+          const Image& mine = images[frame][static_cast<std::size_t>(me)];
+          contexts.push_back(composite::make_context(world, order, mine.rect(), base.width, base.height, base.background,
+                                                     display, o, 1));
+          if (encoding != Encoding::dense && runs[frame]) contexts.back().encoded = {&mine, &*runs[frame]};
+        }
         std::unique_ptr<composite::Compositor> c = composite::make_compositor("tod-tree");
         for (int frame = 0; frame < kFrames; ++frame) {
           const Image& mine = images[frame][static_cast<std::size_t>(me)];
@@ -109,10 +120,12 @@ TEST(TodTree, NodeWindowGivesTheImageOfPiecesThroughMpi) {
         }
       }
       for (int frame = 0; frame < kFrames; ++frame) {
-        const std::string what = std::string(base.name) + " r " + std::to_string(r) + " frame " + std::to_string(frame);
+        const std::string what = std::string(base.name) + " r " + std::to_string(r) + " frame " + std::to_string(frame) +
+                                 " encoding " + std::string(composite::name_of(encoding));
         EXPECT_EQ(world.sum(in_place[1][frame]), 0) << what;
         // Every rank has a rect in the dense scenarios: from the second frame, pieces are read in place.
-        if (P > 1 && frame > 0 && base.rects == Scenario::Full) EXPECT_GT(world.sum(in_place[0][frame]), 0) << what;
+        if (P > 1 && frame > 0 && base.rects == Scenario::Full && encoding == Encoding::dense)
+          EXPECT_GT(world.sum(in_place[0][frame]), 0) << what;
         float error = 0, difference = 0;
         if (me == display) {
           std::vector<Image> in_order;

@@ -1,6 +1,7 @@
 // Which pieces the wire sends as runs (wire.hpp): under sparse, a piece whose runs would be
 // encoded inside the frame goes as runs only where the machine's model says the pass pays for
 // itself; runs sliced from those made while rendering cost the frame nothing and are not priced.
+// Between ranks of one node, a piece is read in place unless a slice of such runs costs less.
 #include <gtest/gtest.h>
 
 #include "scrim/image/image.hpp"
@@ -57,6 +58,30 @@ TEST(WireChoice, SparseEncodesInsideTheFrameOnlyWhereItPays) {
   Stats stats;
   EXPECT_EQ(encode_piece(mostly, all, sparse, stats, 1, &shared).words().size(), std::size_t{4} * w * h);
   EXPECT_LT(encode_piece(mostly, all, sparse, stats, 1, &edison).words().size(), std::size_t{4} * w * h);
+}
+
+// Read in place on the node, or runs all the same: only a slice of the runs made with the image,
+// and only where copying and blending its share costs less than blending everything in place.
+TEST(WireChoice, RunsBeatReadingInPlaceOnlyWhenSlicedAndSparseEnough) {
+  const int w = 200, h = 64;
+  const Rect all{0, 0, w, h}, rows{0, 8, w, 40};
+  const Image mostly = share_active(w, h, 0.7), few = share_active(w, h, 0.2);
+  const image::SparseImage mostly_runs = *image::SparseImage::encode(mostly, all, image::PixelFormat::f32, SIZE_MAX, 1);
+  const image::SparseImage few_runs = *image::SparseImage::encode(few, all, image::PixelFormat::f32, SIZE_MAX, 1);
+  Context ctx;
+  ctx.width = w;
+  ctx.height = h;
+  ctx.options.wire.encoding = Encoding::sparse;
+  ctx.options.machine = model::default_machine();  // β ≈ γ: runs below about half active
+  EXPECT_FALSE(runs_beat_in_place(ctx, few, rows));  // no runs made beforehand: in place
+  ctx.encoded = {&few, &few_runs};
+  EXPECT_TRUE(runs_beat_in_place(ctx, few, rows));
+  EXPECT_FALSE(runs_beat_in_place(ctx, mostly, rows));  // the runs describe another image
+  ctx.encoded = {&mostly, &mostly_runs};
+  EXPECT_FALSE(runs_beat_in_place(ctx, mostly, rows));  // 70 % active: in place
+  ctx.options.wire.encoding = Encoding::dense;
+  ctx.encoded = {&few, &few_runs};
+  EXPECT_FALSE(runs_beat_in_place(ctx, few, rows));  // dense never sends runs
 }
 
 }  // namespace
