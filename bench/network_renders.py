@@ -17,6 +17,11 @@ waiting ranks spin, taking the core from the rank they wait for; `mpi_yield_when
 it sets by itself when it knows, and the default here (`default` measures the spinning: every
 frame 3-5x as long, IceT's more than scrim's).
 
+TOD-Tree runs with --tod-no-window: every message here goes over TCP (btl tcp,self), and both
+"hosts" carry this machine's host name, so Open MPI puts all four ranks on one node and would let
+TOD-Tree read across the emulated link in a shared window (MPI_Win_allocate_shared also crashed
+inside Open MPI 4.1.4 in this set-up, in osc/sm's communicator duplication).
+
 What it prints goes into a new bench/results/<date>_network-renders/ (table.md, runs.json, with
 its manifest.md), or into --out DIR.
 """
@@ -52,7 +57,7 @@ def one_run(volume, size, frames, setting):
                "10.77.0.0/24", *mca_args(setting), "-x", "OMPI_ALLOW_RUN_AS_ROOT", "-x", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "-x", "OMP_NUM_THREADS",
                "--host", "10.77.0.1:2,10.77.0.2:2", "-np", "4", SCRIM, "composite-bench", "--size", f"{size}x{size}",
                "--source", f"render:{volume}", "--compositors", COMPOSITORS, "--encodings", "dense,sparse,auto",
-               "--frames", str(frames), "--interleave", "--json", out]
+               "--frames", str(frames), "--interleave", "--json", out, "--tod-no-window"]
         subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL, stdin=subprocess.DEVNULL, timeout=900)
         return json.load(open(out))
 
