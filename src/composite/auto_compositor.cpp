@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <map>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "exchange.hpp"
@@ -86,6 +87,17 @@ class AutoCompositor final : public Compositor {
     delegate_for(planned_).start(started_ctx_, stats);
     start_seconds_ = seconds_now() - t0;
   }
+  // The last frame's choice does its own work before the frame (TOD-Tree copies the image into its
+  // node window), outside the frame as the caller gives it: this frame's choice comes in compose(),
+  // and is most often the same. Another choice prepares there, inside the frame.
+  void prepare(const Image& mine, const Context& ctx) override {
+    prepared_ = {};
+    if (ran_.compositor.empty() || ran_.compositor == "dsrb") return;
+    Compositor& c = delegate_for(ran_);
+    c.prepare(mine, configured(ctx, ran_));
+    prepared_ = {&c, &mine};
+  }
+
   void progress() override {
     if (started_) delegate_for(started_as_).progress();
   }
@@ -147,13 +159,14 @@ class AutoCompositor final : public Compositor {
     }
     ++frame_;
     Image out;
+    const Prepared prepared = std::exchange(prepared_, Prepared{});
     if (overlapped) {
       out = delegate_for(ran_).compose(mine, started_ctx_, stats);
     } else {
       const Context frame_ctx = configured(ctx, ran_);
       Compositor& c = delegate_for(ran_);
       c.validate(frame_ctx);
-      c.prepare(mine, frame_ctx);
+      if (prepared.compositor != &c || prepared.image != &mine) c.prepare(mine, frame_ctx);
       out = c.compose(mine, frame_ctx, stats);
     }
     // What the next frame's choice learns from: timed from the render's end where the caller says
@@ -238,6 +251,10 @@ class AutoCompositor final : public Compositor {
   model::AutoPolicy policy_;
   std::map<std::string, int> runs_;  // frames each compositor has run
   model::Candidate planned_, started_as_, ran_, decided_;
+  struct Prepared {
+    Compositor* compositor = nullptr;
+    const Image* image = nullptr;
+  } prepared_;  // what prepare() ran, for this frame's compose()
   std::optional<SummaryReduction> in_flight_;  // the ranks' summary of the last frame, on its way
   std::optional<Summary> gathered_;  // the ranks', until this frame's choice learns from them
   Context started_ctx_;

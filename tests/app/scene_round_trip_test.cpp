@@ -33,7 +33,7 @@ const std::vector<Case>& cases() {
         "1.3", "--up", "0,0,1", "--fov", "35", "--tf", "tf.json:Second", "--opacity", "0,0,0.5,0.6,1,1", "--range", "0,300",
         "--step", "0.7", "--ert-threshold", "0.95", "--no-skip", "--shade", "--ambient", "0.2", "--diffuse", "0.5",
         "--specular", "0.3", "--specular-power", "20", "--threads", "2", "--simd", "scalar", "--background", "0.1,0.2,0.3",
-        "--opacity-unit", "2", "--compositor", "tod-tree", "--r", "1", "--k", "2", "--keep-alpha", "--tod-dense",
+        "--opacity-unit", "2", "--compositor", "tod-tree", "--r", "1", "--k", "2", "--keep-alpha", "--tod-dense", "--tod-no-window",
         "--params", "params.json", "--device", "cpu", "--device-staging"}},
       {"explicit orthographic camera, slices, preset range",
        {"render", "vol.nrrd", "--width", "20", "--height", "16", "--eye", "80,30,90", "--at", "30,33,32", "--ortho",

@@ -71,6 +71,42 @@ TEST(AutoCompositor, EveryFrameEqualsTheSerialReference) {
   }
 }
 
+// New images every frame, as a renderer gives them: prepare() runs the last frame's choice's own
+// preparation (TOD-Tree copies the image into its node window), and a frame must never composite
+// an earlier frame's pixels, whichever it chooses.
+TEST(AutoCompositor, ChangingImagesEveryFrameEqualTheirReferences) {
+  comm::Communicator world = comm::Communicator::world();
+  const int P = world.size(), me = world.rank();
+  if (P < 2) GTEST_SKIP() << "one rank composites nothing";
+  for (const Scenario& base : {kScenarios[0], kScenarios[4]}) {
+    std::unique_ptr<composite::Compositor> c = composite::make_auto(composite::make_compositor);
+    for (int frame = 0; frame < 10; ++frame) {
+      Scenario s = base;
+      s.seed = base.seed + 17u * static_cast<unsigned>(frame);
+      std::vector<Image> images = testing::make_images(s, P);
+      const std::vector<int> order = testing::make_order(base, P);
+      const int display = s.display < 0 ? P - 1 : s.display;
+      composite::Context ctx = composite::make_context(world, order, images[static_cast<std::size_t>(me)].rect(), s.width,
+                                                       s.height, s.background, display, {}, 1);
+      ctx.render_seconds = 0.01;
+      composite::Stats stats;
+      if (c->overlaps_rendering()) {
+        c->start(ctx, stats);
+        c->progress();
+      }
+      c->prepare(images[static_cast<std::size_t>(me)], ctx);
+      const Image out = c->compose(images[static_cast<std::size_t>(me)], ctx, stats);
+      float error = 0;
+      if (me == display) {
+        std::vector<Image> in_order;
+        for (int r : order) in_order.push_back(images[static_cast<std::size_t>(r)]);
+        error = out.rect() == out.full_rect() ? image::max_abs_difference(out, composite::serial_reference(in_order, s.background)) : 1.0f;
+      }
+      EXPECT_LE(world.max(error), 1e-5f) << base.name << " frame " << frame << ": " << stats.decision;
+    }
+  }
+}
+
 TEST(AutoCompositor, SkewedRendersRunDsrbOverlapped) {
   // With 3 ranks DSRB's predicted gain is within the model's noise (it merges the slow rank's
   // whole image where radix-k moves two thirds of one); from 4 on it is clear.
