@@ -3,6 +3,8 @@
 #include <exception>
 
 #include "scrim/base/error.hpp"
+#include "scrim/base/fault.hpp"
+#include "scrim/base/memory.hpp"
 #include "scrim/base/simulation.hpp"
 
 namespace scrim::comm {
@@ -35,7 +37,32 @@ NodeWindow::NodeWindow(const Communicator& c, std::size_t bytes) : bytes_(bytes)
   const MPI_Aint allocated = shared_ ? static_cast<MPI_Aint>(bytes) : 0;  // alone on its node: nothing to share
   const int rc = MPI_Win_allocate_shared(allocated, sizeof(float), info, node_, &base, &window_);
   MPI_Info_free(&info);
-  check(rc, "MPI_Win_allocate_shared");
+  // Where a node cannot hold the segments (a small /dev/shm in a container), every rank goes on
+  // without them: all agree, and the pieces travel through MPI.
+  std::string injected;
+  try {
+    fault_point("node-window", c.rank());  // the tests' stand-in for a failed allocation
+  } catch (const Error& e) {
+    injected = e.what();
+  }
+  const bool made_here = rc == MPI_SUCCESS && injected.empty();
+  int first_failed = made_here ? c.size() : c.rank();
+  MPI_Allreduce(MPI_IN_PLACE, &first_failed, 1, MPI_INT, MPI_MIN, c.raw());
+  if (first_failed < c.size()) {
+    std::string why = injected;
+    if (why.empty() && rc != MPI_SUCCESS) {
+      char text[MPI_MAX_ERROR_STRING];
+      int len = 0;
+      MPI_Error_string(rc, text, &len);
+      why.assign(text, static_cast<std::size_t>(len));
+    }
+    why = c.broadcast(why, first_failed);  // the first failing rank's reason, on every rank
+    failure_ = cat("MPI_Win_allocate_shared of ", format_bytes(bytes), " a rank failed on rank ", first_failed, ": ", why);
+    shared_ = false;
+    window_ = MPI_WIN_NULL;  // a collective that failed somewhere cannot be freed collectively: left to the process's end
+    segments_.assign(static_cast<std::size_t>(c.size()), nullptr);
+    return;
+  }
   // A passive epoch open for the window's life: MPI_Win_sync is legal in it.
   check(MPI_Win_lock_all(MPI_MODE_NOCHECK, window_), "MPI_Win_lock_all");
   // Every rank's place in the node's communicator (−1: another node).
@@ -69,6 +96,8 @@ NodeWindow::~NodeWindow() {
   if (node_ != MPI_COMM_NULL) MPI_Comm_free(&node_);
 }
 
-void NodeWindow::sync() const { MPI_Win_sync(window_); }
+void NodeWindow::sync() const {
+  if (window_ != MPI_WIN_NULL) MPI_Win_sync(window_);
+}
 
 }  // namespace scrim::comm

@@ -14,6 +14,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <optional>
@@ -241,6 +242,9 @@ class TodTree final : public Compositor {
       TraceScope making(stats.trace, "node window: made");
       window_.reset();  // collective, as compose() is: every rank has the same options and screen
       window_ = std::make_unique<comm::NodeWindow>(*ctx.comm, window_bytes(ctx));
+      if (!window_->failure().empty() && ctx.rank() == ctx.display_rank)
+        std::fprintf(stderr, "scrim: warning: TOD-Tree's node window: %s; its pieces go through MPI (--tod-no-window says so)\n",
+                     window_->failure().c_str());
     }
     HostBackend backend(ctx, stats, uses_window(ctx) ? window_.get() : nullptr, windowed);
     return TodTreeFrame<HostBackend>(backend, whole ? widened_ : mine, plan, ctx, stats).compose();

@@ -107,6 +107,32 @@ INSTANTIATE_TEST_SUITE_P(Compositors, EveryCompositor, ::testing::Range(0, stati
   return name;
 });
 
+// A node that cannot hold TOD-Tree's window (MPI_Win_allocate_shared failing on one rank, as with
+// a small /dev/shm) is no error: every rank agrees, says so once, and sends its pieces through MPI,
+// for the same image.
+TEST(FaultInjection, ANodeWindowThatCannotBeMadeFallsBackToMpi) {
+  const std::string bench = "exec $SCRIM composite-bench --size 96x64 --source dense --frames 3 --compositors tod-tree";
+  testing::CommandResult in_place = testing::run_mpi_script(kRanks, bench, 60);
+  ASSERT_EQ(in_place.exit_code, 0) << in_place.output;
+  EXPECT_THAT(in_place.output, HasSubstr("MB read in place"));
+  testing::CommandResult failed = testing::run_mpi_script(kRanks, "SCRIM_INJECT_FAULT=node-window:1 " + bench, 60);
+  ASSERT_EQ(failed.exit_code, 0) << failed.output;
+  EXPECT_THAT(failed.output, HasSubstr("scrim: warning: TOD-Tree's node window: MPI_Win_allocate_shared"));
+  EXPECT_THAT(failed.output, HasSubstr("injected fault in node-window on rank 1"));
+  EXPECT_THAT(failed.output, ::testing::Not(HasSubstr("read in place")));
+  // Two frames of a movie: the second is composited in place, or through MPI after the failure.
+  testing::TempDir dir;
+  const std::string movie = std::string(kScene) + "--compositor tod-tree --frames 2 --orbit 20 -o ";
+  testing::CommandResult a = testing::run_mpi_script(kRanks, movie + (dir / "a").string(), 60);
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  testing::CommandResult b = testing::run_mpi_script(kRanks, "SCRIM_INJECT_FAULT=node-window:1 " + movie + (dir / "b").string(), 60);
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  EXPECT_THAT(b.output, HasSubstr("scrim: warning: TOD-Tree's node window"));
+  const std::string frame_a = testing::read_file(dir / "a" / "frame_0001.png"), frame_b = testing::read_file(dir / "b" / "frame_0001.png");
+  EXPECT_FALSE(frame_a.empty());
+  EXPECT_TRUE(frame_a == frame_b) << "the second frame differs with its pieces through MPI";
+}
+
 TEST(FaultInjection, AMalformedStallSpecIsAnError) {
   testing::TempDir dir;
   testing::CommandResult r =

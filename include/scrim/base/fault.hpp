@@ -5,7 +5,8 @@
 //   SCRIM_INJECT_FAULT=POINT:RANK          rank RANK throws Error at POINT
 //   SCRIM_INJECT_STALL=POINT:RANK:SECONDS  rank RANK sleeps that long at POINT (once)
 //
-// Points: load, render, composite (before the compositor runs), round1, round2, ... (the
+// Points: load, render, composite (before the compositor runs), node-window (TOD-Tree's
+// shared window is taken as not made: no error, the pieces go through MPI), round1, round2, ... (the
 // compositing rounds: radix-k/binary-swap/direct-send rounds, binary-tree levels, TOD-Tree's
 // stage 1 = round1 and its tree rounds after it, serial direct send's one round), merge (a DSRB
 // merge), scheduler (DSRB's scheduler at work), start (DSRB's start, before rendering), gather

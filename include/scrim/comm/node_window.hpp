@@ -10,6 +10,7 @@
 #include <mpi.h>
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "scrim/comm/communicator.hpp"
@@ -27,8 +28,11 @@ class NodeWindow {
   NodeWindow& operator=(const NodeWindow&) = delete;
 
   std::size_t bytes() const { return bytes_; }
-  // Whether another rank shares this node (else no segment is allocated, and mine() is null).
+  // Whether another rank shares this node and the segments could be made (else none is, mine()
+  // is null and of() is null for every rank).
   bool shared() const { return shared_; }
+  // Why the segments could not be made, where they could not (empty otherwise); the same on every rank.
+  const std::string& failure() const { return failure_; }
   float* mine() { return segments_[static_cast<std::size_t>(rank_)]; }
   // Rank `rank`'s segment (a rank of the communicator it was made from), or nullptr where that
   // rank is on another node.
@@ -41,6 +45,7 @@ class NodeWindow {
   std::size_t bytes_ = 0;
   int rank_ = 0;
   bool shared_ = false;
+  std::string failure_;
   MPI_Comm node_ = MPI_COMM_NULL;
   MPI_Win window_ = MPI_WIN_NULL;
   std::vector<float*> segments_;  // by rank of the communicator
