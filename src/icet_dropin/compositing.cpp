@@ -16,12 +16,15 @@ namespace scrim::icet {
 
 namespace {
 
-// scrim's defaults, but for one: DSRB's scheduler by default sets a rank aside that renders
+// scrim's defaults, but for two: DSRB's scheduler by default sets a rank aside that renders
 // nothing, and under an application every rank renders, so it schedules on a compositing rank
-// (as `auto` runs it). The one place that knows of an option.
+// (as `auto` runs it); and TOD-Tree's node window is off, because the image is made here from
+// IceT's buffer inside the application's compositing time, so its copy into the window would be
+// in the frame (BENCHMARKS.md, issue 40). The one place that knows of an option.
 composite::Options options_for(const std::string& name) {
   composite::Options o;
   if (name == "dsrb" || name == "dsrb-tod") o.dsrb.scheduler = composite::DsrbScheduler::colocated;
+  o.tod.node_window = false;
   return o;
 }
 
