@@ -65,10 +65,10 @@ NodeWindow::NodeWindow(const Communicator& c, std::size_t bytes) : bytes_(bytes)
   }
   // A passive epoch open for the window's life: MPI_Win_sync is legal in it.
   check(MPI_Win_lock_all(MPI_MODE_NOCHECK, window_), "MPI_Win_lock_all");
-  // Every rank's place in the node's communicator (−1: another node).
+  // Every rank's place in its node's communicator, and its node (named by its lowest rank).
   int node_rank = 0;
   MPI_Comm_rank(node_, &node_rank);
-  int leader = c.rank();  // the node's lowest rank names it
+  int leader = c.rank();
   MPI_Allreduce(MPI_IN_PLACE, &leader, 1, MPI_INT, MPI_MIN, node_);
   const std::vector<int> leaders = c.allgather(leader);
   const std::vector<int> node_ranks = c.allgather(node_rank);

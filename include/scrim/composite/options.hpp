@@ -44,7 +44,7 @@ struct TodTreeOptions {
   Choice choice = Choice::cost_model;
   bool whole_regions = false;  // every rank sends whole regions, as published (--tod-dense)
   // Stage 1 reads the pixels of ranks on the same node where they lie, in a shared window,
-  // instead of having MPI copy them (plain dense wire only; --tod-no-window: through MPI).
+  // instead of having MPI copy them (float32 uncompressed pieces; --tod-no-window: through MPI).
   bool node_window = true;
 };
 
