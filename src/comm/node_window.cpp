@@ -6,26 +6,15 @@
 #include "scrim/base/fault.hpp"
 #include "scrim/base/memory.hpp"
 #include "scrim/base/simulation.hpp"
+#include "scrim/comm/request.hpp"
 
 namespace scrim::comm {
-
-namespace {
-
-void check(int rc, const char* what) {
-  if (rc == MPI_SUCCESS) return;
-  char text[MPI_MAX_ERROR_STRING];
-  int len = 0;
-  MPI_Error_string(rc, text, &len);
-  throw Error(cat(what, " failed: ", std::string(text, static_cast<std::size_t>(len))));
-}
-
-}  // namespace
 
 bool NodeWindow::supported(const Communicator& c) { return !c.is_local() && c.size() > 1 && !sim::available(); }
 
 NodeWindow::NodeWindow(const Communicator& c, std::size_t bytes) : bytes_(bytes), rank_(c.rank()) {
   SCRIM_CHECK(supported(c));
-  check(MPI_Comm_split_type(c.raw(), MPI_COMM_TYPE_SHARED, c.rank(), MPI_INFO_NULL, &node_), "MPI_Comm_split_type");
+  check_mpi(MPI_Comm_split_type(c.raw(), MPI_COMM_TYPE_SHARED, c.rank(), MPI_INFO_NULL, &node_), "MPI_Comm_split_type");
   int node_size = 0;
   MPI_Comm_size(node_, &node_size);
   shared_ = node_size > 1;
@@ -64,7 +53,7 @@ NodeWindow::NodeWindow(const Communicator& c, std::size_t bytes) : bytes_(bytes)
     return;
   }
   // A passive epoch open for the window's life: MPI_Win_sync is legal in it.
-  check(MPI_Win_lock_all(MPI_MODE_NOCHECK, window_), "MPI_Win_lock_all");
+  check_mpi(MPI_Win_lock_all(MPI_MODE_NOCHECK, window_), "MPI_Win_lock_all");
   // Every rank's place in its node's communicator, and its node (named by its lowest rank).
   int node_rank = 0;
   MPI_Comm_rank(node_, &node_rank);
@@ -78,7 +67,7 @@ NodeWindow::NodeWindow(const Communicator& c, std::size_t bytes) : bytes_(bytes)
     MPI_Aint size = 0;
     int unit = 0;
     void* at = nullptr;
-    check(MPI_Win_shared_query(window_, node_ranks[static_cast<std::size_t>(r)], &size, &unit, &at), "MPI_Win_shared_query");
+    check_mpi(MPI_Win_shared_query(window_, node_ranks[static_cast<std::size_t>(r)], &size, &unit, &at), "MPI_Win_shared_query");
     if (shared_) segments_[static_cast<std::size_t>(r)] = static_cast<float*>(at);
   }
 }

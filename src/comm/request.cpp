@@ -21,15 +21,15 @@ int count_of(std::size_t floats) {
   return static_cast<int>(floats);
 }
 
-void check(int rc, const char* what) {
+}  // namespace
+
+void check_mpi(int rc, const char* what) {
   if (rc == MPI_SUCCESS) return;
   char text[MPI_MAX_ERROR_STRING];
   int len = 0;
   MPI_Error_string(rc, text, &len);
   throw Error(cat(what, " failed: ", std::string(text, static_cast<std::size_t>(len))));
 }
-
-}  // namespace
 
 Request::~Request() {
   if (request_ == MPI_REQUEST_NULL) return;
@@ -57,7 +57,7 @@ Request Request::send(const Communicator& c, std::span<const float> data, int to
   sim::flush();
   SCRIM_CHECK(!c.is_local());
   Request r;
-  check(MPI_Isend(data.data(), count_of(data.size()), MPI_FLOAT, to, tag, c.raw(), &r.request_), "MPI_Isend");
+  check_mpi(MPI_Isend(data.data(), count_of(data.size()), MPI_FLOAT, to, tag, c.raw(), &r.request_), "MPI_Isend");
   return r;
 }
 
@@ -65,7 +65,7 @@ Request Request::send(const Communicator& c, std::span<const int> data, int to, 
   sim::flush();
   SCRIM_CHECK(!c.is_local());
   Request r;
-  check(MPI_Isend(data.data(), count_of(data.size()), MPI_INT, to, tag, c.raw(), &r.request_), "MPI_Isend");
+  check_mpi(MPI_Isend(data.data(), count_of(data.size()), MPI_INT, to, tag, c.raw(), &r.request_), "MPI_Isend");
   return r;
 }
 
@@ -74,7 +74,7 @@ Request Request::receive(const Communicator& c, std::span<float> data, int from,
   SCRIM_CHECK(!c.is_local());
   Request r;
   r.receive_ = true;
-  check(MPI_Irecv(data.data(), count_of(data.size()), MPI_FLOAT, from, tag, c.raw(), &r.request_), "MPI_Irecv");
+  check_mpi(MPI_Irecv(data.data(), count_of(data.size()), MPI_FLOAT, from, tag, c.raw(), &r.request_), "MPI_Irecv");
   return r;
 }
 
@@ -83,18 +83,18 @@ Request Request::receive(const Communicator& c, float* base, const Datatype& typ
   SCRIM_CHECK(!c.is_local());
   Request r;
   r.receive_ = true;
-  check(MPI_Irecv(base, 1, type.raw(), from, tag, c.raw(), &r.request_), "MPI_Irecv");
+  check_mpi(MPI_Irecv(base, 1, type.raw(), from, tag, c.raw(), &r.request_), "MPI_Irecv");
   return r;
 }
 
 Datatype Datatype::pixels_in_rows(int rows, int pixels, int channels, int64_t row_stride) {
   MPI_Datatype pixel_run = MPI_DATATYPE_NULL, padded = MPI_DATATYPE_NULL, all = MPI_DATATYPE_NULL;
   // A row: `pixels` blocks of `channels` floats, 4 floats apart; rows row_stride floats apart.
-  check(MPI_Type_vector(pixels, channels, 4, MPI_FLOAT, &pixel_run), "MPI_Type_vector");
-  check(MPI_Type_create_resized(pixel_run, 0, static_cast<MPI_Aint>(row_stride * sizeof(float)), &padded),
+  check_mpi(MPI_Type_vector(pixels, channels, 4, MPI_FLOAT, &pixel_run), "MPI_Type_vector");
+  check_mpi(MPI_Type_create_resized(pixel_run, 0, static_cast<MPI_Aint>(row_stride * sizeof(float)), &padded),
         "MPI_Type_create_resized");
-  check(MPI_Type_contiguous(rows, padded, &all), "MPI_Type_contiguous");
-  check(MPI_Type_commit(&all), "MPI_Type_commit");
+  check_mpi(MPI_Type_contiguous(rows, padded, &all), "MPI_Type_contiguous");
+  check_mpi(MPI_Type_commit(&all), "MPI_Type_commit");
   MPI_Type_free(&pixel_run);
   MPI_Type_free(&padded);
   return Datatype(all);
@@ -106,7 +106,7 @@ Datatype::~Datatype() {
 
 void Request::wait() {
   sim::flush();
-  if (request_ != MPI_REQUEST_NULL) check(MPI_Wait(&request_, MPI_STATUS_IGNORE), "MPI_Wait");
+  if (request_ != MPI_REQUEST_NULL) check_mpi(MPI_Wait(&request_, MPI_STATUS_IGNORE), "MPI_Wait");
 }
 
 void Request::wait(int64_t* floats) {
@@ -114,9 +114,9 @@ void Request::wait(int64_t* floats) {
   *floats = 0;
   if (request_ == MPI_REQUEST_NULL) return;
   MPI_Status status;
-  check(MPI_Wait(&request_, &status), "MPI_Wait");
+  check_mpi(MPI_Wait(&request_, &status), "MPI_Wait");
   int n = 0;
-  check(MPI_Get_count(&status, MPI_FLOAT, &n), "MPI_Get_count");
+  check_mpi(MPI_Get_count(&status, MPI_FLOAT, &n), "MPI_Get_count");
   *floats = n;
 }
 
@@ -125,10 +125,10 @@ bool Request::test(int64_t* floats) {
   if (request_ == MPI_REQUEST_NULL) return true;
   int flag = 0;
   MPI_Status status;
-  check(MPI_Test(&request_, &flag, &status), "MPI_Test");
+  check_mpi(MPI_Test(&request_, &flag, &status), "MPI_Test");
   if (flag && floats) {
     int n = 0;  // plain float receives (SMPI has no MPI_Get_elements)
-    check(MPI_Get_count(&status, MPI_FLOAT, &n), "MPI_Get_count");
+    check_mpi(MPI_Get_count(&status, MPI_FLOAT, &n), "MPI_Get_count");
     *floats = n;
   }
   return flag != 0;
@@ -139,17 +139,17 @@ std::optional<Arrival> probe(const Communicator& c, int from, int tag) {
   SCRIM_CHECK(!c.is_local());
   int flag = 0;
   MPI_Status status;
-  check(MPI_Iprobe(from, tag, c.raw(), &flag, &status), "MPI_Iprobe");
+  check_mpi(MPI_Iprobe(from, tag, c.raw(), &flag, &status), "MPI_Iprobe");
   if (!flag) return std::nullopt;
   Arrival a{status.MPI_SOURCE, status.MPI_TAG, 0};
-  check(MPI_Get_count(&status, MPI_INT, &a.ints), "MPI_Get_count");
+  check_mpi(MPI_Get_count(&status, MPI_INT, &a.ints), "MPI_Get_count");
   return a;
 }
 
 std::vector<int> receive_ints(const Communicator& c, const Arrival& a) {
   sim::flush();
   std::vector<int> data(static_cast<std::size_t>(a.ints));
-  check(MPI_Recv(data.data(), a.ints, MPI_INT, a.source, a.tag, c.raw(), MPI_STATUS_IGNORE), "MPI_Recv");
+  check_mpi(MPI_Recv(data.data(), a.ints, MPI_INT, a.source, a.tag, c.raw(), MPI_STATUS_IGNORE), "MPI_Recv");
   return data;
 }
 
@@ -162,11 +162,11 @@ int wait_any(std::vector<Request>& requests, int64_t* floats) {
   for (Request& r : requests) raw.push_back(*r.raw());
   int index = MPI_UNDEFINED;
   MPI_Status status;
-  check(MPI_Waitany(static_cast<int>(raw.size()), raw.data(), &index, &status), "MPI_Waitany");
+  check_mpi(MPI_Waitany(static_cast<int>(raw.size()), raw.data(), &index, &status), "MPI_Waitany");
   if (index == MPI_UNDEFINED) return -1;
   if (floats) {
     int n = 0;
-    check(MPI_Get_count(&status, MPI_FLOAT, &n), "MPI_Get_count");
+    check_mpi(MPI_Get_count(&status, MPI_FLOAT, &n), "MPI_Get_count");
     *floats = n;
   }
   *requests[static_cast<std::size_t>(index)].raw() = MPI_REQUEST_NULL;

@@ -36,6 +36,9 @@ enum Tag : int {
 constexpr int kDsrbMaxRegions = 512;  // keeps DSRB's tags below 32767, the least MPI_TAG_UB MPI allows
 constexpr int kAnySource = MPI_ANY_SOURCE;
 
+// Throws Error("WHAT failed: MPI's message") unless `rc` is MPI_SUCCESS.
+void check_mpi(int rc, const char* what);
+
 // A message that has arrived and not yet been received.
 struct Arrival {
   int source = -1, tag = -1;
