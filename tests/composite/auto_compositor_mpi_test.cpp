@@ -25,20 +25,29 @@ struct Frames {
 
 // `frames` frames of auto on scenario `s`, this rank "rendering" for render_s(rank) seconds; its
 // render ended `waited_s` before the compose call (as when a caller waits for the slowest rank).
+// With `new_images`, every frame has images of its own (the scenario reseeded), as a renderer gives.
 Frames run_frames(const Scenario& s, int frames, const std::function<double(int)>& render_s, double waited_s = 0,
-                  composite::CompositorFactory make = composite::make_compositor) {
+                  composite::CompositorFactory make = composite::make_compositor, bool new_images = false) {
   comm::Communicator world = comm::Communicator::world();
   const int P = world.size(), me = world.rank();
-  std::vector<Image> images = testing::make_images(s, P);
-  testing::punch_holes(images);
+  std::vector<Image> images;
+  Image reference;
+  auto make_frame = [&](unsigned seed) {
+    Scenario seeded = s;
+    seeded.seed = seed;
+    images = testing::make_images(seeded, P);
+    testing::punch_holes(images);
+    std::vector<Image> in_order;
+    for (int r : testing::make_order(s, P)) in_order.push_back(images[static_cast<std::size_t>(r)]);
+    reference = composite::serial_reference(in_order, s.background);
+  };
+  make_frame(s.seed);
   const std::vector<int> order = testing::make_order(s, P);
   const int display = s.display < 0 ? P - 1 : s.display;
-  std::vector<Image> in_order;
-  for (int r : order) in_order.push_back(images[static_cast<std::size_t>(r)]);
-  const Image reference = composite::serial_reference(in_order, s.background);
   std::unique_ptr<composite::Compositor> c = composite::make_auto(std::move(make));
   Frames run;
   for (int frame = 0; frame < frames; ++frame) {
+    if (new_images && frame > 0) make_frame(s.seed + 17u * static_cast<unsigned>(frame));
     composite::Context ctx = composite::make_context(world, order, images[static_cast<std::size_t>(me)].rect(), s.width,
                                                      s.height, s.background, display, {}, 1);
     ctx.render_seconds = render_s(me);
@@ -75,35 +84,10 @@ TEST(AutoCompositor, EveryFrameEqualsTheSerialReference) {
 // preparation (TOD-Tree copies the image into its node window), and a frame must never composite
 // an earlier frame's pixels, whichever it chooses.
 TEST(AutoCompositor, ChangingImagesEveryFrameEqualTheirReferences) {
-  comm::Communicator world = comm::Communicator::world();
-  const int P = world.size(), me = world.rank();
-  if (P < 2) GTEST_SKIP() << "one rank composites nothing";
-  for (const Scenario& base : {kScenarios[0], kScenarios[4]}) {
-    std::unique_ptr<composite::Compositor> c = composite::make_auto(composite::make_compositor);
-    for (int frame = 0; frame < 10; ++frame) {
-      Scenario s = base;
-      s.seed = base.seed + 17u * static_cast<unsigned>(frame);
-      std::vector<Image> images = testing::make_images(s, P);
-      const std::vector<int> order = testing::make_order(base, P);
-      const int display = s.display < 0 ? P - 1 : s.display;
-      composite::Context ctx = composite::make_context(world, order, images[static_cast<std::size_t>(me)].rect(), s.width,
-                                                       s.height, s.background, display, {}, 1);
-      ctx.render_seconds = 0.01;
-      composite::Stats stats;
-      if (c->overlaps_rendering()) {
-        c->start(ctx, stats);
-        c->progress();
-      }
-      c->prepare(images[static_cast<std::size_t>(me)], ctx);
-      const Image out = c->compose(images[static_cast<std::size_t>(me)], ctx, stats);
-      float error = 0;
-      if (me == display) {
-        std::vector<Image> in_order;
-        for (int r : order) in_order.push_back(images[static_cast<std::size_t>(r)]);
-        error = out.rect() == out.full_rect() ? image::max_abs_difference(out, composite::serial_reference(in_order, s.background)) : 1.0f;
-      }
-      EXPECT_LE(world.max(error), 1e-5f) << base.name << " frame " << frame << ": " << stats.decision;
-    }
+  if (comm::Communicator::world().size() < 2) GTEST_SKIP() << "one rank composites nothing";
+  for (const Scenario& s : {kScenarios[0], kScenarios[4]}) {
+    const Frames run = run_frames(s, 10, [](int) { return 0.01; }, 0, composite::make_compositor, true);
+    EXPECT_LE(run.worst_error, 1e-5f) << s.name;
   }
 }
 
