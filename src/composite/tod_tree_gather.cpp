@@ -27,7 +27,7 @@ TodTreeGather::TodTreeGather(const TodTreePlan& plan, int channels, const Contex
   // in that order, with one tag), into its place in the final image.
   for (int region = 0; region < plan.layout.regions(); ++region) {
     const Rect rect = plan.final_rect(region);
-    const int holder = ctx.order[static_cast<std::size_t>(plan.layout.owner(0, region))];
+    const int holder = ctx.order[static_cast<std::size_t>(plan.layout.owner(plan.root, region))];
     if (rect.empty() || holder == ctx.rank()) continue;
     rects_.push_back(rect);
     types_.push_back(comm::Datatype::pixels_in_rows(rect.height(), rect.width(), channels, int64_t{4} * ctx.width));

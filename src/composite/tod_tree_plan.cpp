@@ -49,7 +49,8 @@ Rect TodTreePlan::merged(int region, int t, long long span) const {
 TodTreePlan make_tod_tree_plan(const Context& ctx, bool whole_regions) {
   const int P = ctx.size();
   const auto [r, k] = tod_tree_parameters(ctx);
-  TodTreePlan plan{comm::TodTreeLayout(P, r, k), {}, {}, {}};
+  TodTreePlan plan{comm::TodTreeLayout(P, r, k), {}, {}, {}, 0};
+  plan.root = plan.layout.locality_of(ctx.position(ctx.display_rank));
   Rect everything;
   for (int u = 0; u < P; ++u) {
     plan.rects.push_back(whole_regions ? Rect{0, 0, ctx.width, ctx.height}

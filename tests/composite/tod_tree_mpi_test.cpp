@@ -2,7 +2,8 @@
 // k ∈ {2, 3, 4, 8} on the number of ranks this program runs on — which covers p < r, p not a
 // multiple of r, extraneous ranks and several tree rounds — with empty ranks and non-overlapping
 // images, with --keep-alpha on and off, over opaque, translucent and transparent backgrounds,
-// with whole regions sent (--tod-dense) and with the Edison preset; bad parameters fail on every
+// with whole regions sent (--tod-dense) and with the Edison preset, and for every display rank
+// (the tree ends in the display's locality); bad parameters fail on every
 // rank with a message. Frame after frame, stage 1 read in place in the node window gives the
 // image that pieces through MPI give, bit for bit, while ranks start each frame at different times.
 #include <gtest/gtest.h>
@@ -34,6 +35,25 @@ TEST(TodTree, EveryRAndKEqualsTheSerialReference) {
         std::unique_ptr<composite::Compositor> c = composite::make_compositor("tod-tree");
         float error = compose_error(*c, s, o, world);
         EXPECT_LE(error, 1e-5f) << comm::TodTreeLayout(world.size(), r, k).describe() << " on " << s.name;
+      }
+}
+
+// The tree ends in the display's locality, wherever that lies in visibility order: its groups
+// then receive from in front and from behind, and every display rank gets the reference image.
+TEST(TodTree, EveryDisplayRankGetsTheReferenceWithTheTreeEndingBesideIt) {
+  comm::Communicator world = comm::Communicator::world();
+  for (int display = 0; display < world.size(); ++display)
+    for (auto [r, k] : {std::pair{1, 2}, {1, 3}, {2, 2}, {3, 2}})
+      for (Scenario s : {kScenarios[0], kScenarios[3]}) {
+        s.display = display;
+        composite::Options o;
+        o.tod.r = r;
+        o.tod.k = k;
+        o.wire.encoding = s.rects == Scenario::Disjoint ? composite::Encoding::sparse : composite::Encoding::dense;
+        std::unique_ptr<composite::Compositor> c = composite::make_compositor("tod-tree");
+        const float error = compose_error(*c, s, o, world, s.rects == Scenario::Disjoint);
+        EXPECT_LE(error, 1e-5f) << comm::TodTreeLayout(world.size(), r, k).describe() << " on " << s.name << ", display rank "
+                                << display;
       }
 }
 
@@ -124,8 +144,9 @@ TEST(TodTree, NodeWindowGivesTheImageOfPiecesThroughMpi) {
                                  " encoding " + std::string(composite::name_of(encoding));
         EXPECT_EQ(world.sum(in_place[1][frame]), 0) << what;
         // Every rank has a rect in the dense scenarios: from the second frame, pieces are read in place.
-        if (P > 1 && frame > 0 && base.rects == Scenario::Full && encoding == Encoding::dense)
+        if (P > 1 && frame > 0 && base.rects == Scenario::Full && encoding == Encoding::dense) {
           EXPECT_GT(world.sum(in_place[0][frame]), 0) << what;
+        }
         float error = 0, difference = 0;
         if (me == display) {
           std::vector<Image> in_order;

@@ -9,8 +9,9 @@
 //   - a larger remainder forms a last, smaller locality whose members own several regions each
 //     (as does the single locality when p < r).
 // Stage 2 is, per region, a k-ary tree over the owners of that region, one per locality, in
-// visibility order: ⌈log_k(localities)⌉ rounds, in each of which the first of every group of k
-// receives the others' images (they lie behind it) and blends them.
+// visibility order: ⌈log_k(localities)⌉ rounds, in each of which one of every group of k
+// receives the others' images and blends them (the first, or the display's locality where it is
+// in the group: composite/tod_tree_plan.hpp's holder).
 #pragma once
 
 #include <string>
@@ -37,7 +38,7 @@ struct TodTreeShape {
   // sends more pieces in stage 1 than it receives, so these bound its link both ways.
   int stage1_pieces;     // most pieces one owner receives (and blends) in stage 1
   int tree_regions;      // most regions one owner carries through the tree (1 with full localities)
-  int gather_regions;    // most regions one owner of the first locality sends to the display
+  int gather_regions;    // most regions one owner sends to the display (the single locality's where p < r)
 };
 // Throws Error for r < 1, k < 2 or p < 1, as TodTreeLayout does.
 TodTreeShape tod_tree_shape(int p, int r, int k);

@@ -14,7 +14,11 @@
 //     sweeps: the next piece in order, waited for, and every later one already there, in one
 //     pass over the buffer (the host's blend_sweep.hpp), not one pass a piece.
 //   Stage 2 (Alg. 2), a k-ary tree per region over the region's owners, one per locality: in each
-//     round the first of every k receives the others' images, which lie behind it. The last
+//     round one of every k receives the others' images and blends them, those in front in front
+//     of its own and those behind behind it. The receiver is the group's first, as published,
+//     except in the group that holds the display's locality: there it is that one, so the tree
+//     ends beside the display and stage 3 stays within its locality (its node, where localities
+//     are nodes) instead of crossing the network from the front locality. The last
 //     round's receiver then blends the background behind everything in the same pass that drops
 //     alpha (the dissertation blends it "while waiting", which would put it in front of images
 //     that had not arrived yet). Over an opaque background only colour travels on: a quarter less.
@@ -154,11 +158,9 @@ class TodTreeFrame {
     b_.flush();
     // One blend buffer per owned region, covering everything the tree will merge into it.
     phase.emplace(stats_.trace, "stage 1: blend buffer");
-    for (int region : my_regions_) {
-      long long reach = 1;
-      for (int j = 0; j < plan_.layout.tree_rounds() && my_locality_ % (reach * plan_.layout.k()) == 0; ++j) reach *= plan_.layout.k();
-      acc_.push_back(b_.buffer(plan_.merged(region, my_locality_, reach)));
-    }
+    long long reach = 1;  // the localities this one holds the merge of when its last round is done
+    for (int j = 0; j < plan_.layout.tree_rounds() && receives_in_round(reach); ++j) reach *= plan_.layout.k();
+    for (int region : my_regions_) acc_.push_back(b_.buffer(plan_.merged(region, my_locality_ - my_locality_ % reach, reach)));
     phase.reset();
     for (std::size_t m = 0; m < my_regions_.size(); ++m) {
       // The region's pieces in blending order: the first starts the buffer, each later one goes
@@ -187,21 +189,27 @@ class TodTreeFrame {
       long long step = 1;
       for (int j = 0; j < rounds; ++j, step *= k) {
         fault_point_round(2 + j, rank_);
-        if (my_locality_ % (step * k) != 0) {  // a sender this round: everything to the receiver in front
+        const long long group = my_locality_ - my_locality_ % (step * k);
+        if (!receives_in_round(step)) {  // a sender this round: everything to the group's holder
           TraceScope sending(stats_.trace, "stage 2: send");
-          const int receiver = plan_.layout.owner(static_cast<int>(my_locality_ - my_locality_ % (step * k)), region);
+          const int receiver = plan_.layout.owner(plan_.holder(group, step * k), region);
           b_.send(acc, acc.rect(), rank_at(receiver), tod_stage2_tag(region, j));
           b_.flush();
           break;
         }
+        // The group's other members, nearest first on each side: those in front go in front of
+        // what this rank holds, those behind behind it.
+        const long long mine = my_locality_ - my_locality_ % step;
+        std::vector<long long> members;
+        for (long long t = mine - step; t >= group; t -= step) members.push_back(t);
+        for (long long t = mine + step; t < group + step * k && t < localities; t += step) members.push_back(t);
         std::vector<Incoming> from;
-        for (int c = 1; c < k && my_locality_ + c * step < localities; ++c) {
-          const int t = static_cast<int>(my_locality_ + c * step);
-          from.push_back(b_.receive(plan_.merged(region, t, step), rank_at(plan_.layout.owner(t, region)),
+        for (long long t : members)
+          from.push_back(b_.receive(plan_.merged(region, t, step), rank_at(plan_.layout.owner(plan_.holder(t, step), region)),
                                     tod_stage2_tag(region, j)));
-        }
         std::vector<Step> steps;
-        for (Incoming& in : from) steps.push_back({Op::behind, nullptr, Rect{}, &in});
+        for (std::size_t i = 0; i < members.size(); ++i)
+          steps.push_back({members[i] < mine ? Op::in_front : Op::behind, nullptr, Rect{}, &from[i]});
         blend_in_sweeps(acc, steps, "stage 2: receive / wait", "stage 2: blend");
         if (j == rounds - 1) finish(acc, region);
       }
@@ -247,6 +255,13 @@ class TodTreeFrame {
   void finish(Buffer& acc, int region) {
     TraceScope background(stats_.trace, "stage 2: background, strip alpha");
     finals_.push_back(b_.finish(acc, region, !displays_));
+  }
+
+  // Whether this locality holds its group's merge in the tree round that merges groups of
+  // `step` × k localities (of which it holds its own `step`'s): it is the group's holder.
+  bool receives_in_round(long long step) const {
+    const long long group = my_locality_ - my_locality_ % (step * plan_.layout.k());
+    return plan_.holder(group, step * plan_.layout.k()) == my_locality_;
   }
 
   // The locality's members in the order this rank sends to them and blends their pieces.

@@ -26,10 +26,16 @@ struct TodTreePlan {
   std::vector<Rect> strips;             // region i's rows
   std::vector<Rect> rects;              // active rect by visibility position
   std::vector<std::vector<Rect>> held;  // held[l][i]: locality l's image of region i after stage 1
+  // The display's locality: the root of every region's tree, so that the finished regions reach
+  // the display from its own locality (on its node, where localities are nodes).
+  int root = 0;
 
   // The rect of what tree participant t of region i holds once it merged participants
   // [t, t + span).
   Rect merged(int region, int t, long long span) const;
+  // The locality holding what the localities [first, first + span) merged: the root where it is
+  // among them, else the first.
+  int holder(long long first, long long span) const { return root >= first && root < first + span ? root : static_cast<int>(first); }
   // The rect of region i once the tree merged every locality: what its last holder finishes.
   Rect final_rect(int region) const { return merged(region, 0, static_cast<long long>(held.size())); }
 };
