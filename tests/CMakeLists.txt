@@ -124,6 +124,8 @@ scrim_test(blend_sweep_test SOURCES composite/blend_sweep_test.cpp DEPS scrim_co
 target_include_directories(blend_sweep_test PRIVATE ${PROJECT_SOURCE_DIR}/src/composite)
 scrim_test(wire_choice_test SOURCES composite/wire_choice_test.cpp DEPS scrim_composite)
 target_include_directories(wire_choice_test PRIVATE ${PROJECT_SOURCE_DIR}/src/composite)
+scrim_test(ordered_accumulator_test SOURCES composite/ordered_accumulator_test.cpp DEPS scrim_composite)
+target_include_directories(ordered_accumulator_test PRIVATE ${PROJECT_SOURCE_DIR}/src/composite)
 scrim_mpi_test(compositor_mpi_test SOURCES composite/compositor_mpi_test.cpp DEPS scrim_composite
                RANKS 1 2 3 4 5 7 8 9 12 16 17 TIMEOUT 240)
 scrim_mpi_test(tod_tree_mpi_test SOURCES composite/tod_tree_mpi_test.cpp DEPS scrim_composite

@@ -173,6 +173,12 @@ int wait_any(std::vector<Request>& requests, int64_t* floats) {
   return index;
 }
 
+void progress(const Communicator& comm) {
+  if (sim::available()) return;
+  int flag = 0;
+  check_mpi(MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, comm.raw(), &flag, MPI_STATUS_IGNORE), "MPI_Iprobe");
+}
+
 void wait_all(std::vector<Request>& requests) {
   sim::flush();
   for (Request& r : requests) r.wait();

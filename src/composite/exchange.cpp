@@ -30,7 +30,7 @@ std::span<float> piece_floats(Image& image, const Rect& piece) {
 }
 
 OrderedAccumulator::OrderedAccumulator(const Image& image, const Rect& piece, const Rect& rect, int self, int members,
-                                       int threads)
+                                       int threads, const std::function<void()>& between)
     : acc_(image.width(), image.height(), rect, Image::Uninitialised{}),
       waiting_(static_cast<std::size_t>(members)),
       arrived_(static_cast<std::size_t>(members), false),
@@ -39,7 +39,16 @@ OrderedAccumulator::OrderedAccumulator(const Image& image, const Rect& piece, co
       members_(members),
       threads_(threads) {
   arrived_[static_cast<std::size_t>(self)] = true;
-  start_from(acc_, image, piece);
+  if (!between) {
+    start_from(acc_, image, piece);
+    return;
+  }
+  const int band = std::max(1, (1 << 20) / std::max(1, rect.width()));  // 4 MB of pixels
+  for (int y = rect.y0; y < rect.y1; y += band) {
+    image::zero_outside(acc_, piece, y, y + band);
+    image::copy_rect(acc_, image, intersect(piece, Rect{rect.x0, y, rect.x1, std::min(rect.y1, y + band)}));
+    between();
+  }
 }
 
 void start_from(Image& acc, const Image& image, const Rect& piece) {

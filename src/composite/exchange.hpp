@@ -2,6 +2,7 @@
 // the ordered accumulator, the radix-k round driver and the final gather.
 #pragma once
 
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -31,7 +32,11 @@ class OrderedAccumulator {
  public:
   // `own` is this rank's contribution: the part of `image` inside `piece` (piece ⊆ rect). When it
   // covers the whole rect it initialises the accumulation directly; otherwise the rest is zeroed.
-  OrderedAccumulator(const image::Image& image, const Rect& piece, const Rect& rect, int self, int members, int threads);
+  // `between`, where given, runs between bands of rows of that start (a few MB each): the caller
+  // lets MPI move the messages in flight meanwhile (comm::progress), for a start that would
+  // otherwise hold the network still.
+  OrderedAccumulator(const image::Image& image, const Rect& piece, const Rect& rect, int self, int members, int threads,
+                     const std::function<void()>& between = {});
   // The piece of member `position` arrived (an empty piece when the member sends nothing);
   // blends whatever can be blended now.
   void arrive(int position, Piece piece, Stats& stats);

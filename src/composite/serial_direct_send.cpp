@@ -23,18 +23,20 @@ class SerialDirectSend final : public Compositor {
       outbox.wait_all();
       return image::Image();
     }
+    // The receives first, and MPI let run between bands of the accumulator's start (a whole
+    // screen zeroed): without a progress thread, a large message over TCP flows only once its
+    // receive is posted and only while MPI runs, so a start that ran first and alone would hold
+    // the network still (BENCHMARKS, "over the emulated network").
     const int P = ctx.size();
-    OrderedAccumulator acc(mine, mine.rect(), Rect{0, 0, ctx.width, ctx.height}, ctx.position(comm.rank()), P,
-                           ctx.threads);
     std::vector<comm::Request> receives;
     std::vector<IncomingPiece> buffers;
-    std::vector<int> positions;
+    std::vector<int> positions, empty;
     for (int v = 0; v < P; ++v) {
       const int r = ctx.order[static_cast<std::size_t>(v)];
       if (r == comm.rank()) continue;
       const Rect& rect = ctx.rects[static_cast<std::size_t>(r)];
       if (rect.empty()) {
-        acc.arrive(v, Piece(), stats);
+        empty.push_back(v);
         continue;
       }
       buffers.emplace_back(ctx, rect);
@@ -44,6 +46,10 @@ class SerialDirectSend final : public Compositor {
       const int r = ctx.order[static_cast<std::size_t>(positions[i])];
       receives.push_back(buffers[i].receive(r, comm::kSerial, ctx, stats));
     }
+    comm::progress(comm);
+    OrderedAccumulator acc(mine, mine.rect(), Rect{0, 0, ctx.width, ctx.height}, ctx.position(comm.rank()), P,
+                           ctx.threads, [&] { comm::progress(comm); });
+    for (int v : empty) acc.arrive(v, Piece(), stats);
     accumulate_arrivals(receives, buffers, positions, acc, stats);
     return final_image(acc.take(), ctx);
   }

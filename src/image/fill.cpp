@@ -51,10 +51,12 @@ void fill_rect(Image& image, const Rect& rect, Rgba value) {
   for (int y = rect.y0; y < rect.y1; ++y) fill_pixels(image.row(y) + 4 * (rect.x0 - image.rect().x0), rect.width(), v);
 }
 
-void zero_outside(Image& image, const Rect& piece) {
+void zero_outside(Image& image, const Rect& piece) { zero_outside(image, piece, image.rect().y0, image.rect().y1); }
+
+void zero_outside(Image& image, const Rect& piece, int first_row, int end_row) {
   if (sim::timing_only()) return;  // simulation: shared garbage pixels, nothing to write
   const Rect& r = image.rect();
-  for (int y = r.y0; y < r.y1; ++y) {
+  for (int y = std::max(r.y0, first_row); y < std::min(r.y1, end_row); ++y) {
     float* row = image.row(y);
     if (y < piece.y0 || y >= piece.y1 || piece.empty()) {
       std::fill_n(row, 4 * r.width(), 0.0f);

@@ -116,5 +116,9 @@ int wait_any(std::vector<Request>& requests);
 // Same, and for a float receive sets `floats` to the number of floats that arrived.
 int wait_any(std::vector<Request>& requests, int64_t* floats);
 void wait_all(std::vector<Request>& requests);
+// Lets MPI move what is in flight on `comm` (a rendezvous answered, a socket drained) without
+// completing any request: for a rank that computes a while with receives posted, since MPI
+// without a progress thread moves messages only inside its calls. Nothing in the simulation.
+void progress(const Communicator& comm);
 
 }  // namespace scrim::comm

@@ -14,6 +14,8 @@ namespace scrim::image {
 void fill_rect(Image& image, const Rect& rect, Rgba value);
 // Every pixel of `image` outside `piece` transparent.
 void zero_outside(Image& image, const Rect& piece);
+// The same for the image's rows [first_row, end_row) only.
+void zero_outside(Image& image, const Rect& piece, int first_row, int end_row);
 // The pixels of `src` inside `rect` into `dst` (both rects must hold it).
 void copy_rect(Image& dst, const Image& src, const Rect& rect);
 // Every pixel of the full-screen `image` that no rect of `covered` reaches set to `value`. The
