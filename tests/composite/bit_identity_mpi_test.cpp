@@ -7,7 +7,10 @@
 // equal to the serial reference) and added the variants whose regions are balanced by work;
 // later in issue 30, pieces that sparse would encode inside the frame go dense over shared memory
 // where the runs do not pay (wire_choice_test.cpp): 242 sparse entries' bytes were re-recorded
-// then, with every hash and message count as before.
+// then, with every hash and message count as before. When TOD-Tree's tree came to end in the
+// display's locality (issue 30), the 40 TOD-Tree entries whose layout has tree rounds and whose
+// display is not in the front locality changed bytes (32 fewer, 8 more) and 24 of them their
+// message count; every hash stayed as recorded.
 //
 // Where arrival order decides how *over* is grouped, the last bits of an image are not the same
 // from run to run of the same code: for the compositors built on the ordered accumulator only
