@@ -19,8 +19,8 @@ The arguments Spack's CMakeBuilder adds to every package (std_cmake_args) come f
 """
 import os
 import re
-import time
 import shutil
+import time
 import subprocess
 import sys
 import tempfile
@@ -134,7 +134,9 @@ def configure(args, build, prefix):
            "-DCMAKE_INSTALL_RPATH_USE_LINK_PATH:BOOL=ON", f"-DCMAKE_INSTALL_RPATH:STRING={prefix}/lib;{prefix}/lib64",
            "-DCMAKE_FIND_FRAMEWORK:STRING=LAST"]
     cmd = ["cmake", "-S", str(SOURCE), "-B", str(build), *std, *args]
-    env = dict(os.environ, CMAKE_CXX_COMPILER_LAUNCHER="ccache", CMAKE_C_COMPILER_LAUNCHER="ccache")
+    # ccache as the launcher where it is installed (scripts/setup does not install it).
+    launcher = {"CMAKE_CXX_COMPILER_LAUNCHER": "ccache", "CMAKE_C_COMPILER_LAUNCHER": "ccache"} if shutil.which("ccache") else {}
+    env = dict(os.environ, **launcher)
     r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=240)
     return r
 
