@@ -7,7 +7,8 @@ run the best scrim compositor and TOD-Tree's best over IceT's best strategy, and
 Needs root (it makes the namespaces, and removes them at the end).
 
   /usr/bin/python3 bench/network_renders.py [--volume data/headsq/quarter.nhdr] [--sizes 1024,2048]
-      [--runs 3] [--frames 8] [--rate 10gbit] [--mca mpi_yield_when_idle=1]
+      [--runs 3] [--frames 8] [--rate 10gbit] [--mca mpi_yield_when_idle=1] [--hosts named|shared]
+      [--bench-args "..."] [--calibrate]
 
 --mca lists Open MPI settings to run under, alternated run by run: `;` separates the
 alternatives, `,` the NAME=VALUE pairs of one, `default` is none. An mpirun setting applies to
@@ -17,10 +18,18 @@ waiting ranks spin, taking the core from the rank they wait for; `mpi_yield_when
 it sets by itself when it knows, and the default here (`default` measures the spinning: every
 frame 3-5x as long, IceT's more than scrim's).
 
-TOD-Tree runs with --tod-no-window: every message here goes over TCP (btl tcp,self), and both
-"hosts" carry this machine's host name, so Open MPI puts all four ranks on one node and would let
-TOD-Tree read across the emulated link in a shared window (MPI_Win_allocate_shared also crashed
-inside Open MPI 4.1.4 in this set-up, in osc/sm's communicator duplication).
+--hosts says what the two "hosts" are to Open MPI:
+  named (the default): each namespace has a host name of its own (a UTS namespace, through
+    bench/netns_named_agent), so Open MPI sees two nodes, as on a cluster: its ranks of one host
+    talk through shared memory (btl vader), the hosts over TCP on the shaped link, and TOD-Tree's
+    node window spans the ranks of one host.
+  shared: both carry this machine's host name (../shared/tools/netns-cluster/agent), and every
+    message goes over TCP (btl tcp,self), inside a host too. Open MPI then cannot tell the hosts
+    apart (MPI_Comm_split_type gives the ranks inconsistent node groups, and MPI_Win_allocate_shared
+    crashed inside Open MPI 4.1.4's TCP transport), so TOD-Tree runs with --tod-no-window.
+--bench-args adds composite-bench options to every run (e.g. "--r 2 --k 2": TOD-Tree's localities
+the two hosts). --calibrate first runs scrim calibrate with one rank a host, as the README tells a
+cluster's user to, and passes the link's alpha, beta, gamma to every run (--params).
 
 What it prints goes into a new bench/results/<date>_network-renders/ (table.md, runs.json, with
 its manifest.md), or into --out DIR.
@@ -48,17 +57,37 @@ def mca_args(setting):
     return [a for pair in setting.split(",") for a in ["--mca", *pair.split("=", 1)]]
 
 
-def one_run(volume, size, frames, setting):
+ENV = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+
+
+def mpirun(hosts, setting, slots):
+    """mpirun from host A's namespace over both hosts, `slots` ranks each."""
+    if hosts == "named":  # mpirun in host A's namespace under host A's name too
+        start = ["ip", "netns", "exec", "scrimA", "unshare", "--uts", "/bin/sh", "-c", 'hostname scrimA && exec "$@"', "sh"]
+        agent, btl = os.path.join(ROOT, "bench", "netns_named_agent"), "tcp,vader,self"
+    else:
+        start = ["ip", "netns", "exec", "scrimA"]
+        agent, btl = os.path.join(CLUSTER, "agent"), "tcp,self"
+    return [*start, "mpirun", "--mca", "plm_rsh_agent", agent,
+            "--mca", "btl", btl, "--mca", "btl_tcp_if_include", "10.77.0.0/24", "--mca", "oob_tcp_if_include",
+            "10.77.0.0/24", *mca_args(setting), "-x", "OMPI_ALLOW_RUN_AS_ROOT", "-x", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "-x", "OMP_NUM_THREADS",
+            "--host", f"10.77.0.1:{slots},10.77.0.2:{slots}", "-np", str(2 * slots)]
+
+
+def calibrate(hosts, setting, path):
+    """scrim calibrate with one rank a host: the link's alpha and beta, as a cluster's user measures them."""
+    subprocess.run([*mpirun(hosts, setting, 1), SCRIM, "calibrate", "-o", path, "--threads", "1"], check=True, env=ENV,
+                   stdout=subprocess.DEVNULL, stdin=subprocess.DEVNULL, timeout=300)
+
+
+def one_run(volume, size, frames, setting, hosts, bench_args):
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "r.json")
-        env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-        cmd = ["ip", "netns", "exec", "scrimA", "mpirun", "--mca", "plm_rsh_agent", os.path.join(CLUSTER, "agent"),
-               "--mca", "btl", "tcp,self", "--mca", "btl_tcp_if_include", "10.77.0.0/24", "--mca", "oob_tcp_if_include",
-               "10.77.0.0/24", *mca_args(setting), "-x", "OMPI_ALLOW_RUN_AS_ROOT", "-x", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "-x", "OMP_NUM_THREADS",
-               "--host", "10.77.0.1:2,10.77.0.2:2", "-np", "4", SCRIM, "composite-bench", "--size", f"{size}x{size}",
+        window = ["--tod-no-window"] if hosts == "shared" else []
+        cmd = [*mpirun(hosts, setting, 2), SCRIM, "composite-bench", "--size", f"{size}x{size}",
                "--source", f"render:{volume}", "--compositors", COMPOSITORS, "--encodings", "dense,sparse,auto",
-               "--frames", str(frames), "--interleave", "--json", out, "--tod-no-window"]
-        subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL, stdin=subprocess.DEVNULL, timeout=900)
+               "--frames", str(frames), "--interleave", "--json", out, *window, *bench_args]
+        subprocess.run(cmd, check=True, env=ENV, stdout=subprocess.DEVNULL, stdin=subprocess.DEVNULL, timeout=900)
         return json.load(open(out))
 
 
@@ -71,6 +100,12 @@ def main():
     ap.add_argument("--rate", default="10gbit", help="the veth pair's rate (tc tbf)")
     ap.add_argument("--mca", default="mpi_yield_when_idle=1",
                     help="Open MPI settings to alternate run by run: 'default;NAME=VALUE,NAME=VALUE;…'")
+    ap.add_argument("--hosts", choices=["named", "shared"], default="named",
+                    help="named: two nodes to Open MPI (shared memory inside a host); shared: one, all TCP")
+    ap.add_argument("--bench-args", default="", help="more composite-bench options for every run, e.g. '--r 2 --k 2'")
+    ap.add_argument("--calibrate", action="store_true",
+                    help="first measure alpha, beta, gamma over the link (scrim calibrate, one rank a host) and give "
+                         "them to every run (--params): scrim's choices then price the network, not shared memory")
     run_folder.add_options(ap, "network-renders")
     args = ap.parse_args()
     if os.geteuid() != 0:
@@ -80,8 +115,16 @@ def main():
     folder.tee("table.md", "the table the script printed: per size, each run's IceT best, scrim best and the ratios")
     subprocess.run([os.path.join(CLUSTER, "up.sh"), args.rate], check=True)
     everything = []
+    bench_args = args.bench_args.split()
     try:
         modes = args.mca.split(";")
+        if args.calibrate:
+            path = folder.file("calibration.json", "scrim calibrate over the link (one rank a host): the --params of every run")
+            calibrate(args.hosts, modes[0], path)
+            bench_args += ["--params", path]
+            m = json.load(open(path))
+            print(f"calibrated over the link: alpha {m['alpha_s']:.3g} s, beta {m['beta_s_per_pixel']:.3g} s/pixel, "
+                  f"gamma {m['gamma_s_per_pixel']:.3g} s/pixel\n")
         print("| image | Open MPI settings | run | IceT best ms | scrim best ms | scrim / IceT | TOD-Tree / IceT |")
         print("|---|---|---|---|---|---|---|")
         for size in map(int, args.sizes.split(",")):
@@ -89,7 +132,7 @@ def main():
             tod_ratios = {m: [] for m in modes}
             for run in range(1, args.runs + 1):
                 for mode in modes:
-                    rows = one_run(volume, size, args.frames, mode)
+                    rows = one_run(volume, size, args.frames, mode, args.hosts, bench_args)
                     everything.append({"size": size, "mca": mode, "run": run, "rows": rows})
                     t = {r["label"]: r["median_s"] for r in rows}
                     icet = min((k for k in t if k.startswith("icet:")), key=t.get)
