@@ -25,7 +25,9 @@
 #include "exchange.hpp"
 #include "scrim/base/error.hpp"
 #include "scrim/base/timer.hpp"
+#include "scrim/comm/node_window.hpp"
 #include "scrim/composite/compositor.hpp"
+#include "scrim/composite/tod_tree_plan.hpp"
 #include "scrim/image/sparse_image.hpp"
 #include "scrim/model/auto_policy.hpp"
 #include "scrim/model/compositor_choice.hpp"
@@ -113,6 +115,7 @@ class AutoCompositor final : public Compositor {
     in.height = ctx.height;
     in.rects = ctx.rects;
     gather_reports();
+    in.stage1_in_place = tod_tree_uses_node_window(ctx) && on_one_node(*ctx.comm);
     if (gathered_) {  // the last frame's
       const Summary all = *gathered_;
       gathered_.reset();
@@ -207,6 +210,12 @@ class AutoCompositor final : public Compositor {
     return into;
   }
 
+  // Whether every rank is on one node: asked once a communicator (collective, as compose() is).
+  bool on_one_node(const comm::Communicator& c) {
+    if (!one_node_ || one_node_->first != c.raw()) one_node_.emplace(c.raw(), comm::NodeWindow::spans_one_node(c));
+    return one_node_->second;
+  }
+
   Compositor& delegate_for(const model::Candidate& c) {
     std::unique_ptr<Compositor>& d = delegates_[c.compositor];
     if (!d) d = make_(c.compositor);  // kept: DSRB counts frames for its tags
@@ -248,6 +257,7 @@ class AutoCompositor final : public Compositor {
 
   CompositorFactory make_;
   std::map<std::string, std::unique_ptr<Compositor>> delegates_;
+  std::optional<std::pair<MPI_Comm, bool>> one_node_;  // the communicator, and whether it spans one node
   model::AutoPolicy policy_;
   std::map<std::string, int> runs_;  // frames each compositor has run
   model::Candidate planned_, started_as_, ran_, decided_;

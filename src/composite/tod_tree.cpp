@@ -252,11 +252,7 @@ class TodTree final : public Compositor {
 
  private:
   // Every rank decides alike: the same options and communicator everywhere.
-  static bool uses_window(const Context& ctx) {
-    const WireOptions& wire = ctx.options.wire;
-    return ctx.options.tod.node_window && !ctx.options.tod.whole_regions && wire.pixels == image::PixelFormat::f32 &&
-           wire.compression == Compression::none && comm::NodeWindow::supported(*ctx.comm);
-  }
+  static bool uses_window(const Context& ctx) { return tod_tree_uses_node_window(ctx); }
   // A segment holds the whole screen, so that any rect fits.
   static std::size_t window_bytes(const Context& ctx) {
     return sizeof(float) * 4 * static_cast<std::size_t>(ctx.width) * static_cast<std::size_t>(ctx.height);

@@ -4,6 +4,7 @@
 
 #include "scrim/base/error.hpp"
 #include "scrim/base/strings.hpp"
+#include "scrim/comm/node_window.hpp"
 #include "scrim/comm/request.hpp"
 #include "scrim/comm/schedule.hpp"
 #include "scrim/model/cost_model.hpp"
@@ -91,6 +92,12 @@ model::Estimate tod_tree_estimate(const CostQuery& q) {
                 cat(e.localities, e.localities == 1 ? " locality, " : " localities, ", e.tree_rounds,
                     e.tree_rounds == 1 ? " tree round" : " tree rounds", busiest, ": what the implementation runs")}};
   return e;
+}
+
+bool tod_tree_uses_node_window(const Context& ctx) {
+  const WireOptions& wire = ctx.options.wire;
+  return ctx.options.tod.node_window && !ctx.options.tod.whole_regions && wire.pixels == image::PixelFormat::f32 &&
+         wire.compression == Compression::none && comm::NodeWindow::supported(*ctx.comm);
 }
 
 int tod_stage1_tag(int region) { return comm::kTodStage1 + region % 16384; }

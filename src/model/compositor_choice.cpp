@@ -168,6 +168,12 @@ std::vector<Candidate> priced_candidates(const ChoiceInputs& in, const Frame& fr
     const Cost tod_cost = tod_tree(P, n, best.r, best.k, s, Rounds::Integer);
     // Stages 1 and 2 as modelled; stage 3 (eq. 4.3) priced as the others' gather, of r regions.
     tod.model_s = tod_cost.stages_total - tod_cost.terms.back().seconds + gather(best.r) + scan(e);
+    if (in.stage1_in_place) {  // stage 1 (the first term) without its bandwidth
+      Machine read_in_place = s;
+      read_in_place.beta = 0;
+      tod.model_s += tod_tree(P, n, best.r, best.k, read_in_place, Rounds::Integer).terms.front().seconds -
+                     tod_cost.terms.front().seconds;
+    }
     all.push_back(tod);
 
     Candidate rk = candidate("radix-k", e);

@@ -14,6 +14,7 @@
 
 #include "partial_images.hpp"
 #include "scrim/base/error.hpp"
+#include "scrim/comm/node_window.hpp"
 #include "scrim/comm/tod_tree_layout.hpp"
 
 namespace scrim {
@@ -85,6 +86,14 @@ TEST(TodTree, WholeRegionsAndThePresetGiveTheSameImage) {
       std::unique_ptr<composite::Compositor> c = composite::make_compositor("tod-tree");
       EXPECT_LE(compose_error(*c, s, o, world), 1e-5f) << s.name << (!o.tod.whole_regions ? " edison preset" : " dense");
     }
+}
+
+// The test's ranks all run on this machine: one node to MPI wherever there is more than one rank
+// (what `auto` asks before pricing TOD-Tree's stage 1 as read in place); a local communicator
+// (no MPI) has no node window.
+TEST(TodTree, TheTestsRanksSpanOneNode) {
+  EXPECT_EQ(comm::NodeWindow::spans_one_node(comm::Communicator::world()), comm::Communicator::world().size() > 1);
+  EXPECT_FALSE(comm::NodeWindow::spans_one_node(comm::Communicator::local()));
 }
 
 // Frames of changing images through one compositor with the node window and one without: the

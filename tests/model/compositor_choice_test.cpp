@@ -1,7 +1,8 @@
 // The choice of --compositor auto on constructed inputs: balanced full images choose a
 // compositor that starts after rendering, strongly skewed renders choose DSRB, very
 // sparse images a sparse encoding; identical inputs give identical choices; what it learns
-// moves the choice; close untried contenders are tried; near ties keep the incumbent.
+// moves the choice; close untried contenders are tried; near ties keep the incumbent; on one
+// node, TOD-Tree's pieces read in place cost no bandwidth.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -31,6 +32,39 @@ TEST(CompositorChoice, BalancedFullImagesChooseATreeOrSwapNotDsrb) {
   EXPECT_EQ(c.best.encoding, "dense");
   EXPECT_EQ(c.best.predicted_s, c.candidates.front().predicted_s);
   for (const Candidate& o : c.candidates) EXPECT_LE(c.best.predicted_s, o.predicted_s) << o.describe();
+}
+
+// On one node with TOD-Tree's node window its stage-1 pieces are read in place: its price loses
+// exactly that stage's bandwidth (the same stage priced with β = 0), every other candidate keeps
+// its own, and TOD-Tree, which the node window made the fastest there, is the first choice.
+TEST(CompositorChoice, PiecesReadInPlaceOnOneNodeCostNoBandwidth) {
+  for (int P : {4, 8}) {
+    ChoiceInputs in = full_images(P, 2048, 2048, default_machine());
+    in.renders = render_spread(std::vector<double>(static_cast<std::size_t>(P), 0.01));
+    in.active_fraction = 1;
+    const Choice through_mpi = choose_compositor(in);
+    EXPECT_NE(through_mpi.best.compositor, "tod-tree") << "priced through MPI: " << through_mpi.reason;
+    in.stage1_in_place = true;
+    const Choice in_place = choose_compositor(in);
+    EXPECT_EQ(in_place.best.compositor, "tod-tree") << in_place.reason;
+    ASSERT_EQ(through_mpi.candidates.size(), in_place.candidates.size());
+    for (const Candidate& a : through_mpi.candidates) {
+      const auto b = std::find_if(in_place.candidates.begin(), in_place.candidates.end(),
+                                  [&](const Candidate& o) { return o.key() == a.key(); });
+      ASSERT_NE(b, in_place.candidates.end()) << a.describe();
+      if (a.compositor != "tod-tree") {
+        EXPECT_DOUBLE_EQ(b->model_s, a.model_s) << a.describe();
+        continue;
+      }
+      Machine no_bandwidth = in.machine;
+      no_bandwidth.beta = 0;
+      const double n = 2048.0 * 2048.0;
+      const double saved = tod_tree(P, n, a.r, a.k, in.machine, Rounds::Integer).terms.front().seconds -
+                           tod_tree(P, n, a.r, a.k, no_bandwidth, Rounds::Integer).terms.front().seconds;
+      EXPECT_GT(saved, 0) << a.describe();
+      EXPECT_NEAR(b->model_s, a.model_s - saved, 1e-12) << a.describe();
+    }
+  }
 }
 
 TEST(CompositorChoice, StronglySkewedRendersChooseDsrb) {

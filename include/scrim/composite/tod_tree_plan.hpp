@@ -50,6 +50,10 @@ TodTreePlan make_tod_tree_plan(const Context& ctx, bool whole_regions);
 // rounds over the localities it forms).
 model::Estimate tod_tree_estimate(const CostQuery& query);
 
+// Whether TOD-Tree's stage 1 reads the pieces of ranks on its node in place (its node window):
+// float32 uncompressed pieces, not whole regions, an MPI communicator (the same on every rank).
+bool tod_tree_uses_node_window(const Context& ctx);
+
 // Message tags of stage 1 (per region) and stage 2 (per region and round).
 int tod_stage1_tag(int region);
 int tod_stage2_tag(int region, int round);

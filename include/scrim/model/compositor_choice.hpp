@@ -72,6 +72,9 @@ struct ChoiceInputs {
   // measured.
   double explore_margin = 0.5;
   bool allow_overlap = true;  // whether DSRB (which must start before rendering) may be chosen
+  // Every rank on one node with TOD-Tree's node window on: its stage-1 pieces are read where they
+  // lie, so they cost their latency and their blend, and no bandwidth (the gather still travels).
+  bool stage1_in_place = false;
 };
 
 struct Candidate {
