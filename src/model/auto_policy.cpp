@@ -89,7 +89,7 @@ double AutoPolicy::model_error() const {
 // 2.2× behind TOD-Tree where it was 1.2× ahead; in the calibrated simulation, by a few per cent).
 // Widening it for every candidate explored too much there (BENCHMARKS.md).
 double AutoPolicy::exploration_margin() const {
-  return std::min(settings_.explore_margin * model_error(), settings_.most_explore_margin);
+  return std::min(settings_.assumed_explore_margin * model_error(), settings_.most_explore_margin);
 }
 
 double AutoPolicy::hysteresis() const {

@@ -78,6 +78,20 @@ TEST(AutoPolicy, ConvergesToTheBestItTriedWithinABoundedNumberOfFrames) {
   EXPECT_EQ(chosen.front(), "a");
 }
 
+// The exploration margin of the compositors that start after rendering is a quarter: b, 1.2×
+// behind the measured best by the corrected model, is tried; c, 1.28× behind once b's factor is
+// learned, is not, although it would have been fastest — the price of not spending frames on
+// candidates the model puts well behind (on one node, binary swap and radix-k at twice TOD-Tree's
+// time were tried for four frames at half).
+TEST(AutoPolicy, OnlyCandidatesWithinAQuarterOfTheBestMeasuredAreTried) {
+  const std::vector<Candidate> candidates = {fake("a", 1.0), fake("b", 1.2), fake("c", 1.4)};
+  AutoPolicy policy;
+  const std::vector<std::string> chosen = run(policy, candidates, {{"a", 1.0}, {"b", 1.1}, {"c", 0.9}}, 20, Noise(0));
+  EXPECT_EQ(std::count(chosen.begin(), chosen.end(), "b"), 2) << "b tried for its two frames";
+  EXPECT_EQ(std::count(chosen.begin(), chosen.end(), "c"), 0) << "c outside the margin";
+  EXPECT_EQ(chosen.back(), "a");
+}
+
 // Switches, after the first five frames, of the policy's choices among `candidates`.
 int switches(const std::vector<std::string>& chosen) {
   int n = 0;

@@ -14,8 +14,8 @@
 //      measured one, or while only its cold frame is measured;
 //   3. else the cheapest untried candidate within that margin is tried (a second encoding only
 //      of the leading compositor, whose own factor ranks the others well enough) — for DSRB
-//      before it has run, whose figure is an assumption, the margin times the model's error so
-//      far (the largest learned factor or its inverse, DSRB's excepted), at most
+//      before it has run, whose figure is an assumption, `assumed_explore_margin` times the
+//      model's error so far (the largest learned factor or its inverse, DSRB's excepted), at most
 //      `most_explore_margin`;
 //   4. else the cheapest estimate, unless the incumbent's is within the hysteresis of it: half
 //      the spread of the incumbent's own times over their median, within [least, most]
@@ -40,8 +40,15 @@ class AutoPolicy {
   struct Settings {
     std::size_t window = 5;       // the times kept per candidate (its estimate is their median)
     std::size_t trial_samples = 2;  // a trial's measured frames: its compositor's cold first one and one warm
-    double explore_margin = 0.5;  // an untried candidate within this fraction of the best measured is tried
-    double most_explore_margin = 2.0;  // DSRB's untried margin grows with the model's error, up to this
+    // An untried candidate within this fraction of the best measured is tried. A quarter: the
+    // models of the compositors that start after rendering rank them within a few per cent of
+    // each other, and at half, on one node where the node window makes TOD-Tree twice as fast
+    // as binary swap and radix-k, auto tried both for four frames (BENCHMARKS.md).
+    double explore_margin = 0.25;
+    // DSRB's before it has run (its figure is an assumption): this, times the model's error, up to
+    // most_explore_margin.
+    double assumed_explore_margin = 0.5;
+    double most_explore_margin = 2.0;
     double least = 0.02, most = 0.10, unjudged = 0.05;  // the hysteresis's bounds, and before it can be judged
   };
   enum class Why { model, trying, best, kept };
@@ -71,7 +78,7 @@ class AutoPolicy {
   std::size_t samples(const std::string& key) const;
   double hysteresis() const;                  // the incumbent's, now
   double model_error() const;                 // how far the model has been off, a factor ≥ 1
-  double exploration_margin() const;          // DSRB's before it has run: explore_margin × model_error(), capped
+  double exploration_margin() const;          // DSRB's before it has run: assumed_explore_margin × model_error(), capped
   const std::string& incumbent() const { return incumbent_; }
 
  private:
