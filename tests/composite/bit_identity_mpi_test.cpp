@@ -10,7 +10,9 @@
 // then, with every hash and message count as before. When TOD-Tree's tree came to end in the
 // display's locality (issue 30), the 40 TOD-Tree entries whose layout has tree rounds and whose
 // display is not in the front locality changed bytes (32 fewer, 8 more) and 24 of them their
-// message count; every hash stayed as recorded.
+// message count; every hash stayed as recorded. When `auto` came to price TOD-Tree's stage 1 as
+// read in place on one node, its first choice there became TOD-Tree: its 77 entries' bytes and
+// messages were re-recorded (auto records no hash).
 //
 // Where arrival order decides how *over* is grouped, the last bits of an image are not the same
 // from run to run of the same code: for the compositors built on the ordered accumulator only
