@@ -43,7 +43,7 @@ OrderedAccumulator::OrderedAccumulator(const Image& image, const Rect& piece, co
     start_from(acc_, image, piece);
     return;
   }
-  const int band = std::max(1, (1 << 20) / std::max(1, rect.width()));  // 4 MB of pixels
+  const int band = std::max(1, (1 << 20) / std::max(1, rect.width()));  // 16 MB of float RGBA pixels
   for (int y = rect.y0; y < rect.y1; y += band) {
     image::zero_outside(acc_, piece, y, y + band);
     image::copy_rect(acc_, image, intersect(piece, Rect{rect.x0, y, rect.x1, std::min(rect.y1, y + band)}));

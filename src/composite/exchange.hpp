@@ -32,7 +32,7 @@ class OrderedAccumulator {
  public:
   // `own` is this rank's contribution: the part of `image` inside `piece` (piece ⊆ rect). When it
   // covers the whole rect it initialises the accumulation directly; otherwise the rest is zeroed.
-  // `between`, where given, runs between bands of rows of that start (a few MB each): the caller
+  // `between`, where given, runs between bands of rows of that start (16 MB each): the caller
   // lets MPI move the messages in flight meanwhile (comm::progress), for a start that would
   // otherwise hold the network still.
   OrderedAccumulator(const image::Image& image, const Rect& piece, const Rect& rect, int self, int members, int threads,
