@@ -224,7 +224,7 @@ class TodTree final : public Compositor {
     // Into this rank's segment of the node window, once compose() has made one (the first frame
     // goes through MPI): not collective, as prepare() is not.
     windowed_ = nullptr;
-    if (!uses_window(ctx) || !window_ || window_->bytes() != window_bytes(ctx) || !window_->shared()) return;
+    if (!tod_tree_uses_node_window(ctx) || !window_ || window_->bytes() != window_bytes(ctx) || !window_->shared()) return;
     if (mine.rect() != ctx.rects[static_cast<std::size_t>(ctx.rank())]) return;
     copy_floats(mine.floats().first(static_cast<std::size_t>(4 * mine.pixel_count())), window_->mine(), ctx.threads);
     window_->sync();
@@ -238,7 +238,7 @@ class TodTree final : public Compositor {
     // The segment holds the image prepare() was given, for this call only.
     const Image* windowed = windowed_ == &mine ? windowed_ : nullptr;
     windowed_ = nullptr;
-    if (uses_window(ctx) && (!window_ || window_->bytes() != window_bytes(ctx))) {
+    if (tod_tree_uses_node_window(ctx) && (!window_ || window_->bytes() != window_bytes(ctx))) {
       TraceScope making(stats.trace, "node window: made");
       window_.reset();  // collective, as compose() is: every rank has the same options and screen
       window_ = std::make_unique<comm::NodeWindow>(*ctx.comm, window_bytes(ctx));
@@ -246,13 +246,11 @@ class TodTree final : public Compositor {
         std::fprintf(stderr, "scrim: warning: TOD-Tree's node window: %s; its pieces go through MPI (--tod-no-window says so)\n",
                      window_->failure().c_str());
     }
-    HostBackend backend(ctx, stats, uses_window(ctx) ? window_.get() : nullptr, windowed);
+    HostBackend backend(ctx, stats, tod_tree_uses_node_window(ctx) ? window_.get() : nullptr, windowed);
     return TodTreeFrame<HostBackend>(backend, whole ? widened_ : mine, plan, ctx, stats).compose();
   }
 
  private:
-  // Every rank decides alike: the same options and communicator everywhere.
-  static bool uses_window(const Context& ctx) { return tod_tree_uses_node_window(ctx); }
   // A segment holds the whole screen, so that any rect fits.
   static std::size_t window_bytes(const Context& ctx) {
     return sizeof(float) * 4 * static_cast<std::size_t>(ctx.width) * static_cast<std::size_t>(ctx.height);
