@@ -115,7 +115,7 @@ class AutoCompositor final : public Compositor {
     in.height = ctx.height;
     in.rects = ctx.rects;
     gather_reports();
-    in.stage1_in_place = tod_tree_uses_node_window(ctx) && on_one_node(*ctx.comm);
+    in.in_place_group = tod_in_place_group(ctx);
     if (gathered_) {  // the last frame's
       const Summary all = *gathered_;
       gathered_.reset();
@@ -210,12 +210,6 @@ class AutoCompositor final : public Compositor {
     return into;
   }
 
-  // Whether every rank is on one node: asked once a communicator (collective, as compose() is).
-  bool on_one_node(const comm::Communicator& c) {
-    if (!one_node_ || one_node_->first != c.raw()) one_node_.emplace(c.raw(), comm::NodeWindow::spans_one_node(c));
-    return one_node_->second;
-  }
-
   Compositor& delegate_for(const model::Candidate& c) {
     std::unique_ptr<Compositor>& d = delegates_[c.compositor];
     if (!d) d = make_(c.compositor);  // kept: DSRB counts frames for its tags
@@ -257,7 +251,6 @@ class AutoCompositor final : public Compositor {
 
   CompositorFactory make_;
   std::map<std::string, std::unique_ptr<Compositor>> delegates_;
-  std::optional<std::pair<MPI_Comm, bool>> one_node_;  // the communicator, and whether it spans one node
   model::AutoPolicy policy_;
   std::map<std::string, int> runs_;  // frames each compositor has run
   model::Candidate planned_, started_as_, ran_, decided_;

@@ -3,6 +3,7 @@
 #include <numeric>
 
 #include "scrim/base/error.hpp"
+#include "scrim/base/simulation.hpp"
 #include "scrim/comm/collective_error.hpp"
 #include "scrim/composite/compositor.hpp"
 #include "scrim/image/blend.hpp"
@@ -22,7 +23,23 @@ struct Agreement {
   uint64_t order_hash, options_hash;
   float background[4];
   Rect rect;
+  uint64_t node;  // this_node()
 };
+
+// This process's host, as a hash of its name (0: not known). Not collective: what MPI reports
+// for the host, which is how its shared-memory groups are formed on the machines we know.
+uint64_t this_node(const comm::Communicator& comm) {
+  if (comm.is_local() || sim::available()) return 0;
+  static const uint64_t node = [] {
+    char name[MPI_MAX_PROCESSOR_NAME] = {};
+    int length = 0;
+    if (MPI_Get_processor_name(name, &length) != MPI_SUCCESS || length <= 0) return uint64_t{0};
+    uint64_t h = 1469598103934665603ull;
+    for (int i = 0; i < length; ++i) h = (h ^ static_cast<unsigned char>(name[i])) * 1099511628211ull;
+    return h | 1;  // never 0
+  }();
+  return node;
+}
 
 uint64_t hash_ints(const std::vector<int>& v) {
   uint64_t h = 1469598103934665603ull;
@@ -91,7 +108,8 @@ Context make_context(const comm::Communicator& comm, const std::vector<int>& ord
                        hash_ints(order),
                        hash_ints(options.fingerprint()),
                        {background.r, background.g, background.b, background.a},
-                       my_rect};
+                       my_rect,
+                       this_node(comm)};
   std::vector<Agreement> all = comm.allgather(mine);
   // Checks on this rank's own inputs first, then agreement with rank 0.
   std::string failure = problem_with(options);
@@ -125,6 +143,8 @@ Context make_context(const comm::Communicator& comm, const std::vector<int>& ord
   comm::agree(comm, failure);
   ctx.rects.reserve(all.size());
   for (const Agreement& a : all) ctx.rects.push_back(a.rect);
+  if (std::all_of(all.begin(), all.end(), [](const Agreement& a) { return a.node != 0; }))
+    for (const Agreement& a : all) ctx.nodes.push_back(a.node);
   if (options.balance != Balance::rows) {
     const bool everyone_counted =
         options.balance == Balance::active && std::all_of(all.begin(), all.end(), [](const Agreement& a) { return a.counted; });

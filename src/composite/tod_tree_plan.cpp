@@ -1,6 +1,7 @@
 #include "scrim/composite/tod_tree_plan.hpp"
 
 #include <algorithm>
+#include <numeric>
 
 #include "scrim/base/error.hpp"
 #include "scrim/base/strings.hpp"
@@ -11,14 +12,15 @@
 
 namespace scrim::composite {
 
-std::pair<int, int> tod_tree_parameters(int ranks, int width, int height, const Options& options) {
+std::pair<int, int> tod_tree_parameters(int ranks, int width, int height, const Options& options, int in_place_group) {
   const TodTreeOptions& o = options.tod;
   int r = o.r, k = o.k;
   if (r == 0 || k == 0) {
     const model::TodParameters chosen =
         o.choice == TodTreeOptions::Choice::edison
             ? model::edison_preset(ranks)
-            : model::best_tod_parameters(ranks, double(width) * height, options.machine, std::min(ranks, height));
+            : model::best_tod_parameters(ranks, double(width) * height, options.machine, std::min(ranks, height),
+                                         in_place_group);
     if (r == 0) r = chosen.r;
     if (k == 0) k = chosen.k;
   }
@@ -29,7 +31,7 @@ std::pair<int, int> tod_tree_parameters(int ranks, int width, int height, const 
 }
 
 std::pair<int, int> tod_tree_parameters(const Context& ctx) {
-  return tod_tree_parameters(ctx.size(), ctx.width, ctx.height, ctx.options);
+  return tod_tree_parameters(ctx.size(), ctx.width, ctx.height, ctx.options, tod_in_place_group(ctx));
 }
 
 std::string describe_tod_tree_parameters(const Context& ctx) {
@@ -98,6 +100,21 @@ bool tod_tree_uses_node_window(const Context& ctx) {
   const WireOptions& wire = ctx.options.wire;
   return ctx.options.tod.node_window && !ctx.options.tod.whole_regions && wire.pixels == image::PixelFormat::f32 &&
          wire.compression == Compression::none && comm::NodeWindow::supported(*ctx.comm);
+}
+
+int tod_in_place_group(const Context& ctx) {
+  const int P = ctx.size();
+  if (!tod_tree_uses_node_window(ctx) || static_cast<int>(ctx.nodes.size()) != P) return 0;
+  // Blocks of g consecutive positions (from 0) each lie on one node exactly when every change of
+  // node along the order falls on a multiple of g: g divides every run's length.
+  auto node_at = [&](int u) { return ctx.nodes[static_cast<std::size_t>(ctx.order[static_cast<std::size_t>(u)])]; };
+  int group = 0;
+  for (int start = 0, u = 1; u <= P; ++u)
+    if (u == P || node_at(u) != node_at(start)) {
+      group = std::gcd(group, u - start);
+      start = u;
+    }
+  return group > 1 ? group : 0;
 }
 
 int tod_stage1_tag(int region) { return comm::kTodStage1 + region % 16384; }

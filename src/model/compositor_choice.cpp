@@ -152,7 +152,7 @@ std::vector<Candidate> priced_candidates(const ChoiceInputs& in, const Frame& fr
   // TOD-Tree's r and k as the TOD-Tree compositor picks them by default (its strips cut the whole
   // image), so that what is measured under auto is what --compositor tod-tree would run.
   const TodParameters best = best_tod_parameters(P, std::max(1.0, static_cast<double>(in.width) * in.height), m,
-                                                 in.height > 0 ? std::min(P, in.height) : P);
+                                                 in.height > 0 ? std::min(P, in.height) : P, in.in_place_group);
 
   // DSRB's default regions, one final holder each, and its one scheduler taking its messages in
   // turn (the same in every encoding).
@@ -168,7 +168,7 @@ std::vector<Candidate> priced_candidates(const ChoiceInputs& in, const Frame& fr
     const Cost tod_cost = tod_tree(P, n, best.r, best.k, s, Rounds::Integer);
     // Stages 1 and 2 as modelled; stage 3 (eq. 4.3) priced as the others' gather, of r regions.
     tod.model_s = tod_cost.stages_total - tod_cost.terms.back().seconds + gather(best.r) + scan(e);
-    if (in.stage1_in_place) {  // stage 1 (the first term) without its bandwidth
+    if (tod_stage1_in_place(best.r, in.in_place_group)) {  // stage 1 (the first term) without its bandwidth
       Machine read_in_place = s;
       read_in_place.beta = 0;
       tod.model_s += tod_tree(P, n, best.r, best.k, read_in_place, Rounds::Integer).terms.front().seconds -

@@ -116,8 +116,12 @@ Cost radix_k(int p, double n, const std::vector<int>& k, const Machine& m) {
   return c;
 }
 
-TodParameters best_tod_parameters(int p, double n, const Machine& m, int max_r) {
+bool tod_stage1_in_place(int r, int in_place_group) { return in_place_group > 1 && r > 1 && in_place_group % r == 0; }
+
+TodParameters best_tod_parameters(int p, double n, const Machine& m, int max_r, int in_place_group) {
   check(p, n);
+  Machine read_in_place = m;
+  read_in_place.beta = 0;
   TodParameters best;
   double best_cost = std::numeric_limits<double>::infinity();
   int best_rounds = std::numeric_limits<int>::max();
@@ -126,7 +130,10 @@ TodParameters best_tod_parameters(int p, double n, const Machine& m, int max_r) 
     for (int k = 2; k <= 64; ++k) {
       const comm::TodTreeShape shape = comm::tod_tree_shape(p, r, k);  // Rounds::Integer, as tod_tree() prices it
       const TodStages s = tod_stages(n, r, k, m, integer_load(shape));
-      const double cost = s.grouped_direct_send + s.tree + s.gather;
+      const double stage1 = tod_stage1_in_place(r, in_place_group)
+                                ? tod_stages(n, r, k, read_in_place, integer_load(shape)).grouped_direct_send
+                                : s.grouped_direct_send;
+      const double cost = stage1 + s.tree + s.gather;
       // Prefer the cheaper; within 0.1 %, fewer rounds, then smaller r and k (fewer messages).
       if (cost < best_cost * 0.999 || (cost <= best_cost * 1.001 && shape.rounds < best_rounds)) {
         best_cost = cost;

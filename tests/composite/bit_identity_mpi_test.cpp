@@ -12,7 +12,10 @@
 // display is not in the front locality changed bytes (32 fewer, 8 more) and 24 of them their
 // message count; every hash stayed as recorded. When `auto` came to price TOD-Tree's stage 1 as
 // read in place on one node, its first choice there became TOD-Tree: its 77 entries' bytes and
-// messages were re-recorded (auto records no hash).
+// messages were re-recorded (auto records no hash). When TOD-Tree's r came to be chosen knowing
+// which localities read their pieces in place (issue 30: the nodes' runs of the visibility order,
+// tod_in_place_group), its r changed on these small images at 8 ranks: 42 TOD-Tree entries (host,
+// device, staged) had their bytes and messages re-recorded, every hash as before.
 //
 // Where arrival order decides how *over* is grouped, the last bits of an image are not the same
 // from run to run of the same code: for the compositors built on the ordered accumulator only

@@ -16,6 +16,7 @@
 #include "scrim/base/error.hpp"
 #include "scrim/comm/node_window.hpp"
 #include "scrim/comm/tod_tree_layout.hpp"
+#include "scrim/composite/tod_tree_plan.hpp"
 
 namespace scrim {
 namespace {
@@ -88,12 +89,60 @@ TEST(TodTree, WholeRegionsAndThePresetGiveTheSameImage) {
     }
 }
 
-// The test's ranks all run on this machine: one node to MPI wherever there is more than one rank
-// (what `auto` asks before pricing TOD-Tree's stage 1 as read in place); a local communicator
-// (no MPI) has no node window.
+// The test's ranks all run on this machine: one node to MPI wherever there is more than one rank;
+// a local communicator (no MPI) has no node window.
 TEST(TodTree, TheTestsRanksSpanOneNode) {
   EXPECT_EQ(comm::NodeWindow::spans_one_node(comm::Communicator::world()), comm::Communicator::world().size() > 1);
   EXPECT_FALSE(comm::NodeWindow::spans_one_node(comm::Communicator::local()));
+}
+
+// The groups of ranks that read each other's pieces in place: the runs of the visibility order
+// that share a node, cut at every change of node (their lengths' greatest common divisor). Here
+// every rank is on this machine (one group of P); then made-up nodes, as a cluster's.
+TEST(TodTree, InPlaceGroupsAreRunsOfTheOrderOnOneNode) {
+  comm::Communicator world = comm::Communicator::world();
+  const int P = world.size();
+  std::vector<int> order(static_cast<std::size_t>(P));
+  for (int u = 0; u < P; ++u) order[static_cast<std::size_t>(u)] = P - 1 - u;
+  composite::Options options;
+  composite::Context ctx = composite::make_context(world, order, Rect{0, 0, 8, 8}, 8, 8, {}, 0, options, 1);
+  ASSERT_EQ(static_cast<int>(ctx.nodes.size()), P);
+  EXPECT_EQ(composite::tod_in_place_group(ctx), P > 1 ? P : 0);
+  if (P < 4) return;
+  auto group_of = [&](std::vector<uint64_t> nodes, std::vector<int> o) {
+    composite::Context c = ctx;
+    c.nodes = std::move(nodes);
+    c.order = std::move(o);
+    return composite::tod_in_place_group(c);
+  };
+  std::vector<int> identity(static_cast<std::size_t>(P));
+  for (int u = 0; u < P; ++u) identity[static_cast<std::size_t>(u)] = u;
+  std::vector<uint64_t> pairs, alternating, quads;
+  for (int r = 0; r < P; ++r) {
+    pairs.push_back(static_cast<uint64_t>(r / 2) + 1);
+    alternating.push_back(static_cast<uint64_t>(r % 2) + 1);
+    quads.push_back(static_cast<uint64_t>(r / 4) + 1);
+  }
+  if (P % 2 == 0) {
+    EXPECT_EQ(group_of(pairs, identity), 2);
+    EXPECT_EQ(group_of(pairs, order), 2);  // back to front: the pairs stay side by side
+    EXPECT_EQ(group_of(alternating, identity), 0);  // every neighbour on the other node
+    std::vector<int> split = identity;  // rank 1 moved to the end: node 1's pair is cut
+    split.erase(split.begin() + 1);
+    split.push_back(1);
+    EXPECT_EQ(group_of(pairs, split), 0);
+  }
+  if (P % 4 == 0) EXPECT_EQ(group_of(quads, identity), 4);
+  if (P == 6) EXPECT_EQ(group_of(quads, identity), 2);  // nodes of 4 and 2: runs of 4 and 2
+  // A node on its own after two of another: runs 2 and 1, nothing to read in place in blocks.
+  std::vector<uint64_t> uneven(static_cast<std::size_t>(P), 1);
+  uneven.back() = 2;
+  if (P % 2 == 1) EXPECT_EQ(group_of(uneven, identity), 0);
+  composite::Options no_window;
+  no_window.tod.node_window = false;
+  composite::Context off = ctx;
+  off.options = no_window;
+  EXPECT_EQ(composite::tod_in_place_group(off), 0);
 }
 
 // Frames of changing images through one compositor with the node window and one without: the

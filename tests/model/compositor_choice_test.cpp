@@ -44,7 +44,7 @@ TEST(CompositorChoice, PiecesReadInPlaceOnOneNodeCostNoBandwidth) {
     in.active_fraction = 1;
     const Choice through_mpi = choose_compositor(in);
     EXPECT_NE(through_mpi.best.compositor, "tod-tree") << "priced through MPI: " << through_mpi.reason;
-    in.stage1_in_place = true;
+    in.in_place_group = P;  // every rank on one node
     const Choice in_place = choose_compositor(in);
     EXPECT_EQ(in_place.best.compositor, "tod-tree") << in_place.reason;
     ASSERT_EQ(through_mpi.candidates.size(), in_place.candidates.size());
@@ -52,6 +52,7 @@ TEST(CompositorChoice, PiecesReadInPlaceOnOneNodeCostNoBandwidth) {
       const auto b = std::find_if(in_place.candidates.begin(), in_place.candidates.end(),
                                   [&](const Candidate& o) { return o.key() == a.key(); });
       ASSERT_NE(b, in_place.candidates.end()) << a.describe();
+      EXPECT_EQ(std::pair(b->r, b->k), std::pair(a.r, a.k)) << a.describe();  // on one node r = P either way
       if (a.compositor != "tod-tree") {
         EXPECT_DOUBLE_EQ(b->model_s, a.model_s) << a.describe();
         continue;

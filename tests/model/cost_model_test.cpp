@@ -135,6 +135,50 @@ TEST(CostModel, AutomaticParametersEqualTheFullSearch) {
     }
 }
 
+// Where the ranks come in groups that read each other's pixels in place (nodes under TOD-Tree's
+// node window), a locality inside a group pays its stage 1 without bandwidth: the search is the
+// full search with those localities priced so. Two nodes of four ranks at 2048²: the localities
+// become the nodes (r = 4), where through MPI one locality of all eight ranks is cheapest. On one
+// node (a group of every rank) the choice stays the model's r = P here.
+TEST(CostModel, LocalitiesInsideNodesPriceTheirStageOneInPlace) {
+  const model::Machine m = model::default_machine();
+  model::Machine in_place = m;
+  in_place.beta = 0;
+  const double n = 2048.0 * 2048;
+  for (int p : {4, 8, 12, 16})
+    for (int group : {0, 2, 4, p}) {
+      if (group > 0 && p % group != 0) continue;
+      model::TodParameters full;
+      double best_cost = std::numeric_limits<double>::infinity();
+      int best_rounds = std::numeric_limits<int>::max();
+      for (int r = 1; r <= p; ++r)
+        for (int k = 2; k <= 64; ++k) {
+          const model::Cost c = model::tod_tree(p, n, r, k, m, model::Rounds::Integer);
+          const double stage1 = model::tod_stage1_in_place(r, group)
+                                    ? model::tod_tree(p, n, r, k, in_place, model::Rounds::Integer).terms.front().seconds
+                                    : c.terms.front().seconds;
+          const double cost = c.stages_total - c.terms.front().seconds + stage1;
+          const int rounds = comm::TodTreeLayout(p, r, k).tree_rounds();
+          if (cost < best_cost * 0.999 || (cost <= best_cost * 1.001 && rounds < best_rounds)) {
+            best_cost = cost;
+            best_rounds = rounds;
+            full = {r, k};
+          }
+        }
+      const model::TodParameters got = model::best_tod_parameters(p, n, m, p, group);
+      EXPECT_EQ(std::pair(got.r, got.k), std::pair(full.r, full.k)) << "p=" << p << " group=" << group;
+    }
+  EXPECT_EQ(model::best_tod_parameters(8, n, m, 8, 0).r, 8);
+  EXPECT_EQ(model::best_tod_parameters(8, n, m, 8, 4).r, 4);
+  for (int p = 2; p <= 17; ++p)
+    EXPECT_EQ(model::best_tod_parameters(p, n, m, p, p).r, model::best_tod_parameters(p, n, m, p).r) << "p=" << p;
+  EXPECT_TRUE(model::tod_stage1_in_place(4, 8));
+  EXPECT_FALSE(model::tod_stage1_in_place(8, 4));  // a locality over two nodes
+  EXPECT_FALSE(model::tod_stage1_in_place(3, 8));
+  EXPECT_FALSE(model::tod_stage1_in_place(1, 8));  // nothing to read
+  EXPECT_FALSE(model::tod_stage1_in_place(4, 0));
+}
+
 TEST(CostModel, EdisonPresetFollowsTheDissertation) {
   EXPECT_EQ(model::edison_preset(32).r, 16);
   EXPECT_EQ(model::edison_preset(64).r, 16);

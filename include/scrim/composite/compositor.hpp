@@ -44,6 +44,9 @@ struct Context {
   const comm::Communicator* comm = nullptr;
   std::vector<int> order;   // ranks front to back
   std::vector<Rect> rects;  // every rank's active rect, indexed by rank
+  // Every rank's node, indexed by rank: a hash of its host's name (MPI_Get_processor_name), the
+  // same for ranks on one host; empty where not known (one process, the simulation).
+  std::vector<uint64_t> nodes;
   int width = 0, height = 0;
   image::Rgba background{0, 0, 0, 0};  // blended once, at the end, on the display rank
   int display_rank = 0;

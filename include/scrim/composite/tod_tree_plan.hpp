@@ -14,9 +14,10 @@
 
 namespace scrim::composite {
 
-// r and k for the context: --r/--k, the Edison preset, or the cost model. Throws Error for bad
-// values (the messages of --r, --k, --tod-preset).
-std::pair<int, int> tod_tree_parameters(int ranks, int width, int height, const Options& options);
+// r and k for the context: --r/--k, the Edison preset, or the cost model — which, for a
+// context, knows the groups of ranks that read each other's pieces in place
+// (tod_in_place_group). Throws Error for bad values (the messages of --r, --k, --tod-preset).
+std::pair<int, int> tod_tree_parameters(int ranks, int width, int height, const Options& options, int in_place_group = 0);
 std::pair<int, int> tod_tree_parameters(const Context& ctx);
 // "r=4 k=2 (cost model; 1 tree rounds)".
 std::string describe_tod_tree_parameters(const Context& ctx);
@@ -53,6 +54,13 @@ model::Estimate tod_tree_estimate(const CostQuery& query);
 // Whether TOD-Tree's stage 1 reads the pieces of ranks on its node in place (its node window):
 // float32 uncompressed pieces, not whole regions, an MPI communicator (the same on every rank).
 bool tod_tree_uses_node_window(const Context& ctx);
+
+// Under the node window, the size of the groups of consecutive ranks of the visibility order
+// that share a node — every node holding that many ranks, each node's ranks side by side in the
+// order (as the k-d decomposition puts a node's ranks, a subtree, for node sizes that are powers
+// of two) — and so read each other's pieces in place; 0 otherwise. All ranks on one node: P.
+// The same on every rank.
+int tod_in_place_group(const Context& ctx);
 
 // Message tags of stage 1 (per region) and stage 2 (per region and round).
 int tod_stage1_tag(int region);

@@ -72,9 +72,12 @@ struct ChoiceInputs {
   // measured.
   double explore_margin = 0.5;
   bool allow_overlap = true;  // whether DSRB (which must start before rendering) may be chosen
-  // Every rank on one node with TOD-Tree's node window on: its stage-1 pieces are read where they
-  // lie, so they cost their latency and their blend, and no bandwidth (the gather still travels).
-  bool stage1_in_place = false;
+  // With TOD-Tree's node window on, the ranks come in groups of this many consecutive ranks of
+  // the visibility order on one node each (0: not so, or not known; every rank on one node: all
+  // of them): TOD-Tree's r is chosen knowing that a locality inside a group reads its stage-1
+  // pieces where they lie, at their latency and their blend and no bandwidth (the tree's and the
+  // gather's pieces still travel).
+  int in_place_group = 0;
 };
 
 struct Candidate {

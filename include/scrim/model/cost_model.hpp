@@ -99,8 +99,15 @@ constexpr int kLargestAutomaticLocality = 128;
 
 // The r (1 … min(p, max_r, kLargestAutomaticLocality)) and k (2 … 64) that minimise TOD-Tree's
 // integer-rounds cost (the sum of its stages) for this machine; ties go to fewer rounds, then to
-// smaller r.
-TodParameters best_tod_parameters(int p, double n, const Machine& m, int max_r);
+// smaller r. Where the ranks come in groups of `in_place_group` consecutive ranks of the
+// visibility order that read each other's pixels in place (the nodes, under TOD-Tree's node
+// window; 0: none), a locality inside a group (r dividing it) has its stage 1 priced without
+// bandwidth (tod_stage1_in_place).
+TodParameters best_tod_parameters(int p, double n, const Machine& m, int max_r, int in_place_group = 0);
+
+// Whether TOD-Tree's localities of r ranks lie inside the groups of `in_place_group` that read
+// each other's pixels in place (r divides it), so that its stage 1 moves no pixels.
+bool tod_stage1_in_place(int r, int in_place_group);
 
 // The dissertation's parameters on Edison (sec. 4.3.3): r = 16 for 32 and 64 ranks, 32 for 128
 // and 256, 64 for 512 and 1024, 128 for 2048 and 4096 (the nearest row for other counts,
