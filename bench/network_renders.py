@@ -8,7 +8,7 @@ Needs root (it makes the namespaces, and removes them at the end).
 
   /usr/bin/python3 bench/network_renders.py [--volume data/headsq/quarter.nhdr] [--sizes 1024,2048]
       [--runs 3] [--frames 8] [--rate 10gbit] [--mca mpi_yield_when_idle=1] [--hosts named|shared]
-      [--bench-args "..."] [--calibrate]
+      [--bench-args "..."] [--calibrate] [--slots 2] [--compositors LIST]
 
 --mca lists Open MPI settings to run under, alternated run by run: `;` separates the
 alternatives, `,` the NAME=VALUE pairs of one, `default` is none. An mpirun setting applies to
@@ -27,6 +27,8 @@ frame 3-5x as long, IceT's more than scrim's).
     message goes over TCP (btl tcp,self), inside a host too. Open MPI then cannot tell the hosts
     apart (MPI_Comm_split_type gives the ranks inconsistent node groups, and MPI_Win_allocate_shared
     crashed inside Open MPI 4.1.4's TCP transport), so TOD-Tree runs with --tod-no-window.
+--slots is the ranks a host (2: P = 4; 4: P = 8, four to a host on the two shared cores);
+--compositors the composite-bench list (the default: every ordered strategy of both sides).
 --bench-args adds composite-bench options to every run (e.g. "--r 2 --k 2": TOD-Tree's localities
 the two hosts). --calibrate first runs scrim calibrate with one rank a host, as the README tells a
 cluster's user to, and passes the link's alpha, beta, gamma to every run (--params).
@@ -80,12 +82,12 @@ def calibrate(hosts, setting, path):
                    stdout=subprocess.DEVNULL, stdin=subprocess.DEVNULL, timeout=300)
 
 
-def one_run(volume, size, frames, setting, hosts, bench_args):
+def one_run(volume, size, frames, setting, hosts, bench_args, slots=2, compositors=COMPOSITORS):
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "r.json")
         window = ["--tod-no-window"] if hosts == "shared" else []
-        cmd = [*mpirun(hosts, setting, 2), SCRIM, "composite-bench", "--size", f"{size}x{size}",
-               "--source", f"render:{volume}", "--compositors", COMPOSITORS, "--encodings", "dense,sparse,auto",
+        cmd = [*mpirun(hosts, setting, slots), SCRIM, "composite-bench", "--size", f"{size}x{size}",
+               "--source", f"render:{volume}", "--compositors", compositors, "--encodings", "dense,sparse,auto",
                "--frames", str(frames), "--interleave", "--json", out, *window, *bench_args]
         subprocess.run(cmd, check=True, env=ENV, stdout=subprocess.DEVNULL, stdin=subprocess.DEVNULL, timeout=900)
         return json.load(open(out))
@@ -102,6 +104,8 @@ def main():
                     help="Open MPI settings to alternate run by run: 'default;NAME=VALUE,NAME=VALUE;…'")
     ap.add_argument("--hosts", choices=["named", "shared"], default="named",
                     help="named: two nodes to Open MPI (shared memory inside a host); shared: one, all TCP")
+    ap.add_argument("--slots", type=int, default=2, help="ranks a host (P = 2 × slots)")
+    ap.add_argument("--compositors", default=COMPOSITORS, help="composite-bench's --compositors")
     ap.add_argument("--bench-args", default="", help="more composite-bench options for every run, e.g. '--r 2 --k 2'")
     ap.add_argument("--calibrate", action="store_true",
                     help="first measure alpha, beta, gamma over the link (scrim calibrate, one rank a host) and give "
@@ -132,7 +136,7 @@ def main():
             tod_ratios = {m: [] for m in modes}
             for run in range(1, args.runs + 1):
                 for mode in modes:
-                    rows = one_run(volume, size, args.frames, mode, args.hosts, bench_args)
+                    rows = one_run(volume, size, args.frames, mode, args.hosts, bench_args, args.slots, args.compositors)
                     everything.append({"size": size, "mca": mode, "run": run, "rows": rows})
                     t = {r["label"]: r["median_s"] for r in rows}
                     icet = min((k for k in t if k.startswith("icet:")), key=t.get)
