@@ -24,6 +24,7 @@
 
 #include "exchange.hpp"
 #include "scrim/base/error.hpp"
+#include "scrim/base/simulation.hpp"
 #include "scrim/base/timer.hpp"
 #include "scrim/comm/node_window.hpp"
 #include "scrim/composite/compositor.hpp"
@@ -115,6 +116,10 @@ class AutoCompositor final : public Compositor {
     in.height = ctx.height;
     in.rects = ctx.rects;
     gather_reports();
+    // The decision in words where someone reads it: the display rank (--explain, the timings, the
+    // viewer); every rank decides the same, and words cost each rank time in every frame.
+    words_ = ctx.rank() == ctx.display_rank;
+    in.words = words_;
     in.in_place_group = tod_in_place_group(ctx);
     if (gathered_) {  // the last frame's
       const Summary all = *gathered_;
@@ -135,20 +140,24 @@ class AutoCompositor final : public Compositor {
     // this frame (unless started as planned) takes the best of the others.
     next_overlaps_ = decided_.compositor == "dsrb";
     if (next_overlaps_) planned_ = decided_;
-    char predicted[48];
-    std::snprintf(predicted, sizeof predicted, " predicted %.2f ms", 1e3 * decided_.predicted_s);
-    std::string why = priced.situation + ": " + decided_.describe() + predicted + pick.describe();
-    if (overlapped) {
+    if (overlapped)
       ran_ = started_as_;
-      why = "started before rendering as planned; now: " + why;
-    } else if (decided_.compositor != "dsrb") {
+    else if (decided_.compositor != "dsrb")
       ran_ = decided_;
-    } else {
+    else
       ran_ = best_not_overlapped(priced.candidates);
-      why += "; until DSRB can start before rendering (next frame): " + ran_.describe();
-    }
     last_ = ran_.describe();
-    stats.decision = last_ + " — " + why + last_measured_;
+    stats.decision = last_;
+    if (words_) {
+      char predicted[48];
+      std::snprintf(predicted, sizeof predicted, " predicted %.2f ms", 1e3 * decided_.predicted_s);
+      std::string why = priced.situation + ": " + decided_.describe() + predicted + pick.describe();
+      if (overlapped)
+        why = "started before rendering as planned; now: " + why;
+      else if (decided_.compositor == "dsrb")
+        why += "; until DSRB can start before rendering (next frame): " + ran_.describe();
+      stats.decision += " — " + why + last_measured_;
+    }
     if (ctx.options.explain && ctx.rank() == ctx.display_rank) {
       std::fprintf(stderr, "scrim: auto, frame %d: %s\n", frame_, stats.decision.c_str());
       std::string priced_text;  // every candidate: the model's figure, and the estimate it was judged by
@@ -181,7 +190,10 @@ class AutoCompositor final : public Compositor {
     const double before_render = overlapped ? start_seconds_ : 0.0;
     Summary me{render, render, before_render + render + call, call, std::llround(1e9 * std::max(0.0, render)), 0, 0,
                ctx.rank()};
-    const image::ActivePixels active = image::count_active(mine, mine.rect(), kSampledRow);
+    // The active share: counted while rendering where the caller did, else a sample of rows.
+    const image::ActivePixels active = ctx.active_pixels >= 0 && !sim::timing_only()
+                                           ? image::ActivePixels{ctx.active_pixels, mine.rect().area(), -1}
+                                           : image::count_active(mine, mine.rect(), kSampledRow);
     me.active = active.active;
     me.sampled = active.seen;
     in_flight_.emplace(*ctx.comm, me);
@@ -228,10 +240,12 @@ class AutoCompositor final : public Compositor {
     // Its other encodings reuse them, and are measured from their first frame.
     if (measured <= 0) return;
     const bool warming = ++runs_[ran_.compositor] < 2;
-    char text[160];
-    std::snprintf(text, sizeof text, "; last frame %s took %.2f ms (the model's %.2f)%s", ran_.describe().c_str(),
-                  1e3 * measured, 1e3 * ran_.model_s, warming ? ", its first: cold, counted in its trial only" : "");
-    last_measured_ = text;
+    if (words_) {
+      char text[160];
+      std::snprintf(text, sizeof text, "; last frame %s took %.2f ms (the model's %.2f)%s", ran_.describe().c_str(),
+                    1e3 * measured, 1e3 * ran_.model_s, warming ? ", its first: cold, counted in its trial only" : "");
+      last_measured_ = text;
+    }
     if (warming) {
       policy_.record_cold(ran_, measured);
       return;
@@ -266,6 +280,7 @@ class AutoCompositor final : public Compositor {
   int frame_ = 0;
   std::string last_;
   std::string last_measured_;  // what the last frame took, for the decision's text
+  bool words_ = true;          // this rank puts the decision in words (the display rank)
 };
 
 }  // namespace

@@ -100,6 +100,7 @@ Context make_context(const comm::Communicator& comm, const std::vector<int>& ord
   ctx.options = options;
   ctx.threads = threads;
   const bool counted = !row_active.empty() && static_cast<int>(row_active.size()) == my_rect.height();
+  if (counted) ctx.active_pixels = std::accumulate(row_active.begin(), row_active.end(), int64_t{0});
   const Agreement mine{width,
                        height,
                        display_rank,

@@ -250,6 +250,7 @@ Choice choose_compositor(const ChoiceInputs& in) {
   });
   const bool trying = !in.correction.empty() && untried != all.end();
   if (trying) choice.best = *untried;
+  if (!in.words) return choice;
   const double f = in.active_fraction;
   std::string why = fr.known_renders ? "slowest render " + ms(fr.overlap) + " after the mean one, " : "render times not known yet, ";
   why += f < 0 ? "active fraction not known yet" : "active fraction " + std::to_string(static_cast<int>(std::lround(100 * f))) + "%";

@@ -65,8 +65,12 @@ Frames run_frames(const Scenario& s, int frames, const std::function<double(int)
       run.decisions.push_back(stats.decision);
     }
     run.worst_error = std::max(run.worst_error, static_cast<float>(world.max(error)));
-    // Every rank chose the same (the decision text names the choice and its inputs).
-    const uint64_t mine = std::hash<std::string>{}(stats.decision);
+    // Every rank chose the same: the decision names the choice first (then, on the display rank
+    // alone, its reasons in words).
+    const std::string choice = stats.decision.substr(0, stats.decision.find(" — "));
+    EXPECT_FALSE(choice.empty());
+    EXPECT_EQ(stats.decision.find(" — ") != std::string::npos, me == display) << stats.decision;
+    const uint64_t mine = std::hash<std::string>{}(choice);
     for (uint64_t h : world.allgather(mine)) EXPECT_EQ(h, mine) << "frame " << frame << ": ranks chose differently";
   }
   return run;

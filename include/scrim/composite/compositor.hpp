@@ -47,6 +47,9 @@ struct Context {
   // Every rank's node, indexed by rank: a hash of its host's name (MPI_Get_processor_name), the
   // same for ranks on one host; empty where not known (one process, the simulation).
   std::vector<uint64_t> nodes;
+  // This rank's active pixels (alpha > 0), where its caller counted them by row while rendering
+  // (make_context's row_active); −1: not counted.
+  int64_t active_pixels = -1;
   int width = 0, height = 0;
   image::Rgba background{0, 0, 0, 0};  // blended once, at the end, on the display rank
   int display_rank = 0;

@@ -50,6 +50,7 @@ RenderSpread render_spread(const std::vector<double>& seconds);
 
 struct ChoiceInputs {
   Machine machine;
+  bool words = true;  // the choice's reason and situation in words (only where someone reads them)
   int width = 0, height = 0;
   std::vector<Rect> rects;             // every rank's active rect, by rank
   RenderSpread renders;                // the last frame's render times over the ranks
