@@ -214,8 +214,10 @@ class HostBackend {
 class TodTree final : public Compositor {
  public:
   std::string name() const override { return "tod-tree"; }
-  void validate(const Context& ctx) const override { tod_tree_parameters(ctx); }
-  std::string parameters(const Context& ctx) const override { return describe_tod_tree_parameters(ctx); }
+  void validate(const Context& ctx) const override { tod_tree_parameters(ctx, tod_in_place_group(ctx)); }
+  std::string parameters(const Context& ctx) const override {
+    return describe_tod_tree_parameters(ctx, tod_in_place_group(ctx));
+  }
 
   void prepare(const Image& mine, const Context& ctx) override {
     // Whole regions (--tod-dense, for measuring what sparsity saves), as the original sends them:
@@ -234,7 +236,7 @@ class TodTree final : public Compositor {
   Image compose(const Image& mine, const Context& ctx, Stats& stats) override {
     if (ctx.size() == 1) return final_image(mine, ctx);
     const bool whole = ctx.options.tod.whole_regions;
-    const TodTreePlan plan = make_tod_tree_plan(ctx, whole);
+    const TodTreePlan plan = make_tod_tree_plan(ctx, whole, tod_in_place_group(ctx));
     // The segment holds the image prepare() was given, for this call only.
     const Image* windowed = windowed_ == &mine ? windowed_ : nullptr;
     windowed_ = nullptr;

@@ -30,12 +30,12 @@ std::pair<int, int> tod_tree_parameters(int ranks, int width, int height, const 
   return {r, k};
 }
 
-std::pair<int, int> tod_tree_parameters(const Context& ctx) {
-  return tod_tree_parameters(ctx.size(), ctx.width, ctx.height, ctx.options, tod_in_place_group(ctx));
+std::pair<int, int> tod_tree_parameters(const Context& ctx, int in_place_group) {
+  return tod_tree_parameters(ctx.size(), ctx.width, ctx.height, ctx.options, in_place_group);
 }
 
-std::string describe_tod_tree_parameters(const Context& ctx) {
-  const auto [r, k] = tod_tree_parameters(ctx);
+std::string describe_tod_tree_parameters(const Context& ctx, int in_place_group) {
+  const auto [r, k] = tod_tree_parameters(ctx, in_place_group);
   const TodTreeOptions& o = ctx.options.tod;
   const char* how = o.r && o.k ? "given" : o.choice == TodTreeOptions::Choice::edison ? "Edison preset" : "cost model";
   return cat("r=", r, " k=", k, " (", how, "; ", comm::TodTreeLayout(ctx.size(), r, k).tree_rounds(), " tree rounds)");
@@ -49,9 +49,9 @@ Rect TodTreePlan::merged(int region, int t, long long span) const {
   return r;
 }
 
-TodTreePlan make_tod_tree_plan(const Context& ctx, bool whole_regions) {
+TodTreePlan make_tod_tree_plan(const Context& ctx, bool whole_regions, int in_place_group) {
   const int P = ctx.size();
-  const auto [r, k] = tod_tree_parameters(ctx);
+  const auto [r, k] = tod_tree_parameters(ctx, in_place_group);
   TodTreePlan plan{comm::TodTreeLayout(P, r, k), {}, {}, {}, 0};
   plan.root = plan.layout.locality_of(ctx.position(ctx.display_rank));
   Rect everything;
@@ -72,7 +72,7 @@ TodTreePlan make_tod_tree_plan(const Context& ctx, bool whole_regions) {
 }
 
 model::Estimate tod_tree_estimate(const CostQuery& q) {
-  const auto [r, k] = tod_tree_parameters(q.ranks, q.width, q.height, q.options);
+  const auto [r, k] = tod_tree_parameters(q.ranks, q.width, q.height, q.options, 0);
   const double n = double(q.width) * q.height;
   const model::Machine& m = q.options.machine;
   model::Estimate e;

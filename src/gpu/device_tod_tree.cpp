@@ -214,9 +214,10 @@ std::string DeviceTodTree::transport() const {
   return device_.is_host() ? "host" : "device-direct";
 }
 
-void DeviceTodTree::validate(const Context& ctx) const { composite::tod_tree_parameters(ctx); }
+// Every piece travels on devices (no node window): r and k priced so.
+void DeviceTodTree::validate(const Context& ctx) const { composite::tod_tree_parameters(ctx, 0); }
 
-std::string DeviceTodTree::parameters(const Context& ctx) const { return composite::describe_tod_tree_parameters(ctx); }
+std::string DeviceTodTree::parameters(const Context& ctx) const { return composite::describe_tod_tree_parameters(ctx, 0); }
 
 void DeviceTodTree::prepare(const image::Image& mine, const Context&) {
   uploaded_ = DeviceImage::upload(device_, mine);
@@ -250,7 +251,7 @@ image::Image DeviceTodTree::compose_device(const DeviceImage& input, const Conte
     widened = DeviceImage(device_, ctx.width, ctx.height, Rect{0, 0, ctx.width, ctx.height});
     start_from(device_, widened, input, input.rect());
   }
-  const composite::TodTreePlan plan = composite::make_tod_tree_plan(ctx, whole);
+  const composite::TodTreePlan plan = composite::make_tod_tree_plan(ctx, whole, 0);
   stats.figures["device_direct"] = staged_ ? 0 : 1;
   DeviceBackend backend(device_, staged_, ctx, stats);
   return composite::TodTreeFrame<DeviceBackend>(backend, widened.data() ? widened : input, plan, ctx, stats).compose();

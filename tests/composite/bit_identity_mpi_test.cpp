@@ -14,8 +14,9 @@
 // read in place on one node, its first choice there became TOD-Tree: its 77 entries' bytes and
 // messages were re-recorded (auto records no hash). When TOD-Tree's r came to be chosen knowing
 // which localities read their pieces in place (issue 30: the nodes' runs of the visibility order,
-// tod_in_place_group), its r changed on these small images at 8 ranks: 42 TOD-Tree entries (host,
-// device, staged) had their bytes and messages re-recorded, every hash as before.
+// tod_in_place_group; the devices', whose pieces all travel, as before), its r changed on these
+// small images at 8 ranks: 14 TOD-Tree entries had their bytes and messages re-recorded, every
+// hash as before.
 //
 // Where arrival order decides how *over* is grouped, the last bits of an image are not the same
 // from run to run of the same code: for the compositors built on the ordered accumulator only

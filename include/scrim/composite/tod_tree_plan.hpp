@@ -14,13 +14,14 @@
 
 namespace scrim::composite {
 
-// r and k for the context: --r/--k, the Edison preset, or the cost model — which, for a
-// context, knows the groups of ranks that read each other's pieces in place
-// (tod_in_place_group). Throws Error for bad values (the messages of --r, --k, --tod-preset).
-std::pair<int, int> tod_tree_parameters(int ranks, int width, int height, const Options& options, int in_place_group = 0);
-std::pair<int, int> tod_tree_parameters(const Context& ctx);
+// r and k for the context: --r/--k, the Edison preset, or the cost model, told the groups of
+// `in_place_group` ranks that read each other's stage-1 pieces in place (tod_in_place_group for
+// the host's TOD-Tree with its node window; 0 where every piece travels, as on devices). Throws
+// Error for bad values (the messages of --r, --k, --tod-preset).
+std::pair<int, int> tod_tree_parameters(int ranks, int width, int height, const Options& options, int in_place_group);
+std::pair<int, int> tod_tree_parameters(const Context& ctx, int in_place_group);
 // "r=4 k=2 (cost model; 1 tree rounds)".
-std::string describe_tod_tree_parameters(const Context& ctx);
+std::string describe_tod_tree_parameters(const Context& ctx, int in_place_group);
 
 struct TodTreePlan {
   comm::TodTreeLayout layout;
@@ -45,7 +46,7 @@ struct TodTreePlan {
 // (--tod-dense).
 // The regions cut what some rank covers, not the whole screen: over sparse images (a brick that
 // fills a corner) the owners then get equal shares of the pixels that exist.
-TodTreePlan make_tod_tree_plan(const Context& ctx, bool whole_regions);
+TodTreePlan make_tod_tree_plan(const Context& ctx, bool whole_regions, int in_place_group);
 
 // The cost model of the TOD-Tree that runs with these parameters (eq. 4.1–4.4, and the whole
 // rounds over the localities it forms).
