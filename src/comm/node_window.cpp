@@ -12,18 +12,6 @@ namespace scrim::comm {
 
 bool NodeWindow::supported(const Communicator& c) { return !c.is_local() && c.size() > 1 && !sim::available(); }
 
-bool NodeWindow::spans_one_node(const Communicator& c) {
-  if (!supported(c)) return false;
-  MPI_Comm node = MPI_COMM_NULL;
-  check_mpi(MPI_Comm_split_type(c.raw(), MPI_COMM_TYPE_SHARED, c.rank(), MPI_INFO_NULL, &node), "MPI_Comm_split_type");
-  int size = 0;
-  MPI_Comm_size(node, &size);
-  MPI_Comm_free(&node);
-  int everywhere = size == c.size() ? 1 : 0;  // the same answer on every rank, whatever MPI's groups
-  check_mpi(MPI_Allreduce(MPI_IN_PLACE, &everywhere, 1, MPI_INT, MPI_MIN, c.raw()), "MPI_Allreduce");
-  return everywhere == 1;
-}
-
 NodeWindow::NodeWindow(const Communicator& c, std::size_t bytes) : bytes_(bytes), rank_(c.rank()) {
   SCRIM_CHECK(supported(c));
   check_mpi(MPI_Comm_split_type(c.raw(), MPI_COMM_TYPE_SHARED, c.rank(), MPI_INFO_NULL, &node_), "MPI_Comm_split_type");

@@ -89,13 +89,6 @@ TEST(TodTree, WholeRegionsAndThePresetGiveTheSameImage) {
     }
 }
 
-// The test's ranks all run on this machine: one node to MPI wherever there is more than one rank;
-// a local communicator (no MPI) has no node window.
-TEST(TodTree, TheTestsRanksSpanOneNode) {
-  EXPECT_EQ(comm::NodeWindow::spans_one_node(comm::Communicator::world()), comm::Communicator::world().size() > 1);
-  EXPECT_FALSE(comm::NodeWindow::spans_one_node(comm::Communicator::local()));
-}
-
 // The groups of ranks that read each other's pieces in place: the runs of the visibility order
 // that share a node, cut at every change of node (their lengths' greatest common divisor). Here
 // every rank is on this machine (one group of P); then made-up nodes, as a cluster's.

@@ -21,8 +21,6 @@ class NodeWindow {
  public:
   // Whether `c` can have one: an MPI communicator of more than one rank, outside the simulation.
   static bool supported(const Communicator& c);
-  // Whether every rank of `c` is on one node (supported() and one shared-memory group); collective.
-  static bool spans_one_node(const Communicator& c);
   // `bytes` on every rank of `c` (the same on all); collective.
   NodeWindow(const Communicator& c, std::size_t bytes);
   ~NodeWindow();

@@ -56,11 +56,11 @@ model::Estimate tod_tree_estimate(const CostQuery& query);
 // float32 uncompressed pieces, not whole regions, an MPI communicator (the same on every rank).
 bool tod_tree_uses_node_window(const Context& ctx);
 
-// Under the node window, the size of the groups of consecutive ranks of the visibility order
-// that share a node — every node holding that many ranks, each node's ranks side by side in the
-// order (as the k-d decomposition puts a node's ranks, a subtree, for node sizes that are powers
-// of two) — and so read each other's pieces in place; 0 otherwise. All ranks on one node: P.
-// The same on every rank.
+// Under the node window, the size g of the blocks of consecutive ranks of the visibility order
+// (from the first) that each lie on one node, and so read each other's pieces in place: the
+// greatest common divisor of the lengths of the order's runs on one node (the k-d decomposition
+// keeps a node's ranks, a subtree, side by side for node sizes that are powers of two); 0 where
+// it is 1 or nodes are not known. All ranks on one node: P. The same on every rank.
 int tod_in_place_group(const Context& ctx);
 
 // Message tags of stage 1 (per region) and stage 2 (per region and round).
