@@ -121,6 +121,7 @@ class AutoCompositor final : public Compositor {
     words_ = ctx.rank() == ctx.display_rank;
     in.words = words_;
     in.in_place_group = tod_in_place_group(ctx);
+    in.ranks_per_core = ctx.ranks_per_core;
     if (gathered_) {  // the last frame's
       const Summary all = *gathered_;
       gathered_.reset();

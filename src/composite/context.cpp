@@ -1,6 +1,10 @@
 #include <algorithm>
 #include <functional>
 #include <numeric>
+#include <unordered_map>
+
+#include <sched.h>
+#include <unistd.h>
 
 #include "scrim/base/error.hpp"
 #include "scrim/base/simulation.hpp"
@@ -24,6 +28,7 @@ struct Agreement {
   float background[4];
   Rect rect;
   uint64_t node;  // this_node()
+  int cpus, online;  // this_cpus()
 };
 
 // This process's host, as a hash of its name (0: not known). Not collective: what MPI reports
@@ -39,6 +44,19 @@ uint64_t this_node(const comm::Communicator& comm) {
     return h | 1;  // never 0
   }();
   return node;
+}
+
+// The CPUs this process may run on, and those its host has online (0: not known), as the process
+// started: asked once (the online count is a file read).
+std::pair<int, int> this_cpus() {
+  static const std::pair<int, int> cpus = [] {
+    cpu_set_t mask;
+    CPU_ZERO(&mask);
+    const int allowed = sched_getaffinity(0, sizeof mask, &mask) == 0 ? CPU_COUNT(&mask) : 0;
+    const long online = sysconf(_SC_NPROCESSORS_ONLN);
+    return std::pair<int, int>{allowed, online > 0 ? static_cast<int>(online) : 0};
+  }();
+  return cpus;
 }
 
 uint64_t hash_ints(const std::vector<int>& v) {
@@ -110,7 +128,9 @@ Context make_context(const comm::Communicator& comm, const std::vector<int>& ord
                        hash_ints(options.fingerprint()),
                        {background.r, background.g, background.b, background.a},
                        my_rect,
-                       this_node(comm)};
+                       this_node(comm),
+                       this_cpus().first,
+                       this_cpus().second};
   std::vector<Agreement> all = comm.allgather(mine);
   // Checks on this rank's own inputs first, then agreement with rank 0.
   std::string failure = problem_with(options);
@@ -146,12 +166,42 @@ Context make_context(const comm::Communicator& comm, const std::vector<int>& ord
   for (const Agreement& a : all) ctx.rects.push_back(a.rect);
   if (std::all_of(all.begin(), all.end(), [](const Agreement& a) { return a.node != 0; }))
     for (const Agreement& a : all) ctx.nodes.push_back(a.node);
+  if (!ctx.nodes.empty()) {
+    std::vector<int> cpus, online;
+    for (const Agreement& a : all) {
+      cpus.push_back(a.cpus);
+      online.push_back(a.online);
+    }
+    ctx.ranks_per_core = ranks_per_core(ctx.nodes, cpus, online);
+  }
   if (options.balance != Balance::rows) {
     const bool everyone_counted =
         options.balance == Balance::active && std::all_of(all.begin(), all.end(), [](const Agreement& a) { return a.counted; });
     ctx.row_work = everyone_counted ? summed_active_rows(comm, my_rect, row_active, height) : rect_rows(ctx.rects, height);
   }
   return ctx;
+}
+
+double ranks_per_core(const std::vector<uint64_t>& nodes, const std::vector<int>& cpus, const std::vector<int>& online) {
+  SCRIM_CHECK(cpus.size() == nodes.size() && online.size() == nodes.size());
+  struct Node {
+    int ranks = 0;
+    long long masks = 0;  // the ranks' CPUs, summed
+    int online = 0;
+  };
+  std::unordered_map<uint64_t, Node> by_node;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    Node& n = by_node[nodes[i]];
+    ++n.ranks;
+    n.masks += std::max(0, cpus[i]);
+    n.online = std::max(n.online, online[i]);
+  }
+  double most = 1;
+  for (const auto& [node, n] : by_node) {
+    const long long cores = n.online > 0 ? std::min<long long>(n.online, n.masks) : n.masks;
+    if (cores > 0) most = std::max(most, n.ranks / static_cast<double>(cores));
+  }
+  return most;
 }
 
 image::Image serial_reference(const std::vector<image::Image>& front_to_back, image::Rgba background, int threads) {

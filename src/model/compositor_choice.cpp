@@ -140,7 +140,9 @@ std::vector<Candidate> priced_candidates(const ChoiceInputs& in, const Frame& fr
     }
     return s;
   };
-  auto scan = [&](const std::string& encoding) { return encoding == "sparse" ? 0.5 * m.beta * n : 0.0; };
+  // The phases every rank works in, on cores shared by `shared` ranks each (the header).
+  const double shared = std::max(1.0, in.ranks_per_core);
+  auto scan = [&](const std::string& encoding) { return encoding == "sparse" ? shared * 0.5 * m.beta * n : 0.0; };
   // The final gather: `holders` messages into the display, which receives the finished image
   // (the bounds of every rect) less its own share. One latency, as eq. 4.3 charges TOD-Tree's:
   // the holders send side by side (a latency per holder made the compositors with many holders
@@ -167,23 +169,23 @@ std::vector<Candidate> priced_candidates(const ChoiceInputs& in, const Frame& fr
     tod.k = best.k;
     const Cost tod_cost = tod_tree(P, n, best.r, best.k, s, Rounds::Integer);
     // Stages 1 and 2 as modelled; stage 3 (eq. 4.3) priced as the others' gather, of r regions.
-    tod.model_s = tod_cost.stages_total - tod_cost.terms.back().seconds + gather(best.r) + scan(e);
-    if (tod_stage1_in_place(best.r, in.in_place_group)) {  // stage 1 (the first term) without its bandwidth
+    double stage1 = tod_cost.terms[0].seconds;
+    if (tod_stage1_in_place(best.r, in.in_place_group)) {  // without its bandwidth
       Machine read_in_place = s;
       read_in_place.beta = 0;
-      tod.model_s += tod_tree(P, n, best.r, best.k, read_in_place, Rounds::Integer).terms.front().seconds -
-                     tod_cost.terms.front().seconds;
+      stage1 = tod_tree(P, n, best.r, best.k, read_in_place, Rounds::Integer).terms.front().seconds;
     }
+    tod.model_s = shared * (stage1 + tod_cost.terms[1].seconds) + gather(best.r) + scan(e);
     all.push_back(tod);
 
     Candidate rk = candidate("radix-k", e);
     rk.radix = comm::default_radix_factors(P);
-    rk.model_s = radix_k(P, n, rk.radix, s).total + gather(P) + scan(e);
+    rk.model_s = shared * radix_k(P, n, rk.radix, s).total + gather(P) + scan(e);
     all.push_back(rk);
 
     Candidate bs = candidate("binary-swap", e);
     const double bswap = binary_swap(P, n, s).total;
-    bs.model_s = bswap + gather(static_cast<int>(std::bit_floor(static_cast<unsigned>(P)))) + scan(e);
+    bs.model_s = shared * bswap + gather(static_cast<int>(std::bit_floor(static_cast<unsigned>(P)))) + scan(e);
     all.push_back(bs);
 
     if (in.allow_overlap) {
@@ -192,7 +194,7 @@ std::vector<Candidate> priced_candidates(const ChoiceInputs& in, const Frame& fr
       const double levels = std::ceil(std::log2(P));
       // Pairs of whole held regions rather than halves, and a scheduler round trip per level:
       // priced as a quarter more than binary swap (an assumption that learning corrects).
-      const double balanced = 1.25 * bswap + 2 * m.alpha * levels;
+      const double balanced = shared * (1.25 * bswap + 2 * m.alpha * levels);
       // The slowest rank's image, sent once, blended by its regions' holders side by side.
       const double tail = 3 * m.alpha + s.beta * fr.slowest_area + s.gamma * fr.slowest_area / regions;
       ds.model_s = std::max(balanced + scheduler - fr.overlap, tail) + gather(regions) + scan(e);
@@ -255,6 +257,11 @@ Choice choose_compositor(const ChoiceInputs& in) {
   std::string why = fr.known_renders ? "slowest render " + ms(fr.overlap) + " after the mean one, " : "render times not known yet, ";
   why += f < 0 ? "active fraction not known yet" : "active fraction " + std::to_string(static_cast<int>(std::lround(100 * f))) + "%";
   why += ", mean rect " + std::to_string(static_cast<long long>(fr.n)) + " px on " + std::to_string(fr.P) + " ranks";
+  if (in.ranks_per_core > 1) {
+    char shared[48];
+    std::snprintf(shared, sizeof shared, ", %.3g ranks a core", in.ranks_per_core);
+    why += shared;
+  }
   choice.situation = why;
   why += ": " + choice.best.describe() + " predicted " + ms(choice.best.predicted_s);
   if (trying) why += " (trying it: within " + std::to_string(static_cast<int>(std::lround(100 * in.explore_margin))) + "% of the best and not measured yet)";

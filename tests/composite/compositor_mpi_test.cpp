@@ -2,11 +2,15 @@
 // the same partial images, for the number of ranks this program runs on: random active rects,
 // empty ranks, single-pixel rects, images that do not overlap, odd image sizes, random
 // visibility orders that are not rank order, a display rank other than 0, and a non-black
-// background; radix-k also with every factorisation of P it accepts.
+// background; radix-k also with every factorisation of P it accepts. The context: disagreement
+// fails on every rank; how many ranks share a core.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+
+#include <sched.h>
+#include <unistd.h>
 
 #include "scrim/base/error.hpp"
 #include "scrim/comm/schedule.hpp"
@@ -239,6 +243,38 @@ TEST(Context, DisagreeingImageSizesFailOnEveryRankWithTheMessage) {
                                                   : "lies outside the 32x32 image";
     EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
   }
+}
+
+// How many ranks share a core: here every rank is on this machine, and may run on the CPUs its
+// mask gives it (all of them under --bind-to none, one under --bind-to core); then made-up nodes
+// and masks, as a cluster's.
+TEST(Context, RanksPerCoreAreTheBusiestNodesRanksOverItsCores) {
+  comm::Communicator world = comm::Communicator::world();
+  const int P = world.size();
+  std::vector<int> order(static_cast<std::size_t>(P));
+  for (int i = 0; i < P; ++i) order[static_cast<std::size_t>(i)] = i;
+  const composite::Context ctx = composite::make_context(world, order, Rect{0, 0, 4, 4}, 4, 4, {}, 0, {}, 1);
+  cpu_set_t mask;
+  CPU_ZERO(&mask);
+  ASSERT_EQ(sched_getaffinity(0, sizeof mask, &mask), 0);
+  const long online = sysconf(_SC_NPROCESSORS_ONLN);
+  // Every rank's mask the same size here (mpirun gives them alike): the node's cores are the
+  // fewer of its online CPUs and the masks' sum.
+  const double cores = std::min<double>(static_cast<double>(online), static_cast<double>(P) * CPU_COUNT(&mask));
+  EXPECT_DOUBLE_EQ(ctx.ranks_per_core, std::max(1.0, P / cores)) << P << " ranks, " << online << " online";
+
+  using composite::ranks_per_core;
+  // Eight ranks free to run on a 2-CPU node: four a core.
+  EXPECT_DOUBLE_EQ(ranks_per_core(std::vector<uint64_t>(8, 7), std::vector<int>(8, 2), std::vector<int>(8, 2)), 4);
+  // 64 ranks bound to a core each on a 64-CPU node: one a core, not 64.
+  EXPECT_DOUBLE_EQ(ranks_per_core(std::vector<uint64_t>(64, 7), std::vector<int>(64, 1), std::vector<int>(64, 64)), 1);
+  // Two ranks with 8 threads' worth of CPUs each on 16 CPUs: fewer ranks than cores, 1.
+  EXPECT_DOUBLE_EQ(ranks_per_core({7, 7}, {8, 8}, {16, 16}), 1);
+  // Two nodes: three ranks on 2 CPUs, one on 4: the busier node's 1.5.
+  EXPECT_DOUBLE_EQ(ranks_per_core({1, 1, 1, 2}, {2, 2, 2, 4}, {2, 2, 2, 4}), 1.5);
+  // Nothing known: 1.
+  EXPECT_DOUBLE_EQ(ranks_per_core({}, {}, {}), 1);
+  EXPECT_DOUBLE_EQ(ranks_per_core({1, 1}, {0, 0}, {0, 0}), 1);
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 // compositor that starts after rendering, strongly skewed renders choose DSRB, very
 // sparse images a sparse encoding; identical inputs give identical choices; what it learns
 // moves the choice; close untried contenders are tried; near ties keep the incumbent; on one
-// node, TOD-Tree's pieces read in place cost no bandwidth.
+// node, TOD-Tree's pieces read in place cost no bandwidth; ranks sharing cores multiply the
+// phases every rank works in.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -66,6 +67,49 @@ TEST(CompositorChoice, PiecesReadInPlaceOnOneNodeCostNoBandwidth) {
       EXPECT_NEAR(b->model_s, a.model_s - saved, 1e-12) << a.describe();
     }
   }
+}
+
+// Where ranks share cores, the phases every rank works in take as many times longer as ranks
+// share a core, and the gather into the display (one rank receiving) does not: eight ranks on two
+// cores put binary swap and radix-k, which copy and blend on every rank all frame, further behind
+// TOD-Tree, whose stage 1 reads in place — as measured there (BENCHMARKS.md, "Ranks sharing cores").
+TEST(CompositorChoice, RanksSharingCoresMultiplyThePhasesEveryRankWorksIn) {
+  constexpr int P = 8, W = 1024, H = 1024;
+  ChoiceInputs in = full_images(P, W, H, default_machine());
+  for (int i = 0; i < P; ++i) {  // bricks: two ranks over each quarter of the screen
+    const int x = (i / 2) % 2 * W / 2, y = i / 4 * H / 2;
+    in.rects[static_cast<std::size_t>(i)] = Rect{x, y, x + W / 2, y + H / 2};
+  }
+  in.renders = render_spread(std::vector<double>(P, 0.01));
+  in.active_fraction = 1;
+  in.in_place_group = P;
+  in.allow_overlap = false;
+  const Choice own_cores = choose_compositor(in);
+  in.ranks_per_core = 4;
+  const Choice shared = choose_compositor(in);
+  ASSERT_EQ(own_cores.candidates.size(), shared.candidates.size());
+  // Every candidate's final gather: P holders (TOD-Tree's r = P here) into the display.
+  const double gather = in.machine.alpha + in.machine.beta * W * H * (P - 1) / P;
+  auto find = [](const Choice& c, const std::string& key) {
+    return *std::find_if(c.candidates.begin(), c.candidates.end(), [&](const Candidate& o) { return o.key() == key; });
+  };
+  for (const Candidate& a : own_cores.candidates) {
+    const Candidate b = find(shared, a.key());
+    EXPECT_NEAR(b.model_s - gather, 4 * (a.model_s - gather), 1e-12) << a.describe();
+  }
+  const double tod = find(shared, "tod-tree/dense").model_s;
+  for (const char* other : {"binary-swap/dense", "radix-k/dense"}) {
+    EXPECT_LT(find(own_cores, other).model_s, 1.25 * find(own_cores, "tod-tree/dense").model_s) << other;
+    EXPECT_GT(find(shared, other).model_s, 1.25 * tod) << other;
+  }
+  EXPECT_EQ(shared.best.compositor, "tod-tree") << shared.reason;
+  EXPECT_NE(shared.situation.find("4 ranks a core"), std::string::npos) << shared.situation;
+  // DSRB's pairings are every rank's work too.
+  in.allow_overlap = true;
+  in.ranks_per_core = 1;
+  const double dsrb_own = find(choose_compositor(in), "dsrb/dense").model_s;
+  in.ranks_per_core = 4;
+  EXPECT_GT(find(choose_compositor(in), "dsrb/dense").model_s - gather, 3.5 * (dsrb_own - gather));
 }
 
 TEST(CompositorChoice, StronglySkewedRendersChooseDsrb) {

@@ -47,6 +47,9 @@ struct Context {
   // Every rank's node, indexed by rank: a hash of its host's name (MPI_Get_processor_name), the
   // same for ranks on one host; empty where not known (one process, the simulation).
   std::vector<uint64_t> nodes;
+  // How many ranks share one core, on the node where most do (ranks_per_core below); 1 where
+  // each has a core of its own or the nodes are not known. The same on every rank.
+  double ranks_per_core = 1;
   // This rank's active pixels (alpha > 0), where its caller counted them by row while rendering
   // (make_context's row_active); −1: not counted.
   int64_t active_pixels = -1;
@@ -91,6 +94,13 @@ struct Context {
 Context make_context(const comm::Communicator& comm, const std::vector<int>& order, const Rect& my_rect, int width,
                      int height, image::Rgba background, int display_rank, const Options& options, int threads,
                      std::span<const int32_t> row_active = {});
+
+// The ranks on a node over the cores they can run on, on the node where that is largest, at
+// least 1. By rank: its node (nodes, as Context::nodes), the CPUs its affinity mask lets it run
+// on, and the CPUs its node has online. A node's cores are its online CPUs, or fewer where its
+// ranks' masks add up to fewer (ranks bound to a core each); overlapping masks count once each,
+// which a node's online count bounds. Empty nodes (not known): 1.
+double ranks_per_core(const std::vector<uint64_t>& nodes, const std::vector<int>& cpus, const std::vector<int>& online);
 
 class Compositor {
  public:

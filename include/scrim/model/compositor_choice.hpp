@@ -19,6 +19,11 @@
 // plus, for each, the final gather: α + β·F·(h − 1)/h for h final holders (r, P, the regions;
 // one latency, the holders send side by side, as eq. 4.3 charges) and F the pixels of the
 // finished image (the bounds of every rect).
+// Where ranks share cores (s ranks a core, on the node where most do), the phases in which every
+// rank works — the all-to-all, swap and tree rounds, DSRB's pairings, the encoding's scan — take
+// s times as long: each rank's critical path is priced on a core of its own, and s ranks' copies
+// and blends take turns on one. The gather into the display and DSRB's tail (one rank working
+// while the others wait) keep their time.
 // Every other compositor starts once the last rank has rendered, so render imbalance adds
 // nothing to its time after the slowest render. The encoding follows the active fraction f
 // measured last frame: sparse below 0.35, dense above 0.75, else (and before any measurement)
@@ -79,6 +84,8 @@ struct ChoiceInputs {
   // pieces where they lie, at their latency and their blend and no bandwidth (the tree's and the
   // gather's pieces still travel).
   int in_place_group = 0;
+  // How many ranks share one core where most do (Context::ranks_per_core; at least 1).
+  double ranks_per_core = 1;
 };
 
 struct Candidate {
