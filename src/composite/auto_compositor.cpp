@@ -95,6 +95,7 @@ class AutoCompositor final : public Compositor {
   // and is most often the same. Another choice prepares there, inside the frame.
   void prepare(const Image& mine, const Context& ctx) override {
     prepared_ = {};
+    prepare_called_ = seconds_now();
     if (ran_.compositor.empty() || ran_.compositor == "dsrb") return;
     Compositor& c = delegate_for(ran_);
     c.prepare(mine, configured(ctx, ran_));
@@ -172,6 +173,7 @@ class AutoCompositor final : public Compositor {
     }
     ++frame_;
     Image out;
+    double prepared_in_frame = 0;  // this rank's preparation of what ran, inside compose()
     const Prepared prepared = std::exchange(prepared_, Prepared{});
     if (overlapped) {
       out = delegate_for(ran_).compose(mine, started_ctx_, stats);
@@ -179,15 +181,28 @@ class AutoCompositor final : public Compositor {
       const Context frame_ctx = configured(ctx, ran_);
       Compositor& c = delegate_for(ran_);
       c.validate(frame_ctx);
-      if (prepared.compositor != &c || prepared.image != &mine) c.prepare(mine, frame_ctx);
+      if (prepared.compositor != &c || prepared.image != &mine) {
+        const double t0 = seconds_now();
+        c.prepare(mine, frame_ctx);
+        prepared_in_frame = seconds_now() - t0;
+      }
       out = c.compose(mine, frame_ctx, stats);
     }
+    // A caller that prepares before the time it measures from (composite-bench: before the
+    // frame's barrier; a caller that gives no render end: before compose) would not have counted
+    // this preparation in a steady run of what ran, so what auto learns leaves it out: else the
+    // frame after a switch (TOD-Tree's copy into its window, after a DSRB frame) teaches that
+    // TOD-Tree is slower than it is in steady runs. A caller that prepares after the render's end
+    // (scrim render) counts it in every frame, and so does auto.
+    const bool prepared_before_measure = prepare_called_ >= 0 && (ctx.render_end < 0 || prepare_called_ < ctx.render_end);
+    prepare_called_ = -1;
     // What the next frame's choice learns from: timed from the render's end where the caller says
     // when that was, since a compositor that starts after rendering also made this rank wait for
     // the slowest one, as the user does; and with start()'s time for one started before the
     // render (DSRB), which is in what the user waits for too.
     const double render = ctx.render_seconds;
-    const double call = ctx.render_end >= 0 ? seconds_now() - ctx.render_end : clock.seconds();
+    const double call = (ctx.render_end >= 0 ? seconds_now() - ctx.render_end : clock.seconds()) -
+                        (prepared_before_measure ? prepared_in_frame : 0.0);
     const double before_render = overlapped ? start_seconds_ : 0.0;
     Summary me{render, render, before_render + render + call, call, std::llround(1e9 * std::max(0.0, render)), 0, 0,
                ctx.rank()};
@@ -273,6 +288,7 @@ class AutoCompositor final : public Compositor {
     Compositor* compositor = nullptr;
     const Image* image = nullptr;
   } prepared_;  // what prepare() ran, for this frame's compose()
+  double prepare_called_ = -1;  // when the caller last called prepare() (seconds_now()), −1: not this frame
   std::optional<SummaryReduction> in_flight_;  // the ranks' summary of the last frame, on its way
   std::optional<Summary> gathered_;  // the ranks', until this frame's choice learns from them
   Context started_ctx_;

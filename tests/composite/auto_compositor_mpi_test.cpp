@@ -1,7 +1,7 @@
 // --compositor auto over several frames: every frame's image equals the serial reference
 // whatever it chose, every rank records the same choice, and strongly skewed render times make it
 // run DSRB overlapped with "rendering" (started before the frame, as the callers do); what it
-// learns runs from the render's end.
+// learns runs from the render's end, and counts a preparation as its caller does.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -205,6 +205,68 @@ TEST(AutoCompositor, LearnsWhatStartingBeforeTheRenderCosts) {
   EXPECT_GT(learned, 0) << "never learned from a DSRB frame";
   for (std::size_t f = run.decisions.size() - 4; f < run.decisions.size(); ++f)
     EXPECT_EQ(run.decisions[f].rfind("dsrb", 0), std::string::npos) << "frame " << f << " still chose DSRB: " << run.decisions[f];
+}
+
+// A compositor whose prepare() takes `seconds` longer: the work done on this rank's own image
+// before compose (TOD-Tree's copy into its node window).
+class SlowPrepare final : public composite::Compositor {
+ public:
+  SlowPrepare(std::unique_ptr<composite::Compositor> inner, double seconds) : inner_(std::move(inner)), seconds_(seconds) {}
+  std::string name() const override { return inner_->name(); }
+  Image compose(const Image& mine, const composite::Context& ctx, composite::Stats& stats) override {
+    return inner_->compose(mine, ctx, stats);
+  }
+  void validate(const composite::Context& ctx) const override { inner_->validate(ctx); }
+  void prepare(const Image& mine, const composite::Context& ctx) override {
+    inner_->prepare(mine, ctx);
+    sim::compute(seconds_);
+  }
+  std::string parameters(const composite::Context& ctx) const override { return inner_->parameters(ctx); }
+  bool overlaps_rendering() const override { return inner_->overlaps_rendering(); }
+  void start(const composite::Context& ctx, composite::Stats& stats) override { inner_->start(ctx, stats); }
+  void progress() override { inner_->progress(); }
+
+ private:
+  std::unique_ptr<composite::Compositor> inner_;
+  double seconds_;
+};
+
+// What auto learns of a frame counts the preparation as its caller's measure does in a steady
+// run: every compositor made to spend 60 ms preparing, a caller that prepares before what it
+// measures (no render end given, as composite-bench leaves its preparation out of the frame)
+// teaches times under 60 ms, also in the frames where auto prepares inside compose because it
+// switched — those taught TOD-Tree to be slower than it ran in steady frames (BENCHMARKS.md,
+// "Ranks sharing cores"); a caller whose render ended before it prepared (scrim render) teaches
+// more than 60 ms for every compositor that prepares.
+TEST(AutoCompositor, LearnsThePreparationAsItsCallerMeasuresIt) {
+  if (comm::Communicator::world().size() < 2) GTEST_SKIP() << "one rank composites nothing";
+  const Scenario& s = kScenarios[0];
+  auto slow_prepare = [](const std::string& name) {
+    return std::make_unique<SlowPrepare>(composite::make_compositor(name), 0.06);
+  };
+  const Frames outside = run_frames(s, 10, [](int) { return 0.01; }, 0, slow_prepare);
+  const Frames inside = run_frames(s, 10, [](int) { return 0.01; }, 1e-3, slow_prepare);
+  if (comm::Communicator::world().rank() != (s.display < 0 ? comm::Communicator::world().size() - 1 : s.display)) return;
+  auto learned = [](const Frames& run, const std::function<void(const std::string&, double)>& check) {
+    int frames = 0;
+    for (const std::string& d : run.decisions) {
+      const std::size_t at = d.find("; last frame ");
+      if (at == std::string::npos) continue;
+      ++frames;
+      check(d.substr(at + 13, d.find(',', at) - at - 13), std::stod(d.substr(d.find(" took ", at) + 6)));
+    }
+    return frames;
+  };
+  EXPECT_GT(learned(outside, [](const std::string& what, double ms) { EXPECT_LT(ms, 60.0) << what; }), 0);
+  int prepared = 0;
+  EXPECT_GT(learned(inside,
+                    [&](const std::string& what, double ms) {
+                      if (what.rfind("dsrb", 0) == 0) return;  // started before rendering: nothing to prepare
+                      ++prepared;
+                      EXPECT_GT(ms, 60.0) << what;
+                    }),
+            0);
+  EXPECT_GT(prepared, 0);
 }
 
 }  // namespace
