@@ -92,11 +92,12 @@ class AutoCompositor final : public Compositor {
   }
   // The last frame's choice does its own work before the frame (TOD-Tree copies the image into its
   // node window), outside the frame as the caller gives it: this frame's choice comes in compose(),
-  // and is most often the same. Another choice prepares there, inside the frame.
+  // and is most often the same. Another choice prepares there, inside the frame. A frame started
+  // before rendering (DSRB) composites with what started, which needs nothing prepared.
   void prepare(const Image& mine, const Context& ctx) override {
     prepared_ = {};
     prepare_called_ = seconds_now();
-    if (ran_.compositor.empty() || ran_.compositor == "dsrb") return;
+    if (started_ || ran_.compositor.empty() || ran_.compositor == "dsrb") return;
     Compositor& c = delegate_for(ran_);
     c.prepare(mine, configured(ctx, ran_));
     prepared_ = {&c, &mine};

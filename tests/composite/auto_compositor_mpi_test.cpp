@@ -150,44 +150,66 @@ TEST(AutoCompositor, LearnsTheTimeFromTheRenderEnd) {
   EXPECT_GT(last_prediction_ms(waited), 100) << waited.decisions.back();
 }
 
-// A compositor whose start() takes `seconds` longer: the work a compositor started before
-// rendering does before the render begins.
-class SlowStart final : public composite::Compositor {
+// A compositor whose start() or prepare() takes longer by the seconds given: the work a
+// compositor started before rendering does before the render begins, and the work done on this
+// rank's own image before compose (TOD-Tree's copy into its node window). With a Watch shared by
+// every delegate, it counts the preparations made while one started before rendering runs the
+// frame: work for a compositor that does not composite it.
+struct Watch {
+  bool started = false;
+  int prepared_while_started = 0;
+};
+class Slowed final : public composite::Compositor {
  public:
-  SlowStart(std::unique_ptr<composite::Compositor> inner, double seconds) : inner_(std::move(inner)), seconds_(seconds) {}
+  struct Extra {
+    double start = 0, prepare = 0;
+  };
+  Slowed(std::unique_ptr<composite::Compositor> inner, Extra extra, Watch* watch = nullptr)
+      : inner_(std::move(inner)), extra_(extra), watch_(watch) {}
   std::string name() const override { return inner_->name(); }
   Image compose(const Image& mine, const composite::Context& ctx, composite::Stats& stats) override {
+    if (watch_ && inner_->overlaps_rendering()) watch_->started = false;
     return inner_->compose(mine, ctx, stats);
   }
   void validate(const composite::Context& ctx) const override { inner_->validate(ctx); }
-  void prepare(const Image& mine, const composite::Context& ctx) override { inner_->prepare(mine, ctx); }
+  void prepare(const Image& mine, const composite::Context& ctx) override {
+    if (watch_ && watch_->started) ++watch_->prepared_while_started;
+    inner_->prepare(mine, ctx);
+    sim::compute(extra_.prepare);
+  }
   std::string parameters(const composite::Context& ctx) const override { return inner_->parameters(ctx); }
   bool overlaps_rendering() const override { return inner_->overlaps_rendering(); }
   void start(const composite::Context& ctx, composite::Stats& stats) override {
+    if (watch_) watch_->started = true;
     inner_->start(ctx, stats);
-    sim::compute(seconds_);
+    sim::compute(extra_.start);
   }
   void progress() override { inner_->progress(); }
 
  private:
   std::unique_ptr<composite::Compositor> inner_;
-  double seconds_;
+  Extra extra_;
+  Watch* watch_;
 };
 
 // What a compositor started before rendering spends in start() is in the time it is measured
 // by: DSRB made to spend 60 ms there before every render is tried under skewed renders, and every
 // DSRB frame auto learns from is stated as taking more than those 60 ms (left out, as before
-// 2026-12-22, the same frames read 9–26 ms); after trying it, auto leaves it.
+// 2026-12-22, the same frames read 9–26 ms); after trying it, auto leaves it. A frame run by DSRB
+// started before rendering prepares nothing for the others (until 2026-12-25 the last frame's
+// compositor was prepared: TOD-Tree's copy into its window, for nothing).
 TEST(AutoCompositor, LearnsWhatStartingBeforeTheRenderCosts) {
   if (comm::Communicator::world().size() < 4) GTEST_SKIP() << "needs at least 4 ranks for DSRB to be chosen";
   Scenario big = kScenarios[4];
   big.width = big.height = 512;
-  auto slow_dsrb = [](const std::string& name) {
-    std::unique_ptr<composite::Compositor> c = composite::make_compositor(name);
-    return name == "dsrb" ? std::make_unique<SlowStart>(std::move(c), 0.06) : std::move(c);
+  Watch watch;
+  auto slow_dsrb = [&](const std::string& name) {
+    return std::make_unique<Slowed>(composite::make_compositor(name), Slowed::Extra{.start = name == "dsrb" ? 0.06 : 0},
+                                    &watch);
   };
   const Frames run = run_frames(big, 16, [](int rank) { return rank == 1 ? 1.0 : 0.01; }, 0, slow_dsrb);
   EXPECT_LE(run.worst_error, 1e-5f);
+  EXPECT_EQ(watch.prepared_while_started, 0);
   if (comm::Communicator::world().rank() != (big.display < 0 ? comm::Communicator::world().size() - 1 : big.display)) return;
   bool overlapped = false;
   for (const std::string& d : run.decisions)
@@ -207,65 +229,58 @@ TEST(AutoCompositor, LearnsWhatStartingBeforeTheRenderCosts) {
     EXPECT_EQ(run.decisions[f].rfind("dsrb", 0), std::string::npos) << "frame " << f << " still chose DSRB: " << run.decisions[f];
 }
 
-// A compositor whose prepare() takes `seconds` longer: the work done on this rank's own image
-// before compose (TOD-Tree's copy into its node window).
-class SlowPrepare final : public composite::Compositor {
- public:
-  SlowPrepare(std::unique_ptr<composite::Compositor> inner, double seconds) : inner_(std::move(inner)), seconds_(seconds) {}
-  std::string name() const override { return inner_->name(); }
-  Image compose(const Image& mine, const composite::Context& ctx, composite::Stats& stats) override {
-    return inner_->compose(mine, ctx, stats);
-  }
-  void validate(const composite::Context& ctx) const override { inner_->validate(ctx); }
-  void prepare(const Image& mine, const composite::Context& ctx) override {
-    inner_->prepare(mine, ctx);
-    sim::compute(seconds_);
-  }
-  std::string parameters(const composite::Context& ctx) const override { return inner_->parameters(ctx); }
-  bool overlaps_rendering() const override { return inner_->overlaps_rendering(); }
-  void start(const composite::Context& ctx, composite::Stats& stats) override { inner_->start(ctx, stats); }
-  void progress() override { inner_->progress(); }
-
- private:
-  std::unique_ptr<composite::Compositor> inner_;
-  double seconds_;
-};
-
 // What auto learns of a frame counts the preparation as its caller's measure does in a steady
-// run: every compositor made to spend 60 ms preparing, a caller that prepares before what it
+// run: every compositor made to spend 150 ms preparing, a caller that prepares before what it
 // measures (no render end given, as composite-bench leaves its preparation out of the frame)
-// teaches times under 60 ms, also in the frames where auto prepares inside compose because it
-// switched — those taught TOD-Tree to be slower than it ran in steady frames (BENCHMARKS.md,
-// "Ranks sharing cores"); a caller whose render ended before it prepared (scrim render) teaches
-// more than 60 ms for every compositor that prepares.
+// teaches warm frames under 150 ms, also the frames in which auto prepares inside compose because
+// it switched — those taught TOD-Tree to be slower than it ran in steady frames (BENCHMARKS.md,
+// "Ranks sharing cores, and the preparation `auto` learns"); a caller whose render ended before it
+// prepared (scrim render) teaches more than 150 ms for every compositor that prepares. (A
+// compositor's cold first frame, which makes its buffers and windows, is left out of the first
+// check: on a loaded machine it alone can take that long.)
 TEST(AutoCompositor, LearnsThePreparationAsItsCallerMeasuresIt) {
   if (comm::Communicator::world().size() < 2) GTEST_SKIP() << "one rank composites nothing";
+  constexpr double kPrepare = 0.15;
+  constexpr int kFrames = 16;  // enough for auto to try the others and come back to one it ran
   const Scenario& s = kScenarios[0];
   auto slow_prepare = [](const std::string& name) {
-    return std::make_unique<SlowPrepare>(composite::make_compositor(name), 0.06);
+    return std::make_unique<Slowed>(composite::make_compositor(name), Slowed::Extra{.prepare = kPrepare});
   };
-  const Frames outside = run_frames(s, 10, [](int) { return 0.01; }, 0, slow_prepare);
-  const Frames inside = run_frames(s, 10, [](int) { return 0.01; }, 1e-3, slow_prepare);
+  const Frames outside = run_frames(s, kFrames, [](int) { return 0.01; }, 0, slow_prepare);
+  const Frames inside = run_frames(s, kFrames, [](int) { return 0.01; }, 1e-3, slow_prepare);
   if (comm::Communicator::world().rank() != (s.display < 0 ? comm::Communicator::world().size() - 1 : s.display)) return;
-  auto learned = [](const Frames& run, const std::function<void(const std::string&, double)>& check) {
-    int frames = 0;
-    for (const std::string& d : run.decisions) {
+  // Every frame learned from: its compositor, whether it was that one's cold first, whether it
+  // switched from another (and so prepared inside compose), and what it took (ms).
+  struct Learned {
+    std::string compositor;
+    bool cold, switched;
+    double ms;
+  };
+  auto learned = [](const Frames& run) {
+    auto compositor = [&](std::size_t f) { return run.decisions[f].substr(0, run.decisions[f].find_first_of(" ,")); };
+    std::vector<Learned> out;
+    for (std::size_t f = 1; f < run.decisions.size(); ++f) {  // decision f tells of frame f − 1
+      const std::string& d = run.decisions[f];
       const std::size_t at = d.find("; last frame ");
       if (at == std::string::npos) continue;
-      ++frames;
-      check(d.substr(at + 13, d.find(',', at) - at - 13), std::stod(d.substr(d.find(" took ", at) + 6)));
+      out.push_back({compositor(f - 1), d.find("its first: cold", at) != std::string::npos,
+                     f >= 2 && compositor(f - 2) != compositor(f - 1), std::stod(d.substr(d.find(" took ", at) + 6))});
     }
-    return frames;
+    return out;
   };
-  EXPECT_GT(learned(outside, [](const std::string& what, double ms) { EXPECT_LT(ms, 60.0) << what; }), 0);
+  int warm_switches = 0;
+  for (const Learned& l : learned(outside)) {
+    if (l.cold || l.compositor == "dsrb") continue;
+    warm_switches += l.switched;
+    EXPECT_LT(l.ms, 1e3 * kPrepare) << l.compositor << (l.switched ? ", prepared inside compose" : "");
+  }
+  EXPECT_GT(warm_switches, 0) << "auto never came back to a compositor it had run";
   int prepared = 0;
-  EXPECT_GT(learned(inside,
-                    [&](const std::string& what, double ms) {
-                      if (what.rfind("dsrb", 0) == 0) return;  // started before rendering: nothing to prepare
-                      ++prepared;
-                      EXPECT_GT(ms, 60.0) << what;
-                    }),
-            0);
+  for (const Learned& l : learned(inside)) {
+    if (l.compositor == "dsrb") continue;  // started before rendering: nothing to prepare
+    ++prepared;
+    EXPECT_GT(l.ms, 1e3 * kPrepare) << l.compositor;
+  }
   EXPECT_GT(prepared, 0);
 }
 
