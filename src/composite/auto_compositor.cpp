@@ -97,9 +97,11 @@ class AutoCompositor final : public Compositor {
   void prepare(const Image& mine, const Context& ctx) override {
     prepared_ = {};
     prepare_called_ = seconds_now();
-    if (started_ || ran_.compositor.empty() || ran_.compositor == "dsrb") return;
-    Compositor& c = delegate_for(ran_);
-    c.prepare(mine, configured(ctx, ran_));
+    // After a DSRB frame, a frame not started before rendering runs the best of the others.
+    const model::Candidate& next = ran_.compositor == "dsrb" ? fallback_ : ran_;
+    if (started_ || next.compositor.empty()) return;
+    Compositor& c = delegate_for(next);
+    c.prepare(mine, configured(ctx, next));
     prepared_ = {&c, &mine};
   }
 
@@ -143,12 +145,13 @@ class AutoCompositor final : public Compositor {
     // this frame (unless started as planned) takes the best of the others.
     next_overlaps_ = decided_.compositor == "dsrb";
     if (next_overlaps_) planned_ = decided_;
+    fallback_ = best_not_overlapped(priced.candidates);
     if (overlapped)
       ran_ = started_as_;
     else if (decided_.compositor != "dsrb")
       ran_ = decided_;
     else
-      ran_ = best_not_overlapped(priced.candidates);
+      ran_ = fallback_;
     last_ = ran_.describe();
     stats.decision = last_;
     if (words_) {
@@ -285,6 +288,7 @@ class AutoCompositor final : public Compositor {
   model::AutoPolicy policy_;
   std::map<std::string, int> runs_;  // frames each compositor has run
   model::Candidate planned_, started_as_, ran_, decided_;
+  model::Candidate fallback_;  // the best of those that start after rendering, as of the last choice
   struct Prepared {
     Compositor* compositor = nullptr;
     const Image* image = nullptr;

@@ -23,11 +23,21 @@ struct Frames {
   std::vector<std::string> decisions;  // the display rank's, per frame
 };
 
+// What a test watches of the delegates auto runs (Slowed, below, reports into it): preparations
+// made while a compositor started before rendering runs the frame (work for one that does not
+// composite it), and those made inside auto's compose right after a DSRB frame (which its
+// prepare() could have made before the frame).
+struct Watch {
+  bool started = false, last_was_dsrb = false, in_compose = false;
+  int prepared_while_started = 0, prepared_in_compose_after_dsrb = 0;
+};
+
 // `frames` frames of auto on scenario `s`, this rank "rendering" for render_s(rank) seconds; its
 // render ended `waited_s` before the compose call (as when a caller waits for the slowest rank).
 // With `new_images`, every frame has images of its own (the scenario reseeded), as a renderer gives.
 Frames run_frames(const Scenario& s, int frames, const std::function<double(int)>& render_s, double waited_s = 0,
-                  composite::CompositorFactory make = composite::make_compositor, bool new_images = false) {
+                  composite::CompositorFactory make = composite::make_compositor, bool new_images = false,
+                  Watch* watch = nullptr) {
   comm::Communicator world = comm::Communicator::world();
   const int P = world.size(), me = world.rank();
   std::vector<Image> images;
@@ -58,7 +68,9 @@ Frames run_frames(const Scenario& s, int frames, const std::function<double(int)
       c->progress();
     }
     c->prepare(images[static_cast<std::size_t>(me)], ctx);
+    if (watch) watch->in_compose = true;
     const Image out = c->compose(images[static_cast<std::size_t>(me)], ctx, stats);
+    if (watch) watch->in_compose = false;
     float error = 0;
     if (me == display) {
       error = out.rect() == out.full_rect() ? image::max_abs_difference(out, reference) : 1.0f;
@@ -152,13 +164,8 @@ TEST(AutoCompositor, LearnsTheTimeFromTheRenderEnd) {
 
 // A compositor whose start() or prepare() takes longer by the seconds given: the work a
 // compositor started before rendering does before the render begins, and the work done on this
-// rank's own image before compose (TOD-Tree's copy into its node window). With a Watch shared by
-// every delegate, it counts the preparations made while one started before rendering runs the
-// frame: work for a compositor that does not composite it.
-struct Watch {
-  bool started = false;
-  int prepared_while_started = 0;
-};
+// rank's own image before compose (TOD-Tree's copy into its node window). It reports into a
+// Watch shared by every delegate, where one is given.
 class Slowed final : public composite::Compositor {
  public:
   struct Extra {
@@ -168,12 +175,16 @@ class Slowed final : public composite::Compositor {
       : inner_(std::move(inner)), extra_(extra), watch_(watch) {}
   std::string name() const override { return inner_->name(); }
   Image compose(const Image& mine, const composite::Context& ctx, composite::Stats& stats) override {
-    if (watch_ && inner_->overlaps_rendering()) watch_->started = false;
+    if (watch_) {
+      if (inner_->overlaps_rendering()) watch_->started = false;
+      watch_->last_was_dsrb = name() == "dsrb";
+    }
     return inner_->compose(mine, ctx, stats);
   }
   void validate(const composite::Context& ctx) const override { inner_->validate(ctx); }
   void prepare(const Image& mine, const composite::Context& ctx) override {
     if (watch_ && watch_->started) ++watch_->prepared_while_started;
+    if (watch_ && watch_->in_compose && watch_->last_was_dsrb) ++watch_->prepared_in_compose_after_dsrb;
     inner_->prepare(mine, ctx);
     sim::compute(extra_.prepare);
   }
@@ -197,7 +208,9 @@ class Slowed final : public composite::Compositor {
 // DSRB frame auto learns from is stated as taking more than those 60 ms (left out, as before
 // 2026-12-22, the same frames read 9–26 ms); after trying it, auto leaves it. A frame run by DSRB
 // started before rendering prepares nothing for the others (until 2026-12-25 the last frame's
-// compositor was prepared: TOD-Tree's copy into its window, for nothing).
+// compositor was prepared: TOD-Tree's copy into its window, for nothing), and the frame that
+// leaves DSRB has its compositor prepared before compose, not inside it (where every rank copying
+// at once after the frame's barrier slowed TOD-Tree's frames after DSRB ones by 3–7 ms).
 TEST(AutoCompositor, LearnsWhatStartingBeforeTheRenderCosts) {
   if (comm::Communicator::world().size() < 4) GTEST_SKIP() << "needs at least 4 ranks for DSRB to be chosen";
   Scenario big = kScenarios[4];
@@ -207,9 +220,10 @@ TEST(AutoCompositor, LearnsWhatStartingBeforeTheRenderCosts) {
     return std::make_unique<Slowed>(composite::make_compositor(name), Slowed::Extra{.start = name == "dsrb" ? 0.06 : 0},
                                     &watch);
   };
-  const Frames run = run_frames(big, 16, [](int rank) { return rank == 1 ? 1.0 : 0.01; }, 0, slow_dsrb);
+  const Frames run = run_frames(big, 16, [](int rank) { return rank == 1 ? 1.0 : 0.01; }, 0, slow_dsrb, false, &watch);
   EXPECT_LE(run.worst_error, 1e-5f);
   EXPECT_EQ(watch.prepared_while_started, 0);
+  EXPECT_EQ(watch.prepared_in_compose_after_dsrb, 0);
   if (comm::Communicator::world().rank() != (big.display < 0 ? comm::Communicator::world().size() - 1 : big.display)) return;
   bool overlapped = false;
   for (const std::string& d : run.decisions)
@@ -230,18 +244,17 @@ TEST(AutoCompositor, LearnsWhatStartingBeforeTheRenderCosts) {
 }
 
 // What auto learns of a frame counts the preparation as its caller's measure does in a steady
-// run: every compositor made to spend 150 ms preparing, a caller that prepares before what it
-// measures (no render end given, as composite-bench leaves its preparation out of the frame)
-// teaches warm frames under 150 ms, also the frames in which auto prepares inside compose because
-// it switched — those taught TOD-Tree to be slower than it ran in steady frames (BENCHMARKS.md,
-// "Ranks sharing cores, and the preparation `auto` learns"); a caller whose render ended before it
-// prepared (scrim render) teaches more than 150 ms for every compositor that prepares. (A
-// compositor's cold first frame, which makes its buffers and windows, is left out of the first
-// check: on a loaded machine it alone can take that long.)
+// run: every compositor made to spend half a second preparing, a caller that prepares before what
+// it measures (no render end given, as composite-bench leaves its preparation out of the frame)
+// teaches times under that, also for the frames in which auto prepares inside compose — always
+// the first, with nothing run before; until 2026-12-25 a frame that switched taught TOD-Tree to
+// be slower than it ran in steady frames (BENCHMARKS.md, "Ranks sharing cores, and the
+// preparation `auto` learns"); a caller whose render ended before it prepared (scrim render)
+// teaches more than that for every compositor that prepares.
 TEST(AutoCompositor, LearnsThePreparationAsItsCallerMeasuresIt) {
   if (comm::Communicator::world().size() < 2) GTEST_SKIP() << "one rank composites nothing";
-  constexpr double kPrepare = 0.15;
-  constexpr int kFrames = 16;  // enough for auto to try the others and come back to one it ran
+  constexpr double kPrepare = 0.5;  // more than a cold first frame takes on a loaded machine
+  constexpr int kFrames = 6;
   const Scenario& s = kScenarios[0];
   auto slow_prepare = [](const std::string& name) {
     return std::make_unique<Slowed>(composite::make_compositor(name), Slowed::Extra{.prepare = kPrepare});
@@ -249,37 +262,27 @@ TEST(AutoCompositor, LearnsThePreparationAsItsCallerMeasuresIt) {
   const Frames outside = run_frames(s, kFrames, [](int) { return 0.01; }, 0, slow_prepare);
   const Frames inside = run_frames(s, kFrames, [](int) { return 0.01; }, 1e-3, slow_prepare);
   if (comm::Communicator::world().rank() != (s.display < 0 ? comm::Communicator::world().size() - 1 : s.display)) return;
-  // Every frame learned from: its compositor, whether it was that one's cold first, whether it
-  // switched from another (and so prepared inside compose), and what it took (ms).
-  struct Learned {
-    std::string compositor;
-    bool cold, switched;
-    double ms;
-  };
+  // Every frame learned from, in order: its compositor and what it took (ms). Decision f tells of
+  // frame f − 1.
   auto learned = [](const Frames& run) {
-    auto compositor = [&](std::size_t f) { return run.decisions[f].substr(0, run.decisions[f].find_first_of(" ,")); };
-    std::vector<Learned> out;
-    for (std::size_t f = 1; f < run.decisions.size(); ++f) {  // decision f tells of frame f − 1
+    std::vector<std::pair<std::string, double>> out;
+    for (std::size_t f = 1; f < run.decisions.size(); ++f) {
       const std::string& d = run.decisions[f];
       const std::size_t at = d.find("; last frame ");
       if (at == std::string::npos) continue;
-      out.push_back({compositor(f - 1), d.find("its first: cold", at) != std::string::npos,
-                     f >= 2 && compositor(f - 2) != compositor(f - 1), std::stod(d.substr(d.find(" took ", at) + 6))});
+      const std::string& ran = run.decisions[f - 1];
+      out.emplace_back(ran.substr(0, ran.find_first_of(" ,")), std::stod(d.substr(d.find(" took ", at) + 6)));
     }
     return out;
   };
-  int warm_switches = 0;
-  for (const Learned& l : learned(outside)) {
-    if (l.cold || l.compositor == "dsrb") continue;
-    warm_switches += l.switched;
-    EXPECT_LT(l.ms, 1e3 * kPrepare) << l.compositor << (l.switched ? ", prepared inside compose" : "");
-  }
-  EXPECT_GT(warm_switches, 0) << "auto never came back to a compositor it had run";
+  const auto before_measure = learned(outside);
+  ASSERT_EQ(before_measure.size(), static_cast<std::size_t>(kFrames - 1));  // the first frame's included
+  for (const auto& [compositor, ms] : before_measure) EXPECT_LT(ms, 1e3 * kPrepare) << compositor;
   int prepared = 0;
-  for (const Learned& l : learned(inside)) {
-    if (l.compositor == "dsrb") continue;  // started before rendering: nothing to prepare
+  for (const auto& [compositor, ms] : learned(inside)) {
+    if (compositor == "dsrb") continue;  // started before rendering: nothing to prepare
     ++prepared;
-    EXPECT_GT(l.ms, 1e3 * kPrepare) << l.compositor;
+    EXPECT_GT(ms, 1e3 * kPrepare) << compositor;
   }
   EXPECT_GT(prepared, 0);
 }
